@@ -1,0 +1,130 @@
+/*
+ * sumo_shim.h: the plain C interface sumo-gail uses to drive libsumo (C++).
+ *
+ * Every function returns an sg_status. On anything but SG_OK the message of
+ * the C++ exception that caused it is kept and read with sg_last_error(); no
+ * exception ever leaves the shim. libsumo holds one simulation per process, so
+ * this interface is process-global as well; the Rust wrapper enforces that.
+ *
+ * Vehicles are named by a "handle": a small integer the shim assigns the first
+ * time it sees a vehicle id and never reuses during one loaded simulation. The
+ * hot path (sg_read_vehicles, sg_control) works on handles and caller-provided
+ * buffers, so no string crosses the boundary per vehicle per step.
+ *
+ * Units and frames are SUMO's own here (front-bumper position, degrees
+ * clockwise from north); the Rust wrapper converts them once.
+ */
+#ifndef SUMO_GAIL_SHIM_H
+#define SUMO_GAIL_SHIM_H
+
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum sg_status {
+    SG_OK = 0,
+    /* libsumo::TraCIException: a bad id or argument; the simulation goes on */
+    SG_TRACI_ERROR = 1,
+    /* libsumo::FatalTraCIError: the simulation cannot go on */
+    SG_FATAL_ERROR = 2,
+    /* any other std::exception (SUMO's ProcessError for a bad config, ...) */
+    SG_OTHER_ERROR = 3,
+    /* an argument the shim itself rejects (unknown handle, buffer too small) */
+    SG_BAD_ARGUMENT = 4
+} sg_status;
+
+/* One vehicle as read in one step. */
+typedef struct sg_vehicle_state {
+    int32_t handle;
+    /* index into the lane table (sg_lane_*), -1 if SUMO reports no lane */
+    int32_t lane;
+    /* index into the vehicle-class table (sg_vclass_name), cached per vehicle */
+    int32_t vclass;
+    /* index into the vehicle-type table (sg_vtype_name), cached per vehicle */
+    int32_t vtype;
+    double x, y;        /* front bumper, network metres */
+    double angle_deg;   /* SUMO angle: degrees clockwise from north */
+    double speed;       /* m/s */
+    double accel;       /* m/s^2, as SUMO computed it for the last step */
+    double length;      /* m, cached per vehicle */
+    double width;       /* m, cached per vehicle */
+    double lane_pos;    /* m along the lane */
+    double lateral;     /* m, SUMO's lateral lane position (left positive) */
+} sg_vehicle_state;
+
+/* A colliding pair reported by SUMO in the last step. */
+typedef struct sg_collision {
+    int32_t collider;
+    int32_t victim;
+} sg_collision;
+
+const char* sg_last_error(void);
+
+/* Loads a simulation from command-line style arguments (without the program
+ * name), e.g. {"-c", "x.sumocfg", "--seed", "1"}. Builds the lane table. */
+sg_status sg_load(const char* const* args, int32_t n_args);
+sg_status sg_close(void);
+/* 1 if a simulation is loaded (libsumo's own view). */
+int32_t sg_is_loaded(void);
+
+sg_status sg_step(void);
+sg_status sg_time(double* out);
+sg_status sg_delta_t(double* out);
+sg_status sg_end_time(double* out);
+/* Number of vehicles that are loaded or waiting to be inserted (SUMO's
+ * "min expected number"); 0 means the scenario has run out. */
+sg_status sg_min_expected(int32_t* out);
+
+/* Fills buf with every vehicle in the network, in SUMO's order. If cap is too
+ * small nothing is written, *n_out holds the number needed and the status is
+ * SG_BAD_ARGUMENT. */
+sg_status sg_read_vehicles(sg_vehicle_state* buf, int32_t cap, int32_t* n_out);
+/* The SUMO id of a handle. The pointer stays valid until the next sg_load. */
+sg_status sg_vehicle_id(int32_t handle, const char** out);
+/* The handle of a SUMO vehicle id that is in the network now. */
+sg_status sg_vehicle_handle(const char* id, int32_t* out);
+
+/* Takes a vehicle away from SUMO's driver models (speed mode 0, lane-change
+ * mode 0) or gives it back (SUMO's defaults). */
+sg_status sg_take_over(int32_t handle);
+sg_status sg_release(int32_t handle);
+sg_status sg_remove(int32_t handle);
+
+/* Moves n vehicles: moveToXY(keepRoute 2) to the front-bumper pose and
+ * setSpeed. Every vehicle is tried; failed[i] is set to 1 where libsumo
+ * refused, and its message is kept for sg_control_error(i). *n_failed counts
+ * them. The status is SG_OK unless an argument is bad. */
+sg_status sg_control(const int32_t* handles, const double* x, const double* y,
+                     const double* angle_deg, const double* speed, int32_t n,
+                     uint8_t* failed, int32_t* n_failed);
+const char* sg_control_error(int32_t index);
+
+sg_status sg_collisions(sg_collision* buf, int32_t cap, int32_t* n_out);
+
+/* The lane table, built at load time from every lane SUMO reports (internal
+ * junction lanes included). */
+int32_t sg_lane_count(void);
+sg_status sg_lane_id(int32_t lane, const char** out);
+sg_status sg_lane_index_of(const char* id, int32_t* out);
+/* Edge of a lane: edge table index and the lane's index within the edge
+ * (0 = rightmost). */
+sg_status sg_lane_info(int32_t lane, int32_t* edge, int32_t* index_in_edge,
+                       double* width, double* length, double* max_speed,
+                       int32_t* is_internal, int32_t* shape_points);
+/* Writes shape_points (x, y) pairs into xy (2 * cap doubles). */
+sg_status sg_lane_shape(int32_t lane, double* xy, int32_t cap);
+/* Successor lanes (through the internal junction lane where there is one). */
+sg_status sg_lane_successors(int32_t lane, int32_t* out, int32_t cap, int32_t* n_out);
+int32_t sg_edge_count(void);
+sg_status sg_edge_id(int32_t edge, const char** out);
+
+sg_status sg_vclass_name(int32_t vclass, const char** out);
+sg_status sg_vtype_name(int32_t vtype, const char** out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,530 @@
+//! The safe SUMO wrapper: one `Simulation` handle over the libsumo shim.
+//!
+//! * At most one live simulation per process (libsumo's own limit): a second
+//!   `open` returns [`SumoError::AlreadyOpen`].
+//! * The handle is neither `Send` nor `Sync`: libsumo's state is global and not
+//!   thread-safe, so it stays on the thread that opened it.
+//! * `Drop` closes it; `close` returns the handle back on failure.
+//! * This is the boundary where SUMO's frame becomes the project's: vehicle
+//!   positions come out as box centres and headings as radians counter-clockwise
+//!   from +x, and go back in as SUMO's front bumper and degrees from north.
+use std::ffi::{CStr, CString};
+use std::marker::PhantomData;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use crate::ffi;
+
+mod frame;
+mod stderr_capture;
+pub use frame::{centre_from_front, front_from_centre, heading_from_sumo_angle, sumo_angle_from_heading};
+
+/// Errors of the SUMO layer. Each names the file, id or call it is about.
+#[derive(Debug, thiserror::Error)]
+pub enum SumoError {
+    #[error("a SUMO simulation is already open in this process (libsumo holds one per process): close it first, or run the second one in another process")]
+    AlreadyOpen,
+    #[error("SUMO config '{0}' does not exist")]
+    ConfigMissing(PathBuf),
+    #[error("SUMO could not load '{path}': {message}")]
+    Load { path: PathBuf, message: String },
+    #[error("the SUMO simulation is closed")]
+    Closed,
+    #[error("unknown vehicle id '{0}' (not in the network now)")]
+    UnknownVehicle(String),
+    #[error("unknown lane id '{0}'")]
+    UnknownLane(String),
+    #[error("SUMO refused {call}: {message}")]
+    Call { call: &'static str, message: String },
+    #[error("SUMO failed fatally in {call}: {message}; the simulation cannot go on")]
+    Fatal { call: &'static str, message: String },
+}
+
+pub type Result<T> = std::result::Result<T, SumoError>;
+
+/// A vehicle's handle: stable for the life of one loaded simulation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct VehicleHandle(pub i32);
+
+/// Index of a lane in the table SUMO reported at load time.
+pub type LaneIndex = usize;
+
+/// One vehicle as read from SUMO, in the project's frame and SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VehicleRecord {
+    pub handle: VehicleHandle,
+    pub lane: Option<LaneIndex>,
+    pub vclass: usize,
+    pub vtype: usize,
+    /// Centre of the bounding box, metres.
+    pub x: f64,
+    pub y: f64,
+    /// Radians counter-clockwise from +x.
+    pub heading: f64,
+    pub speed: f64,
+    pub accel: f64,
+    pub length: f64,
+    pub width: f64,
+    /// SUMO's own lane position (of the front bumper) and lateral offset.
+    pub lane_pos: f64,
+    pub lateral: f64,
+}
+
+/// One lane as SUMO reports it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LaneRecord {
+    pub id: String,
+    pub edge: String,
+    /// 0 = rightmost lane of the edge.
+    pub index_in_edge: usize,
+    pub width: f64,
+    pub length: f64,
+    pub max_speed: f64,
+    pub internal: bool,
+    pub shape: Vec<[f64; 2]>,
+    pub successors: Vec<LaneIndex>,
+}
+
+/// Where a controlled vehicle must be after this step (centre pose).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlCommand {
+    pub handle: VehicleHandle,
+    pub x: f64,
+    pub y: f64,
+    pub heading: f64,
+    pub speed: f64,
+    pub length: f64,
+}
+
+/// A command SUMO refused (for example: no lane within reach of the pose).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControlFailure {
+    pub handle: VehicleHandle,
+    pub message: String,
+}
+
+/// How to start SUMO on a config.
+#[derive(Debug, Clone)]
+pub struct LaunchOptions {
+    pub config: PathBuf,
+    pub seed: Option<u64>,
+    /// Extra command-line options passed to SUMO as they are.
+    pub extra_args: Vec<String>,
+}
+
+impl LaunchOptions {
+    pub fn new(config: impl Into<PathBuf>) -> Self {
+        LaunchOptions { config: config.into(), seed: None, extra_args: Vec::new() }
+    }
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = Some(seed);
+        self
+    }
+
+    /// The full argument list. Collisions are reported, never resolved by
+    /// teleporting or removing a vehicle, and a gap below minGap is not a
+    /// collision: sumo-gail decides what a collision is (box overlap).
+    fn args(&self) -> Vec<String> {
+        let mut a: Vec<String> = vec![
+            "-c".into(),
+            self.config.display().to_string(),
+            "--collision.action".into(),
+            "warn".into(),
+            "--collision.mingap-factor".into(),
+            "0".into(),
+            "--collision.check-junctions".into(),
+            "true".into(),
+            "--no-step-log".into(),
+            "true".into(),
+        ];
+        if let Some(seed) = self.seed {
+            a.push("--seed".into());
+            a.push(seed.to_string());
+        }
+        a.extend(self.extra_args.iter().cloned());
+        a
+    }
+}
+
+static LIVE: AtomicBool = AtomicBool::new(false);
+
+/// The live SUMO simulation of this process.
+pub struct Simulation {
+    config: PathBuf,
+    /// Set when SUMO failed fatally: every later call returns `Closed`.
+    broken: bool,
+    buffer: Vec<ffi::sg_vehicle_state>,
+    collision_buffer: Vec<ffi::sg_collision>,
+    /// libsumo is global, single-threaded state: keep the handle on its thread.
+    _not_send_sync: PhantomData<*const ()>,
+}
+
+fn last_error() -> String {
+    // SAFETY: the shim returns a pointer to its own NUL-terminated string, valid until the next call.
+    unsafe { CStr::from_ptr(ffi::sg_last_error()) }.to_string_lossy().into_owned()
+}
+
+fn copy_str(p: *const std::os::raw::c_char) -> String {
+    // SAFETY: only called on pointers the shim just returned with SG_OK.
+    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+}
+
+impl Simulation {
+    /// Loads a SUMO config in this process.
+    pub fn open(options: &LaunchOptions) -> Result<Simulation> {
+        if LIVE.swap(true, Ordering::SeqCst) {
+            return Err(SumoError::AlreadyOpen);
+        }
+        match Self::load(options) {
+            Ok(sim) => Ok(sim),
+            Err(e) => {
+                LIVE.store(false, Ordering::SeqCst);
+                Err(e)
+            }
+        }
+    }
+
+    fn load(options: &LaunchOptions) -> Result<Simulation> {
+        let config = options.config.clone();
+        if !config.is_file() {
+            return Err(SumoError::ConfigMissing(config));
+        }
+        let all_args = options.args();
+        let args: Vec<CString> = all_args
+            .into_iter()
+            .map(|a| CString::new(a).map_err(|_| SumoError::Load { path: config.clone(), message: "an argument contains a NUL byte".into() }))
+            .collect::<Result<_>>()?;
+        let ptrs: Vec<*const std::os::raw::c_char> = args.iter().map(|a| a.as_ptr()).collect();
+        // SAFETY: ptrs holds ptrs.len() valid C strings that outlive the call.
+        // SUMO prints why a load failed on stderr and throws a generic message
+        // ("Process Error"); capturing stderr lets the error carry the reason.
+        let (status, logged) = stderr_capture::run(|| unsafe { ffi::sg_load(ptrs.as_ptr(), ptrs.len() as i32) });
+        if status != ffi::sg_status::SG_OK {
+            let reasons: Vec<&str> = logged.lines().filter(|l| l.starts_with("Error:")).map(|l| l.trim_start_matches("Error:").trim()).filter(|l| !l.is_empty()).collect();
+            let mut message = last_error();
+            if !reasons.is_empty() {
+                message = format!("{} ({message})", reasons.join("; "));
+            }
+            // A failed load may leave libsumo half-initialised; closing is harmless either way.
+            unsafe { ffi::sg_close() };
+            return Err(SumoError::Load { path: config, message });
+        }
+        Ok(Simulation {
+            config,
+            broken: false,
+            buffer: Vec::new(),
+            collision_buffer: Vec::new(),
+            _not_send_sync: PhantomData,
+        })
+    }
+
+    pub fn config(&self) -> &Path {
+        &self.config
+    }
+
+    /// Closes the simulation. On failure the handle comes back with the error,
+    /// so the caller can retry or drop it (Drop tries once more, silently).
+    pub fn close(mut self) -> std::result::Result<(), (Simulation, SumoError)> {
+        match self.close_inner() {
+            Ok(()) => {
+                std::mem::forget(self);
+                Ok(())
+            }
+            Err(e) => Err((self, e)),
+        }
+    }
+
+    fn close_inner(&mut self) -> Result<()> {
+        // SAFETY: plain call into the shim; it catches every exception.
+        let status = unsafe { ffi::sg_close() };
+        if status != ffi::sg_status::SG_OK && !self.broken {
+            return Err(SumoError::Call { call: "close", message: last_error() });
+        }
+        LIVE.store(false, Ordering::SeqCst);
+        Ok(())
+    }
+
+    fn check(&mut self, call: &'static str, status: ffi::sg_status) -> Result<()> {
+        match status {
+            ffi::sg_status::SG_OK => Ok(()),
+            ffi::sg_status::SG_FATAL_ERROR => {
+                self.broken = true;
+                Err(SumoError::Fatal { call, message: last_error() })
+            }
+            _ => Err(SumoError::Call { call, message: last_error() }),
+        }
+    }
+
+    fn ensure_open(&self) -> Result<()> {
+        if self.broken {
+            Err(SumoError::Closed)
+        } else {
+            Ok(())
+        }
+    }
+
+    /// Advances SUMO by one of its own steps.
+    pub fn step(&mut self) -> Result<()> {
+        self.ensure_open()?;
+        let s = unsafe { ffi::sg_step() };
+        self.check("simulationStep", s)
+    }
+
+    fn get_f64(&mut self, call: &'static str, f: unsafe extern "C" fn(*mut f64) -> ffi::sg_status) -> Result<f64> {
+        self.ensure_open()?;
+        let mut v = 0.0;
+        let s = unsafe { f(&mut v) };
+        self.check(call, s)?;
+        Ok(v)
+    }
+
+    /// Simulated time, seconds.
+    pub fn time(&mut self) -> Result<f64> {
+        self.get_f64("getTime", ffi::sg_time)
+    }
+
+    /// SUMO's step length, seconds.
+    pub fn step_length(&mut self) -> Result<f64> {
+        self.get_f64("getDeltaT", ffi::sg_delta_t)
+    }
+
+    /// The config's end time (negative when it has none).
+    pub fn end_time(&mut self) -> Result<f64> {
+        self.get_f64("getEndTime", ffi::sg_end_time)
+    }
+
+    /// Vehicles in the network or still waiting to enter it.
+    pub fn expected_vehicles(&mut self) -> Result<usize> {
+        self.ensure_open()?;
+        let mut n = 0;
+        let s = unsafe { ffi::sg_min_expected(&mut n) };
+        self.check("getMinExpectedNumber", s)?;
+        Ok(n.max(0) as usize)
+    }
+
+    /// Reads every vehicle in the network into `out` (cleared first), in one call.
+    pub fn read_vehicles(&mut self, out: &mut Vec<VehicleRecord>) -> Result<()> {
+        self.ensure_open()?;
+        out.clear();
+        loop {
+            let mut n = 0;
+            let cap = self.buffer.len() as i32;
+            let s = unsafe { ffi::sg_read_vehicles(self.buffer.as_mut_ptr(), cap, &mut n) };
+            if s == ffi::sg_status::SG_BAD_ARGUMENT && n > cap {
+                self.buffer.resize(n as usize + 64, ffi::sg_vehicle_state::default());
+                continue;
+            }
+            self.check("read vehicles", s)?;
+            out.extend(self.buffer[..n as usize].iter().map(record_from_raw));
+            return Ok(());
+        }
+    }
+
+    /// The SUMO id of a vehicle handle.
+    pub fn vehicle_id(&mut self, handle: VehicleHandle) -> Result<String> {
+        self.ensure_open()?;
+        let mut p = std::ptr::null();
+        let s = unsafe { ffi::sg_vehicle_id(handle.0, &mut p) };
+        self.check("vehicle id", s)?;
+        Ok(copy_str(p))
+    }
+
+    /// The handle of a vehicle in the network, by SUMO id.
+    pub fn vehicle_handle(&mut self, id: &str) -> Result<VehicleHandle> {
+        self.ensure_open()?;
+        let c = CString::new(id).map_err(|_| SumoError::UnknownVehicle(id.into()))?;
+        let mut h = -1;
+        let s = unsafe { ffi::sg_vehicle_handle(c.as_ptr(), &mut h) };
+        match s {
+            ffi::sg_status::SG_OK => Ok(VehicleHandle(h)),
+            ffi::sg_status::SG_TRACI_ERROR => Err(SumoError::UnknownVehicle(id.into())),
+            other => self.check("vehicle handle", other).map(|_| VehicleHandle(h)),
+        }
+    }
+
+    fn vehicle_call(&mut self, call: &'static str, handle: VehicleHandle, f: unsafe extern "C" fn(i32) -> ffi::sg_status) -> Result<()> {
+        self.ensure_open()?;
+        let s = unsafe { f(handle.0) };
+        self.check(call, s)
+    }
+
+    /// Switches SUMO's own speed and lane-change control off for a vehicle.
+    pub fn take_over(&mut self, handle: VehicleHandle) -> Result<()> {
+        self.vehicle_call("take over (setSpeedMode / setLaneChangeMode)", handle, ffi::sg_take_over)
+    }
+
+    /// Gives a vehicle back to SUMO's driver models.
+    pub fn release(&mut self, handle: VehicleHandle) -> Result<()> {
+        self.vehicle_call("release", handle, ffi::sg_release)
+    }
+
+    /// Removes a vehicle from the simulation.
+    pub fn remove(&mut self, handle: VehicleHandle) -> Result<()> {
+        self.vehicle_call("remove", handle, ffi::sg_remove)
+    }
+
+    /// Moves controlled vehicles to their new poses (moveToXY, keepRoute 2) and
+    /// speeds. Every command is tried; the ones SUMO refused come back.
+    pub fn control(&mut self, commands: &[ControlCommand]) -> Result<Vec<ControlFailure>> {
+        self.ensure_open()?;
+        let n = commands.len();
+        let mut handles = Vec::with_capacity(n);
+        let (mut xs, mut ys, mut angles, mut speeds) =
+            (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+        for c in commands {
+            let (fx, fy) = front_from_centre(c.x, c.y, c.heading, c.length);
+            handles.push(c.handle.0);
+            xs.push(fx);
+            ys.push(fy);
+            angles.push(sumo_angle_from_heading(c.heading));
+            speeds.push(c.speed.max(0.0));
+        }
+        let mut failed = vec![0u8; n];
+        let mut n_failed = 0;
+        let s = unsafe {
+            ffi::sg_control(
+                handles.as_ptr(),
+                xs.as_ptr(),
+                ys.as_ptr(),
+                angles.as_ptr(),
+                speeds.as_ptr(),
+                n as i32,
+                failed.as_mut_ptr(),
+                &mut n_failed,
+            )
+        };
+        self.check("moveToXY / setSpeed", s)?;
+        Ok(failed
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| **f != 0)
+            .map(|(i, _)| ControlFailure { handle: commands[i].handle, message: copy_str(unsafe { ffi::sg_control_error(i as i32) }) })
+            .collect())
+    }
+
+    /// Colliding pairs SUMO reported for the last step.
+    pub fn collisions(&mut self, out: &mut Vec<(VehicleHandle, VehicleHandle)>) -> Result<()> {
+        self.ensure_open()?;
+        out.clear();
+        loop {
+            let mut n = 0;
+            let cap = self.collision_buffer.len() as i32;
+            let s = unsafe { ffi::sg_collisions(self.collision_buffer.as_mut_ptr(), cap, &mut n) };
+            if s == ffi::sg_status::SG_BAD_ARGUMENT && n > cap {
+                self.collision_buffer.resize(n as usize + 16, ffi::sg_collision::default());
+                continue;
+            }
+            self.check("getCollisions", s)?;
+            out.extend(self.collision_buffer[..n as usize].iter().map(|c| (VehicleHandle(c.collider), VehicleHandle(c.victim))));
+            return Ok(());
+        }
+    }
+
+    /// Every lane of the network (internal junction lanes included), indexed by `LaneIndex`.
+    pub fn lanes(&mut self) -> Result<Vec<LaneRecord>> {
+        self.ensure_open()?;
+        let count = unsafe { ffi::sg_lane_count() }.max(0) as usize;
+        let mut lanes = Vec::with_capacity(count);
+        let mut succ = vec![0i32; 64];
+        for i in 0..count as i32 {
+            let mut p = std::ptr::null();
+            let s = unsafe { ffi::sg_lane_id(i, &mut p) };
+            self.check("lane id", s)?;
+            let id = copy_str(p);
+            let (mut edge, mut index, mut internal, mut points) = (0, 0, 0, 0);
+            let (mut width, mut length, mut max_speed) = (0.0, 0.0, 0.0);
+            let s = unsafe {
+                ffi::sg_lane_info(i, &mut edge, &mut index, &mut width, &mut length, &mut max_speed, &mut internal, &mut points)
+            };
+            self.check("lane info", s)?;
+            let mut xy = vec![0.0; 2 * points.max(0) as usize];
+            let s = unsafe { ffi::sg_lane_shape(i, xy.as_mut_ptr(), points) };
+            self.check("lane shape", s)?;
+            let mut n = 0;
+            let s = unsafe { ffi::sg_lane_successors(i, succ.as_mut_ptr(), succ.len() as i32, &mut n) };
+            if s == ffi::sg_status::SG_BAD_ARGUMENT && n as usize > succ.len() {
+                succ.resize(n as usize, 0);
+                let s = unsafe { ffi::sg_lane_successors(i, succ.as_mut_ptr(), succ.len() as i32, &mut n) };
+                self.check("lane successors", s)?;
+            } else {
+                self.check("lane successors", s)?;
+            }
+            let mut ep = std::ptr::null();
+            let s = unsafe { ffi::sg_edge_id(edge, &mut ep) };
+            self.check("edge id", s)?;
+            lanes.push(LaneRecord {
+                id,
+                edge: copy_str(ep),
+                index_in_edge: index.max(0) as usize,
+                width,
+                length,
+                max_speed,
+                internal: internal != 0,
+                shape: xy.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
+                successors: succ[..n as usize].iter().map(|&l| l as usize).collect(),
+            });
+        }
+        Ok(lanes)
+    }
+
+    /// The index of a lane by SUMO id.
+    pub fn lane_index(&mut self, id: &str) -> Result<LaneIndex> {
+        self.ensure_open()?;
+        let c = CString::new(id).map_err(|_| SumoError::UnknownLane(id.into()))?;
+        let mut i = -1;
+        match unsafe { ffi::sg_lane_index_of(c.as_ptr(), &mut i) } {
+            ffi::sg_status::SG_OK => Ok(i as usize),
+            _ => Err(SumoError::UnknownLane(id.into())),
+        }
+    }
+
+    /// Name of a vehicle class index found in a `VehicleRecord`.
+    pub fn vclass_name(&mut self, vclass: usize) -> Result<String> {
+        self.name_of("vehicle class", vclass, ffi::sg_vclass_name)
+    }
+
+    /// Name of a vehicle type index found in a `VehicleRecord`.
+    pub fn vtype_name(&mut self, vtype: usize) -> Result<String> {
+        self.name_of("vehicle type", vtype, ffi::sg_vtype_name)
+    }
+
+    fn name_of(
+        &mut self,
+        call: &'static str,
+        i: usize,
+        f: unsafe extern "C" fn(i32, *mut *const std::os::raw::c_char) -> ffi::sg_status,
+    ) -> Result<String> {
+        self.ensure_open()?;
+        let mut p = std::ptr::null();
+        let s = unsafe { f(i as i32, &mut p) };
+        self.check(call, s)?;
+        Ok(copy_str(p))
+    }
+}
+
+impl Drop for Simulation {
+    fn drop(&mut self) {
+        let _ = self.close_inner();
+        LIVE.store(false, Ordering::SeqCst);
+    }
+}
+
+fn record_from_raw(s: &ffi::sg_vehicle_state) -> VehicleRecord {
+    let heading = heading_from_sumo_angle(s.angle_deg);
+    let (x, y) = centre_from_front(s.x, s.y, heading, s.length);
+    VehicleRecord {
+        handle: VehicleHandle(s.handle),
+        lane: (s.lane >= 0).then_some(s.lane as usize),
+        vclass: s.vclass.max(0) as usize,
+        vtype: s.vtype.max(0) as usize,
+        x,
+        y,
+        heading,
+        speed: s.speed,
+        accel: s.accel,
+        length: s.length,
+        width: s.width,
+        lane_pos: s.lane_pos,
+        lateral: s.lateral,
+    }
+}
