@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 
 /// SUMO angle (degrees clockwise from north) -> heading (radians CCW from +x), in (-pi, pi].
 pub fn heading_from_sumo_angle(angle_deg: f64) -> f64 {
-    wrap((90.0 - angle_deg).to_radians())
+    crate::angle::wrap_angle((90.0 - angle_deg).to_radians())
 }
 
 /// Heading (radians CCW from +x) -> SUMO angle (degrees clockwise from north), in [0, 360).
@@ -23,15 +23,6 @@ pub fn centre_from_front(x: f64, y: f64, heading: f64, length: f64) -> (f64, f64
 /// SUMO's front-bumper position from the box centre.
 pub fn front_from_centre(x: f64, y: f64, heading: f64, length: f64) -> (f64, f64) {
     (x + 0.5 * length * heading.cos(), y + 0.5 * length * heading.sin())
-}
-
-fn wrap(a: f64) -> f64 {
-    let w = (a + PI).rem_euclid(2.0 * PI) - PI;
-    if w <= -PI {
-        w + 2.0 * PI
-    } else {
-        w
-    }
 }
 
 #[cfg(test)]

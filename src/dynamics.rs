@@ -1,0 +1,124 @@
+//! Actions and vehicle motion: the (acceleration, turn rate) action box and the
+//! unicycle model integrated with Euler substeps, as in the paper's simulator.
+
+/// A controlled vehicle's command for one policy step.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct Action {
+    /// m/s^2
+    pub accel: f64,
+    /// rad/s, counter-clockwise positive
+    pub turn_rate: f64,
+}
+
+/// The box actions are clipped to.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ActionBox {
+    pub accel: (f64, f64),
+    pub turn_rate: (f64, f64),
+}
+
+impl Default for ActionBox {
+    /// The reference code's box: [-4, 4] m/s^2 x [-0.15, 0.15] rad/s.
+    fn default() -> Self {
+        ActionBox { accel: (-4.0, 4.0), turn_rate: (-0.15, 0.15) }
+    }
+}
+
+impl ActionBox {
+    /// Clips an action into the box; a non-finite component becomes 0 (so a
+    /// broken policy output cannot teleport a vehicle).
+    pub fn clip(&self, a: Action) -> Action {
+        let c = |v: f64, (lo, hi): (f64, f64)| if v.is_finite() { v.clamp(lo, hi) } else { 0.0 };
+        Action { accel: c(a.accel, self.accel), turn_rate: c(a.turn_rate, self.turn_rate) }
+    }
+}
+
+/// The state the unicycle model integrates: centre position, heading, speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnicycleState {
+    pub x: f64,
+    pub y: f64,
+    /// Radians counter-clockwise from +x.
+    pub heading: f64,
+    pub speed: f64,
+}
+
+/// The paper's substep count per 0.1 s policy step.
+pub const SUBSTEPS_PER_POLICY_STEP: usize = 4;
+pub const POLICY_STEP: f64 = 0.1;
+
+impl UnicycleState {
+    /// Integrates `duration` seconds in `substeps` explicit Euler steps:
+    /// x += v cos(th) dt, y += v sin(th) dt, th += w dt, v += a dt, all from the
+    /// values at the start of the substep. Speed does not go below zero: SUMO
+    /// vehicles cannot reverse, so a braking vehicle stops.
+    pub fn advance(self, action: Action, duration: f64, substeps: usize) -> UnicycleState {
+        let n = substeps.max(1);
+        let dt = duration / n as f64;
+        let mut s = self;
+        for _ in 0..n {
+            let (x, y) = (s.x + s.speed * s.heading.cos() * dt, s.y + s.speed * s.heading.sin() * dt);
+            let heading = crate::angle::wrap_angle(s.heading + action.turn_rate * dt);
+            let speed = (s.speed + action.accel * dt).max(0.0);
+            s = UnicycleState { x, y, heading, speed };
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+
+    #[test]
+    fn clip_to_the_box() {
+        let b = ActionBox::default();
+        assert_eq!(b.clip(Action { accel: 9.0, turn_rate: -1.0 }), Action { accel: 4.0, turn_rate: -0.15 });
+        assert_eq!(b.clip(Action { accel: f64::NAN, turn_rate: 0.1 }), Action { accel: 0.0, turn_rate: 0.1 });
+    }
+
+    #[test]
+    fn straight_line_with_constant_acceleration() {
+        let s = UnicycleState { x: 0.0, y: 0.0, heading: 0.0, speed: 10.0 };
+        let e = s.advance(Action { accel: 2.0, turn_rate: 0.0 }, 0.1, 4);
+        // Euler: x = sum over 4 substeps of v_k dt, v_k = 10 + 2 * 0.025 k
+        let expected_x: f64 = (0..4).map(|k| (10.0 + 2.0 * 0.025 * k as f64) * 0.025).sum();
+        assert_abs_diff_eq!(e.x, expected_x, epsilon = 1e-12);
+        assert_abs_diff_eq!(e.speed, 10.2, epsilon = 1e-12);
+        assert_abs_diff_eq!(e.y, 0.0);
+    }
+
+    #[test]
+    fn turning_follows_the_euler_recursion_and_approaches_the_circle() {
+        let s = UnicycleState { x: 0.0, y: 0.0, heading: 0.0, speed: 10.0 };
+        let a = Action { accel: 0.0, turn_rate: 0.1 };
+        // one policy step by hand
+        let mut h = 0.0f64;
+        let (mut x, mut y) = (0.0, 0.0);
+        for _ in 0..4 {
+            x += 10.0 * h.cos() * 0.025;
+            y += 10.0 * h.sin() * 0.025;
+            h += 0.1 * 0.025;
+        }
+        let e = s.advance(a, 0.1, 4);
+        assert_abs_diff_eq!(e.x, x, epsilon = 1e-12);
+        assert_abs_diff_eq!(e.y, y, epsilon = 1e-12);
+        assert_abs_diff_eq!(e.heading, 0.01, epsilon = 1e-12);
+        // 10 s of steps: close to the exact circle of radius v / w = 100 m
+        let mut s2 = s;
+        for _ in 0..100 {
+            s2 = s2.advance(a, 0.1, 4);
+        }
+        let (cx, cy) = (100.0 * 1f64.sin(), 100.0 * (1.0 - 1f64.cos()));
+        assert!((s2.x - cx).hypot(s2.y - cy) < 0.3, "{s2:?}");
+    }
+
+    #[test]
+    fn braking_stops_at_zero_speed() {
+        let s = UnicycleState { x: 0.0, y: 0.0, heading: 0.0, speed: 0.1 };
+        let e = s.advance(Action { accel: -4.0, turn_rate: 0.0 }, 0.1, 4);
+        assert_eq!(e.speed, 0.0);
+        assert!(e.x > 0.0 && e.x < 0.01);
+    }
+}

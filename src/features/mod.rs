@@ -1,0 +1,402 @@
+//! The paper's 66-feature observation and the per-vehicle events, computed
+//! from a scene snapshot (never from SUMO). Order and semantics follow the
+//! reference extractor of sisl/ngsim_env so that results compare:
+//!
+//! | # | features |
+//! |---|----------|
+//! | 1-8 | lane offset, lane-relative heading, speed, length, width, lane curvature, distance to the left / right lane marker |
+//! | 9-18 | accel, jerk, global turn rate, global angular rate, Frenet turn rate, Frenet angular rate, time gap, time-gap-missing, TTC, TTC-missing |
+//! | 19-23 | is colliding, out of lane (a marker distance below -1 m), negative velocity, distance to the left / right road edge |
+//! | 24-43 | lidar range of beams 1..20 (50 m max) |
+//! | 44-63 | lidar range rate of beams 1..20 |
+//! | 64-66 | gap, relative speed and acceleration of the vehicle two ahead (censored at 100 m) |
+//!
+//! Missing flags are 1 when the value is missing; time gap and TTC are then
+//! set to their 30 s censor value.
+use rayon::prelude::*;
+
+pub mod lidar;
+pub mod motion;
+
+pub use lidar::{LidarReading, BEAMS, MAX_RANGE};
+pub use motion::{Kinematics, MotionTracker};
+
+use crate::road::RoadNetwork;
+use crate::scene::{Leader, Scene, VehicleState};
+
+pub const FEATURE_COUNT: usize = 66;
+
+/// Bumped whenever the order or meaning of any feature changes; policy files
+/// record it and refuse to load under another layout.
+pub const FEATURE_LAYOUT_VERSION: u32 = 1;
+
+pub const FEATURE_NAMES: [&str; FEATURE_COUNT] = [
+    "relative_offset",
+    "relative_heading",
+    "velocity",
+    "length",
+    "width",
+    "lane_curvature",
+    "markerdist_left",
+    "markerdist_right",
+    "accel",
+    "jerk",
+    "turn_rate_global",
+    "angular_rate_global",
+    "turn_rate_frenet",
+    "angular_rate_frenet",
+    "timegap",
+    "timegap_missing",
+    "time_to_collision",
+    "time_to_collision_missing",
+    "is_colliding",
+    "out_of_lane",
+    "negative_velocity",
+    "distance_road_edge_left",
+    "distance_road_edge_right",
+    "lidar_1",
+    "lidar_2",
+    "lidar_3",
+    "lidar_4",
+    "lidar_5",
+    "lidar_6",
+    "lidar_7",
+    "lidar_8",
+    "lidar_9",
+    "lidar_10",
+    "lidar_11",
+    "lidar_12",
+    "lidar_13",
+    "lidar_14",
+    "lidar_15",
+    "lidar_16",
+    "lidar_17",
+    "lidar_18",
+    "lidar_19",
+    "lidar_20",
+    "rangerate_lidar_1",
+    "rangerate_lidar_2",
+    "rangerate_lidar_3",
+    "rangerate_lidar_4",
+    "rangerate_lidar_5",
+    "rangerate_lidar_6",
+    "rangerate_lidar_7",
+    "rangerate_lidar_8",
+    "rangerate_lidar_9",
+    "rangerate_lidar_10",
+    "rangerate_lidar_11",
+    "rangerate_lidar_12",
+    "rangerate_lidar_13",
+    "rangerate_lidar_14",
+    "rangerate_lidar_15",
+    "rangerate_lidar_16",
+    "rangerate_lidar_17",
+    "rangerate_lidar_18",
+    "rangerate_lidar_19",
+    "rangerate_lidar_20",
+    "fore_fore_dist",
+    "fore_fore_relative_vel",
+    "fore_fore_accel",
+];
+
+/// Index of a feature by name.
+pub fn feature_index(name: &str) -> Option<usize> {
+    FEATURE_NAMES.iter().position(|n| *n == name)
+}
+
+/// Fixed positions of the features that code reads back by meaning.
+pub mod index {
+    pub const OFFSET: usize = 0;
+    pub const HEADING: usize = 1;
+    pub const SPEED: usize = 2;
+    pub const CURVATURE: usize = 5;
+    pub const ACCEL: usize = 8;
+    pub const TIMEGAP: usize = 14;
+    pub const TIMEGAP_MISSING: usize = 15;
+    pub const TTC: usize = 16;
+    pub const TTC_MISSING: usize = 17;
+    pub const IS_COLLIDING: usize = 18;
+    pub const OUT_OF_LANE: usize = 19;
+    pub const ROAD_EDGE_LEFT: usize = 21;
+    pub const ROAD_EDGE_RIGHT: usize = 22;
+    pub const LIDAR_RANGE: usize = 23;
+    pub const LIDAR_RANGE_RATE: usize = 43;
+    pub const FORE_FORE: usize = 63;
+}
+
+/// Censor values of the reference extractor.
+pub const TIME_CENSOR: f64 = 30.0;
+pub const FORE_FORE_CENSOR: f64 = 100.0;
+/// How far ahead along the lanes the leader is searched.
+pub const LEADER_RANGE: f64 = 100.0;
+/// A lane-marker distance below this is "out of lane" (feature 20).
+pub const OUT_OF_LANE_MARKER: f64 = -1.0;
+/// Event thresholds (the paper's RAIL definitions).
+pub const OFF_ROAD_EDGE: f64 = -0.1;
+pub const HARD_BRAKE: f64 = -3.0;
+/// Road-edge distances given to a vehicle that no lane carries.
+const OFF_NETWORK_EDGE: f64 = -10.0;
+
+/// What happened to a vehicle in a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+pub struct Events {
+    /// Its box overlaps another vehicle's, or SUMO reported it in a collision.
+    pub collision: bool,
+    /// Its centre is more than 0.1 m beyond a road edge (or no lane carries it).
+    pub off_road: bool,
+    /// Its acceleration is at or below -3 m/s^2.
+    pub hard_brake: bool,
+    /// It left the network (set by the environment).
+    pub left_network: bool,
+}
+
+/// The observation of one vehicle plus what controllers and events need.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    pub features: [f64; FEATURE_COUNT],
+    pub events: Events,
+    /// The vehicle ahead: bumper gap and its speed.
+    pub leader: Option<(f64, f64)>,
+    /// Speed limit of the lane the vehicle is on.
+    pub lane_speed_limit: Option<f64>,
+}
+
+/// Observations of the vehicles at `egos` (scene indices), in parallel.
+pub fn observe_all(scene: &Scene, road: &RoadNetwork, kinematics: &[Kinematics], egos: &[usize]) -> Vec<Observation> {
+    egos.par_iter()
+        .map_init(Vec::new, |scratch, &ego| observe(scene, road, kinematics, ego, scratch))
+        .collect()
+}
+
+/// The observation of scene vehicle `ego`. `scratch` is reused between calls.
+pub fn observe(scene: &Scene, road: &RoadNetwork, kinematics: &[Kinematics], ego: usize, scratch: &mut Vec<usize>) -> Observation {
+    let me = &scene.vehicles()[ego];
+    let s = &me.state;
+    let kin = kinematics[ego];
+    let mut f = [0.0; FEATURE_COUNT];
+
+    // 1-8 and 20-23: lane-relative pose
+    let (clearance, lane_speed_limit) = match me.position {
+        Some(pos) => {
+            f[index::OFFSET] = pos.frenet.offset;
+            f[index::HEADING] = pos.frenet.heading;
+            f[index::CURVATURE] = pos.frenet.curvature;
+            (Some(road.clearance(&pos)), Some(road.lane(pos.lane).max_speed))
+        }
+        None => (None, None),
+    };
+    f[index::SPEED] = s.speed;
+    f[3] = s.length;
+    f[4] = s.width;
+    let (ml, mr, rl, rr) = clearance
+        .map(|c| (c.marker_left, c.marker_right, c.road_left, c.road_right))
+        .unwrap_or((OFF_NETWORK_EDGE, OFF_NETWORK_EDGE, OFF_NETWORK_EDGE, OFF_NETWORK_EDGE));
+    f[6] = ml;
+    f[7] = mr;
+
+    // 9-14: motion
+    f[index::ACCEL] = kin.accel;
+    f[9] = kin.jerk;
+    f[10] = kin.turn_rate;
+    f[11] = kin.angular_rate;
+    f[12] = kin.frenet_turn_rate;
+    f[13] = kin.frenet_angular_rate;
+
+    // 15-18: time gap and time to collision with the leader
+    let leader = scene.leader(road, ego, LEADER_RANGE);
+    let (timegap, ttc) = match leader {
+        Some(l) => time_gap_and_ttc(s, &scene.vehicles()[l.index].state, &l),
+        None => (None, None),
+    };
+    set_censored(&mut f, index::TIMEGAP, timegap, TIME_CENSOR);
+    set_censored(&mut f, index::TTC, ttc, TIME_CENSOR);
+
+    // 19: collision, by exact box overlap (or SUMO's word)
+    scene.near(s.x, s.y, s.radius() + scene.max_radius(), scratch);
+    let overlap = scratch.iter().any(|&i| i != ego && boxes_overlap(s, &scene.vehicles()[i].state));
+    let collision = overlap || s.simulator_collision;
+    f[index::IS_COLLIDING] = flag(collision);
+    f[index::OUT_OF_LANE] = flag(ml < OUT_OF_LANE_MARKER || mr < OUT_OF_LANE_MARKER);
+    f[20] = flag(s.speed < 0.0);
+    f[index::ROAD_EDGE_LEFT] = rl;
+    f[index::ROAD_EDGE_RIGHT] = rr;
+
+    // 24-63: lidar
+    let reading = lidar::scan(scene, ego, scratch);
+    f[index::LIDAR_RANGE..index::LIDAR_RANGE + BEAMS].copy_from_slice(&reading.range);
+    f[index::LIDAR_RANGE_RATE..index::LIDAR_RANGE_RATE + BEAMS].copy_from_slice(&reading.range_rate);
+
+    // 64-66: the vehicle two ahead
+    let fore_fore = leader.and_then(|l| {
+        let rest = LEADER_RANGE.max(FORE_FORE_CENSOR) - l.distance;
+        scene.leader(road, l.index, rest).map(|ll| (l, ll))
+    });
+    match fore_fore {
+        Some((l, ll)) => {
+            let other = &scene.vehicles()[ll.index].state;
+            let gap = l.distance + ll.distance - 0.5 * (s.length + other.length);
+            f[index::FORE_FORE] = gap.min(FORE_FORE_CENSOR);
+            f[index::FORE_FORE + 1] = other.speed - s.speed;
+            f[index::FORE_FORE + 2] = kinematics[ll.index].accel;
+        }
+        None => f[index::FORE_FORE] = FORE_FORE_CENSOR,
+    }
+
+    let events = Events {
+        collision,
+        off_road: rl.min(rr) < OFF_ROAD_EDGE,
+        hard_brake: kin.accel <= HARD_BRAKE,
+        left_network: false,
+    };
+    let leader = leader.map(|l| (l.gap, scene.vehicles()[l.index].state.speed));
+    Observation { features: f, events, leader, lane_speed_limit }
+}
+
+fn flag(b: bool) -> f64 {
+    if b {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+/// Writes a censored value and its missing flag (the flag is at `i + 1`).
+fn set_censored(f: &mut [f64; FEATURE_COUNT], i: usize, value: Option<f64>, censor: f64) {
+    match value {
+        Some(v) => {
+            f[i] = v.clamp(0.0, censor);
+            f[i + 1] = 0.0;
+        }
+        None => {
+            f[i] = censor;
+            f[i + 1] = 1.0;
+        }
+    }
+}
+
+/// Time gap (gap over own speed) and time to collision (gap over closing
+/// speed), each None when undefined.
+fn time_gap_and_ttc(ego: &VehicleState, leader: &VehicleState, l: &Leader) -> (Option<f64>, Option<f64>) {
+    let gap = l.gap.max(0.0);
+    let timegap = (ego.speed > 0.0).then(|| gap / ego.speed);
+    let closing = ego.speed - leader.speed;
+    let ttc = (closing > 0.0).then(|| gap / closing);
+    (timegap, ttc)
+}
+
+/// Whether two oriented boxes overlap (separating-axis test).
+pub fn boxes_overlap(a: &VehicleState, b: &VehicleState) -> bool {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    if dx * dx + dy * dy > (a.radius() + b.radius()).powi(2) {
+        return false;
+    }
+    let axes = |v: &VehicleState| {
+        let (c, s) = (v.heading.cos(), v.heading.sin());
+        [(c, s, 0.5 * v.length), (-s, c, 0.5 * v.width)]
+    };
+    let (aa, ba) = (axes(a), axes(b));
+    for &(ux, uy, _) in aa.iter().chain(ba.iter()) {
+        let project = |axes: &[(f64, f64, f64); 2]| axes.iter().map(|&(ax, ay, h)| h * (ax * ux + ay * uy).abs()).sum::<f64>();
+        let distance = (dx * ux + dy * uy).abs();
+        if distance > project(&aa) + project(&ba) {
+            return false;
+        }
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::tests::{car, road};
+    use approx::assert_abs_diff_eq;
+
+    #[test]
+    fn names_are_unique_and_in_the_reference_order() {
+        let mut seen = std::collections::HashSet::new();
+        assert!(FEATURE_NAMES.iter().all(|n| seen.insert(*n)));
+        assert_eq!(feature_index("lidar_1"), Some(index::LIDAR_RANGE));
+        assert_eq!(feature_index("rangerate_lidar_1"), Some(index::LIDAR_RANGE_RATE));
+        assert_eq!(feature_index("fore_fore_dist"), Some(index::FORE_FORE));
+        assert_eq!(feature_index("timegap"), Some(index::TIMEGAP));
+        assert_eq!(feature_index("is_colliding"), Some(index::IS_COLLIDING));
+        assert_eq!(feature_index("distance_road_edge_right"), Some(index::ROAD_EDGE_RIGHT));
+    }
+
+    #[test]
+    fn box_overlap_cases() {
+        let a = car(0, 0.0, 0.0, 0.0, 0.0);
+        assert!(boxes_overlap(&a, &car(1, 3.9, 0.0, 0.0, 0.0)));
+        assert!(!boxes_overlap(&a, &car(1, 4.1, 0.0, 0.0, 0.0)));
+        assert!(!boxes_overlap(&a, &car(1, 0.0, 2.1, 0.0, 0.0)));
+        // rotated 45 degrees: corner reaches 2.12 m along x from its centre
+        let r = car(1, 4.0, 0.0, std::f64::consts::FRAC_PI_4, 0.0);
+        assert!(boxes_overlap(&a, &r));
+        let r = car(1, 4.2 + 2.0f64.sqrt() * 1.5, 0.0, std::f64::consts::FRAC_PI_4, 0.0);
+        assert!(!boxes_overlap(&a, &r));
+    }
+
+    #[test]
+    fn observation_of_a_hand_placed_scene() {
+        let road = road();
+        // ego on a_0 at x = 20, 0.3 m left of centre, heading 0.02, 10 m/s;
+        // leader 20 m ahead at 6 m/s; the one ahead of it 30 m further at 7 m/s
+        let mut ego = car(0, 20.0, 0.3, 0.02, 10.0);
+        ego.lane_hint = Some(0);
+        let states = vec![ego, car(1, 40.0, 0.0, 0.0, 6.0), car(2, 70.0, 0.0, 0.0, 7.0)];
+        let scene = Scene::new(0.0, states, &road);
+        let kin = MotionTracker::new(0.1).update(&scene);
+        let o = observe(&scene, &road, &kin, 0, &mut Vec::new());
+        let f = o.features;
+        assert_abs_diff_eq!(f[index::OFFSET], 0.3, epsilon = 1e-12);
+        assert_abs_diff_eq!(f[index::HEADING], 0.02, epsilon = 1e-12);
+        assert_abs_diff_eq!(f[index::SPEED], 10.0);
+        assert_abs_diff_eq!(f[6], 1.75 - 0.3, epsilon = 1e-12);
+        assert_abs_diff_eq!(f[7], 1.75 + 0.3, epsilon = 1e-12);
+        // road edges: the left lane a_1 adds 3.5 m on the left
+        assert_abs_diff_eq!(f[index::ROAD_EDGE_LEFT], 1.45 + 3.5, epsilon = 1e-12);
+        assert_abs_diff_eq!(f[index::ROAD_EDGE_RIGHT], 2.05, epsilon = 1e-12);
+        // gap 16 m, time gap 1.6 s, closing at 4 m/s: TTC 4 s
+        assert_abs_diff_eq!(f[index::TIMEGAP], 1.6, epsilon = 1e-9);
+        assert_eq!(f[index::TIMEGAP_MISSING], 0.0);
+        assert_abs_diff_eq!(f[index::TTC], 4.0, epsilon = 1e-9);
+        assert_eq!(f[index::TTC_MISSING], 0.0);
+        // two ahead: 50 m centre to centre, gap 46 m, 3 m/s slower than ego
+        assert_abs_diff_eq!(f[index::FORE_FORE], 46.0, epsilon = 1e-9);
+        assert_abs_diff_eq!(f[index::FORE_FORE + 1], -3.0, epsilon = 1e-9);
+        assert_eq!(f[index::IS_COLLIDING], 0.0);
+        assert_eq!(o.events, Events::default());
+        assert_eq!(o.leader, Some((16.0, 6.0)));
+
+        // the last car: nobody ahead within 100 m, so both times are missing and censored
+        let o = observe(&scene, &road, &kin, 2, &mut Vec::new());
+        assert_eq!(o.features[index::TIMEGAP], TIME_CENSOR);
+        assert_eq!(o.features[index::TIMEGAP_MISSING], 1.0);
+        assert_eq!(o.features[index::TTC_MISSING], 1.0);
+        assert_eq!(o.features[index::FORE_FORE], FORE_FORE_CENSOR);
+        // the leader drives faster than its follower (car 1 -> car 2): no TTC
+        let o = observe(&scene, &road, &kin, 1, &mut Vec::new());
+        assert_eq!(o.features[index::TTC_MISSING], 1.0);
+        assert_eq!(o.features[index::TIMEGAP_MISSING], 0.0);
+    }
+
+    #[test]
+    fn events_collision_off_road_hard_brake() {
+        let road = road();
+        let mut braking = car(0, 20.0, 0.0, 0.0, 10.0);
+        braking.accel = -3.5;
+        let states = vec![braking, car(1, 23.0, 0.5, 0.0, 10.0), car(2, 60.0, -2.0, 0.0, 10.0)];
+        let scene = Scene::new(0.0, states, &road);
+        let kin = MotionTracker::new(0.1).update(&scene);
+        let all = observe_all(&scene, &road, &kin, &[0, 1, 2]);
+        assert!(all[0].events.collision && all[1].events.collision && !all[2].events.collision);
+        assert!(all[0].events.hard_brake && !all[1].events.hard_brake);
+        assert_eq!(all[0].features[index::IS_COLLIDING], 1.0);
+        // car 2: 2.0 m right of the right lane's centre: 0.25 m beyond the road edge
+        assert!(all[2].events.off_road && !all[0].events.off_road);
+        assert_abs_diff_eq!(all[2].features[index::ROAD_EDGE_RIGHT], -0.25, epsilon = 1e-12);
+        // parallel results equal serial ones
+        let serial: Vec<Observation> = (0..3).map(|i| observe(&scene, &road, &kin, i, &mut Vec::new())).collect();
+        assert_eq!(all, serial);
+    }
+}

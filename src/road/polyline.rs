@@ -1,0 +1,246 @@
+//! A lane centre line as a polyline, and the Frenet projection onto it.
+use nalgebra::Vector2;
+
+use super::{wrap_angle, RoadError};
+
+/// Where a pose lies relative to a lane centre line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrenetPose {
+    /// Distance along the centre line from its start (may be < 0 or > length
+    /// for a pose before the start or past the end).
+    pub s: f64,
+    /// Signed lateral offset, positive to the left of the driving direction.
+    pub offset: f64,
+    /// Pose heading minus lane heading, in (-pi, pi].
+    pub heading: f64,
+    /// Lane curvature at s, 1/m, positive for a left-hand bend.
+    pub curvature: f64,
+    /// Lane heading at s (radians CCW from +x).
+    pub lane_heading: f64,
+}
+
+/// A lane centre line with the per-segment data the projection needs.
+#[derive(Debug, Clone)]
+pub struct Polyline {
+    points: Vec<Vector2<f64>>,
+    /// Arc length at each point.
+    cumulative: Vec<f64>,
+    /// Unit direction and length of each segment.
+    directions: Vec<Vector2<f64>>,
+    lengths: Vec<f64>,
+    /// Tangent heading at each point (the mean of the adjacent segments at interior points).
+    vertex_heading: Vec<f64>,
+    /// Discrete curvature at each point: turn of the segments there over the mean segment length.
+    vertex_curvature: Vec<f64>,
+}
+
+impl Polyline {
+    /// Builds a centre line; consecutive duplicate points are dropped. Needs two distinct points.
+    pub fn new(points: &[[f64; 2]]) -> Result<Polyline, RoadError> {
+        let mut pts: Vec<Vector2<f64>> = Vec::with_capacity(points.len());
+        for p in points {
+            let v = Vector2::new(p[0], p[1]);
+            if !v.x.is_finite() || !v.y.is_finite() {
+                return Err(RoadError::BadShape("a shape point is not finite".into()));
+            }
+            if pts.last().map_or(true, |q: &Vector2<f64>| (v - q).norm() > 1e-9) {
+                pts.push(v);
+            }
+        }
+        if pts.len() < 2 {
+            return Err(RoadError::BadShape("a lane shape needs two distinct points".into()));
+        }
+        let n = pts.len();
+        let mut directions = Vec::with_capacity(n - 1);
+        let mut lengths = Vec::with_capacity(n - 1);
+        let mut cumulative = vec![0.0; n];
+        for i in 0..n - 1 {
+            let d = pts[i + 1] - pts[i];
+            let l = d.norm();
+            directions.push(d / l);
+            lengths.push(l);
+            cumulative[i + 1] = cumulative[i] + l;
+        }
+        let seg_heading: Vec<f64> = directions.iter().map(|d| d.y.atan2(d.x)).collect();
+        let mut vertex_heading = vec![0.0; n];
+        let mut vertex_curvature = vec![0.0; n];
+        vertex_heading[0] = seg_heading[0];
+        vertex_heading[n - 1] = seg_heading[n - 2];
+        for i in 1..n - 1 {
+            let turn = wrap_angle(seg_heading[i] - seg_heading[i - 1]);
+            vertex_heading[i] = wrap_angle(seg_heading[i - 1] + 0.5 * turn);
+            vertex_curvature[i] = turn / (0.5 * (lengths[i - 1] + lengths[i]));
+        }
+        // The ends have no turn of their own: carry the neighbouring value so a
+        // uniformly sampled arc reads the same curvature everywhere.
+        if n > 2 {
+            vertex_curvature[0] = vertex_curvature[1];
+            vertex_curvature[n - 1] = vertex_curvature[n - 2];
+        }
+        Ok(Polyline { points: pts, cumulative, directions, lengths, vertex_heading, vertex_curvature })
+    }
+
+    pub fn length(&self) -> f64 {
+        *self.cumulative.last().expect("a polyline has points")
+    }
+
+    pub fn points(&self) -> &[Vector2<f64>] {
+        &self.points
+    }
+
+    pub fn segment_count(&self) -> usize {
+        self.lengths.len()
+    }
+
+    /// Segment `i` as (start, end).
+    pub fn segment(&self, i: usize) -> (Vector2<f64>, Vector2<f64>) {
+        (self.points[i], self.points[i + 1])
+    }
+
+    /// Projects a pose (x, y, heading) onto the centre line. Poses before the
+    /// start or past the end project onto the extension of the end segments.
+    pub fn project(&self, x: f64, y: f64, heading: f64) -> FrenetPose {
+        let q = Vector2::new(x, y);
+        let last = self.lengths.len() - 1;
+        let mut best = (f64::INFINITY, 0usize, 0.0f64);
+        for (i, (d, &l)) in self.directions.iter().zip(&self.lengths).enumerate() {
+            let rel = q - self.points[i];
+            let mut t = rel.dot(d);
+            if i > 0 {
+                t = t.max(0.0);
+            }
+            if i < last {
+                t = t.min(l);
+            }
+            let dist2 = (rel - d * t).norm_squared();
+            if dist2 < best.0 {
+                best = (dist2, i, t);
+            }
+        }
+        let (_, i, t) = best;
+        let d = self.directions[i];
+        let rel = q - self.points[i];
+        let offset = d.x * rel.y - d.y * rel.x;
+        let frac = (t / self.lengths[i]).clamp(0.0, 1.0);
+        let h0 = self.vertex_heading[i];
+        let lane_heading = wrap_angle(h0 + frac * wrap_angle(self.vertex_heading[i + 1] - h0));
+        let curvature = self.vertex_curvature[i] + frac * (self.vertex_curvature[i + 1] - self.vertex_curvature[i]);
+        FrenetPose { s: self.cumulative[i] + t, offset, heading: wrap_angle(heading - lane_heading), curvature, lane_heading }
+    }
+
+    /// The point and lane heading at arc length s (clamped to the line).
+    pub fn point_at(&self, s: f64) -> (Vector2<f64>, f64) {
+        let s = s.clamp(0.0, self.length());
+        let i = match self.cumulative.binary_search_by(|c| c.partial_cmp(&s).expect("finite")) {
+            Ok(i) => i.min(self.lengths.len() - 1),
+            Err(i) => (i - 1).min(self.lengths.len() - 1),
+        };
+        let t = s - self.cumulative[i];
+        let frac = (t / self.lengths[i]).clamp(0.0, 1.0);
+        let h0 = self.vertex_heading[i];
+        (self.points[i] + self.directions[i] * t, wrap_angle(h0 + frac * wrap_angle(self.vertex_heading[i + 1] - h0)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn straight_lane_projection_is_exact() {
+        let line = Polyline::new(&[[0.0, 0.0], [100.0, 0.0]]).unwrap();
+        let p = line.project(30.0, 1.5, 0.1);
+        assert_abs_diff_eq!(p.s, 30.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(p.offset, 1.5, epsilon = 1e-12);
+        assert_abs_diff_eq!(p.heading, 0.1, epsilon = 1e-12);
+        assert_abs_diff_eq!(p.curvature, 0.0, epsilon = 1e-12);
+        // right of the line is negative; before the start extends the first segment
+        let p = line.project(-5.0, -2.0, 0.0);
+        assert_abs_diff_eq!(p.s, -5.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(p.offset, -2.0, epsilon = 1e-12);
+        let p = line.project(120.0, 0.0, PI);
+        assert_abs_diff_eq!(p.s, 120.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(p.heading.abs(), PI, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn diagonal_lane_heading_and_offset() {
+        let line = Polyline::new(&[[0.0, 0.0], [10.0, 10.0]]).unwrap();
+        // a point 1 m to the left of the 45-degree line, halfway along
+        let h = PI / 4.0;
+        let (x, y) = (5.0 - h.sin(), 5.0 + h.cos());
+        let p = line.project(x, y, h);
+        assert_abs_diff_eq!(p.s, 50f64.sqrt(), epsilon = 1e-9);
+        assert_abs_diff_eq!(p.offset, 1.0, epsilon = 1e-9);
+        assert_abs_diff_eq!(p.heading, 0.0, epsilon = 1e-9);
+        assert_abs_diff_eq!(p.lane_heading, h, epsilon = 1e-9);
+    }
+
+    /// An arc of radius 200 m turning left, sampled every degree.
+    fn arc(radius: f64) -> Polyline {
+        let pts: Vec<[f64; 2]> = (0..=90)
+            .map(|k| {
+                let a = (k as f64).to_radians();
+                [radius * a.sin(), radius * (1.0 - a.cos())]
+            })
+            .collect();
+        Polyline::new(&pts).unwrap()
+    }
+
+    #[test]
+    fn curved_lane_matches_the_circle() {
+        let r = 200.0;
+        let line = arc(r);
+        // centre of the circle is (0, r). A point at angle 30.5 deg, 2 m outside the arc (to the right).
+        let a = 30.5f64.to_radians();
+        let rr = r + 2.0;
+        let (x, y) = (rr * a.sin(), r - rr * a.cos());
+        let tangent = a; // heading of the lane at that angle
+        let p = line.project(x, y, tangent + 0.05);
+        // chord effects: a 1-degree chord at 200 m deviates by r*(1-cos(0.5 deg)) = 7.6 mm
+        assert_abs_diff_eq!(p.offset, -2.0, epsilon = 0.01);
+        // arc length of the polyline is slightly shorter than r*a; compare with the chord sum
+        let chord_len = 2.0 * r * (0.5f64.to_radians()).sin();
+        assert_abs_diff_eq!(p.s, 30.5 * chord_len, epsilon = 0.05);
+        assert_abs_diff_eq!(p.heading, 0.05, epsilon = 1e-3);
+        assert_abs_diff_eq!(p.curvature, 1.0 / r, epsilon = 1e-5);
+        assert_abs_diff_eq!(p.lane_heading, tangent, epsilon = 1e-3);
+        // a point inside the bend is to the left
+        let rr = r - 1.0;
+        let p = line.project(rr * a.sin(), r - rr * a.cos(), tangent);
+        assert_abs_diff_eq!(p.offset, 1.0, epsilon = 0.01);
+    }
+
+    #[test]
+    fn right_hand_bend_has_negative_curvature() {
+        let pts: Vec<[f64; 2]> = (0..=45)
+            .map(|k| {
+                let a = (k as f64).to_radians();
+                [100.0 * a.sin(), -100.0 * (1.0 - a.cos())]
+            })
+            .collect();
+        let line = Polyline::new(&pts).unwrap();
+        let p = line.project(40.0, -8.0, 0.0);
+        assert_abs_diff_eq!(p.curvature, -0.01, epsilon = 1e-5);
+    }
+
+    #[test]
+    fn point_at_walks_the_line() {
+        let line = Polyline::new(&[[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]]).unwrap();
+        let (p, h) = line.point_at(15.0);
+        assert_abs_diff_eq!(p.x, 10.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(p.y, 5.0, epsilon = 1e-12);
+        // the tangent turns smoothly between the vertex tangents (45 deg at the corner, 90 at the end)
+        assert_abs_diff_eq!(h, 3.0 * PI / 8.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(line.length(), 20.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn degenerate_shapes_are_refused() {
+        assert!(Polyline::new(&[[1.0, 1.0]]).is_err());
+        assert!(Polyline::new(&[[1.0, 1.0], [1.0, 1.0]]).is_err());
+        assert!(Polyline::new(&[[0.0, 0.0], [f64::NAN, 1.0]]).is_err());
+    }
+}

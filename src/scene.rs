@@ -1,0 +1,310 @@
+//! A snapshot of every vehicle at one instant, located on the road, with the
+//! indices feature extraction needs: a uniform grid for "who is near" and the
+//! vehicles of each lane sorted along it for "who is ahead". Pure data: built
+//! from plain vehicle states, no SUMO calls.
+use rayon::prelude::*;
+
+use crate::road::{LaneIndex, LanePosition, RoadNetwork};
+
+/// A vehicle's identity within one simulation (the SUMO handle's number).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct VehicleKey(pub i32);
+
+/// A vehicle's state as the scene receives it (centre pose, SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VehicleState {
+    pub key: VehicleKey,
+    pub x: f64,
+    pub y: f64,
+    /// Radians counter-clockwise from +x.
+    pub heading: f64,
+    pub speed: f64,
+    pub accel: f64,
+    pub length: f64,
+    pub width: f64,
+    /// The lane the simulator puts the vehicle on, a hint for locating it.
+    pub lane_hint: Option<LaneIndex>,
+    /// Reported in collision by the simulator itself this step.
+    pub simulator_collision: bool,
+}
+
+impl VehicleState {
+    /// Half the diagonal of the bounding box: the radius of its bounding circle.
+    pub fn radius(&self) -> f64 {
+        0.5 * self.length.hypot(self.width)
+    }
+}
+
+/// One vehicle in the scene: its state and where it is on the road.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SceneVehicle {
+    pub state: VehicleState,
+    pub position: Option<LanePosition>,
+}
+
+/// The vehicle ahead of another along its lanes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Leader {
+    pub index: usize,
+    /// Centre-to-centre distance along the lanes.
+    pub distance: f64,
+    /// Bumper-to-bumper gap (distance minus the two half lengths).
+    pub gap: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct Scene {
+    pub time: f64,
+    vehicles: Vec<SceneVehicle>,
+    grid: VehicleGrid,
+    /// (lane, s, vehicle index) for every located vehicle, sorted by lane then s.
+    along_lane: Vec<(LaneIndex, f64, usize)>,
+    max_radius: f64,
+}
+
+impl Scene {
+    /// Locates every vehicle on the road and builds the indices.
+    pub fn new(time: f64, states: Vec<VehicleState>, road: &RoadNetwork) -> Scene {
+        let vehicles: Vec<SceneVehicle> = states
+            .into_par_iter()
+            .map(|s| SceneVehicle { position: road.locate(s.x, s.y, s.heading, s.lane_hint), state: s })
+            .collect();
+        let mut along_lane: Vec<(LaneIndex, f64, usize)> =
+            vehicles.iter().enumerate().filter_map(|(i, v)| v.position.map(|p| (p.lane, p.frenet.s, i))).collect();
+        along_lane.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
+        let max_radius = vehicles.iter().map(|v| v.state.radius()).fold(0.0, f64::max);
+        let grid = VehicleGrid::new(&vehicles);
+        Scene { time, vehicles, grid, along_lane, max_radius }
+    }
+
+    pub fn vehicles(&self) -> &[SceneVehicle] {
+        &self.vehicles
+    }
+
+    pub fn len(&self) -> usize {
+        self.vehicles.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.vehicles.is_empty()
+    }
+
+    /// The largest bounding-circle radius of any vehicle in the scene.
+    pub fn max_radius(&self) -> f64 {
+        self.max_radius
+    }
+
+    /// Indices of the vehicles whose centre lies within `radius` of (x, y)
+    /// (a superset is fine for callers: they test exactly). Cost depends on
+    /// the local density, not on the size of the network.
+    pub fn near(&self, x: f64, y: f64, radius: f64, out: &mut Vec<usize>) {
+        out.clear();
+        self.grid.query(x, y, radius, &self.vehicles, out);
+    }
+
+    /// The first vehicle ahead of `ego` along its lane and the lanes that follow
+    /// it (every branch at a fork; the nearest wins), up to `max_distance`.
+    pub fn leader(&self, road: &RoadNetwork, ego: usize, max_distance: f64) -> Option<Leader> {
+        let pos = self.vehicles[ego].position?;
+        let found = self.first_ahead(road, pos.lane, pos.frenet.s, pos.frenet.s, ego, 0.0, max_distance, 0)?;
+        let (index, distance) = found;
+        let gap = distance - 0.5 * (self.vehicles[ego].state.length + self.vehicles[index].state.length);
+        Some(Leader { index, distance, gap })
+    }
+
+    /// Search along `lane` for the first vehicle other than `ego` past arc
+    /// length `from`; `base` is the lane arc length that counts as distance
+    /// `travelled` (the distance already covered on earlier lanes).
+    #[allow(clippy::too_many_arguments)]
+    fn first_ahead(
+        &self,
+        road: &RoadNetwork,
+        lane: LaneIndex,
+        from: f64,
+        base: f64,
+        ego: usize,
+        travelled: f64,
+        max_distance: f64,
+        depth: usize,
+    ) -> Option<(usize, f64)> {
+        let start = self.along_lane.partition_point(|e| e.0 < lane || (e.0 == lane && e.1 < from));
+        for &(l, sv, i) in &self.along_lane[start..] {
+            if l != lane {
+                break;
+            }
+            if i == ego {
+                continue;
+            }
+            let d = travelled + sv - base;
+            return (d <= max_distance).then_some((i, d));
+        }
+        let lane_ref = road.lane(lane);
+        let next_travelled = travelled + (lane_ref.centre.length() - base).max(0.0);
+        // Depth bound: junction lanes can form cycles in odd networks.
+        if next_travelled > max_distance || depth > 16 {
+            return None;
+        }
+        lane_ref
+            .successors
+            .iter()
+            .filter_map(|&n| self.first_ahead(road, n, f64::NEG_INFINITY, 0.0, ego, next_travelled, max_distance, depth + 1))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+}
+
+/// Uniform grid over vehicle centres, rebuilt for every scene (counting sort).
+#[derive(Debug, Clone, Default)]
+struct VehicleGrid {
+    origin: (f64, f64),
+    cols: usize,
+    rows: usize,
+    /// cell_start[c]..cell_start[c + 1] indexes `items` for cell c.
+    cell_start: Vec<usize>,
+    items: Vec<usize>,
+}
+
+impl VehicleGrid {
+    const CELL: f64 = 20.0;
+
+    fn new(vehicles: &[SceneVehicle]) -> VehicleGrid {
+        if vehicles.is_empty() {
+            return VehicleGrid::default();
+        }
+        let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for v in vehicles {
+            x0 = x0.min(v.state.x);
+            y0 = y0.min(v.state.y);
+            x1 = x1.max(v.state.x);
+            y1 = y1.max(v.state.y);
+        }
+        let cols = ((x1 - x0) / Self::CELL).floor() as usize + 1;
+        let rows = ((y1 - y0) / Self::CELL).floor() as usize + 1;
+        let mut grid = VehicleGrid { origin: (x0, y0), cols, rows, cell_start: vec![0; cols * rows + 1], items: vec![0; vehicles.len()] };
+        let cells: Vec<usize> = vehicles.iter().map(|v| grid.cell(v.state.x, v.state.y)).collect();
+        for &c in &cells {
+            grid.cell_start[c + 1] += 1;
+        }
+        for c in 0..cols * rows {
+            grid.cell_start[c + 1] += grid.cell_start[c];
+        }
+        let mut fill = grid.cell_start.clone();
+        for (i, &c) in cells.iter().enumerate() {
+            grid.items[fill[c]] = i;
+            fill[c] += 1;
+        }
+        grid
+    }
+
+    fn cell(&self, x: f64, y: f64) -> usize {
+        let cx = (((x - self.origin.0) / Self::CELL).floor().max(0.0) as usize).min(self.cols - 1);
+        let cy = (((y - self.origin.1) / Self::CELL).floor().max(0.0) as usize).min(self.rows - 1);
+        cy * self.cols + cx
+    }
+
+    fn query(&self, x: f64, y: f64, radius: f64, vehicles: &[SceneVehicle], out: &mut Vec<usize>) {
+        if self.cols == 0 {
+            return;
+        }
+        let span = |v: f64, o: f64, n: usize| -> Option<(usize, usize)> {
+            let lo = ((v - radius - o) / Self::CELL).floor();
+            let hi = ((v + radius - o) / Self::CELL).floor();
+            if hi < 0.0 || lo > (n - 1) as f64 {
+                return None;
+            }
+            Some((lo.max(0.0) as usize, (hi as usize).min(n - 1)))
+        };
+        let (Some((cx0, cx1)), Some((cy0, cy1))) = (span(x, self.origin.0, self.cols), span(y, self.origin.1, self.rows)) else {
+            return;
+        };
+        let r2 = radius * radius;
+        for cy in cy0..=cy1 {
+            for cx in cx0..=cx1 {
+                let c = cy * self.cols + cx;
+                for &i in &self.items[self.cell_start[c]..self.cell_start[c + 1]] {
+                    let s = &vehicles[i].state;
+                    if (s.x - x).powi(2) + (s.y - y).powi(2) <= r2 {
+                        out.push(i);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::road::LaneSpec;
+
+    pub fn car(key: i32, x: f64, y: f64, heading: f64, speed: f64) -> VehicleState {
+        VehicleState {
+            key: VehicleKey(key),
+            x,
+            y,
+            heading,
+            speed,
+            accel: 0.0,
+            length: 4.0,
+            width: 2.0,
+            lane_hint: None,
+            simulator_collision: false,
+        }
+    }
+
+    /// One straight 3.5 m lane from x = 0 to 100 followed by one from 100 to 200,
+    /// and a parallel lane to the left of the first.
+    pub fn road() -> RoadNetwork {
+        let lane = |id: &str, edge: &str, index, y: f64, x0: f64, x1: f64, successors| LaneSpec {
+            id: id.into(),
+            edge: edge.into(),
+            index_in_edge: index,
+            width: 3.5,
+            max_speed: 30.0,
+            internal: false,
+            shape: vec![[x0, y], [x1, y]],
+            successors,
+        };
+        RoadNetwork::new(&[
+            lane("a_0", "a", 0, 0.0, 0.0, 100.0, vec![2]),
+            lane("a_1", "a", 1, 3.5, 0.0, 100.0, vec![]),
+            lane("b_0", "b", 0, 0.0, 100.0, 200.0, vec![]),
+        ])
+        .unwrap()
+    }
+
+    #[test]
+    fn leader_is_found_on_the_same_lane_and_across_lane_ends() {
+        let road = road();
+        let scene = Scene::new(
+            0.0,
+            vec![car(0, 10.0, 0.0, 0.0, 10.0), car(1, 30.0, 0.2, 0.0, 8.0), car(2, 20.0, 3.5, 0.0, 9.0), car(3, 130.0, 0.0, 0.0, 5.0)],
+            &road,
+        );
+        let l = scene.leader(&road, 0, 100.0).unwrap();
+        assert_eq!(l.index, 1);
+        assert!((l.distance - 20.0).abs() < 1e-9);
+        assert!((l.gap - 16.0).abs() < 1e-9);
+        // car 1's leader is on the next lane, 100 m further
+        let l = scene.leader(&road, 1, 150.0).unwrap();
+        assert_eq!(l.index, 3);
+        assert!((l.distance - 100.0).abs() < 1e-9);
+        // beyond the search distance: none
+        assert!(scene.leader(&road, 1, 50.0).is_none());
+        // the left lane has nobody ahead and no successor
+        assert!(scene.leader(&road, 2, 100.0).is_none());
+    }
+
+    #[test]
+    fn near_returns_exactly_the_vehicles_within_the_radius() {
+        let road = road();
+        let states: Vec<VehicleState> = (0..50).map(|i| car(i, 4.0 * i as f64, if i % 2 == 0 { 0.0 } else { 3.5 }, 0.0, 10.0)).collect();
+        let scene = Scene::new(0.0, states.clone(), &road);
+        let mut out = Vec::new();
+        scene.near(100.0, 0.0, 30.0, &mut out);
+        out.sort();
+        let brute: Vec<usize> =
+            states.iter().enumerate().filter(|(_, s)| (s.x - 100.0).hypot(s.y) <= 30.0).map(|(i, _)| i).collect();
+        assert_eq!(out, brute);
+        assert!(!out.is_empty());
+    }
+}
