@@ -9,7 +9,9 @@
 //! - [`control`]: controllers (the rule-based IDM baseline; learned policies later);
 //! - [`cli`]: the `sumo-gail` command line (run, bench).
 pub mod angle;
+pub mod control;
 pub mod dynamics;
+pub mod env;
 pub mod features;
 pub mod ffi;
 pub mod road;

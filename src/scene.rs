@@ -35,6 +35,39 @@ impl VehicleState {
     }
 }
 
+/// A vehicle's oriented bounding box and velocity with the trigonometry done
+/// once per scene (lidar and collision tests read it many times).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Footprint {
+    pub x: f64,
+    pub y: f64,
+    pub cos: f64,
+    pub sin: f64,
+    pub half_length: f64,
+    pub half_width: f64,
+    /// Radius of the bounding circle.
+    pub radius: f64,
+    pub vx: f64,
+    pub vy: f64,
+}
+
+impl Footprint {
+    pub fn of(s: &VehicleState) -> Footprint {
+        let (sin, cos) = s.heading.sin_cos();
+        Footprint {
+            x: s.x,
+            y: s.y,
+            cos,
+            sin,
+            half_length: 0.5 * s.length,
+            half_width: 0.5 * s.width,
+            radius: s.radius(),
+            vx: s.speed * cos,
+            vy: s.speed * sin,
+        }
+    }
+}
+
 /// One vehicle in the scene: its state and where it is on the road.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SceneVehicle {
@@ -56,6 +89,7 @@ pub struct Leader {
 pub struct Scene {
     pub time: f64,
     vehicles: Vec<SceneVehicle>,
+    footprints: Vec<Footprint>,
     grid: VehicleGrid,
     /// (lane, s, vehicle index) for every located vehicle, sorted by lane then s.
     along_lane: Vec<(LaneIndex, f64, usize)>,
@@ -72,13 +106,19 @@ impl Scene {
         let mut along_lane: Vec<(LaneIndex, f64, usize)> =
             vehicles.iter().enumerate().filter_map(|(i, v)| v.position.map(|p| (p.lane, p.frenet.s, i))).collect();
         along_lane.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
-        let max_radius = vehicles.iter().map(|v| v.state.radius()).fold(0.0, f64::max);
+        let footprints: Vec<Footprint> = vehicles.iter().map(|v| Footprint::of(&v.state)).collect();
+        let max_radius = footprints.iter().map(|f| f.radius).fold(0.0, f64::max);
         let grid = VehicleGrid::new(&vehicles);
-        Scene { time, vehicles, grid, along_lane, max_radius }
+        Scene { time, vehicles, footprints, grid, along_lane, max_radius }
     }
 
     pub fn vehicles(&self) -> &[SceneVehicle] {
         &self.vehicles
+    }
+
+    /// Bounding boxes, in vehicle order.
+    pub fn footprints(&self) -> &[Footprint] {
+        &self.footprints
     }
 
     pub fn len(&self) -> usize {
@@ -259,6 +299,7 @@ pub(crate) mod tests {
             edge: edge.into(),
             index_in_edge: index,
             width: 3.5,
+            length: (x1 - x0).abs(),
             max_speed: 30.0,
             internal: false,
             shape: vec![[x0, y], [x1, y]],

@@ -4,7 +4,7 @@
 //! it moves away).
 use std::f64::consts::PI;
 
-use crate::scene::{Scene, VehicleState};
+use crate::scene::{Footprint, Scene};
 
 pub const BEAMS: usize = 20;
 pub const MAX_RANGE: f64 = 50.0;
@@ -15,6 +15,9 @@ pub const MAX_RANGE: f64 = 50.0;
 pub struct LidarReading {
     pub range: [f64; BEAMS],
     pub range_rate: [f64; BEAMS],
+    /// Whether another vehicle's box overlaps the ego's (found on the way:
+    /// the scan visits every neighbour anyway).
+    pub overlap: bool,
 }
 
 /// Angle of beam `b` (0-based: b = k - 1) relative to the heading.
@@ -22,18 +25,16 @@ pub fn beam_angle(b: usize) -> f64 {
     2.0 * PI * (b + 1) as f64 / BEAMS as f64
 }
 
-/// Distance along the ray (origin, unit direction) to the oriented box of `v`,
-/// or None if the ray misses it. A ray starting inside the box hits at 0.
-pub fn ray_box_distance(ox: f64, oy: f64, dx: f64, dy: f64, v: &VehicleState) -> Option<f64> {
-    let (c, s) = (v.heading.cos(), v.heading.sin());
+/// Distance along the ray (origin, unit direction) to the box `f`, or None if
+/// the ray misses it. A ray starting inside the box hits at 0.
+pub fn ray_box_distance(ox: f64, oy: f64, dx: f64, dy: f64, f: &Footprint) -> Option<f64> {
     // Ray in the box frame (box axis-aligned, centred at the origin).
-    let (rx, ry) = (ox - v.x, oy - v.y);
-    let (px, py) = (rx * c + ry * s, -rx * s + ry * c);
-    let (ux, uy) = (dx * c + dy * s, -dx * s + dy * c);
-    let (hl, hw) = (0.5 * v.length, 0.5 * v.width);
+    let (rx, ry) = (ox - f.x, oy - f.y);
+    let (px, py) = (rx * f.cos + ry * f.sin, -rx * f.sin + ry * f.cos);
+    let (ux, uy) = (dx * f.cos + dy * f.sin, -dx * f.sin + dy * f.cos);
     let mut t0 = 0.0f64;
     let mut t1 = f64::INFINITY;
-    for (p, u, h) in [(px, ux, hl), (py, uy, hw)] {
+    for (p, u, h) in [(px, ux, f.half_length), (py, uy, f.half_width)] {
         if u.abs() < 1e-12 {
             if p.abs() > h {
                 return None;
@@ -54,46 +55,87 @@ pub fn ray_box_distance(ox: f64, oy: f64, dx: f64, dy: f64, v: &VehicleState) ->
 
 /// Scans around vehicle `ego` of the scene. `scratch` is reused between calls.
 pub fn scan(scene: &Scene, ego: usize, scratch: &mut Vec<usize>) -> LidarReading {
-    let mut reading = LidarReading { range: [MAX_RANGE; BEAMS], range_rate: [0.0; BEAMS] };
-    let e = &scene.vehicles()[ego].state;
+    let mut reading = LidarReading { range: [MAX_RANGE; BEAMS], range_rate: [0.0; BEAMS], overlap: false };
+    let footprints = scene.footprints();
+    let e = &footprints[ego];
     scene.near(e.x, e.y, MAX_RANGE + scene.max_radius(), scratch);
-    let (evx, evy) = (e.speed * e.heading.cos(), e.speed * e.heading.sin());
     let step = 2.0 * PI / BEAMS as f64;
+    // Beam directions in the world frame, by rotating the fixed beam angles.
+    let beams: [(f64, f64); BEAMS] = std::array::from_fn(|b| {
+        let (s, c) = beam_angle(b).sin_cos();
+        (e.cos * c - e.sin * s, e.sin * c + e.cos * s)
+    });
     for &i in scratch.iter() {
         if i == ego {
             continue;
         }
-        let o = &scene.vehicles()[i].state;
+        let o = &footprints[i];
         let (rx, ry) = (o.x - e.x, o.y - e.y);
-        let dist = rx.hypot(ry);
-        let radius = o.radius();
-        if dist - radius > MAX_RANGE {
+        let dist = (rx * rx + ry * ry).sqrt();
+        if dist - o.radius > MAX_RANGE {
             continue;
         }
+        if !reading.overlap && dist <= e.radius + o.radius && boxes_overlap(e, o) {
+            reading.overlap = true;
+        }
         // Only the beams inside the angular span of the other box's bounding
-        // circle can hit it; test those exactly.
-        let (first, last) = if dist <= radius {
+        // circle can hit it; test those exactly. The span is over-estimated
+        // (asin(x) <= x * pi / 2, plus the error of the fast atan2).
+        let (first, last) = if dist <= o.radius {
             (0, BEAMS as i64 - 1)
         } else {
-            let centre = crate::angle::wrap_angle(ry.atan2(rx) - e.heading);
-            let half = (radius / dist).asin();
+            let (lx, ly) = (rx * e.cos + ry * e.sin, -rx * e.sin + ry * e.cos);
+            let centre = fast_atan2(ly, lx);
+            let half = (o.radius / dist) * (0.5 * PI) + 0.01;
             // beam b has angle (b + 1) * step
             (((centre - half) / step).ceil() as i64 - 1, ((centre + half) / step).floor() as i64 - 1)
         };
-        let (ovx, ovy) = (o.speed * o.heading.cos(), o.speed * o.heading.sin());
         for b in first..=last {
             let b = b.rem_euclid(BEAMS as i64) as usize;
-            let angle = e.heading + beam_angle(b);
-            let (dx, dy) = (angle.cos(), angle.sin());
+            let (dx, dy) = beams[b];
             if let Some(t) = ray_box_distance(e.x, e.y, dx, dy, o) {
                 if t < reading.range[b] {
                     reading.range[b] = t;
-                    reading.range_rate[b] = (ovx - evx) * dx + (ovy - evy) * dy;
+                    reading.range_rate[b] = (o.vx - e.vx) * dx + (o.vy - e.vy) * dy;
                 }
             }
         }
     }
     reading
+}
+
+/// atan2 within 0.005 rad, several times cheaper than the libm one; the lidar
+/// only needs it to pick candidate beams.
+fn fast_atan2(y: f64, x: f64) -> f64 {
+    let (ax, ay) = (x.abs(), y.abs());
+    if ax == 0.0 && ay == 0.0 {
+        return 0.0;
+    }
+    let (z, swapped) = if ay > ax { (ax / ay, true) } else { (ay / ax, false) };
+    let mut a = z * (0.25 * PI + 0.273 * (1.0 - z));
+    if swapped {
+        a = 0.5 * PI - a;
+    }
+    if x < 0.0 {
+        a = PI - a;
+    }
+    if y < 0.0 {
+        -a
+    } else {
+        a
+    }
+}
+
+/// Whether two oriented boxes overlap (separating-axis test).
+pub fn boxes_overlap(a: &Footprint, b: &Footprint) -> bool {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    if dx * dx + dy * dy > (a.radius + b.radius).powi(2) {
+        return false;
+    }
+    let axes = |f: &Footprint| [(f.cos, f.sin, f.half_length), (-f.sin, f.cos, f.half_width)];
+    let (aa, ba) = (axes(a), axes(b));
+    let extent = |axes: &[(f64, f64, f64); 2], ux: f64, uy: f64| axes.iter().map(|&(ax, ay, h)| h * (ax * ux + ay * uy).abs()).sum::<f64>();
+    aa.iter().chain(ba.iter()).all(|&(ux, uy, _)| (dx * ux + dy * uy).abs() <= extent(&aa, ux, uy) + extent(&ba, ux, uy))
 }
 
 #[cfg(test)]
@@ -103,8 +145,29 @@ mod tests {
     use approx::assert_abs_diff_eq;
 
     #[test]
+    fn fast_atan2_is_close_everywhere() {
+        for k in 0..3600 {
+            let a = (k as f64 / 10.0 - 180.0).to_radians();
+            let (y, x) = (3.0 * a.sin(), 3.0 * a.cos());
+            assert!((fast_atan2(y, x) - y.atan2(x)).abs() < 0.005, "{a}");
+        }
+    }
+
+    #[test]
+    fn box_overlap_cases() {
+        let f = |x, y, h| Footprint::of(&car(1, x, y, h, 0.0));
+        let a = f(0.0, 0.0, 0.0);
+        assert!(boxes_overlap(&a, &f(3.9, 0.0, 0.0)));
+        assert!(!boxes_overlap(&a, &f(4.1, 0.0, 0.0)));
+        assert!(!boxes_overlap(&a, &f(0.0, 2.1, 0.0)));
+        // rotated 45 degrees: its corner reaches 2.12 m along x from its centre
+        assert!(boxes_overlap(&a, &f(4.0, 0.0, std::f64::consts::FRAC_PI_4)));
+        assert!(!boxes_overlap(&a, &f(4.2 + 2.0f64.sqrt() * 1.5, 0.0, std::f64::consts::FRAC_PI_4)));
+    }
+
+    #[test]
     fn ray_hits_an_axis_aligned_box() {
-        let v = car(1, 10.0, 0.0, 0.0, 0.0); // 4 x 2 box centred at (10, 0)
+        let v = Footprint::of(&car(1, 10.0, 0.0, 0.0, 0.0)); // 4 x 2 box centred at (10, 0)
         assert_abs_diff_eq!(ray_box_distance(0.0, 0.0, 1.0, 0.0, &v).unwrap(), 8.0, epsilon = 1e-12);
         assert!(ray_box_distance(0.0, 0.0, -1.0, 0.0, &v).is_none());
         assert!(ray_box_distance(0.0, 2.0, 1.0, 0.0, &v).is_none());
@@ -115,7 +178,7 @@ mod tests {
     #[test]
     fn ray_hits_a_rotated_box() {
         // box rotated 90 degrees: 2 m along x, 4 m along y
-        let v = car(1, 10.0, 0.0, std::f64::consts::FRAC_PI_2, 0.0);
+        let v = Footprint::of(&car(1, 10.0, 0.0, std::f64::consts::FRAC_PI_2, 0.0));
         assert_abs_diff_eq!(ray_box_distance(0.0, 0.0, 1.0, 0.0, &v).unwrap(), 9.0, epsilon = 1e-12);
         assert!(ray_box_distance(0.0, 2.5, 1.0, 0.0, &v).is_none());
         assert_abs_diff_eq!(ray_box_distance(0.0, 1.9, 1.0, 0.0, &v).unwrap(), 9.0, epsilon = 1e-12);
@@ -168,7 +231,7 @@ mod tests {
             let a = e.heading + beam_angle(b);
             let best = states[1..]
                 .iter()
-                .filter_map(|o| ray_box_distance(e.x, e.y, a.cos(), a.sin(), o))
+                .filter_map(|o| ray_box_distance(e.x, e.y, a.cos(), a.sin(), &Footprint::of(o)))
                 .fold(MAX_RANGE, f64::min);
             assert_abs_diff_eq!(r.range[b], best, epsilon = 1e-9);
         }

@@ -18,7 +18,7 @@ use rayon::prelude::*;
 pub mod lidar;
 pub mod motion;
 
-pub use lidar::{LidarReading, BEAMS, MAX_RANGE};
+pub use lidar::{boxes_overlap, LidarReading, BEAMS, MAX_RANGE};
 pub use motion::{Kinematics, MotionTracker};
 
 use crate::road::RoadNetwork;
@@ -211,20 +211,18 @@ pub fn observe(scene: &Scene, road: &RoadNetwork, kinematics: &[Kinematics], ego
     set_censored(&mut f, index::TIMEGAP, timegap, TIME_CENSOR);
     set_censored(&mut f, index::TTC, ttc, TIME_CENSOR);
 
+    // 24-63: lidar; the same pass finds overlapping boxes
+    let reading = lidar::scan(scene, ego, scratch);
+    f[index::LIDAR_RANGE..index::LIDAR_RANGE + BEAMS].copy_from_slice(&reading.range);
+    f[index::LIDAR_RANGE_RATE..index::LIDAR_RANGE_RATE + BEAMS].copy_from_slice(&reading.range_rate);
+
     // 19: collision, by exact box overlap (or SUMO's word)
-    scene.near(s.x, s.y, s.radius() + scene.max_radius(), scratch);
-    let overlap = scratch.iter().any(|&i| i != ego && boxes_overlap(s, &scene.vehicles()[i].state));
-    let collision = overlap || s.simulator_collision;
+    let collision = reading.overlap || s.simulator_collision;
     f[index::IS_COLLIDING] = flag(collision);
     f[index::OUT_OF_LANE] = flag(ml < OUT_OF_LANE_MARKER || mr < OUT_OF_LANE_MARKER);
     f[20] = flag(s.speed < 0.0);
     f[index::ROAD_EDGE_LEFT] = rl;
     f[index::ROAD_EDGE_RIGHT] = rr;
-
-    // 24-63: lidar
-    let reading = lidar::scan(scene, ego, scratch);
-    f[index::LIDAR_RANGE..index::LIDAR_RANGE + BEAMS].copy_from_slice(&reading.range);
-    f[index::LIDAR_RANGE_RATE..index::LIDAR_RANGE_RATE + BEAMS].copy_from_slice(&reading.range_rate);
 
     // 64-66: the vehicle two ahead
     let fore_fore = leader.and_then(|l| {
@@ -284,27 +282,6 @@ fn time_gap_and_ttc(ego: &VehicleState, leader: &VehicleState, l: &Leader) -> (O
     (timegap, ttc)
 }
 
-/// Whether two oriented boxes overlap (separating-axis test).
-pub fn boxes_overlap(a: &VehicleState, b: &VehicleState) -> bool {
-    let (dx, dy) = (b.x - a.x, b.y - a.y);
-    if dx * dx + dy * dy > (a.radius() + b.radius()).powi(2) {
-        return false;
-    }
-    let axes = |v: &VehicleState| {
-        let (c, s) = (v.heading.cos(), v.heading.sin());
-        [(c, s, 0.5 * v.length), (-s, c, 0.5 * v.width)]
-    };
-    let (aa, ba) = (axes(a), axes(b));
-    for &(ux, uy, _) in aa.iter().chain(ba.iter()) {
-        let project = |axes: &[(f64, f64, f64); 2]| axes.iter().map(|&(ax, ay, h)| h * (ax * ux + ay * uy).abs()).sum::<f64>();
-        let distance = (dx * ux + dy * uy).abs();
-        if distance > project(&aa) + project(&ba) {
-            return false;
-        }
-    }
-    true
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -321,19 +298,6 @@ mod tests {
         assert_eq!(feature_index("timegap"), Some(index::TIMEGAP));
         assert_eq!(feature_index("is_colliding"), Some(index::IS_COLLIDING));
         assert_eq!(feature_index("distance_road_edge_right"), Some(index::ROAD_EDGE_RIGHT));
-    }
-
-    #[test]
-    fn box_overlap_cases() {
-        let a = car(0, 0.0, 0.0, 0.0, 0.0);
-        assert!(boxes_overlap(&a, &car(1, 3.9, 0.0, 0.0, 0.0)));
-        assert!(!boxes_overlap(&a, &car(1, 4.1, 0.0, 0.0, 0.0)));
-        assert!(!boxes_overlap(&a, &car(1, 0.0, 2.1, 0.0, 0.0)));
-        // rotated 45 degrees: corner reaches 2.12 m along x from its centre
-        let r = car(1, 4.0, 0.0, std::f64::consts::FRAC_PI_4, 0.0);
-        assert!(boxes_overlap(&a, &r));
-        let r = car(1, 4.2 + 2.0f64.sqrt() * 1.5, 0.0, std::f64::consts::FRAC_PI_4, 0.0);
-        assert!(!boxes_overlap(&a, &r));
     }
 
     #[test]

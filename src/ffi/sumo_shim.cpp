@@ -166,6 +166,14 @@ int32_t sg_is_loaded(void) {
     }
 }
 
+sg_status sg_option(const char* name, const char** out) {
+    GUARD({
+        static std::string value;
+        value = libsumo::Simulation::getOption(name);
+        *out = value.c_str();
+    })
+}
+
 sg_status sg_step(void) { GUARD({ libsumo::Simulation::step(); }) }
 
 sg_status sg_time(double* out) { GUARD({ *out = libsumo::Simulation::getTime(); }) }
@@ -266,7 +274,7 @@ sg_status sg_control(const int32_t* handles, const double* x, const double* y, c
         }
         const std::string& id = g.vehicles[handles[i]].id;
         try {
-            libsumo::Vehicle::moveToXY(id, "", -1, x[i], y[i], angle_deg[i], 2);
+            libsumo::Vehicle::moveToXY(id, "", -1, x[i], y[i], angle_deg[i], 2, 12.0);
             libsumo::Vehicle::setSpeed(id, speed[i]);
         } catch (const std::exception& e) {
             failed[i] = 1;

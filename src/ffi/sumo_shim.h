@@ -69,6 +69,10 @@ sg_status sg_close(void);
 /* 1 if a simulation is loaded (libsumo's own view). */
 int32_t sg_is_loaded(void);
 
+/* The value of a SUMO option as SUMO holds it (e.g. "lateral-resolution").
+ * The pointer stays valid until the next call. */
+sg_status sg_option(const char* name, const char** out);
+
 sg_status sg_step(void);
 sg_status sg_time(double* out);
 sg_status sg_delta_t(double* out);

@@ -29,6 +29,10 @@ pub struct LaneSpec {
     /// 0 = rightmost lane of its edge.
     pub index_in_edge: usize,
     pub width: f64,
+    /// The simulator's nominal length, which may differ from the shape's
+    /// (SUMO gives all lanes of an edge one length, even in a bend, and
+    /// measures lane positions in it).
+    pub length: f64,
     pub max_speed: f64,
     /// A junction-internal lane.
     pub internal: bool,
@@ -43,6 +47,8 @@ pub struct Lane {
     pub edge: usize,
     pub index_in_edge: usize,
     pub width: f64,
+    /// The simulator's nominal length (see `LaneSpec::length`).
+    pub nominal_length: f64,
     pub max_speed: f64,
     pub internal: bool,
     pub centre: Polyline,
@@ -99,8 +105,13 @@ impl RoadNetwork {
         let mut lanes = Vec::with_capacity(specs.len());
         let mut edge_of: HashMap<&str, usize> = HashMap::new();
         let mut edges: Vec<Edge> = Vec::new();
-        for spec in specs {
-            let centre = Polyline::new(&spec.shape).map_err(|e| RoadError::BadLane { lane: spec.id.clone(), message: e.to_string() })?;
+        for (i, spec) in specs.iter().enumerate() {
+            let centre = match Polyline::new(&spec.shape) {
+                Ok(c) => c,
+                // SUMO gives zero-length junction lanes where edges meet head on.
+                Err(_) if spec.internal && !spec.shape.is_empty() => degenerate_lane(specs, i),
+                Err(e) => return Err(RoadError::BadLane { lane: spec.id.clone(), message: e.to_string() }),
+            };
             if !(spec.width > 0.0) {
                 return Err(RoadError::BadLane { lane: spec.id.clone(), message: format!("width {} is not positive", spec.width) });
             }
@@ -117,6 +128,7 @@ impl RoadNetwork {
                 edge,
                 index_in_edge: spec.index_in_edge,
                 width: spec.width,
+                nominal_length: spec.length,
                 max_speed: spec.max_speed,
                 internal: spec.internal,
                 centre,
@@ -225,6 +237,24 @@ impl RoadNetwork {
     }
 }
 
+/// A 1 cm centre line at the point of a zero-length junction lane, pointing
+/// the way its successor (or predecessor) goes, so that links stay intact.
+fn degenerate_lane(specs: &[LaneSpec], i: usize) -> Polyline {
+    let p = specs[i].shape[0];
+    let direction_of = |shape: &[[f64; 2]], at_start: bool| -> Option<f64> {
+        let line = Polyline::new(shape).ok()?;
+        let (_, heading) = line.point_at(if at_start { 0.0 } else { line.length() });
+        Some(heading)
+    };
+    let heading = specs[i]
+        .successors
+        .iter()
+        .find_map(|&s| direction_of(&specs[s].shape, true))
+        .or_else(|| specs.iter().filter(|o| o.successors.contains(&i)).find_map(|o| direction_of(&o.shape, false)))
+        .unwrap_or(0.0);
+    Polyline::new(&[p, [p[0] + 0.01 * heading.cos(), p[1] + 0.01 * heading.sin()]]).expect("two distinct points")
+}
+
 /// A uniform grid over lane segments (each segment is entered in every cell its
 /// padded bounding box touches), used to find lanes near a point.
 #[derive(Debug, Clone)]
@@ -312,6 +342,7 @@ mod tests {
             edge: edge.into(),
             index_in_edge: index,
             width: 3.5,
+            length: (x1 - x0).abs(),
             max_speed: 30.0,
             internal: false,
             shape: vec![[x0, y], [x1, y]],
@@ -367,6 +398,16 @@ mod tests {
         // far from every lane: off the network
         assert!(net.locate(50.0, 60.0, 0.0, None).is_none());
         assert!(net.locate(5000.0, 0.0, 0.0, None).is_none());
+    }
+
+    #[test]
+    fn zero_length_junction_lanes_take_their_successors_direction() {
+        let mut junction = straight(":j_0", ":j", 0, 0.0, 100.0, 100.0, vec![1]);
+        junction.internal = true;
+        let net = RoadNetwork::new(&[junction, straight("b_0", "b", 0, 0.0, 100.0, 200.0, vec![]), straight("c_0", "c", 0, 0.0, 0.0, 100.0, vec![0])]).unwrap();
+        let (_, heading) = net.lane(0).centre.point_at(0.0);
+        assert_abs_diff_eq!(heading, 0.0, epsilon = 1e-12);
+        assert_eq!(net.lane(2).successors, vec![0]);
     }
 
     #[test]

@@ -20,19 +20,33 @@ pub struct FrenetPose {
 }
 
 /// A lane centre line with the per-segment data the projection needs.
+///
+/// The lane heading turns at each interior vertex over a blend zone of
+/// half-width `min(MAX_BLEND, half of each adjacent segment)`, linearly, and
+/// the turn is spread uniformly over that zone. A densely sampled arc therefore
+/// reads a continuous heading, while a sparse corner (SUMO's straight lanes
+/// meeting at a kink) stays a corner instead of smearing its turn over tens of
+/// metres. The curvature is the mean over a window of +-`CURVATURE_WINDOW`: SUMO
+/// rounds shape coordinates to 0.01 m, which on 5 m segments makes the turn at
+/// single vertices noisy by +-50 %; over the window the errors cancel.
 #[derive(Debug, Clone)]
 pub struct Polyline {
     points: Vec<Vector2<f64>>,
     /// Arc length at each point.
     cumulative: Vec<f64>,
-    /// Unit direction and length of each segment.
+    /// Unit direction, length and heading of each segment.
     directions: Vec<Vector2<f64>>,
     lengths: Vec<f64>,
-    /// Tangent heading at each point (the mean of the adjacent segments at interior points).
-    vertex_heading: Vec<f64>,
-    /// Discrete curvature at each point: turn of the segments there over the mean segment length.
-    vertex_curvature: Vec<f64>,
+    headings: Vec<f64>,
+    /// Turn at each point (0 at the ends) and the half-width of its blend zone.
+    turns: Vec<f64>,
+    blends: Vec<f64>,
 }
+
+/// Widest half-zone over which a vertex's turn is spread, metres.
+const MAX_BLEND: f64 = 5.0;
+/// Half-width of the window the curvature is averaged over, metres.
+const CURVATURE_WINDOW: f64 = 10.0;
 
 impl Polyline {
     /// Builds a centre line; consecutive duplicate points are dropped. Needs two distinct points.
@@ -61,23 +75,51 @@ impl Polyline {
             lengths.push(l);
             cumulative[i + 1] = cumulative[i] + l;
         }
-        let seg_heading: Vec<f64> = directions.iter().map(|d| d.y.atan2(d.x)).collect();
-        let mut vertex_heading = vec![0.0; n];
-        let mut vertex_curvature = vec![0.0; n];
-        vertex_heading[0] = seg_heading[0];
-        vertex_heading[n - 1] = seg_heading[n - 2];
+        let headings: Vec<f64> = directions.iter().map(|d| d.y.atan2(d.x)).collect();
+        let mut turns = vec![0.0; n];
+        let mut blends = vec![0.0; n];
         for i in 1..n - 1 {
-            let turn = wrap_angle(seg_heading[i] - seg_heading[i - 1]);
-            vertex_heading[i] = wrap_angle(seg_heading[i - 1] + 0.5 * turn);
-            vertex_curvature[i] = turn / (0.5 * (lengths[i - 1] + lengths[i]));
+            turns[i] = wrap_angle(headings[i] - headings[i - 1]);
+            blends[i] = MAX_BLEND.min(0.5 * lengths[i - 1]).min(0.5 * lengths[i]);
         }
-        // The ends have no turn of their own: carry the neighbouring value so a
-        // uniformly sampled arc reads the same curvature everywhere.
-        if n > 2 {
-            vertex_curvature[0] = vertex_curvature[1];
-            vertex_curvature[n - 1] = vertex_curvature[n - 2];
+        Ok(Polyline { points: pts, cumulative, directions, lengths, headings, turns, blends })
+    }
+
+    /// Lane heading at distance t along segment i.
+    fn heading_at(&self, i: usize, t: f64) -> f64 {
+        let from_end = self.lengths[i] - t;
+        let mut heading = self.headings[i];
+        // The zone of the vertex at the start of the segment, then the one at its end.
+        for (turn, blend, distance, sign) in [(self.turns[i], self.blends[i], t, -1.0), (self.turns[i + 1], self.blends[i + 1], from_end, 1.0)] {
+            if blend > 0.0 && distance < blend {
+                heading += sign * turn * (blend - distance) / (2.0 * blend);
+            }
         }
-        Ok(Polyline { points: pts, cumulative, directions, lengths, vertex_heading, vertex_curvature })
+        wrap_angle(heading)
+    }
+
+    /// Mean curvature over [s - W, s + W] (clipped to the line): the turn of
+    /// every vertex zone inside the window over the window's length.
+    pub fn curvature_at(&self, s: f64) -> f64 {
+        let (lo, hi) = ((s - CURVATURE_WINDOW).max(0.0), (s + CURVATURE_WINDOW).min(self.length()));
+        if hi - lo < 1e-9 {
+            return 0.0;
+        }
+        let first = self.cumulative.partition_point(|&c| c < lo - MAX_BLEND);
+        let mut turn = 0.0;
+        for k in first..self.points.len() {
+            let c = self.cumulative[k];
+            if c > hi + MAX_BLEND {
+                break;
+            }
+            let b = self.blends[k];
+            if b <= 0.0 {
+                continue;
+            }
+            let overlap = (hi.min(c + b) - lo.max(c - b)).max(0.0);
+            turn += self.turns[k] * overlap / (2.0 * b);
+        }
+        turn / (hi - lo)
     }
 
     pub fn length(&self) -> f64 {
@@ -121,10 +163,8 @@ impl Polyline {
         let d = self.directions[i];
         let rel = q - self.points[i];
         let offset = d.x * rel.y - d.y * rel.x;
-        let frac = (t / self.lengths[i]).clamp(0.0, 1.0);
-        let h0 = self.vertex_heading[i];
-        let lane_heading = wrap_angle(h0 + frac * wrap_angle(self.vertex_heading[i + 1] - h0));
-        let curvature = self.vertex_curvature[i] + frac * (self.vertex_curvature[i + 1] - self.vertex_curvature[i]);
+        let lane_heading = self.heading_at(i, t.clamp(0.0, self.lengths[i]));
+        let curvature = self.curvature_at(self.cumulative[i] + t);
         FrenetPose { s: self.cumulative[i] + t, offset, heading: wrap_angle(heading - lane_heading), curvature, lane_heading }
     }
 
@@ -136,9 +176,7 @@ impl Polyline {
             Err(i) => (i - 1).min(self.lengths.len() - 1),
         };
         let t = s - self.cumulative[i];
-        let frac = (t / self.lengths[i]).clamp(0.0, 1.0);
-        let h0 = self.vertex_heading[i];
-        (self.points[i] + self.directions[i] * t, wrap_angle(h0 + frac * wrap_angle(self.vertex_heading[i + 1] - h0)))
+        (self.points[i] + self.directions[i] * t, self.heading_at(i, t))
     }
 }
 
@@ -232,8 +270,15 @@ mod tests {
         let (p, h) = line.point_at(15.0);
         assert_abs_diff_eq!(p.x, 10.0, epsilon = 1e-12);
         assert_abs_diff_eq!(p.y, 5.0, epsilon = 1e-12);
-        // the tangent turns smoothly between the vertex tangents (45 deg at the corner, 90 at the end)
-        assert_abs_diff_eq!(h, 3.0 * PI / 8.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(h, PI / 2.0, epsilon = 1e-12);
+        // the corner's turn is spread over 5 m either side of it
+        let (_, h) = line.point_at(9.0);
+        assert_abs_diff_eq!(h, PI / 2.0 * 0.4, epsilon = 1e-12);
+        // curvature: the turn inside the +-10 m window (clipped to the line) over the window
+        let p = line.project(10.5, 1.0, PI / 2.0);
+        assert_abs_diff_eq!(p.curvature, (PI / 2.0) / 19.0, epsilon = 1e-12);
+        let p = line.project(10.5, 7.0, PI / 2.0);
+        assert_abs_diff_eq!(p.curvature, (PI / 2.0) * 0.8 / 13.0, epsilon = 1e-12);
         assert_abs_diff_eq!(line.length(), 20.0, epsilon = 1e-12);
     }
 

@@ -3,7 +3,6 @@
 //! SUMO: a vehicle's position is its front bumper, its angle is degrees
 //! clockwise from north (+y). Here: the centre of the bounding box, and
 //! radians counter-clockwise from +x.
-use std::f64::consts::PI;
 
 /// SUMO angle (degrees clockwise from north) -> heading (radians CCW from +x), in (-pi, pi].
 pub fn heading_from_sumo_angle(angle_deg: f64) -> f64 {
@@ -28,6 +27,7 @@ pub fn front_from_centre(x: f64, y: f64, heading: f64, length: f64) -> (f64, f64
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     #[test]
     fn north_is_plus_y_and_east_is_plus_x() {

@@ -110,14 +110,20 @@ pub struct LaunchOptions {
     pub seed: Option<u64>,
     /// Extra command-line options passed to SUMO as they are.
     pub extra_args: Vec<String>,
+    /// Silence SUMO's own messages (warnings, duration statistics); errors still show.
+    pub quiet: bool,
 }
 
 impl LaunchOptions {
     pub fn new(config: impl Into<PathBuf>) -> Self {
-        LaunchOptions { config: config.into(), seed: None, extra_args: Vec::new() }
+        LaunchOptions { config: config.into(), seed: None, extra_args: Vec::new(), quiet: false }
     }
     pub fn seed(mut self, seed: u64) -> Self {
         self.seed = Some(seed);
+        self
+    }
+    pub fn quiet(mut self, quiet: bool) -> Self {
+        self.quiet = quiet;
         self
     }
 
@@ -137,6 +143,11 @@ impl LaunchOptions {
             "--no-step-log".into(),
             "true".into(),
         ];
+        if self.quiet {
+            for arg in ["--no-warnings", "true", "--duration-log.disable", "true", "--duration-log.statistics", "false"] {
+                a.push(arg.into());
+            }
+        }
         if let Some(seed) = self.seed {
             a.push("--seed".into());
             a.push(seed.to_string());
@@ -149,6 +160,16 @@ impl LaunchOptions {
 static LIVE: AtomicBool = AtomicBool::new(false);
 
 /// The live SUMO simulation of this process.
+///
+/// It must stay on the thread that opened it:
+/// ```compile_fail
+/// fn needs_send<T: Send>() {}
+/// needs_send::<sumo_gail::sumo::Simulation>();
+/// ```
+/// ```compile_fail
+/// fn needs_sync<T: Sync>() {}
+/// needs_sync::<sumo_gail::sumo::Simulation>();
+/// ```
 pub struct Simulation {
     config: PathBuf,
     /// Set when SUMO failed fatally: every later call returns `Closed`.
@@ -261,6 +282,16 @@ impl Simulation {
         } else {
             Ok(())
         }
+    }
+
+    /// A SUMO option's value as SUMO holds it (e.g. "lateral-resolution").
+    pub fn option(&mut self, name: &str) -> Result<String> {
+        self.ensure_open()?;
+        let c = CString::new(name).map_err(|_| SumoError::Call { call: "getOption", message: "NUL in option name".into() })?;
+        let mut p = std::ptr::null();
+        let s = unsafe { ffi::sg_option(c.as_ptr(), &mut p) };
+        self.check("getOption", s)?;
+        Ok(copy_str(p))
     }
 
     /// Advances SUMO by one of its own steps.

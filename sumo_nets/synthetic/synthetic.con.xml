@@ -1,11 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <connections>
-    <connection from="up" to="accel" fromLane="0" toLane="1"/>
-    <connection from="up" to="accel" fromLane="1" toLane="2"/>
-    <connection from="up" to="accel" fromLane="2" toLane="3"/>
-    <connection from="ramp" to="accel" fromLane="0" toLane="0"/>
-    <connection from="accel" to="down" fromLane="1" toLane="0"/>
-    <connection from="accel" to="down" fromLane="2" toLane="1"/>
-    <connection from="accel" to="down" fromLane="3" toLane="2"/>
-    <connection from="accel" to="down" fromLane="0" toLane="0"/>
+    <connection from="up" to="down" fromLane="0" toLane="1"/>
+    <connection from="up" to="down" fromLane="1" toLane="2"/>
+    <connection from="up" to="down" fromLane="2" toLane="3"/>
+    <connection from="ramp" to="down" fromLane="0" toLane="0"/>
 </connections>

@@ -1,9 +1,9 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- Synthetic highway: 3-lane mainline with an on-ramp merging through a 100 m acceleration lane. -->
+<!-- Synthetic highway: 3-lane mainline; an on-ramp adds a fourth lane at "merge"; the
+     downstream edge bends left on a 500 m radius. Shapes were sampled every 5-10 m. -->
 <nodes>
-    <node id="start" x="0.0"   y="0.0"   type="priority"/>
-    <node id="merge" x="150.0" y="0.0"   type="priority"/>
-    <node id="drop"  x="250.0" y="0.0"   type="priority"/>
-    <node id="end"   x="398.5" y="22.0"  type="priority"/>
-    <node id="ramp"  x="40.0"  y="-45.0" type="priority"/>
+    <node id="start" x="0.00" y="0.00" type="priority"/>
+    <node id="merge" x="150.00" y="0.00" type="priority"/>
+    <node id="end" x="395.46" y="35.67" type="priority"/>
+    <node id="ramp" x="29.36" y="-26.42" type="priority"/>
 </nodes>

@@ -1,0 +1,51 @@
+# sumo-gail: everything a fresh Debian bookworm machine (as root) needs, then the jobs.
+#   make demo    closed-loop demo on the synthetic highway (installs the Debian packages first)
+#   make test    the whole test suite, against the real SUMO
+#   make bench   coupled agent-steps/s vs SUMO alone on the congested US-101-like scene
+#   make nets    regenerate the committed networks with netconvert
+
+DEBIAN_PACKAGES := sumo sumo-tools libclang-dev libtorch-dev libopenblas0-pthread build-essential pkg-config
+export SUMO_HOME ?= /usr/share/sumo
+CARGO ?= cargo
+OUT ?= out
+
+.PHONY: deps build demo test bench nets clean
+
+# Installs only what is missing, so the second run costs nothing.
+deps:
+	@missing=""; for p in $(DEBIAN_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+		echo "installing Debian packages:$$missing"; \
+		apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $$missing; \
+	fi
+	@command -v $(CARGO) >/dev/null || { echo "cargo (Rust >= 1.80) is needed: https://rustup.rs"; exit 1; }
+
+build: deps
+	$(CARGO) build --release
+
+demo: build
+	mkdir -p $(OUT)
+	./target/release/sumo-gail run sumo_nets/synthetic/synthetic.sumocfg --policy idm --seed 42 \
+		--fcd-out $(OUT)/synthetic_fcd.csv --metrics-out $(OUT)/synthetic_metrics.json
+	@echo "trajectories: $(OUT)/synthetic_fcd.csv   metrics: $(OUT)/synthetic_metrics.json"
+
+# nextest runs every test in its own process (libsumo holds one simulation per
+# process); plain cargo test works too, the tests serialise themselves.
+test: deps
+	@if $(CARGO) nextest --version >/dev/null 2>&1; then \
+		$(CARGO) nextest run --workspace --no-fail-fast; \
+	else \
+		$(CARGO) test --workspace --no-fail-fast --lib --bins --tests; \
+	fi
+	$(CARGO) test --workspace --doc
+
+bench: build
+	./target/release/sumo-gail bench
+
+nets:
+	cd sumo_nets/synthetic && netconvert -c synthetic.netccfg
+	cd sumo_nets/us101_like && netconvert -c us101_like.netccfg
+
+clean:
+	$(CARGO) clean
+	rm -rf $(OUT)

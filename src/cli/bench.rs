@@ -1,0 +1,153 @@
+//! `sumo-gail bench`: coupled agent-steps per second for several numbers of
+//! controlled vehicles, each next to SUMO stepping the same scenario alone,
+//! measured in the same run (the ratio is what counts on a noisy machine).
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result};
+use clap::Args;
+use sumo_gail::control::{Controller, IdmController, IdmParams};
+use sumo_gail::env::{EnvConfig, Environment, Selection, StepTimings};
+use sumo_gail::sumo::{LaunchOptions, Simulation};
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Dense scenario to measure (default: the congested US-101-like benchmark scene, about 190 vehicles).
+    #[arg(long, default_value = "sumo_nets/us101_like/us101_like.sumocfg")]
+    pub config: PathBuf,
+
+    /// Numbers of controlled vehicles to measure (comma separated).
+    #[arg(long, value_delimiter = ',', default_value = "1,10,50,100")]
+    pub ks: Vec<usize>,
+
+    /// Timed 0.1 s steps per measurement.
+    #[arg(long, default_value_t = 1000)]
+    pub steps: usize,
+
+    /// Seconds SUMO runs alone before timing (the scene fills up).
+    #[arg(long, default_value_t = 60.0)]
+    pub warmup: f64,
+
+    /// Worker threads for feature extraction (1 = one core).
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+
+    #[arg(long, default_value_t = 42)]
+    pub seed: u64,
+}
+
+pub fn bench(args: BenchArgs) -> Result<()> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads.max(1)).build()?;
+    pool.install(|| bench_in_pool(&args))
+}
+
+struct Row {
+    k: usize,
+    sumo_ms: f64,
+    sumo_vehicles: f64,
+    coupled_ms: f64,
+    agents: f64,
+    timings: StepTimings,
+}
+
+fn bench_in_pool(args: &BenchArgs) -> Result<()> {
+    println!(
+        "# sumo-gail bench: {} ({} timed steps after {:.0} s warm-up, {} thread(s))",
+        args.config.display(),
+        args.steps,
+        args.warmup,
+        args.threads
+    );
+    let mut rows = Vec::new();
+    for &k in &args.ks {
+        let (sumo_ms, sumo_vehicles) = sumo_alone(args)?;
+        let (coupled_ms, agents, timings) = coupled(args, k)?;
+        rows.push(Row { k, sumo_ms, sumo_vehicles, coupled_ms, agents, timings });
+    }
+    println!();
+    println!("| K | vehicles | SUMO alone ms/step | coupled ms/step | coupled / alone | mean agents | agent-steps/s |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|");
+    for r in &rows {
+        println!(
+            "| {} | {:.1} | {:.3} | {:.3} | {:.2} | {:.1} | {:.0} |",
+            r.k,
+            r.sumo_vehicles,
+            r.sumo_ms,
+            r.coupled_ms,
+            r.coupled_ms / r.sumo_ms,
+            r.agents,
+            r.agents * 1000.0 / r.coupled_ms
+        );
+    }
+    println!();
+    println!("Coupled step split (ms/step): control write, SUMO step, state read, scene, features, bookkeeping, controller");
+    println!("| K | control | SUMO step | read | scene | features | bookkeeping | controller |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for r in &rows {
+        let t = &r.timings;
+        let per = |d: Duration| d.as_secs_f64() * 1000.0 / t.steps.max(1) as f64;
+        let env_total = per(t.control) + per(t.sumo_step) + per(t.read) + per(t.scene) + per(t.observe) + per(t.bookkeeping);
+        println!(
+            "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            r.k,
+            per(t.control),
+            per(t.sumo_step),
+            per(t.read),
+            per(t.scene),
+            per(t.observe),
+            per(t.bookkeeping),
+            (r.coupled_ms - env_total).max(0.0)
+        );
+    }
+    Ok(())
+}
+
+/// SUMO's own step of the scenario with nothing controlled: ms per step and mean vehicles.
+fn sumo_alone(args: &BenchArgs) -> Result<(f64, f64)> {
+    let mut sim = Simulation::open(&LaunchOptions::new(&args.config).seed(args.seed).quiet(true))
+        .with_context(|| format!("opening '{}'", args.config.display()))?;
+    let dt = sim.step_length()?;
+    for _ in 0..(args.warmup / dt).round() as usize {
+        sim.step()?;
+    }
+    let per_policy_step = (0.1 / dt).round().max(1.0) as usize;
+    let mut records = Vec::new();
+    let mut vehicles = 0usize;
+    let mut elapsed = Duration::ZERO;
+    for _ in 0..args.steps {
+        let t = Instant::now();
+        for _ in 0..per_policy_step {
+            sim.step()?;
+        }
+        elapsed += t.elapsed();
+        sim.read_vehicles(&mut records)?;
+        vehicles += records.len();
+    }
+    sim.close().map_err(|(_, e)| e)?;
+    Ok((elapsed.as_secs_f64() * 1000.0 / args.steps as f64, vehicles as f64 / args.steps as f64))
+}
+
+/// The whole coupled step with K vehicles under IDM (topped up as they leave).
+fn coupled(args: &BenchArgs, k: usize) -> Result<(f64, f64, StepTimings)> {
+    let mut config = EnvConfig::new(&args.config);
+    config.seed = args.seed;
+    config.selection = Selection::Count(k);
+    config.takeover_departing = true;
+    config.warmup = args.warmup;
+    config.quiet_sumo = true;
+    let (mut env, first) = Environment::open(config)?;
+    let mut controller = IdmController::new(IdmParams::default());
+    let mut last = first;
+    env.take_timings();
+    let mut agent_steps = 0usize;
+    let started = Instant::now();
+    for _ in 0..args.steps {
+        let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
+        agent_steps += acting.len();
+        let actions = controller.act(&acting)?;
+        last = env.step(&actions)?;
+    }
+    let elapsed = started.elapsed();
+    let timings = env.take_timings();
+    Ok((elapsed.as_secs_f64() * 1000.0 / args.steps as f64, agent_steps as f64 / args.steps as f64, timings))
+}

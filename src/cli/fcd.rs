@@ -1,0 +1,68 @@
+//! Trajectories as CSV with the columns of SUMO's FCD output converted by
+//! SUMO's xml2csv (`;`-separated, SUMO's own frame: front-bumper x/y and
+//! degrees clockwise from north), plus a `vehicle_controlled` flag.
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use sumo_gail::env::Environment;
+use sumo_gail::sumo::{front_from_centre, sumo_angle_from_heading};
+
+pub struct FcdWriter {
+    out: csv::Writer<BufWriter<File>>,
+}
+
+impl FcdWriter {
+    pub fn create(path: &Path) -> Result<FcdWriter> {
+        let file = File::create(path).with_context(|| format!("creating FCD output '{}'", path.display()))?;
+        let mut out = csv::WriterBuilder::new().delimiter(b';').from_writer(BufWriter::new(file));
+        out.write_record([
+            "timestep_time",
+            "vehicle_angle",
+            "vehicle_id",
+            "vehicle_lane",
+            "vehicle_pos",
+            "vehicle_slope",
+            "vehicle_speed",
+            "vehicle_type",
+            "vehicle_x",
+            "vehicle_y",
+            "vehicle_controlled",
+        ])?;
+        Ok(FcdWriter { out })
+    }
+
+    /// Writes one row per vehicle in the environment's current scene.
+    pub fn write_scene(&mut self, env: &mut Environment) -> Result<()> {
+        let time = format!("{:.2}", env.time());
+        for i in 0..env.scene().len() {
+            let s = env.scene().vehicles()[i].state;
+            let record = *env.record(i);
+            let controlled = env.is_controlled(s.key);
+            let lane = record.lane.map(|l| env.road().lane(l).id.clone()).unwrap_or_default();
+            let id = env.vehicle_id(s.key)?.to_string();
+            let vtype = env.vehicle_type(record.vtype)?.to_string();
+            let (fx, fy) = front_from_centre(s.x, s.y, s.heading, s.length);
+            self.out.write_record([
+                time.clone(),
+                format!("{:.2}", sumo_angle_from_heading(s.heading)),
+                id,
+                lane,
+                format!("{:.2}", record.lane_pos),
+                "0.00".to_string(),
+                format!("{:.2}", s.speed),
+                vtype,
+                format!("{:.2}", fx),
+                format!("{:.2}", fy),
+                (controlled as u8).to_string(),
+            ])?;
+        }
+        Ok(())
+    }
+
+    pub fn finish(mut self) -> Result<()> {
+        self.out.flush()?;
+        Ok(())
+    }
+}

@@ -1,0 +1,89 @@
+//! Run metrics over the controlled vehicles: counts of events (onsets: a
+//! vehicle entering the state), the paper's per-(vehicle, step) rates, and
+//! mean speed.
+use std::collections::{HashMap, HashSet};
+
+use serde::Serialize;
+
+use super::StepResult;
+use crate::features::{index, Events};
+use crate::scene::VehicleKey;
+
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct RunMetrics {
+    /// Distinct vehicles driven by the controller.
+    pub controlled_vehicles: usize,
+    /// Policy steps taken by the environment.
+    pub steps: usize,
+    /// (controlled vehicle, step) samples observed after acting.
+    pub agent_steps: usize,
+    pub simulated_seconds: f64,
+    /// Collisions: times a controlled vehicle entered a collision.
+    pub collisions: usize,
+    pub collision_steps: usize,
+    /// Off-road: times a controlled vehicle's centre went beyond a road edge by 0.1 m.
+    pub off_road: usize,
+    pub off_road_steps: usize,
+    /// Hard brakes: times a controlled vehicle started braking at -3 m/s^2 or harder.
+    pub hard_brakes: usize,
+    pub hard_brake_steps: usize,
+    pub left_network: usize,
+    /// Mean speed over the agent steps, m/s.
+    pub mean_speed: f64,
+    /// Per-(vehicle, step) fractions, as the paper reports them.
+    pub collision_rate: f64,
+    pub off_road_rate: f64,
+    pub hard_brake_rate: f64,
+    #[serde(skip)]
+    speed_sum: f64,
+    #[serde(skip)]
+    start_time: Option<f64>,
+    #[serde(skip)]
+    previous: HashMap<VehicleKey, Events>,
+    #[serde(skip)]
+    vehicles: HashSet<VehicleKey>,
+}
+
+impl RunMetrics {
+    /// Accounts for one reset or step result.
+    pub fn record(&mut self, result: &StepResult) {
+        let start = *self.start_time.get_or_insert(result.time);
+        self.simulated_seconds = result.time - start;
+        if result.agents.iter().any(|a| !a.new) {
+            self.steps += 1;
+        }
+        for a in &result.agents {
+            let e = a.events();
+            if a.new {
+                self.vehicles.insert(a.key);
+                // Whatever state a vehicle was in when taken over is not the controller's doing.
+                self.previous.insert(a.key, e);
+                continue;
+            }
+            let before = self.previous.get(&a.key).copied().unwrap_or_default();
+            if e.left_network {
+                self.left_network += 1;
+            } else {
+                self.agent_steps += 1;
+                self.speed_sum += a.observation.features[index::SPEED];
+                self.collision_steps += e.collision as usize;
+                self.off_road_steps += e.off_road as usize;
+                self.hard_brake_steps += e.hard_brake as usize;
+                self.collisions += (e.collision && !before.collision) as usize;
+                self.off_road += (e.off_road && !before.off_road) as usize;
+                self.hard_brakes += (e.hard_brake && !before.hard_brake) as usize;
+            }
+            if a.done {
+                self.previous.remove(&a.key);
+            } else {
+                self.previous.insert(a.key, e);
+            }
+        }
+        self.controlled_vehicles = self.vehicles.len();
+        let n = self.agent_steps.max(1) as f64;
+        self.mean_speed = if self.agent_steps > 0 { self.speed_sum / n } else { 0.0 };
+        self.collision_rate = self.collision_steps as f64 / n;
+        self.off_road_rate = self.off_road_steps as f64 / n;
+        self.hard_brake_rate = self.hard_brake_steps as f64 / n;
+    }
+}

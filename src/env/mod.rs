@@ -1,0 +1,653 @@
+//! The co-simulation environment: SUMO owns the network and the background
+//! traffic; this layer takes over chosen vehicles, moves them with the
+//! unicycle model from one action each per 0.1 s, and observes every
+//! controlled vehicle from one scene snapshot per step.
+//!
+//! One step, for a config whose SUMO step is 0.1 s / k:
+//! 1. k times: integrate every controlled vehicle over one SUMO step and push
+//!    its pose and speed (moveToXY keepRoute 2 + setSpeed), then let SUMO step,
+//!    so SUMO's own vehicles see the controlled ones and react;
+//! 2. read every vehicle in one call, build the scene, derive the kinematics;
+//! 3. decide who is done (left the network; optionally collided / off road);
+//! 4. take over newly departed vehicles that match the selection;
+//! 5. observe every controlled vehicle in parallel.
+use std::collections::{HashMap, HashSet};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::dynamics::{Action, ActionBox, UnicycleState, POLICY_STEP, SUBSTEPS_PER_POLICY_STEP};
+use crate::features::{self, Events, Kinematics, MotionTracker, Observation, FEATURE_COUNT};
+use crate::road::{LaneSpec, RoadError, RoadNetwork};
+use crate::scene::{Scene, VehicleKey, VehicleState};
+use crate::sumo::{ControlCommand, LaunchOptions, Simulation, SumoError, VehicleHandle, VehicleRecord};
+
+pub mod metrics;
+pub use metrics::RunMetrics;
+
+/// Where a step's time goes, accumulated over steps (for `bench`).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct StepTimings {
+    pub steps: usize,
+    /// Integrating the dynamics and pushing poses into SUMO.
+    pub control: Duration,
+    /// SUMO's own simulationStep.
+    pub sumo_step: Duration,
+    /// Reading every vehicle and the collision list.
+    pub read: Duration,
+    /// Building the scene (locating vehicles, indices) and kinematics.
+    pub scene: Duration,
+    /// Features and events of the controlled vehicles.
+    pub observe: Duration,
+    /// Hand-backs and takeovers.
+    pub bookkeeping: Duration,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum EnvError {
+    #[error(transparent)]
+    Sumo(#[from] SumoError),
+    #[error("road network of '{config}'")]
+    Road {
+        config: PathBuf,
+        #[source]
+        source: RoadError,
+    },
+    #[error(
+        "'{config}' has a step length of {step} s; the policy acts every 0.1 s, so the step length must be \
+         0.1 s or 0.1 s divided by a whole number (0.05, 0.02, 0.01, ...). Set <step-length value=\"0.1\"/> \
+         in the config or pass --step-length 0.1 to SUMO"
+    )]
+    StepLength { config: PathBuf, step: f64 },
+    #[error(
+        "'{config}' uses SUMO's sublane model (lateral-resolution {resolution}); libsumo aborts the process when \
+         moveToXY meets it, so sumo-gail refuses such configs: remove --lateral-resolution"
+    )]
+    Sublane { config: PathBuf, resolution: String },
+    #[error("got {got} actions for {expected} controlled vehicles")]
+    ActionCount { expected: usize, got: usize },
+    #[error("vehicle id(s) not in the network: {}", .0.join(", "))]
+    UnknownVehicleIds(Vec<String>),
+    #[error("invalid vehicle selection: {0}")]
+    Selection(String),
+}
+
+pub type Result<T> = std::result::Result<T, EnvError>;
+
+/// Which vehicles the controller drives.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Selection {
+    All,
+    /// This many, chosen at random (seeded) among those on the road.
+    Count(usize),
+    /// Each vehicle with this probability (seeded).
+    Fraction(f64),
+    /// Exactly these SUMO ids.
+    Ids(Vec<String>),
+    /// Every vehicle of this SUMO vType id.
+    VehicleType(String),
+}
+
+#[derive(Debug, Clone)]
+pub struct EnvConfig {
+    pub sumo_config: PathBuf,
+    pub seed: u64,
+    pub selection: Selection,
+    /// Keep applying the selection to vehicles that enter after the first
+    /// takeover (a `Count` is topped up as controlled vehicles leave).
+    pub takeover_departing: bool,
+    /// Seconds SUMO runs alone before the first takeover.
+    pub warmup: f64,
+    pub end_on_collision: bool,
+    pub end_on_off_road: bool,
+    pub action_box: ActionBox,
+    /// Extra SUMO command-line options.
+    pub sumo_args: Vec<String>,
+    /// Silence SUMO's warnings and statistics.
+    pub quiet_sumo: bool,
+}
+
+impl EnvConfig {
+    pub fn new(sumo_config: impl Into<PathBuf>) -> EnvConfig {
+        EnvConfig {
+            sumo_config: sumo_config.into(),
+            seed: 0,
+            selection: Selection::All,
+            takeover_departing: true,
+            warmup: 0.0,
+            end_on_collision: false,
+            end_on_off_road: false,
+            action_box: ActionBox::default(),
+            sumo_args: Vec::new(),
+            quiet_sumo: false,
+        }
+    }
+}
+
+/// A vehicle the controller drives.
+#[derive(Debug, Clone)]
+pub struct Agent {
+    pub key: VehicleKey,
+    pub id: String,
+    /// The state the dynamics integrate (SUMO is told, not asked).
+    pub state: UnicycleState,
+    pub length: f64,
+    pub width: f64,
+    pub taken_over_at: f64,
+}
+
+/// One controlled vehicle's outcome of a step.
+#[derive(Debug, Clone)]
+pub struct AgentStep {
+    pub key: VehicleKey,
+    pub id: String,
+    /// All zeros for a vehicle that left the network (there is nothing to observe).
+    pub observation: Observation,
+    pub done: bool,
+    /// Taken over in this step (it has not acted yet).
+    pub new: bool,
+}
+
+impl AgentStep {
+    pub fn events(&self) -> Events {
+        self.observation.events
+    }
+}
+
+/// What a step (or a reset) returns: every vehicle that was controlled during
+/// the step, then the ones taken over at its end. The vehicles that are not
+/// done, in this order, are the ones the next step's actions are for.
+#[derive(Debug, Clone)]
+pub struct StepResult {
+    pub time: f64,
+    pub agents: Vec<AgentStep>,
+}
+
+impl StepResult {
+    /// The observations of the vehicles that act next, as a row-major matrix.
+    pub fn active_features(&self) -> Vec<f64> {
+        self.agents.iter().filter(|a| !a.done).flat_map(|a| a.observation.features).collect()
+    }
+}
+
+pub struct Environment {
+    config: EnvConfig,
+    sim: Option<Simulation>,
+    road: RoadNetwork,
+    sumo_dt: f64,
+    sumo_steps_per_policy_step: usize,
+    substeps_per_sumo_step: usize,
+    rng: ChaCha8Rng,
+    agents: Vec<Agent>,
+    tracker: MotionTracker,
+    scene: Scene,
+    kinematics: Vec<Kinematics>,
+    /// SUMO's records, in scene order.
+    records: Vec<VehicleRecord>,
+    collisions: Vec<(VehicleHandle, VehicleHandle)>,
+    names: HashMap<VehicleKey, String>,
+    type_names: HashMap<usize, String>,
+    seen: HashSet<VehicleKey>,
+    /// Ever controlled in this episode: a vehicle is taken over at most once.
+    controlled_once: HashSet<VehicleKey>,
+    /// Ids of an `Ids` selection not seen yet.
+    pending_ids: HashSet<String>,
+    timings: StepTimings,
+}
+
+impl Environment {
+    /// Loads the scenario, runs the warm-up and takes over the first vehicles.
+    pub fn open(config: EnvConfig) -> Result<(Environment, StepResult)> {
+        if let Selection::Fraction(f) = config.selection {
+            if !(0.0..=1.0).contains(&f) {
+                return Err(EnvError::Selection(format!("fraction {f} is not within [0, 1]")));
+            }
+        }
+        let mut sim = Simulation::open(&launch_options(&config, config.seed))?;
+        let (sumo_dt, k) = check_scenario(&mut sim, &config)?;
+        let road = road_from_sim(&mut sim, &config)?;
+        let mut env = Environment {
+            rng: ChaCha8Rng::seed_from_u64(config.seed),
+            config,
+            sim: Some(sim),
+            road,
+            sumo_dt,
+            sumo_steps_per_policy_step: k,
+            substeps_per_sumo_step: SUBSTEPS_PER_POLICY_STEP.div_ceil(k),
+            agents: Vec::new(),
+            tracker: MotionTracker::new(POLICY_STEP),
+            scene: Scene::new(0.0, Vec::new(), &RoadNetwork::new(&[]).expect("empty network")),
+            kinematics: Vec::new(),
+            records: Vec::new(),
+            collisions: Vec::new(),
+            names: HashMap::new(),
+            type_names: HashMap::new(),
+            seen: HashSet::new(),
+            controlled_once: HashSet::new(),
+            pending_ids: HashSet::new(),
+            timings: StepTimings::default(),
+        };
+        let first = env.start_episode()?;
+        Ok((env, first))
+    }
+
+    /// Reloads the same scenario with another seed (same network, same selection).
+    pub fn reset(&mut self, seed: u64) -> Result<StepResult> {
+        // libsumo holds one simulation per process: the old one must be gone first.
+        self.sim = None;
+        self.config.seed = seed;
+        let mut sim = Simulation::open(&launch_options(&self.config, seed))?;
+        check_scenario(&mut sim, &self.config)?;
+        self.sim = Some(sim);
+        self.rng = ChaCha8Rng::seed_from_u64(seed);
+        self.agents.clear();
+        self.tracker = MotionTracker::new(POLICY_STEP);
+        self.names.clear();
+        self.type_names.clear();
+        self.seen.clear();
+        self.controlled_once.clear();
+        self.start_episode()
+    }
+
+    fn start_episode(&mut self) -> Result<StepResult> {
+        self.pending_ids = match &self.config.selection {
+            Selection::Ids(ids) => ids.iter().cloned().collect(),
+            _ => HashSet::new(),
+        };
+        let warmup_steps = (self.config.warmup / self.sumo_dt).round() as usize;
+        for _ in 0..warmup_steps {
+            self.sim_mut().step()?;
+        }
+        self.refresh_scene()?;
+        // Vehicles present now are "seen": the initial selection handles them.
+        let present: Vec<usize> = (0..self.records.len()).collect();
+        let mut initial = self.select(&present, true)?;
+        initial.sort_by_key(|&i| self.records[i].handle);
+        if !self.config.takeover_departing && !self.pending_ids.is_empty() {
+            let mut missing: Vec<String> = self.pending_ids.iter().cloned().collect();
+            missing.sort();
+            return Err(EnvError::UnknownVehicleIds(missing));
+        }
+        for &i in &initial {
+            self.take_over(i)?;
+        }
+        for r in &self.records {
+            self.seen.insert(VehicleKey(r.handle.0));
+        }
+        let time = self.scene.time;
+        let agents = self.observe_new(self.agents.len() - initial.len())?;
+        Ok(StepResult { time, agents })
+    }
+
+    /// Advances 0.1 s: one action per controlled vehicle, in the order of `agents()`.
+    pub fn step(&mut self, actions: &[Action]) -> Result<StepResult> {
+        if actions.len() != self.agents.len() {
+            return Err(EnvError::ActionCount { expected: self.agents.len(), got: actions.len() });
+        }
+        let actions: Vec<Action> = actions.iter().map(|a| self.config.action_box.clip(*a)).collect();
+        let mut lost: HashMap<VehicleKey, String> = HashMap::new();
+        for _ in 0..self.sumo_steps_per_policy_step {
+            let t0 = Instant::now();
+            let mut commands = Vec::with_capacity(self.agents.len());
+            for (agent, action) in self.agents.iter_mut().zip(&actions) {
+                if lost.contains_key(&agent.key) {
+                    continue;
+                }
+                agent.state = agent.state.advance(*action, self.sumo_dt, self.substeps_per_sumo_step);
+                commands.push(ControlCommand {
+                    handle: VehicleHandle(agent.key.0),
+                    x: agent.state.x,
+                    y: agent.state.y,
+                    heading: agent.state.heading,
+                    speed: agent.state.speed,
+                    length: agent.length,
+                });
+            }
+            for failure in self.sim_mut().control(&commands)? {
+                lost.insert(VehicleKey(failure.handle.0), failure.message);
+            }
+            let t1 = Instant::now();
+            self.sim_mut().step()?;
+            self.timings.control += t1 - t0;
+            self.timings.sumo_step += t1.elapsed();
+        }
+        self.refresh_scene()?;
+        let t_observe = Instant::now();
+
+        // Who is done, and why.
+        let index_of: HashMap<VehicleKey, usize> = self.scene.vehicles().iter().enumerate().map(|(i, v)| (v.state.key, i)).collect();
+        let present: Vec<Option<usize>> = self
+            .agents
+            .iter()
+            .map(|a| index_of.get(&a.key).copied().filter(|&i| !lost.contains_key(&a.key) && !self.past_network_end(i)))
+            .collect();
+        let egos: Vec<usize> = present.iter().flatten().copied().collect();
+        let observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos);
+        let mut observed = observed.into_iter();
+        let t_book = Instant::now();
+        self.timings.observe += t_book - t_observe;
+        let mut steps = Vec::with_capacity(self.agents.len());
+        let mut keep = Vec::with_capacity(self.agents.len());
+        for (agent, slot) in std::mem::take(&mut self.agents).into_iter().zip(present) {
+            let (observation, done) = match slot {
+                Some(_) => {
+                    let o = observed.next().expect("one observation per present agent");
+                    let done = (self.config.end_on_collision && o.events.collision) || (self.config.end_on_off_road && o.events.off_road);
+                    (o, done)
+                }
+                None => (left_network_observation(), true),
+            };
+            if done {
+                self.hand_back(&agent, slot.is_none())?;
+            } else {
+                keep.push(agent.clone());
+            }
+            steps.push(AgentStep { key: agent.key, id: agent.id, observation, done, new: false });
+        }
+        self.agents = keep;
+
+        if self.config.takeover_departing {
+            let fresh: Vec<usize> = (0..self.records.len()).filter(|&i| !self.seen.contains(&VehicleKey(self.records[i].handle.0))).collect();
+            let chosen = self.select(&fresh, false)?;
+            let before = self.agents.len();
+            for &i in &chosen {
+                self.take_over(i)?;
+            }
+            steps.extend(self.observe_new(before)?);
+        }
+        for r in &self.records {
+            self.seen.insert(VehicleKey(r.handle.0));
+        }
+        self.timings.bookkeeping += t_book.elapsed();
+        self.timings.steps += 1;
+        Ok(StepResult { time: self.scene.time, agents: steps })
+    }
+
+    /// Accumulated step timings since the last `take_timings`.
+    pub fn take_timings(&mut self) -> StepTimings {
+        std::mem::take(&mut self.timings)
+    }
+
+    /// The vehicles the next step's actions are for, in order.
+    pub fn agents(&self) -> &[Agent] {
+        &self.agents
+    }
+
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    pub fn road(&self) -> &RoadNetwork {
+        &self.road
+    }
+
+    /// SUMO's own record of scene vehicle `i` (lane id, lane position, type).
+    pub fn record(&self, i: usize) -> &VehicleRecord {
+        &self.records[i]
+    }
+
+    pub fn is_controlled(&self, key: VehicleKey) -> bool {
+        self.agents.iter().any(|a| a.key == key)
+    }
+
+    /// Simulated time, seconds.
+    pub fn time(&self) -> f64 {
+        self.scene.time
+    }
+
+    /// The config's end time, if it has one.
+    pub fn end_time(&mut self) -> Result<Option<f64>> {
+        let t = self.sim_mut().end_time()?;
+        Ok((t >= 0.0).then_some(t))
+    }
+
+    /// True when SUMO has no vehicle left to simulate or its end time is reached.
+    pub fn is_finished(&mut self) -> Result<bool> {
+        let time = self.scene.time;
+        let end = self.end_time()?;
+        Ok(end.is_some_and(|e| time >= e - 1e-9) || self.sim_mut().expected_vehicles()? == 0)
+    }
+
+    /// Ids of an `Ids` selection that never appeared.
+    pub fn unmatched_ids(&self) -> Vec<String> {
+        let mut v: Vec<String> = self.pending_ids.iter().cloned().collect();
+        v.sort();
+        v
+    }
+
+    pub fn sumo_step_length(&self) -> f64 {
+        self.sumo_dt
+    }
+
+    /// The SUMO id of a vehicle of the scene.
+    pub fn vehicle_id(&mut self, key: VehicleKey) -> Result<&str> {
+        if !self.names.contains_key(&key) {
+            let id = self.sim_mut().vehicle_id(VehicleHandle(key.0))?;
+            self.names.insert(key, id);
+        }
+        Ok(&self.names[&key])
+    }
+
+    /// The SUMO vType id of a record's type index.
+    pub fn vehicle_type(&mut self, vtype: usize) -> Result<&str> {
+        if !self.type_names.contains_key(&vtype) {
+            let name = self.sim_mut().vtype_name(vtype)?;
+            self.type_names.insert(vtype, name);
+        }
+        Ok(&self.type_names[&vtype])
+    }
+
+    /// The live simulation, for callers that need SUMO itself (benchmarks, tests).
+    pub fn simulation(&mut self) -> &mut Simulation {
+        self.sim_mut()
+    }
+
+    fn sim_mut(&mut self) -> &mut Simulation {
+        self.sim.as_mut().expect("the environment always holds a simulation between calls")
+    }
+
+    /// Reads SUMO's state and rebuilds the scene; controlled vehicles take the
+    /// pose the dynamics integrated (SUMO was told exactly that).
+    fn refresh_scene(&mut self) -> Result<()> {
+        let t0 = Instant::now();
+        let mut records = std::mem::take(&mut self.records);
+        let mut collisions = std::mem::take(&mut self.collisions);
+        let sim = self.sim_mut();
+        sim.read_vehicles(&mut records)?;
+        sim.collisions(&mut collisions)?;
+        let time = sim.time()?;
+        let t1 = Instant::now();
+        self.timings.read += t1 - t0;
+        let colliding: HashSet<i32> = collisions.iter().flat_map(|(a, b)| [a.0, b.0]).collect();
+        let controlled: HashMap<VehicleKey, &Agent> = self.agents.iter().map(|a| (a.key, a)).collect();
+        let states: Vec<VehicleState> = records
+            .iter()
+            .map(|r| {
+                let key = VehicleKey(r.handle.0);
+                let mut s = VehicleState {
+                    key,
+                    x: r.x,
+                    y: r.y,
+                    heading: r.heading,
+                    speed: r.speed,
+                    accel: r.accel,
+                    length: r.length,
+                    width: r.width,
+                    lane_hint: r.lane,
+                    simulator_collision: colliding.contains(&r.handle.0),
+                };
+                if let Some(a) = controlled.get(&key) {
+                    s.x = a.state.x;
+                    s.y = a.state.y;
+                    s.heading = a.state.heading;
+                    s.speed = a.state.speed;
+                }
+                s
+            })
+            .collect();
+        self.scene = Scene::new(time, states, &self.road);
+        self.kinematics = self.tracker.update(&self.scene);
+        self.timings.scene += t1.elapsed();
+        self.records = records;
+        self.collisions = collisions;
+        Ok(())
+    }
+
+    /// A controlled vehicle whose front would pass the end of a lane with no
+    /// successor within the next step (or that no lane carries any more) has
+    /// left the network. Removing it a step early keeps SUMO from braking it
+    /// to a stop at the lane's end.
+    fn past_network_end(&self, i: usize) -> bool {
+        let v = &self.scene.vehicles()[i];
+        match v.position {
+            None => true,
+            Some(p) => {
+                let lane = self.road.lane(p.lane);
+                lane.successors.is_empty() && p.frenet.s + 0.5 * v.state.length + v.state.speed * POLICY_STEP >= lane.centre.length()
+            }
+        }
+    }
+
+    /// Applies the selection to scene vehicles `candidates`; `initial` is the
+    /// first takeover of the episode.
+    fn select(&mut self, candidates: &[usize], initial: bool) -> Result<Vec<usize>> {
+        let eligible: Vec<usize> = candidates
+            .iter()
+            .copied()
+            .filter(|&i| {
+                let key = VehicleKey(self.records[i].handle.0);
+                self.scene.vehicles()[i].position.is_some() && !self.controlled_once.contains(&key)
+            })
+            .collect();
+        Ok(match self.config.selection.clone() {
+            Selection::All => eligible,
+            Selection::Count(n) => {
+                let room = n.saturating_sub(self.agents.len());
+                if initial {
+                    rand::seq::index::sample(&mut self.rng, eligible.len(), room.min(eligible.len()))
+                        .into_iter()
+                        .map(|k| eligible[k])
+                        .collect()
+                } else {
+                    eligible.into_iter().take(room).collect()
+                }
+            }
+            Selection::Fraction(f) => eligible.into_iter().filter(|_| self.rng.gen_bool(f)).collect(),
+            Selection::Ids(_) => {
+                let mut chosen = Vec::new();
+                for i in eligible {
+                    let id = self.vehicle_id(VehicleKey(self.records[i].handle.0))?.to_string();
+                    if self.pending_ids.remove(&id) {
+                        chosen.push(i);
+                    }
+                }
+                chosen
+            }
+            Selection::VehicleType(t) => {
+                let mut chosen = Vec::new();
+                for i in eligible {
+                    if self.vehicle_type(self.records[i].vtype)? == t {
+                        chosen.push(i);
+                    }
+                }
+                chosen
+            }
+        })
+    }
+
+    fn take_over(&mut self, i: usize) -> Result<()> {
+        let r = self.records[i];
+        let key = VehicleKey(r.handle.0);
+        self.sim_mut().take_over(r.handle)?;
+        let id = self.vehicle_id(key)?.to_string();
+        self.controlled_once.insert(key);
+        self.agents.push(Agent {
+            key,
+            id,
+            state: UnicycleState { x: r.x, y: r.y, heading: r.heading, speed: r.speed },
+            length: r.length,
+            width: r.width,
+            taken_over_at: self.scene.time,
+        });
+        Ok(())
+    }
+
+    /// Observations of the agents from index `from` on (just taken over).
+    fn observe_new(&mut self, from: usize) -> Result<Vec<AgentStep>> {
+        let index_of: HashMap<VehicleKey, usize> = self.scene.vehicles().iter().enumerate().map(|(i, v)| (v.state.key, i)).collect();
+        let egos: Vec<usize> = self.agents[from..].iter().map(|a| index_of[&a.key]).collect();
+        let observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos);
+        Ok(self.agents[from..]
+            .iter()
+            .zip(observed)
+            .map(|(a, observation)| AgentStep { key: a.key, id: a.id.clone(), observation, done: false, new: true })
+            .collect())
+    }
+
+    /// A done vehicle goes back to SUMO's models, or out of the simulation if
+    /// it left the network (past its end, or where SUMO could not place it).
+    fn hand_back(&mut self, agent: &Agent, left_network: bool) -> Result<()> {
+        let handle = VehicleHandle(agent.key.0);
+        if !self.records.iter().any(|r| r.handle == handle) {
+            return Ok(());
+        }
+        let sim = self.sim_mut();
+        let result = if left_network { sim.remove(handle) } else { sim.release(handle) };
+        match result {
+            // SUMO may have dropped the vehicle in the meantime: not an error.
+            Ok(()) | Err(SumoError::Call { .. }) => Ok(()),
+            Err(e) => Err(e.into()),
+        }
+    }
+}
+
+fn left_network_observation() -> Observation {
+    Observation {
+        features: [0.0; FEATURE_COUNT],
+        events: Events { left_network: true, ..Events::default() },
+        leader: None,
+        lane_speed_limit: None,
+    }
+}
+
+fn launch_options(config: &EnvConfig, seed: u64) -> LaunchOptions {
+    let mut o = LaunchOptions::new(&config.sumo_config).seed(seed).quiet(config.quiet_sumo);
+    o.extra_args = config.sumo_args.clone();
+    o
+}
+
+/// Checks the scenario can be run correctly: the step length divides 0.1 s
+/// and the sublane model is off. Returns SUMO's step and steps per policy step.
+fn check_scenario(sim: &mut Simulation, config: &EnvConfig) -> Result<(f64, usize)> {
+    let resolution = sim.option("lateral-resolution")?;
+    if resolution.trim().parse::<f64>().is_ok_and(|r| r > 0.0) {
+        return Err(EnvError::Sublane { config: config.sumo_config.clone(), resolution });
+    }
+    let dt = sim.step_length()?;
+    let k = POLICY_STEP / dt;
+    if !(dt > 0.0) || k < 1.0 - 1e-9 || (k - k.round()).abs() > 1e-6 {
+        return Err(EnvError::StepLength { config: config.sumo_config.clone(), step: dt });
+    }
+    Ok((dt, k.round() as usize))
+}
+
+fn road_from_sim(sim: &mut Simulation, config: &EnvConfig) -> Result<RoadNetwork> {
+    let specs: Vec<LaneSpec> = sim
+        .lanes()?
+        .into_iter()
+        .map(|l| LaneSpec {
+            id: l.id,
+            edge: l.edge,
+            index_in_edge: l.index_in_edge,
+            width: l.width,
+            length: l.length,
+            max_speed: l.max_speed,
+            internal: l.internal,
+            shape: l.shape,
+            successors: l.successors,
+        })
+        .collect();
+    RoadNetwork::new(&specs).map_err(|source| EnvError::Road { config: config.sumo_config.clone(), source })
+}

@@ -1,0 +1,253 @@
+//! The co-simulation environment against the real SUMO: the step-length rule,
+//! closed-loop IDM control, events, SUMO's traffic reacting, determinism.
+mod common;
+
+use common::{scratch_dir, sumo_lock, synthetic_config, synthetic_config_with_step};
+use sumo_gail::control::{Controller, IdmController, IdmParams};
+use sumo_gail::dynamics::Action;
+use sumo_gail::env::{EnvConfig, EnvError, Environment, RunMetrics, Selection, StepResult};
+use sumo_gail::features::index;
+
+fn config(selection: Selection, seed: u64) -> EnvConfig {
+    let mut c = EnvConfig::new(synthetic_config());
+    c.seed = seed;
+    c.selection = selection;
+    c.quiet_sumo = true;
+    c
+}
+
+/// Runs `steps` policy steps under IDM; returns every step result.
+fn run_idm(config: EnvConfig, steps: usize) -> (Environment, Vec<StepResult>) {
+    let (mut env, first) = Environment::open(config).expect("environment opens");
+    let mut controller = IdmController::new(IdmParams::default());
+    let mut results = vec![first];
+    for _ in 0..steps {
+        let acting: Vec<_> = results.last().unwrap().agents.iter().filter(|a| !a.done).collect();
+        let actions = controller.act(&acting).unwrap();
+        results.push(env.step(&actions).expect("step"));
+    }
+    (env, results)
+}
+
+#[test]
+fn idm_drivers_keep_their_lanes_without_collisions_in_free_flow() {
+    let _g = sumo_lock();
+    let (_env, results) = run_idm(config(Selection::All, 3), 2000);
+    let mut metrics = RunMetrics::default();
+    for r in &results {
+        metrics.record(r);
+        for a in r.agents.iter().filter(|a| !a.events().left_network) {
+            let f = &a.observation.features;
+            // on a lane and near its centre: lane centering works on the straight, the ramp and the bend
+            assert!(f[index::OFFSET].abs() < 0.6, "{} at t={} offset {}", a.id, r.time, f[index::OFFSET]);
+            assert_eq!(f[index::OUT_OF_LANE], 0.0, "{} at t={}", a.id, r.time);
+        }
+    }
+    assert!(metrics.controlled_vehicles > 80, "{metrics:?}");
+    assert_eq!(metrics.collisions, 0, "{metrics:?}");
+    assert_eq!(metrics.off_road, 0, "{metrics:?}");
+    assert!(metrics.left_network > 60, "vehicles drive through and leave: {metrics:?}");
+    assert!(metrics.mean_speed > 20.0, "{metrics:?}");
+}
+
+#[test]
+fn same_seed_gives_identical_trajectories_and_another_seed_does_not() {
+    let _g = sumo_lock();
+    let trace = |seed: u64| {
+        let (env, results) = run_idm(config(Selection::Fraction(0.5), seed), 400);
+        let states: Vec<(i32, u64, u64, u64)> = env
+            .scene()
+            .vehicles()
+            .iter()
+            .map(|v| (v.state.key.0, v.state.x.to_bits(), v.state.y.to_bits(), v.state.speed.to_bits()))
+            .collect();
+        let observed: Vec<(String, Vec<u64>)> = results
+            .iter()
+            .flat_map(|r| r.agents.iter().map(|a| (a.id.clone(), a.observation.features.iter().map(|f| f.to_bits()).collect())))
+            .collect();
+        (states, observed)
+    };
+    let a = trace(11);
+    let b = trace(11);
+    assert!(!a.1.is_empty());
+    assert_eq!(a, b, "same seed, same run, bit for bit");
+    let c = trace(12);
+    assert_ne!(a, c);
+}
+
+#[test]
+fn step_length_must_divide_the_policy_step() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("step_length");
+    for bad in [0.3, 0.07, 0.2] {
+        let mut c = config(Selection::All, 1);
+        c.sumo_config = synthetic_config_with_step(&dir, bad);
+        let err = Environment::open(c).err().expect("refused");
+        assert!(matches!(err, EnvError::StepLength { step, .. } if (step - bad).abs() < 1e-9), "{err:?}");
+        let text = err.to_string();
+        assert!(text.contains(&format!("step_{bad}.sumocfg")) && text.contains("0.1"), "{text}");
+    }
+    // 0.05 s: two SUMO steps per policy step, the policy still acts every 0.1 s
+    let mut c = config(Selection::All, 1);
+    c.sumo_config = synthetic_config_with_step(&dir, 0.05);
+    c.warmup = 5.0;
+    let (mut env, first) = Environment::open(c).unwrap();
+    assert_eq!(env.sumo_step_length(), 0.05);
+    let t0 = first.time;
+    let mut last = first;
+    let mut controller = IdmController::new(IdmParams::default());
+    for _ in 0..10 {
+        let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
+        let actions = controller.act(&acting).unwrap();
+        last = env.step(&actions).unwrap();
+    }
+    assert!((last.time - t0 - 1.0).abs() < 1e-9, "10 policy steps are 1 s: {} -> {}", t0, last.time);
+    // a controlled vehicle moved 1 s worth at its speed
+    let a = last.agents.iter().find(|a| !a.done && !a.new).expect("a controlled vehicle");
+    assert!(a.observation.features[index::SPEED] > 15.0);
+}
+
+#[test]
+fn selection_by_count_ids_and_type() {
+    let _g = sumo_lock();
+    let mut c = config(Selection::Count(3), 5);
+    c.warmup = 20.0;
+    c.takeover_departing = false;
+    let (mut env, first) = Environment::open(c).unwrap();
+    assert_eq!(first.agents.len(), 3);
+    assert!(first.agents.iter().all(|a| a.new && !a.done));
+    let ids: Vec<String> = first.agents.iter().map(|a| a.id.clone()).collect();
+    let r = env.step(&[Action::default(); 3]).unwrap();
+    assert_eq!(r.agents.iter().filter(|a| !a.new).count(), 3, "no top-up without takeover of departing vehicles");
+    drop(env);
+
+    // explicit ids: the same vehicles
+    let mut c = config(Selection::Ids(ids.clone()), 5);
+    c.warmup = 20.0;
+    c.takeover_departing = false;
+    let (_env, first) = Environment::open(c).unwrap();
+    let mut got: Vec<String> = first.agents.iter().map(|a| a.id.clone()).collect();
+    got.sort();
+    let mut want = ids;
+    want.sort();
+    assert_eq!(got, want);
+    drop(_env);
+
+    // an id that is not there is an error naming it
+    let mut c = config(Selection::Ids(vec!["ghost.7".into()]), 5);
+    c.takeover_departing = false;
+    c.warmup = 5.0;
+    let err = Environment::open(c).err().expect("unknown id refused");
+    assert!(err.to_string().contains("ghost.7"), "{err}");
+
+    // by vType: only trucks, as they enter
+    let c = config(Selection::VehicleType("truck".into()), 5);
+    let (mut env, _) = Environment::open(c).unwrap();
+    let mut controlled = std::collections::HashSet::new();
+    for _ in 0..600 {
+        let actions = vec![Action::default(); env.agents().len()];
+        for a in env.step(&actions).unwrap().agents {
+            controlled.insert(a.id);
+        }
+        assert!(env.agents().iter().all(|a| a.length > 10.0));
+    }
+    assert!(controlled.len() >= 2, "{controlled:?}");
+    assert!(controlled.iter().all(|id| id.starts_with("main_t")), "{controlled:?}");
+}
+
+#[test]
+fn sumo_traffic_reacts_to_a_controlled_vehicle_that_stops() {
+    let _g = sumo_lock();
+    // control one vehicle on the mainline and brake it to a standstill
+    let c = config(Selection::Ids(vec!["main_1.3".into()]), 2);
+    let (mut env, _) = Environment::open(c).unwrap();
+    let mut stopped: Option<(f64, usize)> = None;
+    let mut hard_brake_seen = false;
+    // SUMO vehicles seen behind it on its lane after it stopped
+    let mut behind = std::collections::HashSet::new();
+    for _ in 0..700 {
+        let actions: Vec<Action> = env.agents().iter().map(|_| Action { accel: -4.0, turn_rate: 0.0 }).collect();
+        let r = env.step(&actions).unwrap();
+        for a in &r.agents {
+            hard_brake_seen |= a.events().hard_brake;
+            assert!(!a.events().collision, "nobody runs into the stopped vehicle (t = {})", r.time);
+        }
+        let Some(me) = env.agents().first().cloned() else { continue };
+        let mine = env.scene().vehicles().iter().find(|v| v.state.key == me.key).unwrap();
+        if me.state.speed == 0.0 && stopped.is_none() {
+            stopped = Some((me.state.x, mine.position.unwrap().lane));
+        }
+        if let Some((x, lane)) = stopped {
+            for v in env.scene().vehicles() {
+                if v.state.key != me.key && v.position.is_some_and(|p| p.lane == lane) && v.state.x < x {
+                    behind.insert(v.state.key);
+                }
+            }
+        }
+    }
+    let (x, lane) = stopped.expect("the controlled vehicle stopped");
+    assert!(hard_brake_seen, "braking at -4 m/s^2 is a hard brake event");
+    assert!(behind.len() >= 3, "traffic came up behind the stopped vehicle: {behind:?}");
+    // Each of them either waits behind it or went round it in another lane.
+    let mut waiting = 0;
+    let mut passed = 0;
+    for v in env.scene().vehicles().iter().filter(|v| behind.contains(&v.state.key)) {
+        let on_lane = v.position.is_some_and(|p| p.lane == lane);
+        if on_lane && v.state.x < x {
+            assert!(v.state.speed < 0.5, "a follower drives on into the stopped vehicle");
+            waiting += 1;
+        } else {
+            assert!(!on_lane || v.state.x > x);
+            passed += 1;
+        }
+    }
+    let gone = behind.len() - waiting - passed;
+    assert!(passed + gone > 0, "SUMO's drivers changed lanes to pass it");
+}
+
+#[test]
+fn collisions_off_road_and_leaving_the_network_are_events_not_crashes() {
+    let _g = sumo_lock();
+    let mut c = config(Selection::All, 4);
+    c.warmup = 30.0;
+    c.takeover_departing = false;
+    let (mut env, first) = Environment::open(c).unwrap();
+    assert!(first.agents.len() > 5);
+    let mut metrics = RunMetrics::default();
+    metrics.record(&first);
+    // Everyone floors it and steers left: vehicles run into each other and off the road.
+    for _ in 0..300 {
+        let actions: Vec<Action> = env.agents().iter().map(|_| Action { accel: 4.0, turn_rate: 0.15 }).collect();
+        let r = env.step(&actions).unwrap();
+        metrics.record(&r);
+        if env.agents().is_empty() {
+            break;
+        }
+    }
+    assert!(metrics.off_road > 0, "{metrics:?}");
+    assert!(metrics.left_network > 0, "{metrics:?}");
+    assert!(env.agents().is_empty(), "every vehicle ends up off the network: {}", env.agents().len());
+    drop(env);
+
+    // A vehicle driven into the one ahead of it collides.
+    let c = config(Selection::Ids(vec!["main_1.2".into(), "main_1.3".into()]), 4);
+    let (mut env, _) = Environment::open(c).unwrap();
+    let mut collided = false;
+    for _ in 0..600 {
+        // the leader stops, its follower floors it
+        let actions: Vec<Action> = env
+            .agents()
+            .iter()
+            .map(|a| Action { accel: if a.id == "main_1.3" { 4.0 } else { -4.0 }, turn_rate: 0.0 })
+            .collect();
+        let r = env.step(&actions).unwrap();
+        if let Some(a) = r.agents.iter().find(|a| a.id == "main_1.3" && a.events().collision) {
+            assert_eq!(a.observation.features[index::IS_COLLIDING], 1.0);
+            let leader = r.agents.iter().find(|a| a.id == "main_1.2").expect("both are controlled");
+            assert!(leader.events().collision, "a collision involves both vehicles");
+            collided = true;
+            break;
+        }
+    }
+    assert!(collided, "driving into stopped traffic is a collision");
+}

@@ -1,0 +1,31 @@
+//! The committed networks are what their committed netconvert commands make.
+mod common;
+
+use std::process::Command;
+
+use common::{repo, scratch_dir};
+
+/// The net file without netconvert's header comment (it carries the date and paths).
+fn body(text: &str) -> String {
+    let end = text.find("-->").map(|i| i + 3).unwrap_or(0);
+    text[end..].to_string()
+}
+
+#[test]
+fn synthetic_net_regenerates_identically() {
+    for (folder, cfg, net) in [("synthetic", "synthetic.netccfg", "synthetic.net.xml"), ("us101_like", "us101_like.netccfg", "us101_like.net.xml")] {
+        let src = repo().join("sumo_nets").join(folder);
+        let out = scratch_dir(&format!("net_{folder}")).join(net);
+        let status = Command::new("netconvert")
+            .current_dir(&src)
+            .env("SUMO_HOME", "/usr/share/sumo")
+            .args(["-c", cfg, "--output-file"])
+            .arg(&out)
+            .output()
+            .expect("netconvert runs (apt-get install sumo)");
+        assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+        let committed = std::fs::read_to_string(src.join(net)).unwrap();
+        let fresh = std::fs::read_to_string(&out).unwrap();
+        assert_eq!(body(&committed), body(&fresh), "{folder}/{net} is stale: run `make nets`");
+    }
+}
