@@ -251,3 +251,22 @@ fn collisions_off_road_and_leaving_the_network_are_events_not_crashes() {
     }
     assert!(collided, "driving into stopped traffic is a collision");
 }
+
+#[test]
+fn reset_reloads_the_same_episode_for_the_same_seed() {
+    let _g = sumo_lock();
+    let mut c = config(Selection::Count(5), 8);
+    c.warmup = 20.0;
+    let (mut env, first) = Environment::open(c).unwrap();
+    let summary = |r: &StepResult| r.agents.iter().map(|a| (a.id.clone(), a.observation.features.map(f64::to_bits))).collect::<Vec<_>>();
+    assert_eq!(first.agents.len(), 5);
+    for _ in 0..50 {
+        let actions = vec![Action { accel: 1.0, turn_rate: 0.0 }; env.agents().len()];
+        env.step(&actions).unwrap();
+    }
+    let again = env.reset(8).unwrap();
+    assert_eq!(summary(&first), summary(&again));
+    assert_eq!(again.time, first.time);
+    let other = env.reset(9).unwrap();
+    assert_ne!(summary(&first), summary(&other));
+}
