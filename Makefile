@@ -2,6 +2,7 @@
 #   make demo    closed-loop demo on the synthetic highway (installs the Debian packages first)
 #   make test    the whole test suite, against the real SUMO
 #   make bench   coupled agent-steps/s vs SUMO alone on the congested US-101-like scene
+#   make bench-peers   the same, then the peer programs of ../shared/peers on the same scene
 #   make nets    regenerate the committed networks with netconvert
 
 DEBIAN_PACKAGES := sumo sumo-tools libclang-dev libtorch-dev libopenblas0-pthread build-essential pkg-config
@@ -9,7 +10,10 @@ export SUMO_HOME ?= /usr/share/sumo
 CARGO ?= cargo
 OUT ?= out
 
-.PHONY: deps build demo test bench nets clean
+PEERS ?= ../shared/peers
+PEERS_RUN ?= /tmp/sumo-gail-peers
+
+.PHONY: deps build demo test bench bench-peers nets clean
 
 # Installs only what is missing, so the second run costs nothing.
 deps:
@@ -41,6 +45,14 @@ test: deps
 
 bench: build
 	./target/release/sumo-gail bench
+
+# The same scene under the peer programs (a Python libsumo env, highway-env), in the
+# same run, so that the ratios are measured on one machine state.
+bench-peers: build
+	rm -rf $(PEERS_RUN) && cp -r $(PEERS) $(PEERS_RUN) && chmod -R u+w $(PEERS_RUN)
+	cd $(PEERS_RUN) && ./setup.sh
+	./target/release/sumo-gail bench
+	cd $(PEERS_RUN) && .venv/bin/python py_libsumo_env.py && .venv/bin/python highway_env_bench.py --ks 1,10,50
 
 nets:
 	cd sumo_nets/synthetic && netconvert -c synthetic.netccfg

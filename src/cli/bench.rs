@@ -28,6 +28,11 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 60.0)]
     pub warmup: f64,
 
+    /// Measure each configuration this many times and keep the fastest (the
+    /// machine is shared: the minimum is the least disturbed run).
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
+
     /// Worker threads for feature extraction (1 = one core).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
@@ -52,17 +57,31 @@ struct Row {
 
 fn bench_in_pool(args: &BenchArgs) -> Result<()> {
     println!(
-        "# sumo-gail bench: {} ({} timed steps after {:.0} s warm-up, {} thread(s))",
+        "# sumo-gail bench: {} ({} timed steps after {:.0} s warm-up, best of {}, {} thread(s))",
         args.config.display(),
         args.steps,
         args.warmup,
+        args.repeat.max(1),
         args.threads
     );
     let mut rows = Vec::new();
     for &k in &args.ks {
-        let (sumo_ms, sumo_vehicles) = sumo_alone(args)?;
-        let (coupled_ms, agents, timings) = coupled(args, k)?;
-        rows.push(Row { k, sumo_ms, sumo_vehicles, coupled_ms, agents, timings });
+        let mut best: Option<Row> = None;
+        let mut best_alone = (f64::INFINITY, 0.0);
+        // Alternate the two so that a disturbance hits both alike.
+        for _ in 0..args.repeat.max(1) {
+            let alone = sumo_alone(args)?;
+            if alone.0 < best_alone.0 {
+                best_alone = alone;
+            }
+            let (coupled_ms, agents, timings) = coupled(args, k)?;
+            if best.as_ref().map_or(true, |b| coupled_ms < b.coupled_ms) {
+                best = Some(Row { k, sumo_ms: 0.0, sumo_vehicles: 0.0, coupled_ms, agents, timings });
+            }
+        }
+        let mut row = best.expect("at least one repetition");
+        (row.sumo_ms, row.sumo_vehicles) = best_alone;
+        rows.push(row);
     }
     println!();
     println!("| K | vehicles | SUMO alone ms/step | coupled ms/step | coupled / alone | mean agents | agent-steps/s |");

@@ -36,10 +36,11 @@ impl FcdWriter {
     /// Writes one row per vehicle in the environment's current scene.
     pub fn write_scene(&mut self, env: &mut Environment) -> Result<()> {
         let time = format!("{:.2}", env.time());
+        let controlled: std::collections::HashSet<_> = env.agents().iter().map(|a| a.key).collect();
         for i in 0..env.scene().len() {
             let s = env.scene().vehicles()[i].state;
             let record = *env.record(i);
-            let controlled = env.is_controlled(s.key);
+            let controlled = controlled.contains(&s.key);
             let lane = record.lane.map(|l| env.road().lane(l).id.clone()).unwrap_or_default();
             let id = env.vehicle_id(s.key)?.to_string();
             let vtype = env.vehicle_type(record.vtype)?.to_string();

@@ -388,10 +388,6 @@ impl Environment {
         &self.records[i]
     }
 
-    pub fn is_controlled(&self, key: VehicleKey) -> bool {
-        self.agents.iter().any(|a| a.key == key)
-    }
-
     /// Simulated time, seconds.
     pub fn time(&self) -> f64 {
         self.scene.time
