@@ -112,6 +112,11 @@ impl Scene {
         Scene { time, vehicles, footprints, grid, along_lane, max_radius }
     }
 
+    /// A scene without vehicles.
+    pub fn empty(time: f64) -> Scene {
+        Scene { time, vehicles: Vec::new(), footprints: Vec::new(), grid: VehicleGrid::default(), along_lane: Vec::new(), max_radius: 0.0 }
+    }
+
     pub fn vehicles(&self) -> &[SceneVehicle] {
         &self.vehicles
     }
@@ -274,7 +279,6 @@ impl VehicleGrid {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::road::LaneSpec;
 
     pub fn car(key: i32, x: f64, y: f64, heading: f64, speed: f64) -> VehicleState {
         VehicleState {
@@ -294,17 +298,7 @@ pub(crate) mod tests {
     /// One straight 3.5 m lane from x = 0 to 100 followed by one from 100 to 200,
     /// and a parallel lane to the left of the first.
     pub fn road() -> RoadNetwork {
-        let lane = |id: &str, edge: &str, index, y: f64, x0: f64, x1: f64, successors| LaneSpec {
-            id: id.into(),
-            edge: edge.into(),
-            index_in_edge: index,
-            width: 3.5,
-            length: (x1 - x0).abs(),
-            max_speed: 30.0,
-            internal: false,
-            shape: vec![[x0, y], [x1, y]],
-            successors,
-        };
+        let lane = crate::road::tests::straight;
         RoadNetwork::new(&[
             lane("a_0", "a", 0, 0.0, 0.0, 100.0, vec![2]),
             lane("a_1", "a", 1, 3.5, 0.0, 100.0, vec![]),

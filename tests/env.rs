@@ -36,6 +36,10 @@ fn idm_drivers_keep_their_lanes_without_collisions_in_free_flow() {
     let mut metrics = RunMetrics::default();
     for r in &results {
         metrics.record(r);
+        for a in r.agents.iter().filter(|a| a.events().left_network) {
+            let why = a.left_because.as_deref().unwrap_or_default();
+            assert!(why.starts_with("reached the end of lane 'down_"), "{} left because {why}", a.id);
+        }
         for a in r.agents.iter().filter(|a| !a.events().left_network) {
             let f = &a.observation.features;
             // on a lane and near its centre: lane centering works on the straight, the ramp and the bend
@@ -220,6 +224,9 @@ fn collisions_off_road_and_leaving_the_network_are_events_not_crashes() {
         let actions: Vec<Action> = env.agents().iter().map(|_| Action { accel: 4.0, turn_rate: 0.15 }).collect();
         let r = env.step(&actions).unwrap();
         metrics.record(&r);
+        for a in r.agents.iter().filter(|a| a.events().left_network) {
+            assert!(a.done && a.left_because.is_some(), "{a:?}");
+        }
         if env.agents().is_empty() {
             break;
         }

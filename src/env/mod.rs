@@ -148,6 +148,8 @@ pub struct AgentStep {
     pub done: bool,
     /// Taken over in this step (it has not acted yet).
     pub new: bool,
+    /// Why a vehicle left the network, when it did.
+    pub left_because: Option<String>,
 }
 
 impl AgentStep {
@@ -218,7 +220,7 @@ impl Environment {
             substeps_per_sumo_step: SUBSTEPS_PER_POLICY_STEP.div_ceil(k),
             agents: Vec::new(),
             tracker: MotionTracker::new(POLICY_STEP),
-            scene: Scene::new(0.0, Vec::new(), &RoadNetwork::new(&[]).expect("empty network")),
+            scene: Scene::empty(0.0),
             kinematics: Vec::new(),
             records: Vec::new(),
             collisions: Vec::new(),
@@ -242,6 +244,7 @@ impl Environment {
         check_scenario(&mut sim, &self.config)?;
         self.sim = Some(sim);
         self.rng = ChaCha8Rng::seed_from_u64(seed);
+        self.scene = Scene::empty(0.0);
         self.agents.clear();
         self.tracker = MotionTracker::new(POLICY_STEP);
         self.names.clear();
@@ -316,35 +319,39 @@ impl Environment {
         self.refresh_scene()?;
         let t_observe = Instant::now();
 
-        // Who is done, and why.
+        // Who is still on the network (scene index), and why the others left.
         let index_of: HashMap<VehicleKey, usize> = self.scene.vehicles().iter().enumerate().map(|(i, v)| (v.state.key, i)).collect();
-        let present: Vec<Option<usize>> = self
+        let presence: Vec<std::result::Result<usize, String>> = self
             .agents
             .iter()
-            .map(|a| index_of.get(&a.key).copied().filter(|&i| !lost.contains_key(&a.key) && !self.past_network_end(i)))
+            .map(|a| match (index_of.get(&a.key), lost.get(&a.key)) {
+                (_, Some(message)) => Err(format!("SUMO could not place it: {message}")),
+                (None, None) => Err("SUMO removed it (it arrived or was teleported)".to_string()),
+                (Some(&i), None) => self.network_exit(i).map_or(Ok(i), Err),
+            })
             .collect();
-        let egos: Vec<usize> = present.iter().flatten().copied().collect();
+        let egos: Vec<usize> = presence.iter().filter_map(|p| p.as_ref().ok().copied()).collect();
         let observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos);
         let mut observed = observed.into_iter();
         let t_book = Instant::now();
         self.timings.observe += t_book - t_observe;
         let mut steps = Vec::with_capacity(self.agents.len());
         let mut keep = Vec::with_capacity(self.agents.len());
-        for (agent, slot) in std::mem::take(&mut self.agents).into_iter().zip(present) {
-            let (observation, done) = match slot {
-                Some(_) => {
+        for (agent, slot) in std::mem::take(&mut self.agents).into_iter().zip(presence) {
+            let (observation, done, left_because) = match slot {
+                Ok(_) => {
                     let o = observed.next().expect("one observation per present agent");
                     let done = (self.config.end_on_collision && o.events.collision) || (self.config.end_on_off_road && o.events.off_road);
-                    (o, done)
+                    (o, done, None)
                 }
-                None => (left_network_observation(), true),
+                Err(reason) => (left_network_observation(), true, Some(reason)),
             };
             if done {
-                self.hand_back(&agent, slot.is_none())?;
+                self.hand_back(&agent, left_because.is_some())?;
             } else {
                 keep.push(agent.clone());
             }
-            steps.push(AgentStep { key: agent.key, id: agent.id, observation, done, new: false });
+            steps.push(AgentStep { key: agent.key, id: agent.id, observation, done, new: false, left_because });
         }
         self.agents = keep;
 
@@ -491,17 +498,18 @@ impl Environment {
         Ok(())
     }
 
-    /// A controlled vehicle whose front would pass the end of a lane with no
-    /// successor within the next step (or that no lane carries any more) has
-    /// left the network. Removing it a step early keeps SUMO from braking it
-    /// to a stop at the lane's end.
-    fn past_network_end(&self, i: usize) -> bool {
+    /// Why controlled scene vehicle `i` has left the network, if it has: its
+    /// front would pass the end of a lane with no successor within the next
+    /// step (removing it a step early keeps SUMO from braking it to a stop at
+    /// the lane's end), or no lane carries it any more.
+    fn network_exit(&self, i: usize) -> Option<String> {
         let v = &self.scene.vehicles()[i];
         match v.position {
-            None => true,
+            None => Some("no lane within reach of its position".to_string()),
             Some(p) => {
                 let lane = self.road.lane(p.lane);
-                lane.successors.is_empty() && p.frenet.s + 0.5 * v.state.length + v.state.speed * POLICY_STEP >= lane.centre.length()
+                let front_next_step = p.frenet.s + 0.5 * v.state.length + v.state.speed * POLICY_STEP;
+                (lane.successors.is_empty() && front_next_step >= lane.centre.length()).then(|| format!("reached the end of lane '{}'", lane.id))
             }
         }
     }
@@ -578,7 +586,7 @@ impl Environment {
         Ok(self.agents[from..]
             .iter()
             .zip(observed)
-            .map(|(a, observation)| AgentStep { key: a.key, id: a.id.clone(), observation, done: false, new: true })
+            .map(|(a, observation)| AgentStep { key: a.key, id: a.id.clone(), observation, done: false, new: true, left_because: None })
             .collect())
     }
 

@@ -332,11 +332,12 @@ impl SegmentGrid {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use approx::assert_abs_diff_eq;
 
-    fn straight(id: &str, edge: &str, index: usize, y: f64, x0: f64, x1: f64, successors: Vec<usize>) -> LaneSpec {
+    /// A straight 3.5 m lane along +x at height y, from x0 to x1.
+    pub fn straight(id: &str, edge: &str, index: usize, y: f64, x0: f64, x1: f64, successors: Vec<usize>) -> LaneSpec {
         LaneSpec {
             id: id.into(),
             edge: edge.into(),
