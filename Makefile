@@ -55,6 +55,8 @@ bench-peers: build
 	cd $(PEERS_RUN) && .venv/bin/python py_libsumo_env.py && .venv/bin/python highway_env_bench.py --ks 1,10,50
 
 nets:
+	$(CARGO) run --release -p ngsim_to_sumo -- net --geometry sumo_nets/us101/geometry --out sumo_nets/us101
+	cd sumo_nets/us101 && netconvert -c us101.netccfg
 	cd sumo_nets/synthetic && netconvert -c synthetic.netccfg
 	cd sumo_nets/us101_like && netconvert -c us101_like.netccfg
 

@@ -14,6 +14,7 @@ pub mod dynamics;
 pub mod env;
 pub mod features;
 pub mod ffi;
+pub mod ngsim;
 pub mod road;
 pub mod scene;
 pub mod sumo;

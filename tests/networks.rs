@@ -12,8 +12,12 @@ fn body(text: &str) -> String {
 }
 
 #[test]
-fn synthetic_net_regenerates_identically() {
-    for (folder, cfg, net) in [("synthetic", "synthetic.netccfg", "synthetic.net.xml"), ("us101_like", "us101_like.netccfg", "us101_like.net.xml")] {
+fn committed_nets_regenerate_identically() {
+    for (folder, cfg, net) in [
+        ("synthetic", "synthetic.netccfg", "synthetic.net.xml"),
+        ("us101_like", "us101_like.netccfg", "us101_like.net.xml"),
+        ("us101", "us101.netccfg", "us101.net.xml"),
+    ] {
         let src = repo().join("sumo_nets").join(folder);
         let out = scratch_dir(&format!("net_{folder}")).join(net);
         let status = Command::new("netconvert")

@@ -1,5 +1,43 @@
-//! `ngsim_to_sumo`: placeholder until the NGSIM pipeline issue lands.
-fn main() {
-    eprintln!("ngsim_to_sumo: the NGSIM -> SUMO pipeline is not built yet (see the data issue)");
-    std::process::exit(2);
+//! `ngsim_to_sumo`: the NGSIM US-101 -> SUMO pipeline.
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+mod net;
+
+#[derive(Parser)]
+#[command(name = "ngsim_to_sumo", version, about = "NGSIM US-101 trajectories -> SUMO network, demand, expert trajectories, demonstrations")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Write the plain-XML sources of the US-101 network from the CAD centre lines (then run netconvert on them).
+    Net {
+        /// Folder with centerlines101.txt.
+        #[arg(long, default_value = "sumo_nets/us101/geometry")]
+        geometry: PathBuf,
+        /// Folder for us101.nod.xml / .edg.xml / .con.xml / .netccfg.
+        #[arg(long, default_value = "sumo_nets/us101")]
+        out: PathBuf,
+    },
+}
+
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<()> {
+    match Cli::parse().command {
+        Command::Net { geometry, out } => net::write_plain_xml(&geometry, &out),
+    }
 }

@@ -168,6 +168,21 @@ impl Polyline {
         FrenetPose { s: self.cumulative[i] + t, offset, heading: wrap_angle(heading - lane_heading), curvature, lane_heading }
     }
 
+    /// The part of the line between arc lengths s0 < s1 (clamped to the line):
+    /// the points at both ends and every vertex in between.
+    pub fn slice(&self, s0: f64, s1: f64) -> Vec<[f64; 2]> {
+        let (a, _) = self.point_at(s0);
+        let (b, _) = self.point_at(s1);
+        let mut out = vec![[a.x, a.y]];
+        for (p, &c) in self.points.iter().zip(&self.cumulative) {
+            if c > s0 + 1e-6 && c < s1 - 1e-6 {
+                out.push([p.x, p.y]);
+            }
+        }
+        out.push([b.x, b.y]);
+        out
+    }
+
     /// The point and lane heading at arc length s (clamped to the line).
     pub fn point_at(&self, s: f64) -> (Vector2<f64>, f64) {
         let s = s.clamp(0.0, self.length());
@@ -280,6 +295,13 @@ mod tests {
         let p = line.project(10.5, 7.0, PI / 2.0);
         assert_abs_diff_eq!(p.curvature, (PI / 2.0) * 0.8 / 13.0, epsilon = 1e-12);
         assert_abs_diff_eq!(line.length(), 20.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn slice_keeps_the_inner_vertices() {
+        let line = Polyline::new(&[[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [20.0, 10.0]]).unwrap();
+        assert_eq!(line.slice(5.0, 15.0), vec![[5.0, 0.0], [10.0, 0.0], [10.0, 5.0]]);
+        assert_eq!(line.slice(-3.0, 2.0), vec![[0.0, 0.0], [2.0, 0.0]]);
     }
 
     #[test]

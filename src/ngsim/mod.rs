@@ -1,0 +1,25 @@
+//! NGSIM US-101 data: the CAD road geometry, the trajectory file layouts,
+//! unit conversion and smoothing. Pure data code (no SUMO calls).
+use std::path::{Path, PathBuf};
+
+pub mod cad;
+
+#[derive(Debug, thiserror::Error)]
+pub enum NgsimError {
+    #[error("{file}: {source}")]
+    Io {
+        file: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{file}, line {line}: {message}")]
+    Malformed { file: PathBuf, line: usize, message: String },
+    #[error("{file}: {message}")]
+    Invalid { file: PathBuf, message: String },
+}
+
+impl NgsimError {
+    pub fn io(file: &Path, source: std::io::Error) -> NgsimError {
+        NgsimError::Io { file: file.to_path_buf(), source }
+    }
+}
