@@ -5,20 +5,9 @@ mod common;
 
 use common::{repo, sumo_lock};
 use sumo_gail::ngsim::cad::read_centerlines;
+use sumo_gail::ngsim::us101::ngsim_lane_of;
 use sumo_gail::road::Polyline;
 use sumo_gail::sumo::{LaunchOptions, Simulation};
-
-/// The NGSIM lane a SUMO lane of the US-101 net carries (7/8: the ramps, on the auxiliary line).
-fn ngsim_lane(sumo_lane: &str) -> Option<usize> {
-    let (edge, index) = sumo_lane.rsplit_once('_')?;
-    let index: usize = index.parse().ok()?;
-    match edge {
-        "main_in" | "main_out" => Some(5 - index),
-        "weave" => Some(if index == 0 { 6 } else { 6 - index }),
-        "on_ramp" | "off_ramp" => Some(6),
-        _ => None,
-    }
-}
 
 #[test]
 fn every_cad_centre_line_point_lies_on_its_sumo_lane() {
@@ -28,7 +17,8 @@ fn every_cad_centre_line_point_lies_on_its_sumo_lane() {
     let families: Vec<(usize, Polyline, String)> = lanes
         .iter()
         .filter(|l| !l.internal)
-        .filter_map(|l| Some((ngsim_lane(&l.id)?, Polyline::new(&l.shape).ok()?, l.id.clone())))
+        // the ramps (7, 8) carry the auxiliary centre line (6) before and after the weave
+        .filter_map(|l| Some((ngsim_lane_of(&l.id)?.min(6) as usize, Polyline::new(&l.shape).ok()?, l.id.clone())))
         .collect();
     assert_eq!(families.len(), 5 + 6 + 5 + 2, "lanes: {:?}", lanes.iter().map(|l| &l.id).collect::<Vec<_>>());
     let junction_lanes: Vec<Polyline> = lanes.iter().filter(|l| l.internal).filter_map(|l| Polyline::new(&l.shape).ok()).collect();

@@ -4,6 +4,8 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 
+mod convert;
+mod generate;
 mod net;
 
 #[derive(Parser)]
@@ -24,6 +26,10 @@ enum Command {
         #[arg(long, default_value = "sumo_nets/us101")]
         out: PathBuf,
     },
+    /// Convert NGSIM trajectory files into SUMO demand, expert-trajectory stores and .sumocfg files, per period.
+    Convert(convert::ConvertArgs),
+    /// Make NGSIM-format data by running SUMO on the US-101 network (for tests and demos; not real NGSIM).
+    Generate(generate::GenerateArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -39,5 +45,7 @@ fn main() -> std::process::ExitCode {
 fn run() -> Result<()> {
     match Cli::parse().command {
         Command::Net { geometry, out } => net::write_plain_xml(&geometry, &out),
+        Command::Generate(args) => generate::generate(args),
+        Command::Convert(args) => convert::run(args),
     }
 }

@@ -12,7 +12,7 @@
 //! 4. take over newly departed vehicles that match the selection;
 //! 5. observe every controlled vehicle in parallel.
 use std::collections::{HashMap, HashSet};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use rand::{Rng, SeedableRng};
@@ -635,6 +635,25 @@ fn check_scenario(sim: &mut Simulation, config: &EnvConfig) -> Result<(f64, usiz
         return Err(EnvError::StepLength { config: config.sumo_config.clone(), step: dt });
     }
     Ok((dt, k.round() as usize))
+}
+
+/// The road network of a SUMO .net.xml, read through SUMO itself (one short
+/// simulation without demand; needs no other simulation open in the process).
+pub fn road_of_network(net_file: &Path) -> Result<RoadNetwork> {
+    let net = net_file.canonicalize().map_err(|_| SumoError::ConfigMissing(net_file.to_path_buf()))?;
+    let config = std::env::temp_dir().join(format!("sumo-gail-net-{}.sumocfg", std::process::id()));
+    std::fs::write(&config, format!("<configuration><input><net-file value=\"{}\"/></input></configuration>\n", net.display()))
+        .map_err(|e| SumoError::Load { path: config.clone(), message: e.to_string() })?;
+    let env_config = EnvConfig::new(&config);
+    let opened = Simulation::open(&LaunchOptions::new(&config).quiet(true));
+    let _ = std::fs::remove_file(&config);
+    let mut sim = opened?;
+    let road = road_from_sim(&mut sim, &env_config);
+    drop(sim);
+    road.map_err(|e| match e {
+        EnvError::Road { source, .. } => EnvError::Road { config: net_file.to_path_buf(), source },
+        other => other,
+    })
 }
 
 fn road_from_sim(sim: &mut Simulation, config: &EnvConfig) -> Result<RoadNetwork> {

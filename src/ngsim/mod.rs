@@ -3,6 +3,12 @@
 use std::path::{Path, PathBuf};
 
 pub mod cad;
+pub mod convert;
+pub mod demand;
+pub mod expert;
+pub mod records;
+pub mod smoothing;
+pub mod us101;
 
 #[derive(Debug, thiserror::Error)]
 pub enum NgsimError {

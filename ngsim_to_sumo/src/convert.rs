@@ -1,0 +1,63 @@
+//! `ngsim_to_sumo convert`: NGSIM trajectory files -> per period a SUMO demand
+//! file, an expert-trajectory store and a .sumocfg, plus a summary.
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use sumo_gail::env::road_of_network;
+use sumo_gail::ngsim::convert::{convert, ExpertTrack, Summary};
+use sumo_gail::ngsim::demand::write_demand;
+use sumo_gail::ngsim::expert::write_store;
+use sumo_gail::ngsim::us101::PERIODS;
+
+#[derive(Args, Debug)]
+pub struct ConvertArgs {
+    /// NGSIM trajectory files, in either published layout (detected per file).
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// The US-101 network.
+    #[arg(long, default_value = "sumo_nets/us101/us101.net.xml")]
+    pub net: PathBuf,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn run(args: ConvertArgs) -> Result<()> {
+    let started = Instant::now();
+    let road = road_of_network(&args.net).with_context(|| format!("reading the network {}", args.net.display()))?;
+    let (tracks, summary) = convert(&args.files, &road)?;
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let net = args.net.canonicalize()?;
+    let mut written = Vec::new();
+    for (period, (label, _)) in PERIODS.iter().enumerate() {
+        let in_period: Vec<&ExpertTrack> = tracks.iter().filter(|t| t.period == period).collect();
+        if in_period.is_empty() {
+            continue;
+        }
+        let store = args.out.join(format!("expert-{label}.csv"));
+        let rows = write_store(&store, &in_period, &road)?;
+        let name = format!("us101-{label}");
+        let (vehicles, adjusted) = write_demand(&args.out, &name, &net, &in_period, &road)?;
+        written.push((label, vehicles, rows, adjusted));
+    }
+    std::fs::write(args.out.join("summary.json"), serde_json::to_string_pretty(&summary)? + "\n")?;
+    print_summary(&summary, started.elapsed().as_secs_f64());
+    for (label, vehicles, rows, adjusted) in written {
+        println!("  period {label}: {vehicles} vehicles in us101-{label}.rou.xml ({adjusted} departures clamped onto their lane), {rows} rows in expert-{label}.csv");
+    }
+    Ok(())
+}
+
+fn print_summary(s: &Summary, seconds: f64) {
+    println!("ngsim_to_sumo convert: {} file(s) in {seconds:.1} s", s.files.len());
+    println!("  rows read {}, kept {} (other locations {}, outside the study area {}, outside the periods {})", s.rows_read, s.rows_kept, s.rows_other_location, s.rows_outside_area, s.rows_outside_periods);
+    println!("  vehicles read {}, kept {}; background only: {} trucks, {} motorcycles", s.vehicles_read, s.vehicles_kept, s.trucks, s.motorcycles);
+    println!("  samples {} (interpolated {}, off the network {})", s.samples, s.samples_interpolated, s.samples_off_network);
+    println!(
+        "  repairs: duplicated frames {}, missing positions {}, jumps {}, tracks split at long gaps {}; missing Lane_ID {}, missing v_Vel {}",
+        s.duplicated_frames, s.missing_positions, s.jumps_repaired, s.tracks_split, s.missing_lane_ids, s.missing_speeds
+    );
+    println!("  lane agreement with NGSIM's Lane_ID: {:.2} % of {} samples", 100.0 * s.lane_agreement(), s.lane_compared);
+}

@@ -1,0 +1,393 @@
+//! NGSIM rows -> expert tracks: keep US-101, split the periods, repair what
+//! the stated rules repair (and count it), convert to SI, smooth, and locate
+//! every sample on the network.
+//!
+//! Repairs, all counted in the [`Summary`]:
+//! * a frame that appears twice for a vehicle: the first row is kept;
+//! * a row without Global_X / Global_Y, a missing frame, or a position jump (a
+//!   sample more than `JUMP` off the midpoint of its neighbours): a hole, filled
+//!   by linear interpolation when it is at most `MAX_GAP_FRAMES` long;
+//! * a longer hole splits the vehicle's track in two (the second gets `#2`, ...).
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::cad::{to_network, FOOT};
+use super::records::{NgsimReader, NgsimRow};
+use super::smoothing::smooth_trajectory;
+use super::us101::{in_area, ngsim_lane_of, period_of, PERIODS};
+use super::NgsimError;
+use crate::road::{LaneIndex, RoadNetwork};
+
+/// Frames per second of NGSIM.
+pub const FRAME_DT: f64 = 0.1;
+/// Longest hole filled by interpolation, frames (1 s).
+pub const MAX_GAP_FRAMES: u32 = 10;
+/// A sample this far (m) from the midpoint of its neighbours is a measurement jump.
+pub const JUMP: f64 = 3.0;
+
+/// One smoothed sample of an expert track, SI units, network frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExpertSample {
+    pub frame: u32,
+    /// Seconds since the period's start.
+    pub time: f64,
+    pub x: f64,
+    pub y: f64,
+    pub heading: f64,
+    pub speed: f64,
+    /// Forward-difference actions (what takes this sample to the next).
+    pub accel: f64,
+    pub turn_rate: f64,
+    pub lane: Option<LaneIndex>,
+    pub s: f64,
+    pub offset: f64,
+    /// NGSIM's own Lane_ID for the sample, when given.
+    pub ngsim_lane: Option<u8>,
+    /// Whether the position was interpolated over a hole.
+    pub repaired: bool,
+}
+
+/// One vehicle's continuous track in one period.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExpertTrack {
+    /// 0, 1, 2: the index into `PERIODS`.
+    pub period: usize,
+    pub vehicle_id: u32,
+    /// 1 for a whole track, 2, 3, ... for the parts after a long hole.
+    pub part: u32,
+    pub class: u8,
+    pub length: f64,
+    pub width: f64,
+    pub samples: Vec<ExpertSample>,
+}
+
+impl ExpertTrack {
+    /// The SUMO vehicle id: `p<period>_<vehicle>` (plus `#<part>` after a split).
+    pub fn sumo_id(&self) -> String {
+        if self.part > 1 {
+            format!("p{}_{}#{}", self.period + 1, self.vehicle_id, self.part)
+        } else {
+            format!("p{}_{}", self.period + 1, self.vehicle_id)
+        }
+    }
+
+    /// Cars are experts; trucks and motorcycles stay in the scene as background.
+    pub fn is_expert(&self) -> bool {
+        self.class == 2
+    }
+}
+
+/// What the conversion read, kept, repaired and dropped.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Summary {
+    pub files: Vec<PathBuf>,
+    pub rows_read: usize,
+    pub rows_kept: usize,
+    /// Rows of another NGSIM location (the CSV export holds four).
+    pub rows_other_location: usize,
+    /// Rows whose position is outside the US-101 study area.
+    pub rows_outside_area: usize,
+    /// Rows whose Global_Time is in none of the three periods.
+    pub rows_outside_periods: usize,
+    pub duplicated_frames: usize,
+    pub missing_positions: usize,
+    pub missing_lane_ids: usize,
+    pub missing_speeds: usize,
+    pub jumps_repaired: usize,
+    /// Samples filled in by interpolation (holes, missing positions, jumps).
+    pub samples_interpolated: usize,
+    /// Holes longer than MAX_GAP_FRAMES: each splits a track.
+    pub tracks_split: usize,
+    pub vehicles_read: usize,
+    pub vehicles_kept: usize,
+    pub motorcycles: usize,
+    pub trucks: usize,
+    pub samples: usize,
+    /// Samples no lane carries (off the network).
+    pub samples_off_network: usize,
+    /// Samples with both an NGSIM Lane_ID and a network lane, and those where they agree.
+    pub lane_compared: usize,
+    pub lane_agreed: usize,
+}
+
+impl Summary {
+    pub fn lane_agreement(&self) -> f64 {
+        if self.lane_compared == 0 {
+            0.0
+        } else {
+            self.lane_agreed as f64 / self.lane_compared as f64
+        }
+    }
+}
+
+/// The compact raw sample kept while reading.
+#[derive(Debug, Clone, Copy)]
+struct RawSample {
+    frame: u32,
+    global_time: i64,
+    position_ft: Option<(f64, f64)>,
+    lane: Option<u8>,
+}
+
+struct RawVehicle {
+    class: u8,
+    length_ft: f64,
+    width_ft: f64,
+    samples: Vec<RawSample>,
+}
+
+/// Reads NGSIM files (either layout, any mix) and builds the expert tracks.
+pub fn convert(files: &[PathBuf], road: &RoadNetwork) -> Result<(Vec<ExpertTrack>, Summary), NgsimError> {
+    let mut summary = Summary { files: files.to_vec(), ..Summary::default() };
+    let mut vehicles: BTreeMap<(usize, u32), RawVehicle> = BTreeMap::new();
+    let mut locations: BTreeMap<String, usize> = BTreeMap::new();
+    for path in files {
+        let before = summary.rows_kept;
+        for item in NgsimReader::open(path)? {
+            let (_, row) = item?;
+            summary.rows_read += 1;
+            if let Some(loc) = &row.location {
+                *locations.entry(loc.clone()).or_default() += 1;
+                if loc != "us-101" {
+                    summary.rows_other_location += 1;
+                    continue;
+                }
+            }
+            let position = row.global_x.zip(row.global_y);
+            if let Some((x, y)) = position {
+                if !in_area(x, y) {
+                    summary.rows_outside_area += 1;
+                    continue;
+                }
+            }
+            let Some(period) = period_of(row.global_time) else {
+                summary.rows_outside_periods += 1;
+                continue;
+            };
+            summary.rows_kept += 1;
+            count_missing(&mut summary, &row);
+            let v = vehicles.entry((period, row.vehicle_id)).or_insert_with(|| RawVehicle {
+                class: row.class,
+                length_ft: row.length,
+                width_ft: row.width,
+                samples: Vec::new(),
+            });
+            v.samples.push(RawSample { frame: row.frame, global_time: row.global_time, position_ft: position, lane: row.lane });
+        }
+        if summary.rows_kept == before {
+            let found: Vec<String> = locations.iter().map(|(l, n)| format!("{l} ({n} rows)")).collect();
+            return Err(NgsimError::Invalid {
+                file: path.clone(),
+                message: format!(
+                    "no US-101 rows in the three periods (other locations: {}; outside the study area: {}; outside the periods: {})",
+                    if found.is_empty() { "none".to_string() } else { found.join(", ") },
+                    summary.rows_outside_area,
+                    summary.rows_outside_periods
+                ),
+            });
+        }
+    }
+    summary.vehicles_read = vehicles.len();
+
+    let results: Vec<(Vec<ExpertTrack>, Counts)> =
+        vehicles.into_par_iter().map(|((period, id), raw)| build_tracks(period, id, raw, road)).collect();
+    let mut tracks = Vec::new();
+    for (t, c) in results {
+        summary.duplicated_frames += c.duplicated;
+        summary.jumps_repaired += c.jumps;
+        summary.samples_interpolated += c.interpolated;
+        summary.tracks_split += c.splits;
+        summary.samples_off_network += c.off_network;
+        summary.lane_compared += c.lane_compared;
+        summary.lane_agreed += c.lane_agreed;
+        if let Some(first) = t.first() {
+            summary.vehicles_kept += 1;
+            match first.class {
+                1 => summary.motorcycles += 1,
+                3 => summary.trucks += 1,
+                _ => {}
+            }
+        }
+        summary.samples += t.iter().map(|t| t.samples.len()).sum::<usize>();
+        tracks.extend(t);
+    }
+    Ok((tracks, summary))
+}
+
+fn count_missing(summary: &mut Summary, row: &NgsimRow) {
+    summary.missing_positions += (row.global_x.is_none() || row.global_y.is_none()) as usize;
+    summary.missing_lane_ids += row.lane.is_none() as usize;
+    summary.missing_speeds += row.velocity.is_none() as usize;
+}
+
+#[derive(Default)]
+struct Counts {
+    duplicated: usize,
+    jumps: usize,
+    interpolated: usize,
+    splits: usize,
+    off_network: usize,
+    lane_compared: usize,
+    lane_agreed: usize,
+}
+
+/// One vehicle's rows -> its tracks (usually one).
+fn build_tracks(period: usize, vehicle_id: u32, mut raw: RawVehicle, road: &RoadNetwork) -> (Vec<ExpertTrack>, Counts) {
+    let mut c = Counts::default();
+    raw.samples.sort_by_key(|s| s.frame);
+    let before = raw.samples.len();
+    raw.samples.dedup_by_key(|s| s.frame);
+    c.duplicated = before - raw.samples.len();
+
+    // Positions in metres; None where missing.
+    let mut frames: Vec<u32> = Vec::new();
+    let mut points: Vec<Option<(f64, f64)>> = Vec::new();
+    let mut lanes: Vec<Option<u8>> = Vec::new();
+    let mut parts: Vec<(usize, usize)> = Vec::new();
+    let mut part_start = 0;
+    for (i, s) in raw.samples.iter().enumerate() {
+        if i > 0 {
+            let gap = s.frame - raw.samples[i - 1].frame - 1;
+            if gap > MAX_GAP_FRAMES {
+                parts.push((part_start, frames.len()));
+                part_start = frames.len();
+                c.splits += 1;
+            } else {
+                for f in 1..=gap {
+                    frames.push(raw.samples[i - 1].frame + f);
+                    points.push(None);
+                    lanes.push(None);
+                }
+            }
+        }
+        frames.push(s.frame);
+        points.push(s.position_ft.map(|(x, y)| to_network(x, y)));
+        lanes.push(s.lane);
+    }
+    parts.push((part_start, frames.len()));
+
+    // Time of a frame, from the first row's Global_Time (frames are 100 ms apart).
+    let (frame0, time0) = (raw.samples[0].frame, raw.samples[0].global_time);
+    let seconds = |frame: u32| ((time0 - PERIODS[period].1) as f64 + (frame as f64 - frame0 as f64) * 1000.0 * FRAME_DT) / 1000.0;
+    let length = raw.length_ft * FOOT;
+    let width = raw.width_ft * FOOT;
+    let mut tracks = Vec::new();
+    for (k, &(a, b)) in parts.iter().enumerate() {
+        let pts = &mut points[a..b];
+        c.jumps += mark_jumps(pts);
+        let Some((xs, ys, repaired)) = fill_holes(pts) else { continue };
+        c.interpolated += repaired.iter().filter(|r| **r).count();
+        let states = smooth_trajectory(&xs, &ys, length, FRAME_DT);
+        let mut hint = None;
+        let samples: Vec<ExpertSample> = states
+            .iter()
+            .enumerate()
+            .map(|(j, st)| {
+                let pos = road.locate(st.x, st.y, st.heading, hint);
+                hint = pos.map(|p| p.lane);
+                let network_lane = pos.and_then(|p| ngsim_lane_of(&road.lane(p.lane).id));
+                let ngsim_lane = lanes[a + j];
+                if pos.is_none() {
+                    c.off_network += 1;
+                }
+                if let (Some(n), Some(m)) = (ngsim_lane, network_lane) {
+                    c.lane_compared += 1;
+                    c.lane_agreed += (n == m) as usize;
+                }
+                ExpertSample {
+                    frame: frames[a + j],
+                    time: seconds(frames[a + j]),
+                    x: st.x,
+                    y: st.y,
+                    heading: st.heading,
+                    speed: st.speed,
+                    accel: st.accel,
+                    turn_rate: st.turn_rate,
+                    lane: pos.map(|p| p.lane),
+                    s: pos.map_or(0.0, |p| p.frenet.s),
+                    offset: pos.map_or(0.0, |p| p.frenet.offset),
+                    ngsim_lane,
+                    repaired: repaired[j],
+                }
+            })
+            .collect();
+        tracks.push(ExpertTrack { period, vehicle_id, part: k as u32 + 1, class: raw.class, length, width, samples });
+    }
+    (tracks, c)
+}
+
+/// Turns samples that jump away from both neighbours into holes; returns how
+/// many. A jump is a sample farther than JUMP from the midpoint of its
+/// neighbours, and farther than its neighbours are from theirs (an outlier
+/// also pulls its neighbours' deviation up, to about half its own).
+fn mark_jumps(points: &mut [Option<(f64, f64)>]) -> usize {
+    let n = points.len();
+    let deviation: Vec<f64> = (0..n)
+        .map(|i| {
+            if i == 0 || i + 1 >= n {
+                return 0.0;
+            }
+            match (points[i - 1], points[i], points[i + 1]) {
+                (Some(a), Some(p), Some(b)) => (p.0 - 0.5 * (a.0 + b.0)).hypot(p.1 - 0.5 * (a.1 + b.1)),
+                _ => 0.0,
+            }
+        })
+        .collect();
+    let mut marked = 0;
+    for i in 1..n.saturating_sub(1) {
+        if deviation[i] > JUMP && deviation[i] >= deviation[i - 1] && deviation[i] >= deviation[i + 1] {
+            points[i] = None;
+            marked += 1;
+        }
+    }
+    marked
+}
+
+/// Linear interpolation over holes; holes at the ends take the nearest known
+/// position. None if the part has no position at all.
+fn fill_holes(points: &[Option<(f64, f64)>]) -> Option<(Vec<f64>, Vec<f64>, Vec<bool>)> {
+    let known: Vec<usize> = (0..points.len()).filter(|&i| points[i].is_some()).collect();
+    if known.is_empty() {
+        return None;
+    }
+    let mut xs = Vec::with_capacity(points.len());
+    let mut ys = Vec::with_capacity(points.len());
+    let mut repaired = Vec::with_capacity(points.len());
+    let mut k = 0;
+    for i in 0..points.len() {
+        if let Some((x, y)) = points[i] {
+            xs.push(x);
+            ys.push(y);
+            repaired.push(false);
+            continue;
+        }
+        while k + 1 < known.len() && known[k + 1] < i {
+            k += 1;
+        }
+        let (lo, hi) = if known[k] > i { (known[k], known[k]) } else { (known[k], *known.get(k + 1).unwrap_or(&known[k])) };
+        let (a, b) = (points[lo].unwrap(), points[hi].unwrap());
+        let t = if hi > lo { (i - lo) as f64 / (hi - lo) as f64 } else { 0.0 };
+        xs.push(a.0 + t * (b.0 - a.0));
+        ys.push(a.1 + t * (b.1 - a.1));
+        repaired.push(true);
+    }
+    Some((xs, ys, repaired))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn holes_are_interpolated_and_jumps_removed() {
+        let mut pts = vec![Some((0.0, 0.0)), Some((1.0, 0.0)), Some((9.0, 0.0)), Some((3.0, 0.0)), None, Some((5.0, 0.0))];
+        assert_eq!(mark_jumps(&mut pts), 1);
+        let (xs, _, repaired) = fill_holes(&pts).unwrap();
+        assert_eq!(xs, vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0]);
+        assert_eq!(repaired, vec![false, false, true, false, true, false]);
+        assert!(fill_holes(&[None, None]).is_none());
+    }
+}

@@ -1,0 +1,154 @@
+//! From noisy front-centre positions to a smooth vehicle state.
+//!
+//! Positions are smoothed with the symmetric exponential moving average of
+//! Thiemann, Treiber and Kesting (2008), window 0.5 s, the method published
+//! pipelines use on NGSIM. Speed and heading then come from central
+//! differences of the smoothed path (NGSIM's own v_Vel is not used), the
+//! centre from the front by half a length along the heading, and the actions
+//! (acceleration, turn rate) from forward differences, so that applying the
+//! action at step t to the state at t gives the state at t + 1.
+use crate::angle::wrap_angle;
+
+/// Smoothing window of the sEMA, seconds.
+pub const SMOOTHING_WINDOW: f64 = 0.5;
+/// Below this displacement per step a vehicle is stopped: its heading is held.
+const STOPPED_STEP: f64 = 0.02;
+
+/// Symmetric exponential moving average with kernel width `delta` samples:
+/// x~_i = sum_k x_k e^(-|i-k|/delta) / sum_k e^(-|i-k|/delta), over
+/// |i - k| <= min(3 delta, i, n - 1 - i) (the window shrinks at the ends, so
+/// the first and last samples stay as measured).
+pub fn symmetric_ema(values: &[f64], delta: f64) -> Vec<f64> {
+    let n = values.len();
+    let reach = (3.0 * delta).round() as usize;
+    (0..n)
+        .map(|i| {
+            let d = reach.min(i).min(n - 1 - i);
+            let (mut num, mut den) = (0.0, 0.0);
+            for k in i - d..=i + d {
+                let w = (-((k as f64 - i as f64).abs()) / delta).exp();
+                num += w * values[k];
+                den += w;
+            }
+            num / den
+        })
+        .collect()
+}
+
+/// A vehicle's smoothed state at one sample, in network metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SmoothState {
+    /// Centre of the vehicle.
+    pub x: f64,
+    pub y: f64,
+    pub heading: f64,
+    pub speed: f64,
+    /// Forward-difference actions: what takes this state to the next one.
+    pub accel: f64,
+    pub turn_rate: f64,
+}
+
+/// Smoothed states from front positions sampled every `dt` seconds.
+pub fn smooth_trajectory(front_x: &[f64], front_y: &[f64], length: f64, dt: f64) -> Vec<SmoothState> {
+    let n = front_x.len();
+    let delta = SMOOTHING_WINDOW / dt;
+    let xs = symmetric_ema(front_x, delta);
+    let ys = symmetric_ema(front_y, delta);
+    if n == 0 {
+        return Vec::new();
+    }
+    let (mut speeds, mut headings) = (vec![0.0; n], vec![0.0; n]);
+    for i in 0..n {
+        let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+        let (dx, dy) = (xs[b] - xs[a], ys[b] - ys[a]);
+        let span = (b - a) as f64 * dt;
+        let dist = dx.hypot(dy);
+        speeds[i] = if span > 0.0 { dist / span } else { 0.0 };
+        headings[i] = if dist > STOPPED_STEP * (b - a) as f64 { dy.atan2(dx) } else { f64::NAN };
+    }
+    // Hold the heading through stops (and fill leading stops from the first move).
+    let first = headings.iter().copied().find(|h| h.is_finite()).unwrap_or(0.0);
+    let mut last = first;
+    for h in &mut headings {
+        if h.is_finite() {
+            last = *h;
+        } else {
+            *h = last;
+        }
+    }
+    (0..n)
+        .map(|i| {
+            let next = (i + 1).min(n - 1);
+            let (accel, turn_rate) =
+                if next > i { ((speeds[next] - speeds[i]) / dt, wrap_angle(headings[next] - headings[i]) / dt) } else { (0.0, 0.0) };
+            let h = headings[i];
+            SmoothState {
+                x: xs[i] - 0.5 * length * h.cos(),
+                y: ys[i] - 0.5 * length * h.sin(),
+                heading: h,
+                speed: speeds[i],
+                accel,
+                turn_rate,
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+
+    #[test]
+    fn sema_keeps_a_line_and_the_ends() {
+        let line: Vec<f64> = (0..50).map(|i| 2.0 * i as f64 + 1.0).collect();
+        let s = symmetric_ema(&line, 5.0);
+        for (a, b) in line.iter().zip(&s) {
+            assert_abs_diff_eq!(a, b, epsilon = 1e-9);
+        }
+    }
+
+    #[test]
+    fn sema_reduces_white_noise() {
+        // a deterministic pseudo-random +-1 sequence
+        let mut state = 12345u64;
+        let noise: Vec<f64> = (0..2000)
+            .map(|_| {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                if state >> 63 == 0 { 1.0 } else { -1.0 }
+            })
+            .collect();
+        let s = symmetric_ema(&noise, 5.0);
+        let rms = (s[20..1980].iter().map(|v| v * v).sum::<f64>() / 1960.0).sqrt();
+        assert!(rms < 0.4, "{rms}");
+    }
+
+    #[test]
+    fn straight_drive_gives_speed_heading_centre_and_actions() {
+        // front bumper moving along 45 degrees, accelerating at 1 m/s^2 from 10 m/s
+        let dt = 0.1;
+        let h = std::f64::consts::FRAC_PI_4;
+        let dist: Vec<f64> = (0..100).map(|i| { let t = i as f64 * dt; 10.0 * t + 0.5 * t * t }).collect();
+        let fx: Vec<f64> = dist.iter().map(|d| d * h.cos()).collect();
+        let fy: Vec<f64> = dist.iter().map(|d| d * h.sin()).collect();
+        let states = smooth_trajectory(&fx, &fy, 4.0, dt);
+        let s = states[50];
+        assert_abs_diff_eq!(s.heading, h, epsilon = 1e-9);
+        assert_abs_diff_eq!(s.speed, 15.0, epsilon = 0.01);
+        assert_abs_diff_eq!(s.accel, 1.0, epsilon = 0.01);
+        assert_abs_diff_eq!(s.turn_rate, 0.0, epsilon = 1e-9);
+        // the centre is 2 m behind the smoothed front (the sEMA of an accelerating
+        // vehicle lags its true front by about 0.16 m per m/s^2)
+        let (sx, sy) = (symmetric_ema(&fx, 5.0)[50], symmetric_ema(&fy, 5.0)[50]);
+        assert_abs_diff_eq!((sx - s.x).hypot(sy - s.y), 2.0, epsilon = 1e-9);
+        assert!((fx[50] - sx).hypot(fy[50] - sy) < 0.2);
+    }
+
+    #[test]
+    fn heading_is_held_while_stopped() {
+        let fx = [0.0, 1.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0];
+        let fy = [0.0; 10];
+        let states = smooth_trajectory(&fx, &fy, 4.0, 0.1);
+        assert!(states.iter().all(|s| s.heading.abs() < 1e-9));
+    }
+}
