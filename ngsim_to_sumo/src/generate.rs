@@ -197,10 +197,12 @@ pub fn generate(args: GenerateArgs) -> Result<()> {
             let s = &v.state;
             let id = present[i];
             let record = *env.record(i);
-            let lane = match record.lane.and_then(|l| ngsim_lane_of(&env.road().lane(l).id)) {
-                Some(l) => l,
-                None => *last_lane.get(&id).unwrap_or(&0),
-            };
+            // On a junction lane: the lane it leads into.
+            let road = env.road();
+            let lane = record
+                .lane
+                .and_then(|l| ngsim_lane_of(&road.lane(l).id).or_else(|| road.lane(l).successors.iter().find_map(|&n| ngsim_lane_of(&road.lane(n).id))))
+                .unwrap_or_else(|| *last_lane.get(&id).unwrap_or(&0));
             if lane > 0 {
                 last_lane.insert(id, lane);
             }

@@ -263,7 +263,10 @@ impl NgsimWriter {
     }
 
     pub fn write(&mut self, r: &NgsimRow) -> Result<(), NgsimError> {
-        let lane = r.lane.map(|l| l.to_string()).unwrap_or_default();
+        // A missing value is an empty CSV field; the whitespace layout needs a token: NA.
+        let raw = self.layout == Layout::Raw;
+        let opt = |v: Option<f64>, decimals: usize| if raw && v.is_none() { "NA".to_string() } else { opt(v, decimals) };
+        let lane = r.lane.map(|l| l.to_string()).unwrap_or_else(|| if raw { "NA".into() } else { String::new() });
         let common = [
             r.vehicle_id.to_string(),
             r.frame.to_string(),
@@ -351,6 +354,20 @@ mod tests {
             assert_eq!(got, want);
             assert!(reader.next().is_none());
         }
+    }
+
+    #[test]
+    fn missing_values_survive_the_raw_layout() {
+        let path = scratch("missing.txt");
+        let mut r = row();
+        r.lane = None;
+        r.global_x = None;
+        r.location = None;
+        let mut w = NgsimWriter::create(&path, Layout::Raw).unwrap();
+        w.write(&r).unwrap();
+        w.finish().unwrap();
+        let (_, got) = NgsimReader::open(&path).unwrap().next().unwrap().unwrap();
+        assert_eq!(got, r);
     }
 
     #[test]
