@@ -10,6 +10,7 @@
 //! - [`cli`]: the `sumo-gail` command line (run, bench).
 pub mod angle;
 pub mod control;
+pub mod demonstrations;
 pub mod dynamics;
 pub mod env;
 pub mod features;

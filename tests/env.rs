@@ -5,7 +5,7 @@ mod common;
 use common::{scratch_dir, sumo_lock, synthetic_config, synthetic_config_with_step};
 use sumo_gail::control::{Controller, IdmController, IdmParams};
 use sumo_gail::dynamics::Action;
-use sumo_gail::env::{EnvConfig, EnvError, Environment, RunMetrics, Selection, StepResult};
+use sumo_gail::env::{EnvConfig, EnvError, Environment, Placement, RunMetrics, Selection, StepResult};
 use sumo_gail::features::index;
 
 fn config(selection: Selection, seed: u64) -> EnvConfig {
@@ -276,4 +276,32 @@ fn reset_reloads_the_same_episode_for_the_same_seed() {
     assert_eq!(again.time, first.time);
     let other = env.reset(9).unwrap();
     assert_ne!(summary(&first), summary(&other));
+}
+
+#[test]
+fn placed_vehicles_are_in_sumo_where_they_were_put() {
+    let _g = sumo_lock();
+    let (mut env, _) = Environment::open(config(Selection::Ids(Vec::new()), 1)).unwrap();
+    let lane = env.road().lane_index("up_1").unwrap();
+    for k in 0..30 {
+        let (p, heading) = env.road().lane(lane).centre.point_at(20.0 + 2.0 * k as f64);
+        let placement = Placement { id: "log.1".into(), x: p.x, y: p.y, heading, speed: 20.0, length: 4.5, width: 1.8, vclass: "passenger" };
+        assert!(env.place(vec![placement]).unwrap().is_empty());
+        env.step(&[]).unwrap();
+        let key = env.placed_key("log.1").expect("placed");
+        let i = env.scene_index(key).expect("in the scene");
+        // SUMO's own record, not the scene's copy of the placement
+        let r = env.record(i);
+        assert!((r.x - p.x).abs() < 0.05 && (r.y - p.y).abs() < 0.05, "SUMO has it at ({}, {}), placed at ({}, {})", r.x, r.y, p.x, p.y);
+        assert!((r.speed - 20.0).abs() < 1e-6, "SUMO's speed {}", r.speed);
+        assert_eq!(env.vehicle_id(key).unwrap(), "log.1");
+    }
+    // no longer placed: gone from SUMO
+    env.place(Vec::new()).unwrap();
+    env.step(&[]).unwrap();
+    let ids: Vec<String> = (0..env.scene().len()).map(|i| env.scene().vehicles()[i].state.key).collect::<Vec<_>>().into_iter().map(|k| env.vehicle_id(k).unwrap().to_string()).collect();
+    assert!(!ids.iter().any(|id| id == "log.1"), "{ids:?}");
+    // a placement no lane can carry is refused, not added
+    let far = Placement { id: "nowhere".into(), x: 5000.0, y: 5000.0, heading: 0.0, speed: 0.0, length: 4.5, width: 1.8, vclass: "passenger" };
+    assert_eq!(env.place(vec![far]).unwrap().len(), 1);
 }

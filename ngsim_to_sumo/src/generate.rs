@@ -99,7 +99,7 @@ fn write_scenario(dir: &Path, args: &GenerateArgs) -> Result<PathBuf> {
 <additional>
     <variableSpeedSign id="bottleneck" lanes="main_out_0 main_out_1 main_out_2 main_out_3 main_out_4">
         <step time="0" speed="29.06"/>
-        <step time="{:.1}" speed="9.0"/>
+        <step time="{:.1}" speed="6.0"/>
     </variableSpeedSign>
 </additional>
 "#,

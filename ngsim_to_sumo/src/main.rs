@@ -28,6 +28,17 @@ enum Command {
     },
     /// Convert NGSIM trajectory files into SUMO demand, expert-trajectory stores and .sumocfg files, per period.
     Convert(convert::ConvertArgs),
+    /// Replay an expert-trajectory store in SUMO and extract the demonstration dataset (features, expert actions).
+    Demos {
+        /// The expert-trajectory store (expert-<period>.csv from `convert`).
+        store: PathBuf,
+        /// The network alone, as a .sumocfg at 0.1 s.
+        #[arg(long, default_value = "sumo_nets/us101/us101.sumocfg")]
+        network: PathBuf,
+        /// Output path without extension: writes <out>.bin and <out>.json.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Make NGSIM-format data by running SUMO on the US-101 network (for tests and demos; not real NGSIM).
     Generate(generate::GenerateArgs),
 }
@@ -47,5 +58,22 @@ fn run() -> Result<()> {
         Command::Net { geometry, out } => net::write_plain_xml(&geometry, &out),
         Command::Generate(args) => generate::generate(args),
         Command::Convert(args) => convert::run(args),
+        Command::Demos { store, network, out } => {
+            let started = std::time::Instant::now();
+            let meta = sumo_gail::demonstrations::extract(&store, &network, &out)?;
+            let seconds = started.elapsed().as_secs_f64();
+            println!(
+                "{} demonstration samples of {} cars from {} frames in {seconds:.1} s ({:.1} ms per frame) -> {}.bin/.json; skipped {} samples without {} frames of history, {} placements no lane could carry",
+                meta.records,
+                meta.vehicles.len(),
+                meta.frames,
+                1000.0 * seconds / meta.frames.max(1) as f64,
+                out.display(),
+                meta.skipped_history,
+                sumo_gail::demonstrations::HISTORY_FRAMES,
+                meta.not_placed
+            );
+            Ok(())
+        }
     }
 }

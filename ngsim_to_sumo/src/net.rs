@@ -63,8 +63,39 @@ fn load(geometry: &Path) -> Result<Lanes> {
     Ok(Lanes { lines, widths })
 }
 
+/// Lane shapes keep the CAD points within this distance (Douglas-Peucker):
+/// SUMO's moveToXY measures the distance to every shape point of nearby lanes,
+/// so the dense CAD sampling (1.5 m) would make every placement slow.
+const SIMPLIFY_TOLERANCE: f64 = 0.05;
+
+/// Douglas-Peucker: the fewest points whose polyline stays within `tolerance` of every input point.
+fn simplify(points: &[[f64; 2]], tolerance: f64) -> Vec<[f64; 2]> {
+    if points.len() < 3 {
+        return points.to_vec();
+    }
+    let (a, b) = (points[0], points[points.len() - 1]);
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len = dx.hypot(dy).max(1e-12);
+    let (mut worst, mut at) = (0.0, 0);
+    for (i, p) in points.iter().enumerate().skip(1).take(points.len() - 2) {
+        let d = ((p[0] - a[0]) * dy - (p[1] - a[1]) * dx).abs() / len;
+        if d > worst {
+            worst = d;
+            at = i;
+        }
+    }
+    if worst <= tolerance {
+        return vec![a, b];
+    }
+    let mut left = simplify(&points[..=at], tolerance);
+    left.pop();
+    left.extend(simplify(&points[at..], tolerance));
+    left
+}
+
 fn shape(points: &[[f64; 2]]) -> String {
-    points.iter().map(|p| format!("{:.3},{:.3}", p[0], p[1])).collect::<Vec<_>>().join(" ")
+    simplify(points, SIMPLIFY_TOLERANCE)
+        .iter().map(|p| format!("{:.3},{:.3}", p[0], p[1])).collect::<Vec<_>>().join(" ")
 }
 
 fn mean(points: &[[f64; 2]]) -> [f64; 2] {

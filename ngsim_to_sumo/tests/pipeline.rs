@@ -154,3 +154,42 @@ fn repairs_are_counted() {
     let store = std::fs::read_to_string(dir.join("out/expert-0750am-0805am.csv")).unwrap();
     assert!(store.contains(",p1_2#2,"), "the split part has its own id");
 }
+
+#[test]
+fn demonstrations_replay_the_log_and_extract_features_and_actions() {
+    let gen = scratch("demos_gen");
+    let conv = scratch("demos_conv");
+    ok(&tool(&["generate", "--out", gen.to_str().unwrap(), "--duration", "40", "--warmup", "60", "--seed", "5"]));
+    ok(&tool(&["convert", gen.join("trajectories-0750am-0805am.txt").to_str().unwrap(), "--out", conv.to_str().unwrap()]));
+    let store = conv.join("expert-0750am-0805am.csv");
+    let out = conv.join("demos");
+    let text = ok(&tool(&["demos", store.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    assert!(text.contains("demonstration samples"), "{text}");
+
+    let (meta, records) = sumo_gail::demonstrations::open(&out).unwrap();
+    let records: Vec<_> = records.collect::<Result<_, _>>().unwrap();
+    assert_eq!(records.len(), meta.records);
+    assert!(meta.records > 5000, "{}", meta.records);
+    assert_eq!(meta.features.len(), 66);
+    assert_eq!(meta.not_placed, 0);
+
+    // Each record is its logged car: speed, lane offset and action as in the store.
+    let rows = read_csv(&store);
+    let by_key: HashMap<(String, String), &HashMap<String, String>> =
+        rows.iter().map(|r| ((r["vehicle"].clone(), format!("{:.1}", r["time"].parse::<f64>().unwrap())), r)).collect();
+    let speed = sumo_gail::features::index::SPEED;
+    let offset = sumo_gail::features::index::OFFSET;
+    let mut checked = 0;
+    for rec in records.iter().step_by(97) {
+        let row = by_key[&(meta.vehicles[rec.vehicle as usize].clone(), format!("{:.1}", rec.time))];
+        assert_eq!(row["class"], "2", "only cars are experts");
+        assert!((rec.features[speed] - row["speed"].parse::<f32>().unwrap()).abs() < 1e-3);
+        assert!((rec.features[offset] - row["offset"].parse::<f32>().unwrap()).abs() < 0.05, "{rec:?} {row:?}");
+        assert!((rec.action[0] - row["accel"].parse::<f32>().unwrap()).abs() < 1e-3);
+        assert!((rec.action[1] - row["turn_rate"].parse::<f32>().unwrap()).abs() < 1e-4);
+        // the lidar sees the other replayed vehicles
+        assert!(rec.features[sumo_gail::features::index::LIDAR_RANGE..sumo_gail::features::index::LIDAR_RANGE + 20].iter().any(|r| *r < 50.0));
+        checked += 1;
+    }
+    assert!(checked > 50);
+}

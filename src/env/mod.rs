@@ -138,6 +138,21 @@ pub struct Agent {
     pub taken_over_at: f64,
 }
 
+/// Where the caller puts a vehicle it drives itself (a replayed log) for the
+/// next step: centre pose, SI units. Unknown ids are added to SUMO.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Placement {
+    pub id: String,
+    pub x: f64,
+    pub y: f64,
+    pub heading: f64,
+    pub speed: f64,
+    pub length: f64,
+    pub width: f64,
+    /// SUMO vClass for a vehicle that has to be added ("passenger", "truck", ...).
+    pub vclass: &'static str,
+}
+
 /// One controlled vehicle's outcome of a step.
 #[derive(Debug, Clone)]
 pub struct AgentStep {
@@ -196,6 +211,9 @@ pub struct Environment {
     controlled_once: HashSet<VehicleKey>,
     /// Ids of an `Ids` selection not seen yet.
     pending_ids: HashSet<String>,
+    /// Vehicles the caller places (see `place`), by SUMO id, and their poses for the next step.
+    placed: HashMap<String, VehicleKey>,
+    placements: Vec<(VehicleKey, Placement)>,
     timings: StepTimings,
 }
 
@@ -229,6 +247,8 @@ impl Environment {
             seen: HashSet::new(),
             controlled_once: HashSet::new(),
             pending_ids: HashSet::new(),
+            placed: HashMap::new(),
+            placements: Vec::new(),
             timings: StepTimings::default(),
         };
         let first = env.start_episode()?;
@@ -251,6 +271,8 @@ impl Environment {
         self.type_names.clear();
         self.seen.clear();
         self.controlled_once.clear();
+        self.placed.clear();
+        self.placements.clear();
         self.start_episode()
     }
 
@@ -307,6 +329,9 @@ impl Environment {
                     speed: agent.state.speed,
                     length: agent.length,
                 });
+            }
+            for (key, p) in &self.placements {
+                commands.push(ControlCommand { handle: VehicleHandle(key.0), x: p.x, y: p.y, heading: p.heading, speed: p.speed, length: p.length });
             }
             for failure in self.sim_mut().control(&commands)? {
                 lost.insert(VehicleKey(failure.handle.0), failure.message);
@@ -370,6 +395,63 @@ impl Environment {
         self.timings.bookkeeping += t_book.elapsed();
         self.timings.steps += 1;
         Ok(StepResult { time: self.scene.time, agents: steps })
+    }
+
+    /// Sets where the caller's own vehicles (a replayed log) are after the next
+    /// step. Vehicles not in SUMO yet are added; vehicles placed before but not
+    /// now are removed. Returns the placements that no lane can carry (nothing
+    /// is added for them).
+    pub fn place(&mut self, placements: Vec<Placement>) -> Result<Vec<Placement>> {
+        let mut refused = Vec::new();
+        let mut next: HashMap<String, VehicleKey> = HashMap::with_capacity(placements.len());
+        self.placements.clear();
+        for p in placements {
+            let key = match self.placed.get(&p.id) {
+                Some(&k) => k,
+                None => {
+                    let Some(pos) = self.road.locate(p.x, p.y, p.heading, None) else {
+                        refused.push(p);
+                        continue;
+                    };
+                    let edge = self.road.edges()[self.road.lane(pos.lane).edge].id.clone();
+                    let handle = self.sim_mut().add_vehicle(&p.id, &edge, p.length, p.width, p.vclass, p.speed)?;
+                    // SUMO's models must not change the logged speed or lane.
+                    self.sim_mut().take_over(handle)?;
+                    // never taken over by the selection: the caller drives it
+                    self.controlled_once.insert(VehicleKey(handle.0));
+                    self.seen.insert(VehicleKey(handle.0));
+                    VehicleKey(handle.0)
+                }
+            };
+            next.insert(p.id.clone(), key);
+            self.placements.push((key, p));
+        }
+        for (id, key) in std::mem::take(&mut self.placed) {
+            if !next.contains_key(&id) && self.records.iter().any(|r| r.handle.0 == key.0) {
+                match self.sim_mut().remove(VehicleHandle(key.0)) {
+                    Ok(()) | Err(SumoError::Call { .. }) => {}
+                    Err(e) => return Err(e.into()),
+                }
+            }
+        }
+        self.placed = next;
+        Ok(refused)
+    }
+
+    /// The scene index of a vehicle, by key.
+    pub fn scene_index(&self, key: VehicleKey) -> Option<usize> {
+        self.scene.vehicles().iter().position(|v| v.state.key == key)
+    }
+
+    /// The key of a vehicle the caller placed.
+    pub fn placed_key(&self, id: &str) -> Option<VehicleKey> {
+        self.placed.get(id).copied()
+    }
+
+    /// Observations of any vehicles of the current scene (by scene index), with
+    /// the same code that observes controlled vehicles.
+    pub fn observe(&self, scene_indices: &[usize]) -> Vec<Observation> {
+        features::observe_all(&self.scene, &self.road, &self.kinematics, scene_indices)
     }
 
     /// Accumulated step timings since the last `take_timings`.
@@ -465,6 +547,7 @@ impl Environment {
         self.timings.read += t1 - t0;
         let colliding: HashSet<i32> = collisions.iter().flat_map(|(a, b)| [a.0, b.0]).collect();
         let controlled: HashMap<VehicleKey, &Agent> = self.agents.iter().map(|a| (a.key, a)).collect();
+        let placed: HashMap<VehicleKey, &Placement> = self.placements.iter().map(|(k, p)| (*k, p)).collect();
         let states: Vec<VehicleState> = records
             .iter()
             .map(|r| {
@@ -486,6 +569,11 @@ impl Environment {
                     s.y = a.state.y;
                     s.heading = a.state.heading;
                     s.speed = a.state.speed;
+                } else if let Some(p) = placed.get(&key) {
+                    s.x = p.x;
+                    s.y = p.y;
+                    s.heading = p.heading;
+                    s.speed = p.speed;
                 }
                 s
             })

@@ -11,6 +11,7 @@
 #include <exception>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 namespace {
@@ -42,8 +43,10 @@ struct State {
     std::vector<std::string> vclasses, vtypes;
     std::unordered_map<std::string, int32_t> vclass_index, vtype_index;
     std::vector<std::string> control_errors;
+    std::unordered_set<std::string> routes;
 
     void reset() {
+        routes.clear();
         lanes.clear();
         lane_index.clear();
         edges.clear();
@@ -261,6 +264,24 @@ sg_status sg_release(int32_t handle) {
 sg_status sg_remove(int32_t handle) {
     if (!valid_handle(handle)) return fail(SG_BAD_ARGUMENT, "unknown vehicle handle " + std::to_string(handle));
     GUARD({ libsumo::Vehicle::remove(g.vehicles[handle].id); })
+}
+
+sg_status sg_add_vehicle(const char* id, const char* edge, double length, double width, const char* vclass,
+                         double speed, int32_t* handle) {
+    GUARD({
+        const std::string vid(id);
+        const std::string route = std::string("sg_route_") + edge;
+        if (g.routes.insert(route).second) libsumo::Route::add(route, {edge});
+        const std::string type = "sg_type_" + vid;
+        libsumo::VehicleType::copy("DEFAULT_VEHTYPE", type);
+        libsumo::VehicleType::setLength(type, length);
+        libsumo::VehicleType::setWidth(type, width);
+        libsumo::VehicleType::setVehicleClass(type, vclass);
+        libsumo::VehicleType::setMinGap(type, 0.5);
+        libsumo::VehicleType::setMaxSpeed(type, 100.0);
+        libsumo::Vehicle::add(vid, route, type, "now", "first", "base", std::to_string(speed < 0 ? 0.0 : speed));
+        *handle = vehicle_handle(vid);
+    })
 }
 
 sg_status sg_control(const int32_t* handles, const double* x, const double* y, const double* angle_deg,

@@ -96,6 +96,12 @@ sg_status sg_take_over(int32_t handle);
 sg_status sg_release(int32_t handle);
 sg_status sg_remove(int32_t handle);
 
+/* Adds a vehicle that sumo-gail places itself (a replayed log): its own type
+ * (length, width, SUMO vClass), a one-edge route on `edge`, departing now. It
+ * enters the network where the next sg_control puts it. */
+sg_status sg_add_vehicle(const char* id, const char* edge, double length, double width,
+                         const char* vclass, double speed, int32_t* handle);
+
 /* Moves n vehicles: moveToXY(keepRoute 2) to the front-bumper pose and
  * setSpeed. Every vehicle is tried; failed[i] is set to 1 where libsumo
  * refused, and its message is kept for sg_control_error(i). *n_failed counts

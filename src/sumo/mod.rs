@@ -394,6 +394,18 @@ impl Simulation {
         self.vehicle_call("remove", handle, ffi::sg_remove)
     }
 
+    /// Adds a vehicle that the caller places itself (moveToXY through `control`):
+    /// its own length, width and SUMO vClass, a route of the one edge it starts on.
+    pub fn add_vehicle(&mut self, id: &str, edge: &str, length: f64, width: f64, vclass: &str, speed: f64) -> Result<VehicleHandle> {
+        self.ensure_open()?;
+        let bad = |what: &str| SumoError::Call { call: "add vehicle", message: format!("{what} contains a NUL byte") };
+        let (cid, cedge, cclass) = (CString::new(id).map_err(|_| bad("id"))?, CString::new(edge).map_err(|_| bad("edge"))?, CString::new(vclass).map_err(|_| bad("vClass"))?);
+        let mut h = -1;
+        let s = unsafe { ffi::sg_add_vehicle(cid.as_ptr(), cedge.as_ptr(), length, width, cclass.as_ptr(), speed, &mut h) };
+        self.check("add vehicle", s)?;
+        Ok(VehicleHandle(h))
+    }
+
     /// Moves controlled vehicles to their new poses (moveToXY, keepRoute 2) and
     /// speeds. Every command is tried; the ones SUMO refused come back.
     pub fn control(&mut self, commands: &[ControlCommand]) -> Result<Vec<ControlFailure>> {

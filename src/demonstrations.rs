@@ -1,0 +1,191 @@
+//! Expert demonstrations: replay an expert-trajectory store in SUMO (every
+//! vehicle follows its log) and extract, with the environment's own feature
+//! code, the 66 features and the expert action of every car at every step.
+//!
+//! Dataset format: `<name>.bin` holds fixed-size little-endian records
+//! (u32 vehicle index, f32 time in seconds, 66 f32 features, f32 accel, f32
+//! turn rate: 280 bytes); `<name>.json` beside it holds the metadata: the
+//! feature layout version and names, the action names, the vehicle ids the
+//! index refers to, the record count and the source store.
+use std::fs::File;
+use std::io::{BufReader, BufWriter, Read, Write};
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::env::{EnvConfig, EnvError, Environment, Placement, Selection};
+use crate::features::{FEATURE_COUNT, FEATURE_LAYOUT_VERSION, FEATURE_NAMES};
+use crate::ngsim::expert::StoreReader;
+use crate::ngsim::NgsimError;
+
+/// A vehicle needs this many earlier frames before its features are complete
+/// (acceleration, jerk and angular rates are differences over past frames).
+pub const HISTORY_FRAMES: usize = 3;
+const RECORD_BYTES: usize = 4 + 4 + 4 * FEATURE_COUNT + 8;
+
+#[derive(Debug, thiserror::Error)]
+pub enum DemoError {
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    #[error(transparent)]
+    Ngsim(#[from] NgsimError),
+    #[error("{file}: {message}")]
+    Io { file: PathBuf, message: String },
+}
+
+fn io(file: &Path) -> impl Fn(std::io::Error) -> DemoError + '_ {
+    move |e| DemoError::Io { file: file.to_path_buf(), message: e.to_string() }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct DemoMetadata {
+    pub format: String,
+    pub feature_layout_version: u32,
+    pub features: Vec<String>,
+    pub actions: Vec<String>,
+    pub vehicles: Vec<String>,
+    pub records: usize,
+    pub source: PathBuf,
+    /// Car samples skipped for lack of history, and samples of vehicles SUMO could not place.
+    pub skipped_history: usize,
+    pub not_placed: usize,
+    pub frames: usize,
+}
+
+/// One demonstration sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DemoRecord {
+    pub vehicle: u32,
+    pub time: f32,
+    pub features: [f32; FEATURE_COUNT],
+    pub action: [f32; 2],
+}
+
+/// Replays `store` on the network of `network_config` (a .sumocfg without
+/// demand) and writes `<out>.bin` and `<out>.json`.
+pub fn extract(store: &Path, network_config: &Path, out: &Path) -> Result<DemoMetadata, DemoError> {
+    let mut config = EnvConfig::new(network_config);
+    config.selection = Selection::Ids(Vec::new());
+    config.quiet_sumo = true;
+    let (mut env, _) = Environment::open(config)?;
+    let bin = out.with_extension("bin");
+    let mut writer = BufWriter::new(File::create(&bin).map_err(io(&bin))?);
+    let mut meta = DemoMetadata {
+        format: "sumo-gail demonstrations v1".into(),
+        feature_layout_version: FEATURE_LAYOUT_VERSION,
+        features: FEATURE_NAMES.iter().map(|s| s.to_string()).collect(),
+        actions: vec!["accel".into(), "turn_rate".into()],
+        vehicles: Vec::new(),
+        records: 0,
+        source: store.to_path_buf(),
+        skipped_history: 0,
+        not_placed: 0,
+        frames: 0,
+    };
+    let mut index_of: std::collections::HashMap<String, u32> = std::collections::HashMap::new();
+    let mut frames_seen: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+    for frame in StoreReader::open(store)? {
+        let (time, rows) = frame?;
+        meta.frames += 1;
+        let placements: Vec<Placement> = rows
+            .iter()
+            .map(|r| Placement {
+                id: r.vehicle.clone(),
+                x: r.x,
+                y: r.y,
+                heading: r.heading,
+                speed: r.speed,
+                length: r.length,
+                width: r.width,
+                vclass: match r.class {
+                    1 => "motorcycle",
+                    3 => "truck",
+                    _ => "passenger",
+                },
+            })
+            .collect();
+        let refused = env.place(placements)?;
+        meta.not_placed += refused.len();
+        env.step(&[])?;
+        // the cars (class 2) are the experts
+        let mut wanted = Vec::new();
+        for r in rows.iter().filter(|r| r.class == 2) {
+            let seen = frames_seen.entry(r.vehicle.clone()).or_insert(0);
+            *seen += 1;
+            if *seen <= HISTORY_FRAMES {
+                meta.skipped_history += 1;
+                continue;
+            }
+            if let Some(i) = env.placed_key(&r.vehicle).and_then(|k| env.scene_index(k)) {
+                wanted.push((i, r));
+            }
+        }
+        let observed = env.observe(&wanted.iter().map(|w| w.0).collect::<Vec<_>>());
+        for ((_, r), o) in wanted.iter().zip(observed) {
+            let next = index_of.len() as u32;
+            let vehicle = *index_of.entry(r.vehicle.clone()).or_insert_with(|| {
+                meta.vehicles.push(r.vehicle.clone());
+                next
+            });
+            let record = DemoRecord {
+                vehicle,
+                time: time as f32,
+                features: o.features.map(|f| f as f32),
+                action: [r.accel as f32, r.turn_rate as f32],
+            };
+            write_record(&mut writer, &record).map_err(io(&bin))?;
+            meta.records += 1;
+        }
+    }
+    writer.flush().map_err(io(&bin))?;
+    let json = out.with_extension("json");
+    std::fs::write(&json, serde_json::to_string_pretty(&meta).expect("metadata serialises") + "\n").map_err(io(&json))?;
+    Ok(meta)
+}
+
+fn write_record(w: &mut impl Write, r: &DemoRecord) -> std::io::Result<()> {
+    w.write_all(&r.vehicle.to_le_bytes())?;
+    w.write_all(&r.time.to_le_bytes())?;
+    for f in r.features {
+        w.write_all(&f.to_le_bytes())?;
+    }
+    for a in r.action {
+        w.write_all(&a.to_le_bytes())?;
+    }
+    Ok(())
+}
+
+/// Reads a dataset written by `extract`: its metadata and a stream of records.
+pub fn open(path: &Path) -> Result<(DemoMetadata, impl Iterator<Item = Result<DemoRecord, DemoError>>), DemoError> {
+    let json = path.with_extension("json");
+    let text = std::fs::read_to_string(&json).map_err(io(&json))?;
+    let meta: DemoMetadata = serde_json::from_str(&text).map_err(|e| DemoError::Io { file: json.clone(), message: e.to_string() })?;
+    if meta.feature_layout_version != FEATURE_LAYOUT_VERSION {
+        return Err(DemoError::Io {
+            file: json,
+            message: format!("made for feature layout {}, this build uses layout {FEATURE_LAYOUT_VERSION}", meta.feature_layout_version),
+        });
+    }
+    let bin = path.with_extension("bin");
+    let mut reader = BufReader::new(File::open(&bin).map_err(io(&bin))?);
+    let count = meta.records;
+    let mut read = 0usize;
+    let records = std::iter::from_fn(move || {
+        if read == count {
+            return None;
+        }
+        read += 1;
+        let mut buf = [0u8; RECORD_BYTES];
+        if let Err(e) = reader.read_exact(&mut buf) {
+            return Some(Err(DemoError::Io { file: bin.clone(), message: format!("record {read}: {e}") }));
+        }
+        let f32_at = |i: usize| f32::from_le_bytes(buf[i..i + 4].try_into().expect("4 bytes"));
+        Some(Ok(DemoRecord {
+            vehicle: u32::from_le_bytes(buf[0..4].try_into().expect("4 bytes")),
+            time: f32_at(4),
+            features: std::array::from_fn(|k| f32_at(8 + 4 * k)),
+            action: [f32_at(8 + 4 * FEATURE_COUNT), f32_at(12 + 4 * FEATURE_COUNT)],
+        }))
+    });
+    Ok((meta, records))
+}
