@@ -171,6 +171,7 @@ impl Polyline {
     /// The part of the line between arc lengths s0 < s1 (clamped to the line):
     /// the points at both ends and every vertex in between.
     pub fn slice(&self, s0: f64, s1: f64) -> Vec<[f64; 2]> {
+        let (s0, s1) = (s0.clamp(0.0, self.length()), s1.clamp(0.0, self.length()));
         let (a, _) = self.point_at(s0);
         let (b, _) = self.point_at(s1);
         let mut out = vec![[a.x, a.y]];
