@@ -17,5 +17,6 @@ pub mod features;
 pub mod ffi;
 pub mod ngsim;
 pub mod road;
+pub mod scenario;
 pub mod scene;
 pub mod sumo;

@@ -79,6 +79,16 @@ fn generated_data_round_trips_to_sumos_ground_truth() {
     assert!(rou.contains("<route edges=\"main_in weave main_out\"/>"));
     assert!(rou.contains("on_ramp weave"), "on-ramp routes");
     assert!(rou.contains("weave off_ramp"), "off-ramp routes");
+    let mut c = sumo_gail::env::EnvConfig::new(conv.join("us101-0750am-0805am.sumocfg"));
+    c.selection = sumo_gail::env::Selection::Ids(Vec::new());
+    c.quiet_sumo = true;
+    let (mut env, _) = sumo_gail::env::Environment::open(c).unwrap();
+    let mut most = 0;
+    for _ in 0..300 {
+        env.step(&[]).unwrap();
+        most = most.max(env.scene().len());
+    }
+    assert!(most > 50, "SUMO inserts the converted demand: {most} vehicles at most");
 }
 
 #[test]
@@ -192,4 +202,68 @@ fn demonstrations_replay_the_log_and_extract_features_and_actions() {
         checked += 1;
     }
     assert!(checked > 50);
+}
+
+#[test]
+fn scenarios_prime_on_the_log_then_control_with_either_background() {
+    use rand::SeedableRng;
+    use sumo_gail::control::{IdmController, IdmParams};
+    use sumo_gail::env::{EnvConfig, Environment, Selection};
+    use sumo_gail::scenario::{run, Background, ExpertLog, ScenarioConfig};
+
+    let gen = scratch("scenario_gen");
+    let conv = scratch("scenario_conv");
+    ok(&tool(&["generate", "--out", gen.to_str().unwrap(), "--duration", "60", "--warmup", "60", "--seed", "9"]));
+    ok(&tool(&["convert", gen.join("trajectories-0750am-0805am.txt").to_str().unwrap(), "--out", conv.to_str().unwrap()]));
+    let log = ExpertLog::load(&conv.join("expert-0750am-0805am.csv")).unwrap();
+    let mut config = ScenarioConfig { prime: 5.0, horizon: 10.0, agents: 3, background: Background::Replay };
+    let window = log.sample(&config, &mut rand_chacha::ChaCha8Rng::seed_from_u64(1)).expect("a window");
+    assert_eq!(window.controlled.len(), 3);
+
+    let mut env_config = EnvConfig::new(repo().join("sumo_nets/us101/us101.sumocfg"));
+    env_config.selection = Selection::Ids(Vec::new());
+    env_config.quiet_sumo = true;
+    let (mut env, _) = Environment::open(env_config).unwrap();
+    let mut idm = IdmController::new(IdmParams::default());
+
+    let replay = run(&mut env, &log, &window, &config, &mut idm, 4).unwrap();
+    assert_eq!(replay.results.len(), 100, "10 s of control");
+    assert_eq!(replay.metrics.controlled_vehicles, 3);
+    // the cars start where the log has them: one step of IDM moves them little
+    assert!(replay.errors.iter().filter(|e| e.step == 0).all(|e| e.position < 0.5), "{:?}", &replay.errors[..3]);
+    assert!(replay.position_rmse().is_finite() && replay.position_rmse() > 0.0);
+    // background vehicles are exactly on their logs
+    let last_frame = window.start + 50 + 99;
+    let mut on_log = 0;
+    for v in env.scene().vehicles().to_vec() {
+        let id = env.vehicle_id(v.state.key).unwrap().to_string();
+        if window.controlled.contains(&id) {
+            continue;
+        }
+        let row = log.row(last_frame, &id).expect("every background vehicle is in the log");
+        assert!((v.state.x - row.x).abs() < 1e-9 && (v.state.y - row.y).abs() < 1e-9);
+        on_log += 1;
+    }
+    assert!(on_log > 10);
+    // same seed, same run
+    let again = run(&mut env, &log, &window, &config, &mut idm, 4).unwrap();
+    assert_eq!(again.errors, replay.errors);
+
+    config.background = Background::Reactive;
+    let reactive = run(&mut env, &log, &window, &config, &mut idm, 4).unwrap();
+    assert_eq!(reactive.results.len(), 100);
+    let mut drifted = 0;
+    let mut background = 0;
+    for v in env.scene().vehicles().to_vec() {
+        let id = env.vehicle_id(v.state.key).unwrap().to_string();
+        if window.controlled.contains(&id) {
+            continue;
+        }
+        background += 1;
+        if let Some(row) = log.row(last_frame, &id) {
+            drifted += ((v.state.x - row.x).hypot(v.state.y - row.y) > 0.5) as usize;
+        }
+    }
+    assert!(background > 10, "SUMO drives the background: {background}");
+    assert!(drifted > 0, "SUMO's drivers do not follow the log exactly");
 }

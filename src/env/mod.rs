@@ -414,7 +414,7 @@ impl Environment {
                         continue;
                     };
                     let edge = self.road.edges()[self.road.lane(pos.lane).edge].id.clone();
-                    let handle = self.sim_mut().add_vehicle(&p.id, &edge, p.length, p.width, p.vclass, p.speed)?;
+                    let handle = self.sim_mut().add_vehicle(&p.id, &[edge], (p.length, p.width), p.vclass, None, p.speed)?;
                     // SUMO's models must not change the logged speed or lane.
                     self.sim_mut().take_over(handle)?;
                     // never taken over by the selection: the caller drives it
@@ -436,6 +436,59 @@ impl Environment {
         }
         self.placed = next;
         Ok(refused)
+    }
+
+    /// Hands a placed vehicle to the controller: from the next step on it acts
+    /// like any controlled vehicle, starting from its last placement. Returns
+    /// its observation in the current scene (`new`: it has not acted yet).
+    pub fn take_over_placed(&mut self, id: &str) -> Result<Option<AgentStep>> {
+        let Some(key) = self.placed.remove(id) else { return Ok(None) };
+        let Some(at) = self.placements.iter().position(|(k, _)| *k == key) else { return Ok(None) };
+        let (_, p) = self.placements.remove(at);
+        self.agents.push(Agent {
+            key,
+            id: p.id.clone(),
+            state: UnicycleState { x: p.x, y: p.y, heading: p.heading, speed: p.speed },
+            length: p.length,
+            width: p.width,
+            taken_over_at: self.scene.time,
+        });
+        let Some(i) = self.scene_index(key) else { return Ok(None) };
+        let observation = self.observe(&[i]).pop().expect("one observation");
+        Ok(Some(AgentStep { key, id: p.id, observation, done: false, new: true, left_because: None }))
+    }
+
+    /// Gives a placed vehicle to SUMO's own driver models, on `route` (its
+    /// part from the vehicle's current edge on; just that edge if the route
+    /// does not pass it).
+    pub fn release_placed(&mut self, id: &str, route: &[String]) -> Result<()> {
+        let Some(key) = self.placed.remove(id) else { return Ok(()) };
+        self.placements.retain(|(k, _)| *k != key);
+        let handle = VehicleHandle(key.0);
+        let current = self.scene_index(key).and_then(|i| self.records[i].lane).map(|l| self.road.edges()[self.road.lane(l).edge].id.clone());
+        if let Some(edge) = current.filter(|e| !e.starts_with(':')) {
+            let rest: Vec<String> = match route.iter().position(|e| *e == edge) {
+                Some(k) => route[k..].to_vec(),
+                None => vec![edge],
+            };
+            // A refused route leaves the vehicle on the one it has.
+            let _ = self.sim_mut().set_route(handle, &rest);
+        }
+        match self.sim_mut().release(handle) {
+            Ok(()) | Err(SumoError::Call { .. }) => Ok(()),
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    /// Adds a vehicle that SUMO inserts and drives itself: on `route`, entering
+    /// lane `lane_index` of its first edge with the front at `front_pos`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_driven(&mut self, id: &str, route: &[String], lane_index: usize, front_pos: f64, speed: f64, size: (f64, f64), vclass: &str) -> Result<VehicleKey> {
+        let handle = self.sim_mut().add_vehicle(id, route, size, vclass, Some((lane_index, front_pos)), speed)?;
+        let key = VehicleKey(handle.0);
+        self.controlled_once.insert(key);
+        self.seen.insert(key);
+        Ok(key)
     }
 
     /// The scene index of a vehicle, by key.

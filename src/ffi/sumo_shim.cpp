@@ -266,22 +266,32 @@ sg_status sg_remove(int32_t handle) {
     GUARD({ libsumo::Vehicle::remove(g.vehicles[handle].id); })
 }
 
-sg_status sg_add_vehicle(const char* id, const char* edge, double length, double width, const char* vclass,
-                         double speed, int32_t* handle) {
+sg_status sg_add_vehicle(const char* id, const char* const* edges, int32_t n_edges, double length, double width,
+                         const char* vclass, int32_t depart_lane, double depart_pos, double speed, int32_t* handle) {
+    if (n_edges < 1) return fail(SG_BAD_ARGUMENT, std::string("vehicle '") + id + "' needs a route of at least one edge");
     GUARD({
         const std::string vid(id);
-        const std::string route = std::string("sg_route_") + edge;
-        if (g.routes.insert(route).second) libsumo::Route::add(route, {edge});
+        std::vector<std::string> route_edges(edges, edges + n_edges);
+        // One-edge routes are shared; longer ones belong to their vehicle.
+        const std::string route = n_edges == 1 ? "sg_route_" + route_edges[0] : "sg_route_of_" + vid;
+        if (g.routes.insert(route).second) libsumo::Route::add(route, route_edges);
         const std::string type = "sg_type_" + vid;
         libsumo::VehicleType::copy("DEFAULT_VEHTYPE", type);
         libsumo::VehicleType::setLength(type, length);
         libsumo::VehicleType::setWidth(type, width);
         libsumo::VehicleType::setVehicleClass(type, vclass);
-        libsumo::VehicleType::setMinGap(type, 0.5);
+        libsumo::VehicleType::setMinGap(type, 1.5);
         libsumo::VehicleType::setMaxSpeed(type, 100.0);
-        libsumo::Vehicle::add(vid, route, type, "now", "first", "base", std::to_string(speed < 0 ? 0.0 : speed));
+        const std::string lane = depart_lane < 0 ? "first" : std::to_string(depart_lane);
+        const std::string pos = depart_pos < 0 ? "base" : std::to_string(depart_pos);
+        libsumo::Vehicle::add(vid, route, type, "now", lane, pos, std::to_string(speed < 0 ? 0.0 : speed));
         *handle = vehicle_handle(vid);
     })
+}
+
+sg_status sg_set_route(int32_t handle, const char* const* edges, int32_t n_edges) {
+    if (!valid_handle(handle)) return fail(SG_BAD_ARGUMENT, "unknown vehicle handle " + std::to_string(handle));
+    GUARD({ libsumo::Vehicle::setRoute(g.vehicles[handle].id, std::vector<std::string>(edges, edges + n_edges)); })
 }
 
 sg_status sg_control(const int32_t* handles, const double* x, const double* y, const double* angle_deg,

@@ -96,11 +96,15 @@ sg_status sg_take_over(int32_t handle);
 sg_status sg_release(int32_t handle);
 sg_status sg_remove(int32_t handle);
 
-/* Adds a vehicle that sumo-gail places itself (a replayed log): its own type
- * (length, width, SUMO vClass), a one-edge route on `edge`, departing now. It
- * enters the network where the next sg_control puts it. */
-sg_status sg_add_vehicle(const char* id, const char* edge, double length, double width,
-                         const char* vclass, double speed, int32_t* handle);
+/* Adds a vehicle with its own type (length, width, SUMO vClass) on the route
+ * `edges`, departing now at `speed`. With depart_lane < 0 it waits for the next
+ * sg_control to put it somewhere (a replayed log); otherwise SUMO inserts it on
+ * that lane of the first edge at depart_pos (front bumper, m) and drives it. */
+sg_status sg_add_vehicle(const char* id, const char* const* edges, int32_t n_edges, double length,
+                         double width, const char* vclass, int32_t depart_lane, double depart_pos,
+                         double speed, int32_t* handle);
+/* Replaces a vehicle's route (it must start with the vehicle's current edge). */
+sg_status sg_set_route(int32_t handle, const char* const* edges, int32_t n_edges);
 
 /* Moves n vehicles: moveToXY(keepRoute 2) to the front-bumper pose and
  * setSpeed. Every vehicle is tried; failed[i] is set to 1 where libsumo

@@ -394,16 +394,34 @@ impl Simulation {
         self.vehicle_call("remove", handle, ffi::sg_remove)
     }
 
-    /// Adds a vehicle that the caller places itself (moveToXY through `control`):
-    /// its own length, width and SUMO vClass, a route of the one edge it starts on.
-    pub fn add_vehicle(&mut self, id: &str, edge: &str, length: f64, width: f64, vclass: &str, speed: f64) -> Result<VehicleHandle> {
+    /// Adds a vehicle with its own length, width and SUMO vClass on `route`,
+    /// departing now. `depart: None` leaves it for the next `control` to place
+    /// (a replayed log); `Some((lane index, front position))` lets SUMO insert
+    /// and drive it.
+    pub fn add_vehicle(&mut self, id: &str, route: &[String], shape: (f64, f64), vclass: &str, depart: Option<(usize, f64)>, speed: f64) -> Result<VehicleHandle> {
         self.ensure_open()?;
         let bad = |what: &str| SumoError::Call { call: "add vehicle", message: format!("{what} contains a NUL byte") };
-        let (cid, cedge, cclass) = (CString::new(id).map_err(|_| bad("id"))?, CString::new(edge).map_err(|_| bad("edge"))?, CString::new(vclass).map_err(|_| bad("vClass"))?);
+        let cid = CString::new(id).map_err(|_| bad("id"))?;
+        let cclass = CString::new(vclass).map_err(|_| bad("vClass"))?;
+        let edges: Vec<CString> = route.iter().map(|e| CString::new(e.as_str()).map_err(|_| bad("an edge id"))).collect::<Result<_>>()?;
+        let ptrs: Vec<*const std::os::raw::c_char> = edges.iter().map(|e| e.as_ptr()).collect();
+        let (lane, pos) = depart.map_or((-1, -1.0), |(l, p)| (l as i32, p));
         let mut h = -1;
-        let s = unsafe { ffi::sg_add_vehicle(cid.as_ptr(), cedge.as_ptr(), length, width, cclass.as_ptr(), speed, &mut h) };
+        let s = unsafe { ffi::sg_add_vehicle(cid.as_ptr(), ptrs.as_ptr(), ptrs.len() as i32, shape.0, shape.1, cclass.as_ptr(), lane, pos, speed, &mut h) };
         self.check("add vehicle", s)?;
         Ok(VehicleHandle(h))
+    }
+
+    /// Replaces a vehicle's route; it must start with the edge the vehicle is on.
+    pub fn set_route(&mut self, handle: VehicleHandle, route: &[String]) -> Result<()> {
+        self.ensure_open()?;
+        let edges: Vec<CString> = route
+            .iter()
+            .map(|e| CString::new(e.as_str()).map_err(|_| SumoError::Call { call: "setRoute", message: "an edge id contains a NUL byte".into() }))
+            .collect::<Result<_>>()?;
+        let ptrs: Vec<*const std::os::raw::c_char> = edges.iter().map(|e| e.as_ptr()).collect();
+        let s = unsafe { ffi::sg_set_route(handle.0, ptrs.as_ptr(), ptrs.len() as i32) };
+        self.check("setRoute", s)
     }
 
     /// Moves controlled vehicles to their new poses (moveToXY, keepRoute 2) and

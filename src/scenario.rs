@@ -1,0 +1,252 @@
+//! Training and evaluation scenarios from an expert-trajectory store, as in
+//! the paper: pick a start time and cars present for the whole window, replay
+//! the log for the priming time (5 s), then hand the chosen cars to a
+//! controller for up to the horizon (20 s), keeping the log as ground truth.
+//!
+//! Background traffic, by choice:
+//! * `Replay`: every other vehicle follows its log exactly (the paper's setting);
+//! * `Reactive`: after priming, SUMO's own models drive every other vehicle
+//!   (on the route it took in the log), and vehicles that enter later are
+//!   inserted where and when the log has them: they react to the controlled cars.
+use std::collections::HashMap;
+use std::path::Path;
+
+use rand::seq::SliceRandom;
+use rand::Rng;
+
+use crate::control::{ControlError, Controller};
+use crate::env::{EnvError, Environment, Placement, RunMetrics, StepResult};
+use crate::ngsim::expert::{ExpertRow, StoreReader};
+use crate::ngsim::NgsimError;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Background {
+    Replay,
+    Reactive,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScenarioConfig {
+    /// Seconds of log replay before the controller takes over.
+    pub prime: f64,
+    /// Seconds of control at most.
+    pub horizon: f64,
+    /// Cars to control.
+    pub agents: usize,
+    pub background: Background,
+}
+
+impl Default for ScenarioConfig {
+    fn default() -> Self {
+        ScenarioConfig { prime: 5.0, horizon: 20.0, agents: 1, background: Background::Replay }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    #[error(transparent)]
+    Ngsim(#[from] NgsimError),
+    #[error(transparent)]
+    Control(#[from] ControlError),
+}
+
+/// A store in memory, by frame, with each vehicle's extent and route.
+pub struct ExpertLog {
+    frames: Vec<Vec<ExpertRow>>,
+    times: Vec<f64>,
+    /// First and last frame of each vehicle.
+    extent: HashMap<String, (usize, usize)>,
+    /// Edges each vehicle drove, in order.
+    routes: HashMap<String, Vec<String>>,
+}
+
+impl ExpertLog {
+    pub fn load(store: &Path) -> Result<ExpertLog, ScenarioError> {
+        let mut log = ExpertLog { frames: Vec::new(), times: Vec::new(), extent: HashMap::new(), routes: HashMap::new() };
+        for frame in StoreReader::open(store)? {
+            let (time, rows) = frame?;
+            let f = log.frames.len();
+            for r in &rows {
+                log.extent.entry(r.vehicle.clone()).and_modify(|e| e.1 = f).or_insert((f, f));
+                if let Some(edge) = r.lane.as_deref().filter(|l| !l.starts_with(':')).and_then(|l| l.rsplit_once('_')).map(|(e, _)| e) {
+                    let route = log.routes.entry(r.vehicle.clone()).or_default();
+                    if route.last().map(String::as_str) != Some(edge) {
+                        route.push(edge.to_string());
+                    }
+                }
+            }
+            log.frames.push(rows);
+            log.times.push(time);
+        }
+        Ok(log)
+    }
+
+    pub fn frames(&self) -> usize {
+        self.frames.len()
+    }
+
+    /// The logged row of a vehicle at a frame.
+    pub fn row(&self, frame: usize, vehicle: &str) -> Option<&ExpertRow> {
+        self.frames.get(frame)?.iter().find(|r| r.vehicle == vehicle)
+    }
+
+    /// A random window: a start frame and up to `config.agents` cars present
+    /// from it to the end of priming and horizon. None if no frame has one.
+    pub fn sample(&self, config: &ScenarioConfig, rng: &mut impl Rng) -> Option<Window> {
+        let span = ((config.prime + config.horizon) / 0.1).round() as usize;
+        if self.frames.len() <= span {
+            return None;
+        }
+        let mut starts: Vec<usize> = (0..self.frames.len() - span).collect();
+        starts.shuffle(rng);
+        for start in starts.into_iter().take(64) {
+            let mut cars: Vec<&str> = self.frames[start]
+                .iter()
+                .filter(|r| r.class == 2 && self.extent[&r.vehicle].1 >= start + span)
+                .map(|r| r.vehicle.as_str())
+                .collect();
+            if cars.is_empty() {
+                continue;
+            }
+            cars.sort_unstable();
+            cars.shuffle(rng);
+            cars.truncate(config.agents.max(1));
+            cars.sort_unstable();
+            return Some(Window { start, controlled: cars.into_iter().map(String::from).collect() });
+        }
+        None
+    }
+}
+
+/// Where a scenario starts in the log and which cars the controller drives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Window {
+    pub start: usize,
+    pub controlled: Vec<String>,
+}
+
+/// A controlled car's error against its log after `step` steps of control.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TruthError {
+    pub vehicle: String,
+    pub step: usize,
+    /// Euclidean distance between simulated and logged centre, m.
+    pub position: f64,
+    pub speed: f64,
+}
+
+pub struct Outcome {
+    pub results: Vec<StepResult>,
+    pub errors: Vec<TruthError>,
+    pub metrics: RunMetrics,
+}
+
+impl Outcome {
+    /// True RMSE of the position over every (car, step).
+    pub fn position_rmse(&self) -> f64 {
+        let n = self.errors.len().max(1) as f64;
+        (self.errors.iter().map(|e| e.position * e.position).sum::<f64>() / n).sqrt()
+    }
+}
+
+fn placement(r: &ExpertRow) -> Placement {
+    Placement {
+        id: r.vehicle.clone(),
+        x: r.x,
+        y: r.y,
+        heading: r.heading,
+        speed: r.speed,
+        length: r.length,
+        width: r.width,
+        vclass: match r.class {
+            1 => "motorcycle",
+            3 => "truck",
+            _ => "passenger",
+        },
+    }
+}
+
+/// Runs one scenario in `env` (an environment on the network alone, reset with `seed`).
+pub fn run(
+    env: &mut Environment,
+    log: &ExpertLog,
+    window: &Window,
+    config: &ScenarioConfig,
+    controller: &mut dyn Controller,
+    seed: u64,
+) -> Result<Outcome, ScenarioError> {
+    env.reset(seed)?;
+    controller.reset(seed);
+    let prime = (config.prime / 0.1).round() as usize;
+    let horizon = (config.horizon / 0.1).round() as usize;
+    for f in window.start..window.start + prime {
+        env.place(log.frames[f].iter().map(placement).collect())?;
+        env.step(&[])?;
+    }
+    let mut acting = Vec::new();
+    for id in &window.controlled {
+        acting.extend(env.take_over_placed(id)?);
+    }
+    if config.background == Background::Reactive {
+        let others: Vec<String> = log.frames[window.start + prime - 1].iter().map(|r| r.vehicle.clone()).filter(|v| !window.controlled.contains(v)).collect();
+        for id in others {
+            env.release_placed(&id, log.routes.get(&id).map_or(&[][..], |r| r.as_slice()))?;
+        }
+    }
+    let mut metrics = RunMetrics::default();
+    let mut results = Vec::new();
+    let mut errors = Vec::new();
+    let controlled: std::collections::HashSet<&str> = window.controlled.iter().map(String::as_str).collect();
+    let mut last = StepResult { time: env.time(), agents: acting };
+    metrics.record(&last);
+    for (step, f) in (window.start + prime..(window.start + prime + horizon).min(log.frames.len())).enumerate() {
+        match config.background {
+            Background::Replay => {
+                env.place(log.frames[f].iter().filter(|r| !controlled.contains(r.vehicle.as_str())).map(placement).collect())?;
+            }
+            Background::Reactive => {
+                for r in log.frames[f].iter().filter(|r| log.extent[&r.vehicle].0 == f) {
+                    add_entering(env, log, r)?;
+                }
+            }
+        }
+        let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
+        let actions = controller.act(&acting)?;
+        last = env.step(&actions)?;
+        metrics.record(&last);
+        for a in env.agents() {
+            if let Some(truth) = log.row(f, &a.id) {
+                errors.push(TruthError {
+                    vehicle: a.id.clone(),
+                    step,
+                    position: (a.state.x - truth.x).hypot(a.state.y - truth.y),
+                    speed: (a.state.speed - truth.speed).abs(),
+                });
+            }
+        }
+        results.push(last.clone());
+        if env.agents().is_empty() {
+            break;
+        }
+    }
+    Ok(Outcome { results, errors, metrics })
+}
+
+/// A vehicle entering in the log during a reactive scenario: SUMO inserts it
+/// there and drives it.
+fn add_entering(env: &mut Environment, log: &ExpertLog, r: &ExpertRow) -> Result<(), ScenarioError> {
+    let Some(lane_id) = r.lane.as_deref().filter(|l| !l.starts_with(':')) else { return Ok(()) };
+    let Ok(lane) = env.road().lane_index(lane_id) else { return Ok(()) };
+    let lane = env.road().lane(lane);
+    let front = ((r.s + 0.5 * r.length) * lane.nominal_length / lane.centre.length()).clamp(0.0, lane.nominal_length);
+    let index = lane.index_in_edge;
+    let route = log.routes.get(&r.vehicle).cloned().unwrap_or_default();
+    if route.is_empty() {
+        return Ok(());
+    }
+    let vclass = placement(r).vclass;
+    env.add_driven(&r.vehicle, &route, index, front, r.speed, (r.length, r.width), vclass)?;
+    Ok(())
+}
