@@ -4,6 +4,7 @@
 #   make bench   coupled agent-steps/s vs SUMO alone on the congested US-101-like scene
 #   make bench-peers   the same, then the peer programs of ../shared/peers on the same scene
 #   make nets    regenerate the committed networks with netconvert
+#   make ngsim-demo   the NGSIM pipeline on generated NGSIM-format data (45 min of traffic)
 
 DEBIAN_PACKAGES := sumo sumo-tools libclang-dev libtorch-dev libopenblas0-pthread build-essential pkg-config
 export SUMO_HOME ?= /usr/share/sumo
@@ -13,7 +14,7 @@ OUT ?= out
 PEERS ?= ../shared/peers
 PEERS_RUN ?= /tmp/sumo-gail-peers
 
-.PHONY: deps build demo test bench bench-peers nets clean
+.PHONY: deps build demo test bench bench-peers nets ngsim-demo clean
 
 # Installs only what is missing, so the second run costs nothing.
 deps:
@@ -25,7 +26,7 @@ deps:
 	@command -v $(CARGO) >/dev/null || { echo "cargo (Rust >= 1.80) is needed: https://rustup.rs"; exit 1; }
 
 build: deps
-	$(CARGO) build --release
+	$(CARGO) build --release --workspace
 
 demo: build
 	mkdir -p $(OUT)
@@ -53,6 +54,11 @@ bench-peers: build
 	cd $(PEERS_RUN) && ./setup.sh
 	./target/release/sumo-gail bench
 	cd $(PEERS_RUN) && .venv/bin/python py_libsumo_env.py && .venv/bin/python highway_env_bench.py --ks 1,10,50
+
+ngsim-demo: build
+	./target/release/ngsim_to_sumo generate --out $(OUT)/ngsim_generated
+	./target/release/ngsim_to_sumo convert $(OUT)/ngsim_generated/trajectories-*.txt --out $(OUT)/us101
+	./target/release/ngsim_to_sumo demos $(OUT)/us101/expert-0750am-0805am.csv --out $(OUT)/us101/demos-0750am-0805am
 
 nets:
 	$(CARGO) run --release -p ngsim_to_sumo -- net --geometry sumo_nets/us101/geometry --out sumo_nets/us101

@@ -39,13 +39,16 @@ pub fn run(args: ConvertArgs) -> Result<()> {
         let store = args.out.join(format!("expert-{label}.csv"));
         let rows = write_store(&store, &in_period, &road)?;
         let name = format!("us101-{label}");
-        let (vehicles, adjusted) = write_demand(&args.out, &name, &net, &in_period, &road)?;
-        written.push((label, vehicles, rows, adjusted));
+        let counts = write_demand(&args.out, &name, &net, &in_period, &road)?;
+        written.push((label, counts, rows));
     }
     std::fs::write(args.out.join("summary.json"), serde_json::to_string_pretty(&summary)? + "\n")?;
     print_summary(&summary, started.elapsed().as_secs_f64());
-    for (label, vehicles, rows, adjusted) in written {
-        println!("  period {label}: {vehicles} vehicles in us101-{label}.rou.xml ({adjusted} departures clamped onto their lane), {rows} rows in expert-{label}.csv");
+    for (label, c, rows) in written {
+        println!(
+            "  period {label}: {} vehicles in us101-{label}.rou.xml ({} departures clamped onto their lane, {} tracks never on a lane left out), {rows} rows in expert-{label}.csv",
+            c.vehicles, c.departures_clamped, c.tracks_off_network
+        );
     }
     Ok(())
 }
@@ -56,8 +59,8 @@ fn print_summary(s: &Summary, seconds: f64) {
     println!("  vehicles read {}, kept {}; background only: {} trucks, {} motorcycles", s.vehicles_read, s.vehicles_kept, s.trucks, s.motorcycles);
     println!("  samples {} (interpolated {}, off the network {})", s.samples, s.samples_interpolated, s.samples_off_network);
     println!(
-        "  repairs: duplicated frames {}, missing positions {}, jumps {}, tracks split at long gaps {}; missing Lane_ID {}, missing v_Vel {}",
-        s.duplicated_frames, s.missing_positions, s.jumps_repaired, s.tracks_split, s.missing_lane_ids, s.missing_speeds
+        "  repairs: duplicated frames {}, missing positions {}, jumps {}, tracks split at long gaps {}, tracks without any position {}; missing Lane_ID {}, missing v_Vel {}",
+        s.duplicated_frames, s.missing_positions, s.jumps_repaired, s.tracks_split, s.tracks_without_positions, s.missing_lane_ids, s.missing_speeds
     );
     println!("  lane agreement with NGSIM's Lane_ID: {:.2} % of {} samples", 100.0 * s.lane_agreement(), s.lane_compared);
 }

@@ -101,6 +101,8 @@ pub struct Summary {
     pub samples_interpolated: usize,
     /// Holes longer than MAX_GAP_FRAMES: each splits a track.
     pub tracks_split: usize,
+    /// Tracks (or parts) without a single position: nothing to keep.
+    pub tracks_without_positions: usize,
     pub vehicles_read: usize,
     pub vehicles_kept: usize,
     pub motorcycles: usize,
@@ -196,6 +198,7 @@ pub fn convert(files: &[PathBuf], road: &RoadNetwork) -> Result<(Vec<ExpertTrack
         vehicles.into_par_iter().map(|((period, id), raw)| build_tracks(period, id, raw, road)).collect();
     let mut tracks = Vec::new();
     for (t, c) in results {
+        summary.tracks_without_positions += c.without_positions;
         summary.duplicated_frames += c.duplicated;
         summary.jumps_repaired += c.jumps;
         summary.samples_interpolated += c.interpolated;
@@ -225,6 +228,7 @@ fn count_missing(summary: &mut Summary, row: &NgsimRow) {
 
 #[derive(Default)]
 struct Counts {
+    without_positions: usize,
     duplicated: usize,
     jumps: usize,
     interpolated: usize,
@@ -278,7 +282,10 @@ fn build_tracks(period: usize, vehicle_id: u32, mut raw: RawVehicle, road: &Road
     for (k, &(a, b)) in parts.iter().enumerate() {
         let pts = &mut points[a..b];
         c.jumps += mark_jumps(pts);
-        let Some((xs, ys, repaired)) = fill_holes(pts) else { continue };
+        let Some((xs, ys, repaired)) = fill_holes(pts) else {
+            c.without_positions += 1;
+            continue;
+        };
         c.interpolated += repaired.iter().filter(|r| **r).count();
         let states = smooth_trajectory(&xs, &ys, length, FRAME_DT);
         let mut hint = None;
