@@ -17,6 +17,7 @@ use crate::env::{EnvConfig, EnvError, Environment, Placement, Selection};
 use crate::features::{FEATURE_COUNT, FEATURE_LAYOUT_VERSION, FEATURE_NAMES};
 use crate::ngsim::expert::StoreReader;
 use crate::ngsim::NgsimError;
+use crate::scenario::placement;
 
 /// A vehicle needs this many earlier frames before its features are complete
 /// (acceleration, jerk and angular rates are differences over past frames).
@@ -87,23 +88,7 @@ pub fn extract(store: &Path, network_config: &Path, out: &Path) -> Result<DemoMe
     for frame in StoreReader::open(store)? {
         let (time, rows) = frame?;
         meta.frames += 1;
-        let placements: Vec<Placement> = rows
-            .iter()
-            .map(|r| Placement {
-                id: r.vehicle.clone(),
-                x: r.x,
-                y: r.y,
-                heading: r.heading,
-                speed: r.speed,
-                length: r.length,
-                width: r.width,
-                vclass: match r.class {
-                    1 => "motorcycle",
-                    3 => "truck",
-                    _ => "passenger",
-                },
-            })
-            .collect();
+        let placements: Vec<Placement> = rows.iter().map(placement).collect();
         let refused = env.place(placements)?;
         meta.not_placed += refused.len();
         env.step(&[])?;

@@ -16,6 +16,7 @@ use rand::Rng;
 
 use crate::control::{ControlError, Controller};
 use crate::env::{EnvError, Environment, Placement, RunMetrics, StepResult};
+use crate::ngsim::demand::vclass;
 use crate::ngsim::expert::{ExpertRow, StoreReader};
 use crate::ngsim::NgsimError;
 
@@ -151,21 +152,9 @@ impl Outcome {
     }
 }
 
-fn placement(r: &ExpertRow) -> Placement {
-    Placement {
-        id: r.vehicle.clone(),
-        x: r.x,
-        y: r.y,
-        heading: r.heading,
-        speed: r.speed,
-        length: r.length,
-        width: r.width,
-        vclass: match r.class {
-            1 => "motorcycle",
-            3 => "truck",
-            _ => "passenger",
-        },
-    }
+/// Where a logged vehicle is at its row, for `Environment::place`.
+pub fn placement(r: &ExpertRow) -> Placement {
+    Placement { id: r.vehicle.clone(), x: r.x, y: r.y, heading: r.heading, speed: r.speed, length: r.length, width: r.width, vclass: vclass(r.class) }
 }
 
 /// Runs one scenario in `env` (an environment on the network alone, reset with `seed`).
@@ -246,7 +235,6 @@ fn add_entering(env: &mut Environment, log: &ExpertLog, r: &ExpertRow) -> Result
     if route.is_empty() {
         return Ok(());
     }
-    let vclass = placement(r).vclass;
-    env.add_driven(&r.vehicle, &route, index, front, r.speed, (r.length, r.width), vclass)?;
+    env.add_driven(&r.vehicle, &route, index, front, r.speed, (r.length, r.width), vclass(r.class))?;
     Ok(())
 }

@@ -10,7 +10,7 @@ use super::NgsimError;
 use crate::road::RoadNetwork;
 
 /// SUMO vClass of an NGSIM v_Class.
-fn vclass(class: u8) -> &'static str {
+pub fn vclass(class: u8) -> &'static str {
     match class {
         1 => "motorcycle",
         3 => "truck",
