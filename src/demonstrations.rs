@@ -62,6 +62,59 @@ pub struct DemoRecord {
     pub action: [f32; 2],
 }
 
+/// Writes a dataset: records one by one, the metadata at the end.
+pub struct DemoWriter {
+    bin: PathBuf,
+    json: PathBuf,
+    out: BufWriter<File>,
+    pub meta: DemoMetadata,
+    index_of: std::collections::HashMap<String, u32>,
+}
+
+impl DemoWriter {
+    /// `out` without extension: writes `<out>.bin` and `<out>.json`.
+    pub fn create(out: &Path, source: &Path) -> Result<DemoWriter, DemoError> {
+        let bin = out.with_extension("bin");
+        let file = File::create(&bin).map_err(io(&bin))?;
+        Ok(DemoWriter {
+            json: out.with_extension("json"),
+            out: BufWriter::new(file),
+            bin,
+            meta: DemoMetadata {
+                format: "sumo-gail demonstrations v1".into(),
+                feature_layout_version: FEATURE_LAYOUT_VERSION,
+                features: FEATURE_NAMES.iter().map(|s| s.to_string()).collect(),
+                actions: vec!["accel".into(), "turn_rate".into()],
+                vehicles: Vec::new(),
+                records: 0,
+                source: source.to_path_buf(),
+                skipped_history: 0,
+                not_placed: 0,
+                frames: 0,
+            },
+            index_of: std::collections::HashMap::new(),
+        })
+    }
+
+    /// Appends one sample of vehicle `vehicle` (a SUMO id).
+    pub fn push(&mut self, vehicle: &str, time: f32, features: [f32; FEATURE_COUNT], action: [f32; 2]) -> Result<(), DemoError> {
+        let next = self.index_of.len() as u32;
+        let index = *self.index_of.entry(vehicle.to_string()).or_insert_with(|| {
+            self.meta.vehicles.push(vehicle.to_string());
+            next
+        });
+        write_record(&mut self.out, &DemoRecord { vehicle: index, time, features, action }).map_err(io(&self.bin))?;
+        self.meta.records += 1;
+        Ok(())
+    }
+
+    pub fn finish(mut self) -> Result<DemoMetadata, DemoError> {
+        self.out.flush().map_err(io(&self.bin))?;
+        std::fs::write(&self.json, serde_json::to_string_pretty(&self.meta).expect("metadata serialises") + "\n").map_err(io(&self.json))?;
+        Ok(self.meta)
+    }
+}
+
 /// Replays `store` on the network of `network_config` (a .sumocfg without
 /// demand) and writes `<out>.bin` and `<out>.json`.
 pub fn extract(store: &Path, network_config: &Path, out: &Path) -> Result<DemoMetadata, DemoError> {
@@ -69,28 +122,14 @@ pub fn extract(store: &Path, network_config: &Path, out: &Path) -> Result<DemoMe
     config.selection = Selection::Ids(Vec::new());
     config.quiet_sumo = true;
     let (mut env, _) = Environment::open(config)?;
-    let bin = out.with_extension("bin");
-    let mut writer = BufWriter::new(File::create(&bin).map_err(io(&bin))?);
-    let mut meta = DemoMetadata {
-        format: "sumo-gail demonstrations v1".into(),
-        feature_layout_version: FEATURE_LAYOUT_VERSION,
-        features: FEATURE_NAMES.iter().map(|s| s.to_string()).collect(),
-        actions: vec!["accel".into(), "turn_rate".into()],
-        vehicles: Vec::new(),
-        records: 0,
-        source: store.to_path_buf(),
-        skipped_history: 0,
-        not_placed: 0,
-        frames: 0,
-    };
-    let mut index_of: std::collections::HashMap<String, u32> = std::collections::HashMap::new();
+    let mut writer = DemoWriter::create(out, store)?;
     let mut frames_seen: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
     for frame in StoreReader::open(store)? {
         let (time, rows) = frame?;
-        meta.frames += 1;
+        writer.meta.frames += 1;
         let placements: Vec<Placement> = rows.iter().map(placement).collect();
         let refused = env.place(placements)?;
-        meta.not_placed += refused.len();
+        writer.meta.not_placed += refused.len();
         env.step(&[])?;
         // the cars (class 2) are the experts
         let mut wanted = Vec::new();
@@ -98,7 +137,7 @@ pub fn extract(store: &Path, network_config: &Path, out: &Path) -> Result<DemoMe
             let seen = frames_seen.entry(r.vehicle.clone()).or_insert(0);
             *seen += 1;
             if *seen <= HISTORY_FRAMES {
-                meta.skipped_history += 1;
+                writer.meta.skipped_history += 1;
                 continue;
             }
             if let Some(i) = env.placed_key(&r.vehicle).and_then(|k| env.scene_index(k)) {
@@ -107,25 +146,10 @@ pub fn extract(store: &Path, network_config: &Path, out: &Path) -> Result<DemoMe
         }
         let observed = env.observe(&wanted.iter().map(|w| w.0).collect::<Vec<_>>());
         for ((_, r), o) in wanted.iter().zip(observed) {
-            let next = index_of.len() as u32;
-            let vehicle = *index_of.entry(r.vehicle.clone()).or_insert_with(|| {
-                meta.vehicles.push(r.vehicle.clone());
-                next
-            });
-            let record = DemoRecord {
-                vehicle,
-                time: time as f32,
-                features: o.features.map(|f| f as f32),
-                action: [r.accel as f32, r.turn_rate as f32],
-            };
-            write_record(&mut writer, &record).map_err(io(&bin))?;
-            meta.records += 1;
+            writer.push(&r.vehicle, time as f32, o.features.map(|f| f as f32), [r.accel as f32, r.turn_rate as f32])?;
         }
     }
-    writer.flush().map_err(io(&bin))?;
-    let json = out.with_extension("json");
-    std::fs::write(&json, serde_json::to_string_pretty(&meta).expect("metadata serialises") + "\n").map_err(io(&json))?;
-    Ok(meta)
+    writer.finish()
 }
 
 fn write_record(w: &mut impl Write, r: &DemoRecord) -> std::io::Result<()> {

@@ -19,4 +19,6 @@ pub mod ngsim;
 pub mod road;
 pub mod scenario;
 pub mod scene;
+pub mod policy;
 pub mod sumo;
+pub mod train;

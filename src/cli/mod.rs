@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 mod bench;
 mod fcd;
 mod run;
+mod train;
 
 #[derive(Parser)]
 #[command(name = "sumo-gail", version, about = "Learned human drivers inside SUMO: drop them into a scenario, benchmark the coupling")]
@@ -19,11 +20,14 @@ enum Command {
     Run(run::RunArgs),
     /// Measure coupled agent-steps per second against SUMO stepping alone, in one run.
     Bench(bench::BenchArgs),
+    /// Train a driving policy from demonstrations (see configs/).
+    Train(train::TrainArgs),
 }
 
 pub fn main() -> Result<()> {
     match Cli::parse().command {
         Command::Run(args) => run::run(args),
         Command::Bench(args) => bench::bench(args),
+        Command::Train(args) => train::train(args),
     }
 }

@@ -7,6 +7,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use sumo_gail::control::{self, Controller};
 use sumo_gail::env::{EnvConfig, Environment, RunMetrics, Selection, StepResult};
+use sumo_gail::policy::{GaussianPolicy, PolicyController};
 
 use super::fcd::FcdWriter;
 
@@ -17,9 +18,14 @@ pub struct RunArgs {
     /// The SUMO scenario (.sumocfg). Its step length must be 0.1 s or 0.1 s divided by a whole number.
     pub config: PathBuf,
 
-    /// Controller that drives the chosen vehicles: `idm` (IDM speed + lane centering, no lane changes).
+    /// What drives the chosen vehicles: a policy file (`sumo-gail train` writes them) or `idm`
+    /// (IDM speed + lane centering, no lane changes).
     #[arg(long, default_value = "idm")]
     pub policy: String,
+
+    /// Sample actions from the policy's Gaussian instead of acting with its mean (seeded by --seed).
+    #[arg(long)]
+    pub stochastic: bool,
 
     /// Number of 0.1 s policy steps to run (default: until the config's end time or the last vehicle leaves).
     #[arg(long)]
@@ -98,7 +104,7 @@ impl RunArgs {
 }
 
 pub fn run(args: RunArgs) -> Result<()> {
-    let mut controller = control::builtin(&args.policy).context("choosing the controller (--policy)")?;
+    let mut controller = controller(&args)?;
     let mut config = EnvConfig::new(&args.config);
     config.seed = args.seed;
     config.selection = args.selection()?;
@@ -161,6 +167,16 @@ pub fn run(args: RunArgs) -> Result<()> {
     }
     print_summary(&metrics, &last, started.elapsed().as_secs_f64(), controller.as_ref());
     Ok(())
+}
+
+/// `--policy`: a policy file if there is one at that path, else a built-in controller.
+fn controller(args: &RunArgs) -> Result<Box<dyn Controller>> {
+    let path = std::path::Path::new(&args.policy);
+    if path.is_file() || args.policy.ends_with(".pt") {
+        let policy = GaussianPolicy::load(path).context("loading --policy")?;
+        return Ok(Box::new(PolicyController::new(policy, args.stochastic, args.policy.clone())));
+    }
+    control::builtin(&args.policy).context("choosing the controller (--policy)")
 }
 
 fn progress_bar(total: Option<u64>, quiet: bool) -> ProgressBar {

@@ -9,7 +9,7 @@ pub use idm::{IdmController, IdmParams};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ControlError {
-    #[error("unknown controller '{0}' (built in: idm)")]
+    #[error("unknown controller '{0}' (built in: idm; or the path of a policy file)")]
     Unknown(String),
     #[error("controller failed: {0}")]
     Failed(String),

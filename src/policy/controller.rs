@@ -1,0 +1,77 @@
+//! A policy as a `Controller`: one shared policy drives every controlled
+//! vehicle (parameter sharing); recurrent policies keep a hidden state per vehicle.
+use std::collections::HashMap;
+
+use tch::Tensor;
+
+use super::GaussianPolicy;
+use crate::control::{ControlError, Controller};
+use crate::dynamics::Action;
+use crate::env::AgentStep;
+use crate::features::FEATURE_COUNT;
+use crate::scene::VehicleKey;
+
+pub struct PolicyController {
+    policy: GaussianPolicy,
+    /// Sample from the Gaussian (true) or act with its mean.
+    stochastic: bool,
+    states: HashMap<VehicleKey, Tensor>,
+    name: String,
+}
+
+impl PolicyController {
+    pub fn new(policy: GaussianPolicy, stochastic: bool, name: String) -> PolicyController {
+        PolicyController { policy, stochastic, states: HashMap::new(), name }
+    }
+
+    pub fn policy(&self) -> &GaussianPolicy {
+        &self.policy
+    }
+}
+
+impl Controller for PolicyController {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.states.clear();
+        tch::manual_seed(seed as i64);
+    }
+
+    fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
+        if agents.is_empty() {
+            return Ok(Vec::new());
+        }
+        let features: Vec<f32> = agents.iter().flat_map(|a| a.observation.features.map(|f| f as f32)).collect();
+        let obs = Tensor::of_slice(&features).view([agents.len() as i64, FEATURE_COUNT as i64]);
+        let (mean, next) = tch::no_grad(|| {
+            let state = if self.policy.is_recurrent() {
+                let rows: Vec<Tensor> = agents
+                    .iter()
+                    .map(|a| self.states.get(&a.key).map(|s| s.shallow_clone()).unwrap_or_else(|| Tensor::zeros(&[1, 1, self.hidden_units()], tch::kind::FLOAT_CPU)))
+                    .collect();
+                Some(Tensor::cat(&rows, 1))
+            } else {
+                None
+            };
+            self.policy.step(&obs, state.as_ref())
+        });
+        if let Some(next) = next {
+            // Vehicles that are gone do not come back: keep only the current ones.
+            self.states = agents.iter().enumerate().map(|(i, a)| (a.key, next.narrow(1, i as i64, 1).copy())).collect();
+        }
+        let units = if self.stochastic { &mean + self.policy.log_std().exp() * Tensor::randn_like(&mean) } else { mean };
+        let values: Vec<f32> = Vec::<f32>::from(&units.flatten(0, -1));
+        Ok(values.chunks_exact(2).map(|u| self.policy.from_unit([u[0] as f64, u[1] as f64])).collect())
+    }
+}
+
+impl PolicyController {
+    fn hidden_units(&self) -> i64 {
+        match &self.policy.meta().architecture {
+            super::Architecture::Gru { units, .. } => *units,
+            super::Architecture::Mlp { .. } => 0,
+        }
+    }
+}

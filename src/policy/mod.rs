@@ -1,0 +1,243 @@
+//! Gaussian driving policies (tch): an MLP or a GRU network gives the mean of
+//! a diagonal Gaussian over the two actions, with a learned log standard
+//! deviation. Observations are z-scored from the expert data (clipped at 10
+//! sigma) and actions live in [-1, 1], scaled to the action box; both
+//! transforms are carried inside the policy, so a policy file is all a user
+//! needs.
+use serde::{Deserialize, Serialize};
+use tch::nn::{self, Module, RNN};
+use tch::{Device, Kind, Tensor};
+
+use crate::dynamics::{Action, ActionBox};
+use crate::features::{FEATURE_COUNT, FEATURE_LAYOUT_VERSION, FEATURE_NAMES};
+
+mod controller;
+mod file;
+pub use controller::PolicyController;
+
+pub const ACTIONS: i64 = 2;
+/// z-scored observations are clipped to this many standard deviations.
+pub const NORMALIZATION_CLIP: f32 = 10.0;
+
+#[derive(Debug, thiserror::Error)]
+pub enum PolicyError {
+    #[error("policy file '{file}': {message}")]
+    File { file: std::path::PathBuf, message: String },
+    #[error(transparent)]
+    Torch(#[from] tch::TchError),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Architecture {
+    /// Feed-forward layers (ELU) to the Gaussian mean.
+    Mlp { hidden: Vec<i64> },
+    /// Feed-forward layers (ELU, possibly none), then a GRU, to the Gaussian mean.
+    Gru { hidden: Vec<i64>, units: i64 },
+}
+
+impl Architecture {
+    /// The paper's MLP: five layers from 256 down to 32, ELU.
+    pub fn paper_mlp() -> Architecture {
+        Architecture::Mlp { hidden: vec![256, 128, 64, 64, 32] }
+    }
+    /// PS-GAIL's recurrent policy: a GRU of 64 units.
+    pub fn paper_gru() -> Architecture {
+        Architecture::Gru { hidden: Vec::new(), units: 64 }
+    }
+    pub fn is_recurrent(&self) -> bool {
+        matches!(self, Architecture::Gru { .. })
+    }
+}
+
+/// Per-feature mean and standard deviation of the expert observations.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Normalization {
+    pub mean: Vec<f32>,
+    pub std: Vec<f32>,
+}
+
+impl Normalization {
+    pub fn identity() -> Normalization {
+        Normalization { mean: vec![0.0; FEATURE_COUNT], std: vec![1.0; FEATURE_COUNT] }
+    }
+
+    /// From observation rows; standard deviations are floored so constant
+    /// features (a fleet of one car length) do not blow up.
+    pub fn fit<'a>(rows: impl Iterator<Item = &'a [f32; FEATURE_COUNT]>) -> Normalization {
+        let (mut sum, mut sq, mut n) = (vec![0.0f64; FEATURE_COUNT], vec![0.0f64; FEATURE_COUNT], 0usize);
+        for r in rows {
+            for k in 0..FEATURE_COUNT {
+                sum[k] += r[k] as f64;
+                sq[k] += (r[k] as f64).powi(2);
+            }
+            n += 1;
+        }
+        let n = n.max(1) as f64;
+        let mean: Vec<f32> = sum.iter().map(|s| (s / n) as f32).collect();
+        let std = sq.iter().zip(&mean).map(|(q, m)| ((q / n - (*m as f64).powi(2)).max(0.0).sqrt().max(1e-3)) as f32).collect();
+        Normalization { mean, std }
+    }
+}
+
+/// Where a policy came from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct TrainingInfo {
+    pub method: String,
+    pub data: String,
+    pub iterations: usize,
+    pub seed: u64,
+    /// Free-form metrics at the end of training (held-out NLL, ...).
+    #[serde(default)]
+    pub metrics: std::collections::BTreeMap<String, f64>,
+}
+
+/// Everything a policy file says about itself besides the weights.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PolicyMeta {
+    pub format: String,
+    pub feature_layout_version: u32,
+    pub feature_names: Vec<String>,
+    pub architecture: Architecture,
+    pub normalization: Normalization,
+    pub action_box: ActionBox,
+    pub training: TrainingInfo,
+}
+
+/// A Gaussian policy. Not `Sync` (tch tensors are not): one per thread.
+pub struct GaussianPolicy {
+    vs: nn::VarStore,
+    layers: Vec<nn::Linear>,
+    gru: Option<nn::GRU>,
+    head: nn::Linear,
+    log_std: Tensor,
+    mean: Tensor,
+    std: Tensor,
+    meta: PolicyMeta,
+}
+
+impl GaussianPolicy {
+    /// A freshly initialised policy (weights seeded by `seed`).
+    pub fn new(architecture: Architecture, normalization: Normalization, action_box: ActionBox, seed: u64) -> GaussianPolicy {
+        tch::manual_seed(seed as i64);
+        let meta = PolicyMeta {
+            format: file::FORMAT.to_string(),
+            feature_layout_version: FEATURE_LAYOUT_VERSION,
+            feature_names: FEATURE_NAMES.iter().map(|s| s.to_string()).collect(),
+            architecture,
+            normalization,
+            action_box,
+            training: TrainingInfo::default(),
+        };
+        Self::build(meta)
+    }
+
+    fn build(meta: PolicyMeta) -> GaussianPolicy {
+        let vs = nn::VarStore::new(Device::Cpu);
+        let root = vs.root();
+        let (hidden, units) = match &meta.architecture {
+            Architecture::Mlp { hidden } => (hidden.clone(), None),
+            Architecture::Gru { hidden, units } => (hidden.clone(), Some(*units)),
+        };
+        let mut layers = Vec::new();
+        let mut width = FEATURE_COUNT as i64;
+        for (i, &h) in hidden.iter().enumerate() {
+            layers.push(nn::linear(&root / format!("fc{i}"), width, h, Default::default()));
+            width = h;
+        }
+        let gru = units.map(|u| {
+            let g = nn::gru(&root / "gru", width, u, nn::RNNConfig { batch_first: true, ..Default::default() });
+            width = u;
+            g
+        });
+        let head = nn::linear(&root / "mean", width, ACTIONS, nn::LinearConfig { ws_init: nn::Init::Uniform { lo: -0.01, up: 0.01 }, ..Default::default() });
+        let log_std = root.var("log_std", &[ACTIONS], nn::Init::Const(-0.5));
+        let mean = Tensor::of_slice(&meta.normalization.mean);
+        let std = Tensor::of_slice(&meta.normalization.std);
+        GaussianPolicy { vs, layers, gru, head, log_std, mean, std, meta }
+    }
+
+    pub fn meta(&self) -> &PolicyMeta {
+        &self.meta
+    }
+
+    pub fn set_training_info(&mut self, info: TrainingInfo) {
+        self.meta.training = info;
+    }
+
+    pub fn var_store(&self) -> &nn::VarStore {
+        &self.vs
+    }
+
+    pub fn is_recurrent(&self) -> bool {
+        self.gru.is_some()
+    }
+
+    /// Learned log standard deviation of the actions (in [-1, 1] units).
+    pub fn log_std(&self) -> &Tensor {
+        &self.log_std
+    }
+
+    fn normalize(&self, obs: &Tensor) -> Tensor {
+        ((obs - &self.mean) / &self.std).clamp(-NORMALIZATION_CLIP as f64, NORMALIZATION_CLIP as f64)
+    }
+
+    fn trunk(&self, obs: &Tensor) -> Tensor {
+        let mut x = self.normalize(obs);
+        for l in &self.layers {
+            x = l.forward(&x).elu();
+        }
+        x
+    }
+
+    /// Mean actions of a batch of observations [N, 66] (feed-forward policies)
+    /// or of whole sequences [B, T, 66] from a zero state (recurrent ones).
+    pub fn mean(&self, obs: &Tensor) -> Tensor {
+        let x = self.trunk(obs);
+        match &self.gru {
+            None => self.head.forward(&x),
+            Some(g) => {
+                let (out, _) = g.seq(&x);
+                self.head.forward(&out)
+            }
+        }
+    }
+
+    /// One step of a recurrent policy for N agents: observations [N, 66] and
+    /// states [1, N, units] (None: zeros). Feed-forward policies ignore the state.
+    pub fn step(&self, obs: &Tensor, state: Option<&Tensor>) -> (Tensor, Option<Tensor>) {
+        let x = self.trunk(obs);
+        match &self.gru {
+            None => (self.head.forward(&x), None),
+            Some(g) => {
+                let n = obs.size()[0];
+                let s = state.map(|s| s.shallow_clone()).unwrap_or_else(|| g.zero_state(n).0);
+                let next = g.step(&x, &nn::GRUState(s));
+                let h = next.value();
+                (self.head.forward(&h), Some(next.0))
+            }
+        }
+    }
+
+    /// Log-density of actions (in [-1, 1] units) under N(mean, exp(log_std)^2),
+    /// summed over the action dimensions.
+    pub fn log_prob(&self, mean: &Tensor, actions: &Tensor) -> Tensor {
+        let z = (actions - mean) / self.log_std.exp();
+        let per_dim: Tensor = -0.5 * z.square() - &self.log_std - 0.5 * (2.0 * std::f64::consts::PI).ln();
+        per_dim.sum_dim_intlist(Some(&[-1i64][..]), false, Kind::Float)
+    }
+
+    /// Physical action -> policy units ([-1, 1] over the box).
+    pub fn to_unit(&self, a: &Action) -> [f32; 2] {
+        let b = &self.meta.action_box;
+        let unit = |v: f64, (lo, hi): (f64, f64)| (((2.0 * v - (lo + hi)) / (hi - lo)).clamp(-1.0, 1.0)) as f32;
+        [unit(a.accel, b.accel), unit(a.turn_rate, b.turn_rate)]
+    }
+
+    /// Policy units -> physical action (clipped to the box).
+    pub fn from_unit(&self, u: [f64; 2]) -> Action {
+        let b = &self.meta.action_box;
+        let phys = |v: f64, (lo, hi): (f64, f64)| lo + (v.clamp(-1.0, 1.0) + 1.0) * 0.5 * (hi - lo);
+        Action { accel: phys(u[0], b.accel), turn_rate: phys(u[1], b.turn_rate) }
+    }
+}

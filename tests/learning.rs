@@ -1,0 +1,145 @@
+//! Policies, policy files and behavioural cloning (real libtorch).
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use common::{scratch_dir, sumo_lock, synthetic_config};
+use rand::{Rng, SeedableRng};
+use sumo_gail::demonstrations::DemoWriter;
+use sumo_gail::dynamics::ActionBox;
+use sumo_gail::features::FEATURE_COUNT;
+use sumo_gail::policy::{Architecture, GaussianPolicy, Normalization};
+use sumo_gail::train::{bc, TrainConfig};
+use tch::Tensor;
+
+fn observations(rows: i64, seed: u64) -> Tensor {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let v: Vec<f32> = (0..rows * FEATURE_COUNT as i64).map(|_| rng.gen_range(-3.0..3.0)).collect();
+    Tensor::of_slice(&v).view([rows, FEATURE_COUNT as i64])
+}
+
+fn bits(t: &Tensor) -> Vec<u32> {
+    Vec::<f32>::from(&t.flatten(0, -1)).into_iter().map(f32::to_bits).collect()
+}
+
+#[test]
+fn policy_files_round_trip_bit_for_bit() {
+    let dir = scratch_dir("policy_round_trip");
+    for (name, arch) in [("mlp.pt", Architecture::paper_mlp()), ("gru.pt", Architecture::Gru { hidden: vec![32], units: 16 })] {
+        let mut norm = Normalization::identity();
+        norm.mean[2] = 20.0;
+        norm.std[2] = 5.0;
+        let policy = GaussianPolicy::new(arch.clone(), norm, ActionBox::default(), 3);
+        let path = dir.join(name);
+        policy.save(&path).unwrap();
+        let loaded = GaussianPolicy::load(&path).unwrap();
+        assert_eq!(loaded.meta(), policy.meta());
+        let obs = observations(7, 1);
+        let (a, sa) = tch::no_grad(|| policy.step(&obs, None));
+        let (b, sb) = tch::no_grad(|| loaded.step(&obs, None));
+        assert_eq!(bits(&a), bits(&b), "{name}: same actions for the same input");
+        if let (Some(sa), Some(sb)) = (sa, sb) {
+            let (a2, _) = tch::no_grad(|| policy.step(&obs, Some(&sa)));
+            let (b2, _) = tch::no_grad(|| loaded.step(&obs, Some(&sb)));
+            assert_eq!(bits(&a2), bits(&b2), "{name}: same recurrent step");
+        }
+        assert_eq!(bits(policy.log_std()), bits(loaded.log_std()));
+    }
+}
+
+#[test]
+fn a_policy_file_for_another_feature_layout_is_refused() {
+    let dir = scratch_dir("policy_layout");
+    let policy = GaussianPolicy::new(Architecture::paper_mlp(), Normalization::identity(), ActionBox::default(), 1);
+    let path = dir.join("p.pt");
+    policy.save(&path).unwrap();
+    // rewrite the metadata as an older build would have written it
+    let mut tensors = Tensor::load_multi(&path).unwrap();
+    let meta = tensors.iter_mut().find(|(n, _)| n == "__metadata__").unwrap();
+    let mut json: serde_json::Value = serde_json::from_slice(&Vec::<u8>::from(&meta.1)).unwrap();
+    json["feature_layout_version"] = serde_json::Value::from(0);
+    meta.1 = Tensor::of_slice(&serde_json::to_vec(&json).unwrap());
+    let other = dir.join("old.pt");
+    Tensor::save_multi(&tensors.iter().map(|(n, t)| (n.as_str(), t)).collect::<Vec<_>>(), &other).unwrap();
+    let err = GaussianPolicy::load(&other).err().unwrap().to_string();
+    assert!(err.contains("old.pt") && err.contains("feature layout 0"), "{err}");
+    // and something that is not a policy file at all
+    std::fs::write(dir.join("junk.pt"), b"not a policy").unwrap();
+    let err = GaussianPolicy::load(&dir.join("junk.pt")).err().unwrap().to_string();
+    assert!(err.contains("junk.pt") && err.contains("not a sumo-gail policy file"), "{err}");
+}
+
+/// A dataset where the expert's action depends on the observation: accel on
+/// feature 2 (speed), turn rate on feature 0 (lane offset), plus noise.
+fn synthetic_demos(out: &Path, vehicles: usize, steps: usize) {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let mut w = DemoWriter::create(out, Path::new("synthetic")).unwrap();
+    for v in 0..vehicles {
+        let mut features = [0f32; FEATURE_COUNT];
+        for t in 0..steps {
+            for f in features.iter_mut() {
+                *f = 0.8 * *f + rng.gen_range(-1.0..1.0);
+            }
+            features[2] = 10.0 + 5.0 * features[2];
+            let accel = (-0.3 * (features[2] - 10.0)).clamp(-3.5, 3.5) + rng.gen_range(-0.2..0.2);
+            let turn = (-0.1 * features[0]).clamp(-0.14, 0.14) + rng.gen_range(-0.005..0.005);
+            w.push(&format!("car{v}"), t as f32 * 0.1, features, [accel, turn]).unwrap();
+            features[2] = (features[2] - 10.0) / 5.0;
+        }
+    }
+    w.finish().unwrap();
+}
+
+fn config(dir: &Path, architecture: &str, extra: &str) -> TrainConfig {
+    let path = dir.join(format!("{architecture}.toml"));
+    std::fs::write(
+        &path,
+        format!(
+            "method = \"bc\"\nseed = 5\n[data]\ndemonstrations = \"demos\"\nholdout = 0.2\n[policy]\narchitecture = \"{architecture}\"\n{extra}\n[bc]\nepochs = 6\nbatch = 64\nsequence = 10\nlearning_rate = 0.003\n"
+        ),
+    )
+    .unwrap();
+    TrainConfig::load(&path).unwrap()
+}
+
+#[test]
+fn behavioural_cloning_lowers_the_held_out_nll_for_both_architectures() {
+    let dir = scratch_dir("bc");
+    synthetic_demos(&dir.join("demos"), 60, 60);
+    for (arch, extra) in [("mlp", "hidden = [64, 32]"), ("gru", "hidden = [32]\ngru_units = 16")] {
+        let cfg = config(&dir, arch, extra);
+        let mut seen = 0;
+        let (policy, log) = bc::train(&cfg, None, |_| seen += 1).unwrap();
+        assert_eq!(seen, 7, "{arch}: the untrained policy, then 6 epochs");
+        let (first, last) = (log[0].holdout_nll, log.last().unwrap().holdout_nll);
+        assert!(last < first - 0.3, "{arch}: held-out NLL {first} -> {last}");
+        assert_eq!(policy.meta().training.method, "bc");
+        assert_eq!(policy.meta().training.iterations, 6);
+        assert!(policy.is_recurrent() == (arch == "gru"));
+    }
+}
+
+#[test]
+fn train_writes_a_policy_that_drives_in_run() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("train_cli");
+    synthetic_demos(&dir.join("demos"), 30, 40);
+    config(&dir, "mlp", "hidden = [32]");
+    let bin = env!("CARGO_BIN_EXE_sumo-gail");
+    let out = Command::new(bin).args(["train", "--config"]).arg(dir.join("mlp.toml")).arg("--out").arg(dir.join("run")).arg("--quiet").output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let log = std::fs::read_to_string(dir.join("run/train_log.csv")).unwrap();
+    assert_eq!(log.lines().count(), 1 + 7, "{log}");
+    let policy = dir.join("run/policy.pt");
+    let out = Command::new(bin)
+        .args(["run", synthetic_config().to_str().unwrap(), "--policy", policy.to_str().unwrap(), "--steps", "100", "--quiet", "--sumo-arg=--no-warnings", "--sumo-arg=true"])
+        .arg("--metrics-out")
+        .arg(dir.join("metrics.json"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
+    assert!(m["agent_steps"].as_u64().unwrap() > 100, "{m}");
+    assert!(m["policy"].as_str().unwrap().ends_with("policy.pt"));
+}
