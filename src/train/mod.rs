@@ -7,6 +7,8 @@ use crate::demonstrations::DemoError;
 use crate::policy::{Architecture, PolicyError};
 
 pub mod bc;
+pub mod critic;
+pub mod trpo;
 
 #[derive(Debug, thiserror::Error)]
 pub enum TrainError {
