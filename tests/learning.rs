@@ -143,3 +143,34 @@ fn train_writes_a_policy_that_drives_in_run() {
     assert!(m["agent_steps"].as_u64().unwrap() > 100, "{m}");
     assert!(m["policy"].as_str().unwrap().ends_with("policy.pt"));
 }
+
+#[test]
+fn the_torchscript_fixture_loads_and_drives() {
+    let _g = sumo_lock();
+    let fixture = common::repo().join("tests/fixtures/torchscript_policy.pt");
+    let module = sumo_gail::policy::TorchScriptController::load(&fixture).unwrap();
+    // its rule, by hand: accel = clamp(0.5 (25 - v), -3, 2), turn = clamp(-0.05 offset - heading, -0.15, 0.15)
+    let mut rows = vec![0f32; 2 * FEATURE_COUNT];
+    rows[2] = 20.0; // speed
+    rows[0] = 1.0; // lane offset
+    rows[FEATURE_COUNT + 2] = 30.0;
+    rows[FEATURE_COUNT + 1] = 0.2; // heading
+    let actions = module.actions(&Tensor::of_slice(&rows).view([2, FEATURE_COUNT as i64])).unwrap();
+    assert!((actions[0].accel - 2.0).abs() < 1e-6 && (actions[0].turn_rate + 0.05).abs() < 1e-6, "{actions:?}");
+    assert!((actions[1].accel + 2.5).abs() < 1e-6 && (actions[1].turn_rate + 0.15).abs() < 1e-6, "{actions:?}");
+    // a sumo-gail policy file is not TorchScript, and the other way round: both say so
+    assert!(GaussianPolicy::load(&fixture).err().unwrap().to_string().contains("not a sumo-gail policy file"));
+
+    let dir = scratch_dir("torchscript_run");
+    let out = Command::new(env!("CARGO_BIN_EXE_sumo-gail"))
+        .args(["run", synthetic_config().to_str().unwrap(), "--policy", fixture.to_str().unwrap(), "--steps", "300", "--quiet", "--sumo-arg=--no-warnings", "--sumo-arg=true"])
+        .arg("--metrics-out")
+        .arg(dir.join("metrics.json"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
+    assert!(m["agent_steps"].as_u64().unwrap() > 500, "{m}");
+    assert_eq!(m["off_road"].as_u64(), Some(0), "{m}");
+    assert!(m["mean_speed"].as_f64().unwrap() > 20.0, "{m}");
+}

@@ -7,7 +7,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use sumo_gail::control::{self, Controller};
 use sumo_gail::env::{EnvConfig, Environment, RunMetrics, Selection, StepResult};
-use sumo_gail::policy::{GaussianPolicy, PolicyController};
+use sumo_gail::policy::{GaussianPolicy, PolicyController, TorchScriptController};
 
 use super::fcd::FcdWriter;
 
@@ -173,8 +173,14 @@ pub fn run(args: RunArgs) -> Result<()> {
 fn controller(args: &RunArgs) -> Result<Box<dyn Controller>> {
     let path = std::path::Path::new(&args.policy);
     if path.is_file() || args.policy.ends_with(".pt") {
-        let policy = GaussianPolicy::load(path).context("loading --policy")?;
-        return Ok(Box::new(PolicyController::new(policy, args.stochastic, args.policy.clone())));
+        // A sumo-gail policy file, or else a TorchScript module (see src/policy/torchscript.rs).
+        return match GaussianPolicy::load(path) {
+            Ok(policy) => Ok(Box::new(PolicyController::new(policy, args.stochastic, args.policy.clone()))),
+            Err(own) => match TorchScriptController::load(path) {
+                Ok(module) => Ok(Box::new(module)),
+                Err(ts) => Err(anyhow::anyhow!("loading --policy: {own}; as TorchScript: {ts}")),
+            },
+        };
     }
     control::builtin(&args.policy).context("choosing the controller (--policy)")
 }

@@ -13,6 +13,8 @@ use crate::features::{FEATURE_COUNT, FEATURE_LAYOUT_VERSION, FEATURE_NAMES};
 
 mod controller;
 mod file;
+mod torchscript;
+pub use torchscript::TorchScriptController;
 pub use controller::PolicyController;
 
 pub const ACTIONS: i64 = 2;
