@@ -157,19 +157,12 @@ pub fn placement(r: &ExpertRow) -> Placement {
     Placement { id: r.vehicle.clone(), x: r.x, y: r.y, heading: r.heading, speed: r.speed, length: r.length, width: r.width, vclass: vclass(r.class) }
 }
 
-/// Runs one scenario in `env` (an environment on the network alone, reset with `seed`).
-pub fn run(
-    env: &mut Environment,
-    log: &ExpertLog,
-    window: &Window,
-    config: &ScenarioConfig,
-    controller: &mut dyn Controller,
-    seed: u64,
-) -> Result<Outcome, ScenarioError> {
+/// Resets `env` (an environment on the network alone) with `seed`, replays the
+/// log for the priming time and hands the window's cars to the controller.
+/// Returns the observations they act on first.
+pub fn start(env: &mut Environment, log: &ExpertLog, window: &Window, config: &ScenarioConfig, seed: u64) -> Result<StepResult, ScenarioError> {
     env.reset(seed)?;
-    controller.reset(seed);
     let prime = (config.prime / 0.1).round() as usize;
-    let horizon = (config.horizon / 0.1).round() as usize;
     for f in window.start..window.start + prime {
         env.place(log.frames[f].iter().map(placement).collect())?;
         env.step(&[])?;
@@ -184,27 +177,57 @@ pub fn run(
             env.release_placed(&id, log.routes.get(&id).map_or(&[][..], |r| r.as_slice()))?;
         }
     }
+    Ok(StepResult { time: env.time(), agents: acting })
+}
+
+/// The log frame the `step`-th control step (0-based) of a window ends on.
+pub fn frame_of(window: &Window, config: &ScenarioConfig, step: usize) -> usize {
+    window.start + (config.prime / 0.1).round() as usize + step
+}
+
+/// One control step: the background moves as the config says, the
+/// controlled cars by `actions`.
+pub fn advance(env: &mut Environment, log: &ExpertLog, window: &Window, config: &ScenarioConfig, step: usize, actions: &[crate::dynamics::Action]) -> Result<Option<StepResult>, ScenarioError> {
+    let f = frame_of(window, config, step);
+    if f >= log.frames.len() {
+        return Ok(None);
+    }
+    match config.background {
+        Background::Replay => {
+            env.place(log.frames[f].iter().filter(|r| !window.controlled.contains(&r.vehicle)).map(placement).collect())?;
+        }
+        Background::Reactive => {
+            for r in log.frames[f].iter().filter(|r| log.extent[&r.vehicle].0 == f) {
+                add_entering(env, log, r)?;
+            }
+        }
+    }
+    Ok(Some(env.step(actions)?))
+}
+
+/// Runs one scenario in `env` (an environment on the network alone, reset with `seed`).
+pub fn run(
+    env: &mut Environment,
+    log: &ExpertLog,
+    window: &Window,
+    config: &ScenarioConfig,
+    controller: &mut dyn Controller,
+    seed: u64,
+) -> Result<Outcome, ScenarioError> {
+    controller.reset(seed);
+    let mut last = start(env, log, window, config, seed)?;
+    let horizon = (config.horizon / 0.1).round() as usize;
     let mut metrics = RunMetrics::default();
     let mut results = Vec::new();
     let mut errors = Vec::new();
-    let controlled: std::collections::HashSet<&str> = window.controlled.iter().map(String::as_str).collect();
-    let mut last = StepResult { time: env.time(), agents: acting };
     metrics.record(&last);
-    for (step, f) in (window.start + prime..(window.start + prime + horizon).min(log.frames.len())).enumerate() {
-        match config.background {
-            Background::Replay => {
-                env.place(log.frames[f].iter().filter(|r| !controlled.contains(r.vehicle.as_str())).map(placement).collect())?;
-            }
-            Background::Reactive => {
-                for r in log.frames[f].iter().filter(|r| log.extent[&r.vehicle].0 == f) {
-                    add_entering(env, log, r)?;
-                }
-            }
-        }
+    for step in 0..horizon {
         let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
         let actions = controller.act(&acting)?;
-        last = env.step(&actions)?;
+        let Some(next) = advance(env, log, window, config, step, &actions)? else { break };
+        last = next;
         metrics.record(&last);
+        let f = frame_of(window, config, step);
         for a in env.agents() {
             if let Some(truth) = log.row(f, &a.id) {
                 errors.push(TruthError {

@@ -174,3 +174,76 @@ fn the_torchscript_fixture_loads_and_drives() {
     assert_eq!(m["off_road"].as_u64(), Some(0), "{m}");
     assert!(m["mean_speed"].as_f64().unwrap() > 20.0, "{m}");
 }
+
+#[test]
+fn a_tiny_ps_gail_run_on_the_synthetic_net_writes_a_policy_that_drives() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("gail_tiny");
+    synthetic_demos(&dir.join("demos"), 30, 40);
+    let net = synthetic_config();
+    std::fs::write(
+        dir.join("gail.toml"),
+        format!(
+            r#"method = "rail"
+seed = 3
+[data]
+demonstrations = "demos"
+[policy]
+architecture = "mlp"
+hidden = [32, 32]
+[gail]
+iterations = 3
+batch = 300
+discount = 0.95
+gae_lambda = 0.97
+horizon = 40
+agents = 4
+curriculum_step = 2
+curriculum_every = 2
+max_agents = 6
+reward_clip = 10.0
+checkpoint_every = 2
+[gail.scenes]
+kind = "sumo"
+sumo_config = "{}"
+warmup = 20.0
+[gail.critic]
+hidden = [32, 32]
+gradient_penalty = 2.0
+dropout = 0.2
+learning_rate = 0.0004
+epochs = 3
+batch = 64
+replay_iterations = 3
+[gail.rail]
+enabled = true
+penalty = 2.0
+smooth = true
+"#,
+            net.display()
+        ),
+    )
+    .unwrap();
+    let bin = env!("CARGO_BIN_EXE_sumo-gail");
+    let out = Command::new(bin).args(["train", "--config"]).arg(dir.join("gail.toml")).arg("--out").arg(dir.join("run")).arg("--quiet").output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let log = std::fs::read_to_string(dir.join("run/train_log.csv")).unwrap();
+    let lines: Vec<&str> = log.lines().collect();
+    assert_eq!(lines.len(), 1 + 3, "{log}");
+    // the curriculum: 4, 4, then 6 agents
+    let agents: Vec<&str> = lines[1..].iter().map(|l| l.split(',').nth(2).unwrap()).collect();
+    assert_eq!(agents, vec!["4", "4", "6"], "{log}");
+    for l in &lines[1..] {
+        let kl: f64 = l.split(',').nth(7).unwrap().parse().unwrap();
+        assert!(kl <= 0.01 + 1e-9, "TRPO keeps the KL bound: {l}");
+    }
+    assert!(dir.join("run/policy-00002.pt").is_file(), "checkpoint");
+    let policy = GaussianPolicy::load(&dir.join("run/policy.pt")).unwrap();
+    assert_eq!(policy.meta().training.method, "rail");
+    assert_eq!(policy.meta().training.iterations, 3);
+    let out = Command::new(bin)
+        .args(["run", net.to_str().unwrap(), "--policy", dir.join("run/policy.pt").to_str().unwrap(), "--steps", "50", "--quiet", "--sumo-arg=--no-warnings", "--sumo-arg=true"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}

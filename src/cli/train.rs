@@ -6,7 +6,7 @@ use std::time::Duration;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use sumo_gail::train::{bc, TrainConfig};
+use sumo_gail::train::{bc, gail, TrainConfig};
 
 #[derive(Args, Debug)]
 pub struct TrainArgs {
@@ -28,10 +28,10 @@ pub fn train(args: TrainArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let log_path = args.out.join("train_log.csv");
     let mut log = std::fs::File::create(&log_path).with_context(|| format!("creating {}", log_path.display()))?;
-    writeln!(log, "epoch,samples,train_nll,holdout_nll,seconds")?;
     let limit = args.max_wall_time.map(Duration::from_secs_f64);
     let (policy, lines) = match config.method.as_str() {
         "bc" => {
+            writeln!(log, "epoch,samples,train_nll,holdout_nll,seconds")?;
             let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(config.bc.epochs as u64) };
             bar.set_style(ProgressStyle::with_template("{bar:40} epoch {pos}/{len} {msg}").expect("valid template"));
             let result = bc::train(&config, limit, |l| {
@@ -42,7 +42,29 @@ pub fn train(args: TrainArgs) -> Result<()> {
             bar.finish_and_clear();
             result
         }
-        other => bail!("{}: method '{other}' is not available yet (bc is)", args.config.display()),
+        "gail" | "ps-gail" | "rail" => {
+            let iterations = config.gail.as_ref().map_or(0, |g| g.iterations);
+            let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(iterations as u64) };
+            bar.set_style(ProgressStyle::with_template("{bar:40} iteration {pos}/{len} {msg}").expect("valid template"));
+            writeln!(log, "iteration,samples,agents,rollout_s,critic_s,policy_s,critic_loss,kl,mean_reward,collision_rate,off_road_rate,hard_brake_rate,position_error")?;
+            let result = gail::train(&config, &args.out, limit, |l| {
+                let _ = writeln!(
+                    log,
+                    "{},{},{},{:.3},{:.3},{:.3},{:.5},{:.6},{:.4},{:.5},{:.5},{:.5},{:.3}",
+                    l.iteration, l.samples, l.agents, l.rollout_seconds, l.critic_seconds, l.policy_seconds, l.critic_loss, l.kl, l.mean_reward, l.collision_rate, l.off_road_rate, l.hard_brake_rate, l.position_error
+                );
+                bar.set_position(l.iteration as u64);
+                bar.set_message(format!("reward {:.3} kl {:.4}", l.mean_reward, l.kl));
+            })?;
+            bar.finish_and_clear();
+            let (policy, lines) = result;
+            let path = args.out.join("policy.pt");
+            policy.save(&path)?;
+            let last = lines.last().map(|l| l.iteration).unwrap_or(0);
+            println!("sumo-gail train ({}): {last} iterations; policy {}", config.method, path.display());
+            return Ok(());
+        }
+        other => bail!("{}: unknown method '{other}' (bc, gail, ps-gail, rail)", args.config.display()),
     };
     let path = args.out.join("policy.pt");
     policy.save(&path)?;

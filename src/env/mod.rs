@@ -255,6 +255,11 @@ impl Environment {
         Ok((env, first))
     }
 
+    /// The selection the next `reset` applies.
+    pub fn set_selection(&mut self, selection: Selection) {
+        self.config.selection = selection;
+    }
+
     /// Reloads the same scenario with another seed (same network, same selection).
     pub fn reset(&mut self, seed: u64) -> Result<StepResult> {
         // libsumo holds one simulation per process: the old one must be gone first.

@@ -8,6 +8,7 @@ use crate::policy::{Architecture, PolicyError};
 
 pub mod bc;
 pub mod critic;
+pub mod gail;
 pub mod trpo;
 
 #[derive(Debug, thiserror::Error)]
@@ -28,7 +29,7 @@ pub enum TrainError {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrainConfig {
-    /// "bc" (GAIL, PS-GAIL and RAIL come with the adversarial trainer).
+    /// "bc", or "gail" / "ps-gail" / "rail" (the adversarial trainer; RAIL is `[gail.rail] enabled`).
     pub method: String,
     #[serde(default = "default_seed")]
     pub seed: u64,
@@ -37,6 +38,8 @@ pub struct TrainConfig {
     pub policy: PolicyConfig,
     #[serde(default)]
     pub bc: BcConfig,
+    /// For "gail", "ps-gail" and "rail".
+    pub gail: Option<gail::GailConfig>,
 }
 
 fn default_seed() -> u64 {
@@ -117,10 +120,20 @@ impl TrainConfig {
         let text = std::fs::read_to_string(path).map_err(|e| TrainError::Config { file: path.into(), message: e.to_string() })?;
         let mut config: TrainConfig = toml::from_str(&text).map_err(|e| TrainError::Config { file: path.into(), message: e.to_string() })?;
         // Data paths are relative to the config file.
-        if config.data.demonstrations.is_relative() {
-            if let Some(dir) = path.parent() {
-                config.data.demonstrations = dir.join(&config.data.demonstrations);
+        let dir = path.parent().map(|d| d.to_path_buf()).unwrap_or_default();
+        let rebase = |p: &mut PathBuf| {
+            if p.is_relative() {
+                *p = dir.join(&*p);
             }
+        };
+        rebase(&mut config.data.demonstrations);
+        if let Some(g) = config.gail.as_mut() {
+            for p in [&mut g.scenes.expert_store, &mut g.scenes.network, &mut g.scenes.sumo_config].into_iter().flatten() {
+                rebase(p);
+            }
+        }
+        if matches!(config.method.as_str(), "gail" | "ps-gail" | "rail") && config.gail.is_none() {
+            return Err(TrainError::Config { file: path.into(), message: format!("method '{}' needs a [gail] section", config.method) });
         }
         config.policy.architecture().map_err(|message| TrainError::Config { file: path.into(), message })?;
         if !(0.0..1.0).contains(&config.data.holdout) {

@@ -1,0 +1,547 @@
+//! GAIL and PS-GAIL: every controlled vehicle of a scene acts from one shared
+//! policy and its experience is pooled; a WGAN-GP critic scores (observation,
+//! action) pairs against the experts' and its normalised score is the reward
+//! (plus the RAIL penalties when enabled); a value baseline and generalised
+//! advantage estimation feed a TRPO step. The agent curriculum adds agents
+//! every few iterations. Feed-forward policies (the recurrent variant trains
+//! with behavioural cloning for now).
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Deserialize;
+use tch::nn::{self, Module, OptimizerConfig};
+use tch::{Device, Kind, Tensor};
+
+use super::critic::{Critic, CriticConfig, RewardNormalizer};
+use super::trpo::{self, TrpoConfig};
+use super::{TrainConfig, TrainError};
+use crate::demonstrations::{self, DemoRecord};
+use crate::dynamics::{Action, ActionBox};
+use crate::env::{EnvConfig, Environment, Selection, StepResult};
+use crate::features::{Events, FEATURE_COUNT, HARD_BRAKE, OFF_ROAD_EDGE};
+use crate::policy::{GaussianPolicy, Normalization, TrainingInfo};
+use crate::scenario::{self, Background, ExpertLog, ScenarioConfig};
+use crate::scene::VehicleKey;
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GailConfig {
+    pub iterations: usize,
+    /// Agent-steps per iteration.
+    pub batch: usize,
+    pub discount: f64,
+    pub gae_lambda: f64,
+    /// Control steps per episode (0.1 s each).
+    pub horizon: usize,
+    /// Curriculum: agents at the start, added every `curriculum_every` iterations, at most `max_agents`.
+    pub agents: usize,
+    pub curriculum_step: usize,
+    pub curriculum_every: usize,
+    pub max_agents: usize,
+    pub scenes: SceneConfig,
+    #[serde(default)]
+    pub critic: CriticConfig,
+    #[serde(default)]
+    pub trpo: TrpoConfig,
+    #[serde(default)]
+    pub value: ValueConfig,
+    #[serde(default)]
+    pub rail: RailConfig,
+    /// Normalised critic rewards are clipped to +-this.
+    pub reward_clip: f64,
+    /// Iterations between checkpoints (policy-<iteration>.pt).
+    pub checkpoint_every: usize,
+}
+
+/// Where episodes come from.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneConfig {
+    /// "ngsim": windows of an expert-trajectory store (primed on the log); "sumo": a SUMO scenario's own traffic.
+    pub kind: String,
+    /// For "ngsim": the store, and the network alone as a .sumocfg.
+    pub expert_store: Option<PathBuf>,
+    pub network: Option<PathBuf>,
+    /// For "ngsim": "replay" or "reactive" background.
+    #[serde(default = "default_background")]
+    pub background: String,
+    #[serde(default = "default_prime")]
+    pub prime: f64,
+    /// For "sumo": the scenario, and seconds SUMO runs alone first.
+    pub sumo_config: Option<PathBuf>,
+    #[serde(default)]
+    pub warmup: f64,
+}
+
+fn default_background() -> String {
+    "replay".into()
+}
+fn default_prime() -> f64 {
+    5.0
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ValueConfig {
+    pub hidden: Vec<i64>,
+    pub learning_rate: f64,
+    pub epochs: usize,
+}
+
+impl Default for ValueConfig {
+    fn default() -> Self {
+        ValueConfig { hidden: vec![64, 64], learning_rate: 1e-3, epochs: 5 }
+    }
+}
+
+/// RAIL: penalties for collisions and off-road driving (R) and hard braking (R/2).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RailConfig {
+    pub enabled: bool,
+    pub penalty: f64,
+    /// Smoothed: ramps from 0 at -2 m/s^2 to R/2 at -3, and from 0 at 0.5 m from the road edge to R at -0.1 m.
+    pub smooth: bool,
+}
+
+impl Default for RailConfig {
+    fn default() -> Self {
+        RailConfig { enabled: false, penalty: 2000.0, smooth: false }
+    }
+}
+
+impl RailConfig {
+    /// The paper's penalty for the state a transition ends in: the maximum of
+    /// the active ones. `accel` and `road_edge` (the nearer road-edge distance)
+    /// feed the smooth ramps.
+    pub fn penalty(&self, events: &Events, accel: f64, road_edge: f64) -> f64 {
+        if !self.enabled {
+            return 0.0;
+        }
+        let r = self.penalty;
+        let (brake, off_road) = if self.smooth {
+            let brake = ((-2.0 - accel) / (-2.0 - HARD_BRAKE)).clamp(0.0, 1.0) * 0.5 * r;
+            let off = ((0.5 - road_edge) / (0.5 - OFF_ROAD_EDGE)).clamp(0.0, 1.0) * r;
+            (brake, off)
+        } else {
+            ((events.hard_brake as u8 as f64) * 0.5 * r, (events.off_road as u8 as f64) * r)
+        };
+        let collision = if events.collision { r } else { 0.0 };
+        collision.max(off_road).max(brake)
+    }
+}
+
+/// One line of the training log.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct IterationLog {
+    pub iteration: usize,
+    pub samples: usize,
+    pub agents: usize,
+    pub rollout_seconds: f64,
+    pub critic_seconds: f64,
+    pub policy_seconds: f64,
+    pub critic_loss: f64,
+    pub kl: f64,
+    pub mean_reward: f64,
+    pub collision_rate: f64,
+    pub off_road_rate: f64,
+    pub hard_brake_rate: f64,
+    /// Mean distance to the log on NGSIM scenes (NaN on SUMO scenes).
+    pub position_error: f64,
+}
+
+struct Transition {
+    obs: [f32; FEATURE_COUNT],
+    unit: [f32; 2],
+    /// Events and penalty inputs of the state the action led to.
+    events: Events,
+    accel: f64,
+    road_edge: f64,
+}
+
+struct Trajectory {
+    steps: Vec<Transition>,
+    /// The observation after the last step when the episode was cut by the horizon (for bootstrapping).
+    tail: Option<[f32; FEATURE_COUNT]>,
+}
+
+/// A small value network on normalised observations.
+struct ValueNet {
+    /// Owns the variables the layers and the optimiser use.
+    _vs: nn::VarStore,
+    layers: Vec<nn::Linear>,
+    opt: nn::Optimizer,
+}
+
+impl ValueNet {
+    fn new(config: &ValueConfig) -> Result<ValueNet, TrainError> {
+        let vs = nn::VarStore::new(Device::Cpu);
+        let mut layers = Vec::new();
+        let mut w = FEATURE_COUNT as i64;
+        for (i, &h) in config.hidden.iter().chain(std::iter::once(&1)).enumerate() {
+            layers.push(nn::linear(&vs.root() / format!("v{i}"), w, h, Default::default()));
+            w = h;
+        }
+        let opt = nn::Adam::default().build(&vs, config.learning_rate)?;
+        Ok(ValueNet { _vs: vs, layers, opt })
+    }
+
+    fn forward(&self, x: &Tensor) -> Tensor {
+        let mut h = x.shallow_clone();
+        for (i, l) in self.layers.iter().enumerate() {
+            h = l.forward(&h);
+            if i + 1 < self.layers.len() {
+                h = h.tanh();
+            }
+        }
+        h.squeeze_dim(-1)
+    }
+}
+
+enum Scenes {
+    Ngsim { log: ExpertLog, config: ScenarioConfig },
+    Sumo,
+}
+
+/// Trains a policy with GAIL / PS-GAIL (and RAIL when enabled).
+pub fn train(config: &TrainConfig, out: &std::path::Path, max_wall_time: Option<Duration>, mut on_iteration: impl FnMut(&IterationLog)) -> Result<(GaussianPolicy, Vec<IterationLog>), TrainError> {
+    let started = Instant::now();
+    let g = config.gail.as_ref().ok_or_else(|| TrainError::Config { file: "config".into(), message: "the [gail] section is missing".into() })?;
+    let bad = |m: String| TrainError::Config { file: "[gail.scenes]".into(), message: m };
+    let (meta, records) = demonstrations::open(&config.data.demonstrations)?;
+    let experts: Vec<DemoRecord> = records.collect::<Result<_, _>>()?;
+    if experts.is_empty() {
+        return Err(TrainError::Io { file: config.data.demonstrations.clone(), message: "the demonstration dataset is empty".into() });
+    }
+    let _ = meta;
+    let architecture = config.policy.architecture().map_err(bad)?;
+    if architecture.is_recurrent() {
+        return Err(bad("GAIL trains feed-forward policies for now: use architecture = \"mlp\"".into()));
+    }
+    let normalization = Normalization::fit(experts.iter().map(|r| &r.features));
+    let mut policy = GaussianPolicy::new(architecture, normalization.clone(), ActionBox::default(), config.seed);
+    let mut critic = Critic::new(FEATURE_COUNT as i64 + 2, g.critic.clone(), config.seed + 1)?;
+    let mut value = ValueNet::new(&g.value)?;
+    let mut rewards_norm = RewardNormalizer::default();
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+
+    let (scenes, mut env) = match g.scenes.kind.as_str() {
+        "ngsim" => {
+            let store = g.scenes.expert_store.as_ref().ok_or_else(|| bad("kind = \"ngsim\" needs expert_store".into()))?;
+            let network = g.scenes.network.as_ref().ok_or_else(|| bad("kind = \"ngsim\" needs network".into()))?;
+            let background = match g.scenes.background.as_str() {
+                "replay" => Background::Replay,
+                "reactive" => Background::Reactive,
+                other => return Err(bad(format!("background '{other}' (replay, reactive)"))),
+            };
+            let log = ExpertLog::load(store).map_err(|e| bad(e.to_string()))?;
+            let mut c = EnvConfig::new(network);
+            c.selection = Selection::Ids(Vec::new());
+            c.quiet_sumo = true;
+            let (env, _) = Environment::open(c).map_err(|e| bad(e.to_string()))?;
+            let sc = ScenarioConfig { prime: g.scenes.prime, horizon: g.horizon as f64 * 0.1, agents: g.agents, background };
+            (Scenes::Ngsim { log, config: sc }, env)
+        }
+        "sumo" => {
+            let cfg = g.scenes.sumo_config.as_ref().ok_or_else(|| bad("kind = \"sumo\" needs sumo_config".into()))?;
+            let mut c = EnvConfig::new(cfg);
+            c.selection = Selection::Count(g.agents);
+            c.takeover_departing = false;
+            c.warmup = g.scenes.warmup;
+            c.quiet_sumo = true;
+            let (env, _) = Environment::open(c).map_err(|e| bad(e.to_string()))?;
+            (Scenes::Sumo, env)
+        }
+        other => return Err(bad(format!("kind '{other}' (ngsim, sumo)"))),
+    };
+
+    let mut memory: Vec<Tensor> = Vec::new();
+    let mut logs = Vec::new();
+    let mut episode_seed = config.seed.wrapping_mul(1000);
+    for iteration in 1..=g.iterations {
+        let agents = (g.agents + g.curriculum_step * ((iteration - 1) / g.curriculum_every.max(1))).min(g.max_agents.max(g.agents));
+        // 1. rollouts
+        let t0 = Instant::now();
+        let mut trajectories: Vec<Trajectory> = Vec::new();
+        let (mut samples, mut errors, mut error_n) = (0usize, 0.0, 0usize);
+        while samples < g.batch {
+            episode_seed += 1;
+            let (trajs, err) = episode(&mut env, &scenes, &policy, agents, g.horizon, episode_seed, &mut rng)?;
+            samples += trajs.iter().map(|t| t.steps.len()).sum::<usize>();
+            errors += err.0;
+            error_n += err.1;
+            if trajs.is_empty() {
+                break;
+            }
+            trajectories.extend(trajs);
+        }
+        let rollout_seconds = t0.elapsed().as_secs_f64();
+        let steps: Vec<&Transition> = trajectories.iter().flat_map(|t| &t.steps).collect();
+        let n = steps.len();
+        if n == 0 {
+            return Err(bad("the scenes gave no controlled vehicle to train on".into()));
+        }
+        let obs = Tensor::of_slice(&steps.iter().flat_map(|s| s.obs).collect::<Vec<f32>>()).view([n as i64, FEATURE_COUNT as i64]);
+        let units = Tensor::of_slice(&steps.iter().flat_map(|s| s.unit).collect::<Vec<f32>>()).view([n as i64, 2]);
+        let normed = normalize(&obs, &normalization);
+
+        // 2. critic: policy samples of the last iterations against as many expert samples
+        let t1 = Instant::now();
+        memory.push(Tensor::cat(&[&normed, &units], 1));
+        if memory.len() > g.critic.replay_iterations.max(1) {
+            drop(memory.remove(0));
+        }
+        let pool = Tensor::cat(&memory, 0);
+        let mut critic_loss = 0.0;
+        let batch = g.critic.batch.max(1) as i64;
+        for _ in 0..g.critic.epochs {
+            let p = pool.index_select(0, &Tensor::randint(pool.size()[0], &[batch], (Kind::Int64, Device::Cpu)));
+            let e = expert_batch(&experts, &policy, &normalization, batch as usize, &mut rng);
+            critic_loss = critic.train_batch(&e, &p);
+        }
+        let critic_seconds = t1.elapsed().as_secs_f64();
+
+        // 3. rewards, values, advantages
+        let t2 = Instant::now();
+        let scores: Vec<f32> = Vec::<f32>::from(&tch::no_grad(|| critic.score(&Tensor::cat(&[&normed, &units], 1), false)));
+        rewards_norm.update(&scores.iter().map(|&s| s as f64).collect::<Vec<_>>());
+        let rewards: Vec<f64> = steps.iter().zip(&scores).map(|(s, &c)| rewards_norm.normalize(c as f64, g.reward_clip) - g.rail.penalty(&s.events, s.accel, s.road_edge)).collect();
+        let mean_reward = rewards.iter().sum::<f64>() / n as f64;
+        let values: Vec<f32> = Vec::<f32>::from(&tch::no_grad(|| value.forward(&normed)));
+        let (advantages, returns) = gae(&trajectories, &rewards, &values, g.discount, g.gae_lambda, |tail| {
+            let t = normalize(&Tensor::of_slice(tail).view([1, FEATURE_COUNT as i64]), &normalization);
+            tch::no_grad(|| value.forward(&t).double_value(&[0]))
+        });
+        let ret = Tensor::of_slice(&returns.iter().map(|&r| r as f32).collect::<Vec<_>>());
+        for _ in 0..g.value.epochs {
+            let loss = (value.forward(&normed) - &ret).square().mean(Kind::Float);
+            value.opt.backward_step(&loss);
+        }
+        let adv = Tensor::of_slice(&advantages.iter().map(|&a| a as f32).collect::<Vec<_>>());
+        let adv = (&adv - adv.mean(Kind::Float)) / (adv.std(true) + 1e-8);
+
+        // 4. TRPO
+        let old_mean = tch::no_grad(|| policy.mean(&obs));
+        let old_log_std = policy.log_std().detach().copy();
+        let old_logp = tch::no_grad(|| policy.log_prob(&old_mean, &units));
+        let params = policy.var_store().trainable_variables();
+        let surrogate = || {
+            let logp = policy.log_prob(&policy.mean(&obs), &units);
+            ((logp - &old_logp).exp() * &adv).mean(Kind::Float)
+        };
+        let kl = || {
+            let mean = policy.mean(&obs);
+            let log_std = policy.log_std();
+            let var_ratio = ((&old_log_std - log_std) * 2.0).exp();
+            let diff = (&old_mean - &mean) / log_std.exp();
+            let per_dim: Tensor = (log_std - &old_log_std) + 0.5 * (var_ratio + diff.square()) - 0.5;
+            per_dim.sum_dim_intlist(Some(&[-1i64][..]), false, Kind::Float).mean(Kind::Float)
+        };
+        let step = trpo::step(&params, &surrogate, &kl, &g.trpo);
+        let policy_seconds = t2.elapsed().as_secs_f64();
+
+        let count = |f: fn(&Events) -> bool| steps.iter().filter(|s| f(&s.events)).count() as f64 / n as f64;
+        let line = IterationLog {
+            iteration,
+            samples: n,
+            agents,
+            rollout_seconds,
+            critic_seconds,
+            policy_seconds,
+            critic_loss,
+            kl: step.kl,
+            mean_reward,
+            collision_rate: count(|e| e.collision),
+            off_road_rate: count(|e| e.off_road),
+            hard_brake_rate: count(|e| e.hard_brake),
+            position_error: if error_n > 0 { errors / error_n as f64 } else { f64::NAN },
+        };
+        on_iteration(&line);
+        logs.push(line);
+        if g.checkpoint_every > 0 && iteration % g.checkpoint_every == 0 {
+            set_info(&mut policy, config, iteration);
+            policy.save(&out.join(format!("policy-{iteration:05}.pt")))?;
+        }
+        if max_wall_time.is_some_and(|t| started.elapsed() >= t) {
+            break;
+        }
+    }
+    set_info(&mut policy, config, logs.last().map_or(0, |l| l.iteration));
+    Ok((policy, logs))
+}
+
+fn set_info(policy: &mut GaussianPolicy, config: &TrainConfig, iterations: usize) {
+    let rail = config.gail.as_ref().is_some_and(|g| g.rail.enabled);
+    policy.set_training_info(TrainingInfo {
+        method: if rail { "rail".into() } else { config.method.clone() },
+        data: config.data.demonstrations.display().to_string(),
+        iterations,
+        seed: config.seed,
+        metrics: Default::default(),
+    });
+}
+
+fn normalize(obs: &Tensor, n: &Normalization) -> Tensor {
+    ((obs - Tensor::of_slice(&n.mean)) / Tensor::of_slice(&n.std)).clamp(-10.0, 10.0)
+}
+
+/// Expert (normalised observation, action in policy units) rows.
+fn expert_batch(experts: &[DemoRecord], policy: &GaussianPolicy, n: &Normalization, count: usize, rng: &mut impl Rng) -> Tensor {
+    let (mut obs, mut act) = (Vec::with_capacity(count * FEATURE_COUNT), Vec::with_capacity(count * 2));
+    for _ in 0..count {
+        let r = &experts[rng.gen_range(0..experts.len())];
+        obs.extend(r.features);
+        act.extend(policy.to_unit(&Action { accel: r.action[0] as f64, turn_rate: r.action[1] as f64 }));
+    }
+    let obs = normalize(&Tensor::of_slice(&obs).view([count as i64, FEATURE_COUNT as i64]), n);
+    Tensor::cat(&[obs, Tensor::of_slice(&act).view([count as i64, 2])], 1)
+}
+
+/// Generalised advantage estimation over each trajectory (bootstrapped with
+/// the value of the tail observation where the horizon cut it).
+fn gae(trajectories: &[Trajectory], rewards: &[f64], values: &[f32], gamma: f64, lambda: f64, tail_value: impl Fn(&[f32; FEATURE_COUNT]) -> f64) -> (Vec<f64>, Vec<f64>) {
+    let (mut adv, mut ret) = (vec![0.0; rewards.len()], vec![0.0; rewards.len()]);
+    let mut start = 0;
+    for t in trajectories {
+        let len = t.steps.len();
+        let mut next_value = t.tail.as_ref().map_or(0.0, &tail_value);
+        let mut running = 0.0;
+        for k in (start..start + len).rev() {
+            let delta = rewards[k] + gamma * next_value - values[k] as f64;
+            running = delta + gamma * lambda * running;
+            adv[k] = running;
+            ret[k] = running + values[k] as f64;
+            next_value = values[k] as f64;
+        }
+        start += len;
+    }
+    (adv, ret)
+}
+
+/// One episode with the shared policy (sampled actions); returns the
+/// trajectories and (sum of position errors, count) against the log.
+fn episode(env: &mut Environment, scenes: &Scenes, policy: &GaussianPolicy, agents: usize, horizon: usize, seed: u64, rng: &mut impl Rng) -> Result<(Vec<Trajectory>, (f64, usize)), TrainError> {
+    let mut open: HashMap<VehicleKey, Trajectory> = HashMap::new();
+    let mut done = Vec::new();
+    let (mut err, mut err_n) = (0.0, 0usize);
+    let window = match scenes {
+        Scenes::Ngsim { log, config } => {
+            let config = ScenarioConfig { agents, ..*config };
+            let Some(window) = log.sample(&config, rng) else { return Ok((Vec::new(), (0.0, 0))) };
+            Some((window, config))
+        }
+        Scenes::Sumo => None,
+    };
+    let fail = |e: crate::scenario::ScenarioError| TrainError::Io { file: "scenario".into(), message: e.to_string() };
+    let mut last: StepResult = match (&window, scenes) {
+        (Some((w, c)), Scenes::Ngsim { log, .. }) => scenario::start(env, log, w, c, seed).map_err(fail)?,
+        _ => {
+            env.set_selection(Selection::Count(agents));
+            env.reset(seed).map_err(|e| TrainError::Io { file: "environment".into(), message: e.to_string() })?
+        }
+    };
+    tch::manual_seed(seed as i64);
+    for step in 0..horizon {
+        let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
+        if acting.is_empty() {
+            break;
+        }
+        let features: Vec<f32> = acting.iter().flat_map(|a| a.observation.features.map(|f| f as f32)).collect();
+        let obs = Tensor::of_slice(&features).view([acting.len() as i64, FEATURE_COUNT as i64]);
+        let units = tch::no_grad(|| {
+            let mean = policy.mean(&obs);
+            &mean + policy.log_std().exp() * Tensor::randn_like(&mean)
+        });
+        let u = Vec::<f32>::from(&units.flatten(0, -1));
+        let mut actions = Vec::with_capacity(acting.len());
+        for (i, a) in acting.iter().enumerate() {
+            let unit = [u[2 * i], u[2 * i + 1]];
+            actions.push(policy.from_unit([unit[0] as f64, unit[1] as f64]));
+            open.entry(a.key).or_insert_with(|| Trajectory { steps: Vec::new(), tail: None }).steps.push(Transition {
+                obs: a.observation.features.map(|f| f as f32),
+                unit,
+                events: Events::default(),
+                accel: 0.0,
+                road_edge: 1.0,
+            });
+        }
+        let next = match (&window, scenes) {
+            (Some((w, c)), Scenes::Ngsim { log, .. }) => scenario::advance(env, log, w, c, step, &actions).map_err(fail)?,
+            _ => Some(env.step(&actions).map_err(|e| TrainError::Io { file: "environment".into(), message: e.to_string() })?),
+        };
+        let Some(next) = next else { break };
+        for a in next.agents.iter().filter(|a| !a.new) {
+            if let Some(t) = open.get_mut(&a.key) {
+                if let Some(last) = t.steps.last_mut() {
+                    let f = &a.observation.features;
+                    last.events = a.observation.events;
+                    last.accel = f[crate::features::index::ACCEL];
+                    last.road_edge = f[crate::features::index::ROAD_EDGE_LEFT].min(f[crate::features::index::ROAD_EDGE_RIGHT]);
+                }
+            }
+            if a.done {
+                if let Some(t) = open.remove(&a.key) {
+                    done.push(t);
+                }
+            }
+        }
+        if let (Some((w, c)), Scenes::Ngsim { log, .. }) = (&window, scenes) {
+            let f = scenario::frame_of(w, c, step);
+            for a in env.agents() {
+                if let Some(truth) = log.row(f, &a.id) {
+                    err += (a.state.x - truth.x).hypot(a.state.y - truth.y);
+                    err_n += 1;
+                }
+            }
+        }
+        last = next;
+    }
+    // cut by the horizon: bootstrap from the last observation
+    for a in last.agents.iter().filter(|a| !a.done) {
+        if let Some(mut t) = open.remove(&a.key) {
+            t.tail = Some(a.observation.features.map(|f| f as f32));
+            done.push(t);
+        }
+    }
+    done.extend(open.into_values());
+    done.retain(|t| !t.steps.is_empty());
+    // a deterministic order (HashMap iteration is not)
+    done.sort_by(|a, b| a.steps[0].obs.iter().zip(&b.steps[0].obs).map(|(x, y)| x.total_cmp(y)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal));
+    Ok((done, (err, err_n)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rail_penalties_binary_and_smooth() {
+        let binary = RailConfig { enabled: true, penalty: 100.0, smooth: false };
+        let both = Events { collision: true, off_road: true, hard_brake: true, left_network: false };
+        assert_eq!(binary.penalty(&both, -3.5, -0.5), 100.0, "the maximum of the active penalties");
+        assert_eq!(binary.penalty(&Events { hard_brake: true, ..Events::default() }, -3.5, 2.0), 50.0);
+        assert_eq!(binary.penalty(&Events::default(), 0.0, 2.0), 0.0);
+        let smooth = RailConfig { smooth: true, ..binary.clone() };
+        // half way from -2 to -3 m/s^2: a quarter of R
+        assert!((smooth.penalty(&Events::default(), -2.5, 2.0) - 25.0).abs() < 1e-9);
+        // 0.2 m from the edge: (0.5 - 0.2) / 0.6 of R
+        assert!((smooth.penalty(&Events::default(), 0.0, 0.2) - 50.0).abs() < 1e-9);
+        assert_eq!(RailConfig::default().penalty(&both, -5.0, -1.0), 0.0, "off unless enabled");
+    }
+
+    #[test]
+    fn gae_discounts_and_bootstraps() {
+        let t = |n: usize, tail: bool| Trajectory {
+            steps: (0..n).map(|_| Transition { obs: [0.0; FEATURE_COUNT], unit: [0.0; 2], events: Events::default(), accel: 0.0, road_edge: 1.0 }).collect(),
+            tail: tail.then_some([0.0; FEATURE_COUNT]),
+        };
+        let trajs = vec![t(2, false), t(1, true)];
+        let (adv, ret) = gae(&trajs, &[1.0, 1.0, 1.0], &[0.0, 0.0, 0.0], 0.5, 1.0, |_| 4.0);
+        // first trajectory ends: returns 1 + 0.5, 1; second is cut: 1 + 0.5 * 4
+        assert_eq!(ret, vec![1.5, 1.0, 3.0]);
+        assert_eq!(adv, ret);
+    }
+}
