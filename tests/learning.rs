@@ -110,7 +110,7 @@ fn behavioural_cloning_lowers_the_held_out_nll_for_both_architectures() {
     for (arch, extra) in [("mlp", "hidden = [64, 32]"), ("gru", "hidden = [32]\ngru_units = 16")] {
         let cfg = config(&dir, arch, extra);
         let mut seen = 0;
-        let (policy, log) = bc::train(&cfg, None, |_| seen += 1).unwrap();
+        let (policy, log) = bc::train(&cfg, None, None, |_| seen += 1).unwrap();
         assert_eq!(seen, 7, "{arch}: the untrained policy, then 6 epochs");
         let (first, last) = (log[0].holdout_nll, log.last().unwrap().holdout_nll);
         assert!(last < first - 0.3, "{arch}: held-out NLL {first} -> {last}");
@@ -246,4 +246,37 @@ smooth = true
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // --resume continues the iteration count from the checkpoint
+    let out = Command::new(bin)
+        .args(["train", "--config"])
+        .arg(dir.join("gail.toml"))
+        .arg("--out")
+        .arg(dir.join("resumed"))
+        .arg("--resume")
+        .arg(dir.join("run/policy-00002.pt"))
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let log = std::fs::read_to_string(dir.join("resumed/train_log.csv")).unwrap();
+    assert!(log.lines().nth(1).unwrap().starts_with("3,"), "{log}");
+    assert_eq!(GaussianPolicy::load(&dir.join("resumed/policy.pt")).unwrap().meta().training.iterations, 5);
+}
+
+#[test]
+fn the_shipped_configs_parse() {
+    for name in ["bc", "bc_gru", "gail", "psgail", "psgail_finetune", "rail"] {
+        let path = common::repo().join(format!("configs/{name}.toml"));
+        let c = TrainConfig::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
+        if name.starts_with("bc") {
+            assert_eq!(c.method, "bc");
+        } else {
+            let g = c.gail.as_ref().unwrap();
+            assert_eq!(g.critic.hidden, vec![128, 128, 64], "{name}");
+            assert_eq!(c.gail.as_ref().unwrap().rail.enabled, name == "rail");
+        }
+    }
+    let ft = TrainConfig::load(&common::repo().join("configs/psgail_finetune.toml")).unwrap();
+    let g = ft.gail.unwrap();
+    assert_eq!((g.iterations, g.batch, g.discount, g.agents), (200, 40000, 0.99, 100));
 }

@@ -16,6 +16,10 @@ pub struct TrainArgs {
     /// Output folder: policy.pt and train_log.csv.
     #[arg(long)]
     pub out: PathBuf,
+    /// Continue from this policy file (a checkpoint or a finished run; e.g. the
+    /// fine-tuning phase of PS-GAIL resumes the first phase's policy).
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
     /// Stop after this many seconds (the policy so far is written).
     #[arg(long)]
     pub max_wall_time: Option<f64>,
@@ -34,7 +38,7 @@ pub fn train(args: TrainArgs) -> Result<()> {
             writeln!(log, "epoch,samples,train_nll,holdout_nll,seconds")?;
             let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(config.bc.epochs as u64) };
             bar.set_style(ProgressStyle::with_template("{bar:40} epoch {pos}/{len} {msg}").expect("valid template"));
-            let result = bc::train(&config, limit, |l| {
+            let result = bc::train(&config, args.resume.as_deref(), limit, |l| {
                 let _ = writeln!(log, "{},{},{:.5},{:.5},{:.2}", l.epoch, l.samples, l.train_nll, l.holdout_nll, l.seconds);
                 bar.set_position(l.epoch as u64);
                 bar.set_message(format!("held-out NLL {:.4}", l.holdout_nll));
@@ -47,7 +51,7 @@ pub fn train(args: TrainArgs) -> Result<()> {
             let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(iterations as u64) };
             bar.set_style(ProgressStyle::with_template("{bar:40} iteration {pos}/{len} {msg}").expect("valid template"));
             writeln!(log, "iteration,samples,agents,rollout_s,critic_s,policy_s,critic_loss,kl,mean_reward,collision_rate,off_road_rate,hard_brake_rate,position_error")?;
-            let result = gail::train(&config, &args.out, limit, |l| {
+            let result = gail::train(&config, &args.out, args.resume.as_deref(), limit, |l| {
                 let _ = writeln!(
                     log,
                     "{},{},{},{:.3},{:.3},{:.3},{:.5},{:.6},{:.4},{:.5},{:.5},{:.5},{:.3}",

@@ -34,7 +34,8 @@ struct Split {
 
 /// Trains a policy by behavioural cloning. `on_epoch` sees every log line
 /// (epoch 0 is the untrained policy). Stops early at `max_wall_time`.
-pub fn train(config: &TrainConfig, max_wall_time: Option<Duration>, mut on_epoch: impl FnMut(&EpochLog)) -> Result<(GaussianPolicy, Vec<EpochLog>), TrainError> {
+/// `resume`: continue from a policy file (its architecture and normalisation).
+pub fn train(config: &TrainConfig, resume: Option<&std::path::Path>, max_wall_time: Option<Duration>, mut on_epoch: impl FnMut(&EpochLog)) -> Result<(GaussianPolicy, Vec<EpochLog>), TrainError> {
     let started = Instant::now();
     let (meta, records) = demonstrations::open(&config.data.demonstrations)?;
     let records: Vec<DemoRecord> = records.collect::<Result<_, _>>()?;
@@ -49,8 +50,14 @@ pub fn train(config: &TrainConfig, max_wall_time: Option<Duration>, mut on_epoch
     let (train, test): (Vec<&DemoRecord>, Vec<&DemoRecord>) = records.iter().partition(|r| !holdout.contains(&r.vehicle));
 
     let architecture = config.policy.architecture().map_err(|message| TrainError::Config { file: "policy".into(), message })?;
-    let normalization = Normalization::fit(train.iter().map(|r| &r.features));
-    let mut policy = GaussianPolicy::new(architecture, normalization, ActionBox::default(), config.seed);
+    let (mut policy, done) = match resume {
+        Some(path) => {
+            let p = GaussianPolicy::load(path)?;
+            let done = p.meta().training.iterations;
+            (p, done)
+        }
+        None => (GaussianPolicy::new(architecture, Normalization::fit(train.iter().map(|r| &r.features)), ActionBox::default(), config.seed), 0),
+    };
     let recurrent = policy.is_recurrent();
     let seq = config.bc.sequence.max(1);
     let to_split = |rows: &[&DemoRecord]| -> Split {
@@ -80,12 +87,12 @@ pub fn train(config: &TrainConfig, max_wall_time: Option<Duration>, mut on_epoch
         }
         tch::no_grad(|| nll(p, &s.obs, &s.actions).double_value(&[]))
     };
-    let first = EpochLog { epoch: 0, samples: 0, train_nll: evaluate(&policy, &train_split), holdout_nll: evaluate(&policy, &test_split), seconds: started.elapsed().as_secs_f64() };
+    let first = EpochLog { epoch: done, samples: 0, train_nll: evaluate(&policy, &train_split), holdout_nll: evaluate(&policy, &test_split), seconds: started.elapsed().as_secs_f64() };
     on_epoch(&first);
     log.push(first);
     let batch = config.bc.batch.max(1) as i64;
     let mut samples = 0usize;
-    for epoch in 1..=config.bc.epochs {
+    for epoch in done + 1..=done + config.bc.epochs {
         let order = Tensor::randperm(n, (Kind::Int64, tch::Device::Cpu));
         let (mut total, mut batches) = (0.0, 0);
         let mut start = 0;

@@ -207,7 +207,15 @@ enum Scenes {
 }
 
 /// Trains a policy with GAIL / PS-GAIL (and RAIL when enabled).
-pub fn train(config: &TrainConfig, out: &std::path::Path, max_wall_time: Option<Duration>, mut on_iteration: impl FnMut(&IterationLog)) -> Result<(GaussianPolicy, Vec<IterationLog>), TrainError> {
+/// `resume`: continue from a policy file (its weights, normalisation and
+/// iteration count; the critic and the value baseline start afresh).
+pub fn train(
+    config: &TrainConfig,
+    out: &std::path::Path,
+    resume: Option<&std::path::Path>,
+    max_wall_time: Option<Duration>,
+    mut on_iteration: impl FnMut(&IterationLog),
+) -> Result<(GaussianPolicy, Vec<IterationLog>), TrainError> {
     let started = Instant::now();
     let g = config.gail.as_ref().ok_or_else(|| TrainError::Config { file: "config".into(), message: "the [gail] section is missing".into() })?;
     let bad = |m: String| TrainError::Config { file: "[gail.scenes]".into(), message: m };
@@ -221,8 +229,18 @@ pub fn train(config: &TrainConfig, out: &std::path::Path, max_wall_time: Option<
     if architecture.is_recurrent() {
         return Err(bad("GAIL trains feed-forward policies for now: use architecture = \"mlp\"".into()));
     }
-    let normalization = Normalization::fit(experts.iter().map(|r| &r.features));
-    let mut policy = GaussianPolicy::new(architecture, normalization.clone(), ActionBox::default(), config.seed);
+    let (mut policy, first_iteration) = match resume {
+        Some(path) => {
+            let p = GaussianPolicy::load(path)?;
+            let done = p.meta().training.iterations;
+            (p, done + 1)
+        }
+        None => (GaussianPolicy::new(architecture, Normalization::fit(experts.iter().map(|r| &r.features)), ActionBox::default(), config.seed), 1),
+    };
+    if policy.is_recurrent() {
+        return Err(bad("GAIL trains feed-forward policies for now: resume from an MLP policy".into()));
+    }
+    let normalization = policy.meta().normalization.clone();
     let mut critic = Critic::new(FEATURE_COUNT as i64 + 2, g.critic.clone(), config.seed + 1)?;
     let mut value = ValueNet::new(&g.value)?;
     let mut rewards_norm = RewardNormalizer::default();
@@ -261,8 +279,8 @@ pub fn train(config: &TrainConfig, out: &std::path::Path, max_wall_time: Option<
     let mut memory: Vec<Tensor> = Vec::new();
     let mut logs = Vec::new();
     let mut episode_seed = config.seed.wrapping_mul(1000);
-    for iteration in 1..=g.iterations {
-        let agents = (g.agents + g.curriculum_step * ((iteration - 1) / g.curriculum_every.max(1))).min(g.max_agents.max(g.agents));
+    for iteration in first_iteration..first_iteration + g.iterations {
+        let agents = (g.agents + g.curriculum_step * ((iteration - first_iteration) / g.curriculum_every.max(1))).min(g.max_agents.max(g.agents));
         // 1. rollouts
         let t0 = Instant::now();
         let mut trajectories: Vec<Trajectory> = Vec::new();
