@@ -175,16 +175,11 @@ fn the_torchscript_fixture_loads_and_drives() {
     assert!(m["mean_speed"].as_f64().unwrap() > 20.0, "{m}");
 }
 
-#[test]
-fn a_tiny_ps_gail_run_on_the_synthetic_net_writes_a_policy_that_drives() {
-    let _g = sumo_lock();
-    let dir = scratch_dir("gail_tiny");
-    synthetic_demos(&dir.join("demos"), 30, 40);
-    let net = synthetic_config();
-    std::fs::write(
-        dir.join("gail.toml"),
-        format!(
-            r#"method = "rail"
+
+/// A tiny RAIL run on the synthetic net: a few iterations of a few hundred agent-steps.
+fn tiny_gail_toml(iterations: usize) -> String {
+    format!(
+        r#"method = "rail"
 seed = 3
 [data]
 demonstrations = "demos"
@@ -192,7 +187,7 @@ demonstrations = "demos"
 architecture = "mlp"
 hidden = [32, 32]
 [gail]
-iterations = 3
+iterations = {iterations}
 batch = 300
 discount = 0.95
 gae_lambda = 0.97
@@ -205,7 +200,7 @@ reward_clip = 10.0
 checkpoint_every = 2
 [gail.scenes]
 kind = "sumo"
-sumo_config = "{}"
+sumo_config = "{net}"
 warmup = 20.0
 [gail.critic]
 hidden = [32, 32]
@@ -220,10 +215,17 @@ enabled = true
 penalty = 2.0
 smooth = true
 "#,
-            net.display()
-        ),
+        net = synthetic_config().display()
     )
-    .unwrap();
+}
+
+#[test]
+fn a_tiny_ps_gail_run_on_the_synthetic_net_writes_a_policy_that_drives() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("gail_tiny");
+    synthetic_demos(&dir.join("demos"), 30, 40);
+    let net = synthetic_config();
+    std::fs::write(dir.join("gail.toml"), tiny_gail_toml(3)).unwrap();
     let bin = env!("CARGO_BIN_EXE_sumo-gail");
     let out = Command::new(bin).args(["train", "--config"]).arg(dir.join("gail.toml")).arg("--out").arg(dir.join("run")).arg("--quiet").output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -279,4 +281,34 @@ fn the_shipped_configs_parse() {
     let ft = TrainConfig::load(&common::repo().join("configs/psgail_finetune.toml")).unwrap();
     let g = ft.gail.unwrap();
     assert_eq!((g.iterations, g.batch, g.discount, g.agents), (200, 40000, 0.99, 100));
+}
+
+#[test]
+fn rollout_workers_are_reproducible_and_a_dead_worker_is_replaced() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("gail_workers");
+    synthetic_demos(&dir.join("demos"), 30, 40);
+    std::fs::write(dir.join("gail.toml"), tiny_gail_toml(2)).unwrap();
+    let bin = env!("CARGO_BIN_EXE_sumo-gail");
+    let train = |out: &str, abort: Option<&Path>| {
+        let mut c = Command::new(bin);
+        c.args(["train", "--config"]).arg(dir.join("gail.toml")).arg("--out").arg(dir.join(out)).args(["--workers", "2", "--quiet"]);
+        if let Some(marker) = abort {
+            c.env(sumo_gail::train::rollout::ABORT_ONCE_VARIABLE, marker);
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let log = std::fs::read_to_string(dir.join(out).join("train_log.csv")).unwrap();
+        // without the timing columns
+        let rows: Vec<String> = log.lines().map(|l| l.split(',').enumerate().filter(|(i, _)| !(3..=5).contains(i)).map(|(_, v)| v).collect::<Vec<_>>().join(",")).collect();
+        (rows, String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (a, _) = train("a", None);
+    let (b, _) = train("b", None);
+    assert_eq!(a, b, "same seed, same worker count, same run");
+    let marker = dir.join("aborted.marker");
+    let (c, stderr) = train("c", Some(&marker));
+    assert!(marker.exists(), "a worker aborted");
+    assert!(stderr.contains("rollout worker") && stderr.contains("died"), "{stderr}");
+    assert_eq!(a, c, "the replaced worker reran the same episodes");
 }

@@ -22,6 +22,12 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Train a driving policy from demonstrations (see configs/).
     Train(train::TrainArgs),
+    /// A rollout worker process of `train --workers N` (started by the trainer, not by hand).
+    #[command(hide = true)]
+    RolloutWorker {
+        #[arg(long)]
+        config: std::path::PathBuf,
+    },
 }
 
 pub fn main() -> Result<()> {
@@ -29,5 +35,6 @@ pub fn main() -> Result<()> {
         Command::Run(args) => run::run(args),
         Command::Bench(args) => bench::bench(args),
         Command::Train(args) => train::train(args),
+        Command::RolloutWorker { config } => train::rollout_worker(config),
     }
 }

@@ -20,11 +20,21 @@ pub struct TrainArgs {
     /// fine-tuning phase of PS-GAIL resumes the first phase's policy).
     #[arg(long)]
     pub resume: Option<PathBuf>,
+    /// Rollout worker processes (each owns one SUMO simulation); 0 or 1 runs rollouts in this process.
+    #[arg(long, default_value_t = 0)]
+    pub workers: usize,
     /// Stop after this many seconds (the policy so far is written).
     #[arg(long)]
     pub max_wall_time: Option<f64>,
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// `sumo-gail rollout-worker`: the child process side of `train --workers`.
+pub fn rollout_worker(config: PathBuf) -> Result<()> {
+    let config = TrainConfig::load(&config)?;
+    sumo_gail::train::rollout::serve(&config)?;
+    Ok(())
 }
 
 pub fn train(args: TrainArgs) -> Result<()> {
@@ -51,7 +61,7 @@ pub fn train(args: TrainArgs) -> Result<()> {
             let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(iterations as u64) };
             bar.set_style(ProgressStyle::with_template("{bar:40} iteration {pos}/{len} {msg}").expect("valid template"));
             writeln!(log, "iteration,samples,agents,rollout_s,critic_s,policy_s,critic_loss,kl,mean_reward,collision_rate,off_road_rate,hard_brake_rate,position_error")?;
-            let result = gail::train(&config, &args.out, args.resume.as_deref(), limit, |l| {
+            let result = gail::train(&config, &args.out, args.resume.as_deref(), args.workers, limit, |l| {
                 let _ = writeln!(
                     log,
                     "{},{},{},{:.3},{:.3},{:.3},{:.5},{:.6},{:.4},{:.5},{:.5},{:.5},{:.3}",

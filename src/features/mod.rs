@@ -138,7 +138,7 @@ pub const HARD_BRAKE: f64 = -3.0;
 const OFF_NETWORK_EDGE: f64 = -10.0;
 
 /// What happened to a vehicle in a step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Events {
     /// Its box overlaps another vehicle's, or SUMO reported it in a collision.
     pub collision: bool,

@@ -5,7 +5,6 @@
 //! advantage estimation feed a TRPO step. The agent curriculum adds agents
 //! every few iterations. Feed-forward policies (the recurrent variant trains
 //! with behavioural cloning for now).
-use std::collections::HashMap;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -16,15 +15,13 @@ use tch::nn::{self, Module, OptimizerConfig};
 use tch::{Device, Kind, Tensor};
 
 use super::critic::{Critic, CriticConfig, RewardNormalizer};
+use super::rollout::{Job, Rollouts, Trajectory, Transition};
 use super::trpo::{self, TrpoConfig};
 use super::{TrainConfig, TrainError};
 use crate::demonstrations::{self, DemoRecord};
 use crate::dynamics::{Action, ActionBox};
-use crate::env::{EnvConfig, Environment, Selection, StepResult};
 use crate::features::{Events, FEATURE_COUNT, HARD_BRAKE, OFF_ROAD_EDGE};
 use crate::policy::{GaussianPolicy, Normalization, TrainingInfo};
-use crate::scenario::{self, Background, ExpertLog, ScenarioConfig};
-use crate::scene::VehicleKey;
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -153,21 +150,6 @@ pub struct IterationLog {
     pub position_error: f64,
 }
 
-struct Transition {
-    obs: [f32; FEATURE_COUNT],
-    unit: [f32; 2],
-    /// Events and penalty inputs of the state the action led to.
-    events: Events,
-    accel: f64,
-    road_edge: f64,
-}
-
-struct Trajectory {
-    steps: Vec<Transition>,
-    /// The observation after the last step when the episode was cut by the horizon (for bootstrapping).
-    tail: Option<[f32; FEATURE_COUNT]>,
-}
-
 /// A small value network on normalised observations.
 struct ValueNet {
     /// Owns the variables the layers and the optimiser use.
@@ -201,11 +183,6 @@ impl ValueNet {
     }
 }
 
-enum Scenes {
-    Ngsim { log: ExpertLog, config: ScenarioConfig },
-    Sumo,
-}
-
 /// Trains a policy with GAIL / PS-GAIL (and RAIL when enabled).
 /// `resume`: continue from a policy file (its weights, normalisation and
 /// iteration count; the critic and the value baseline start afresh).
@@ -213,6 +190,7 @@ pub fn train(
     config: &TrainConfig,
     out: &std::path::Path,
     resume: Option<&std::path::Path>,
+    workers: usize,
     max_wall_time: Option<Duration>,
     mut on_iteration: impl FnMut(&IterationLog),
 ) -> Result<(GaussianPolicy, Vec<IterationLog>), TrainError> {
@@ -246,36 +224,7 @@ pub fn train(
     let mut rewards_norm = RewardNormalizer::default();
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
 
-    let (scenes, mut env) = match g.scenes.kind.as_str() {
-        "ngsim" => {
-            let store = g.scenes.expert_store.as_ref().ok_or_else(|| bad("kind = \"ngsim\" needs expert_store".into()))?;
-            let network = g.scenes.network.as_ref().ok_or_else(|| bad("kind = \"ngsim\" needs network".into()))?;
-            let background = match g.scenes.background.as_str() {
-                "replay" => Background::Replay,
-                "reactive" => Background::Reactive,
-                other => return Err(bad(format!("background '{other}' (replay, reactive)"))),
-            };
-            let log = ExpertLog::load(store).map_err(|e| bad(e.to_string()))?;
-            let mut c = EnvConfig::new(network);
-            c.selection = Selection::Ids(Vec::new());
-            c.quiet_sumo = true;
-            let (env, _) = Environment::open(c).map_err(|e| bad(e.to_string()))?;
-            let sc = ScenarioConfig { prime: g.scenes.prime, horizon: g.horizon as f64 * 0.1, agents: g.agents, background };
-            (Scenes::Ngsim { log, config: sc }, env)
-        }
-        "sumo" => {
-            let cfg = g.scenes.sumo_config.as_ref().ok_or_else(|| bad("kind = \"sumo\" needs sumo_config".into()))?;
-            let mut c = EnvConfig::new(cfg);
-            c.selection = Selection::Count(g.agents);
-            c.takeover_departing = false;
-            c.warmup = g.scenes.warmup;
-            c.quiet_sumo = true;
-            let (env, _) = Environment::open(c).map_err(|e| bad(e.to_string()))?;
-            (Scenes::Sumo, env)
-        }
-        other => return Err(bad(format!("kind '{other}' (ngsim, sumo)"))),
-    };
-
+    let mut rollouts = Rollouts::open(config, workers, out)?;
     let mut memory: Vec<Tensor> = Vec::new();
     let mut logs = Vec::new();
     let mut episode_seed = config.seed.wrapping_mul(1000);
@@ -285,16 +234,23 @@ pub fn train(
         let t0 = Instant::now();
         let mut trajectories: Vec<Trajectory> = Vec::new();
         let (mut samples, mut errors, mut error_n) = (0usize, 0.0, 0usize);
+        let policy_file = rollouts.publish(&policy)?;
         while samples < g.batch {
-            episode_seed += 1;
-            let (trajs, err) = episode(&mut env, &scenes, &policy, agents, g.horizon, episode_seed, &mut rng)?;
-            samples += trajs.iter().map(|t| t.steps.len()).sum::<usize>();
-            errors += err.0;
-            error_n += err.1;
-            if trajs.is_empty() {
+            // one episode per worker and round; seeds fixed by the episode count,
+            // so a run is reproducible for a given worker count
+            let jobs: Vec<Job> = (0..rollouts.parallelism()).map(|k| Job { seed: episode_seed + k as u64 + 1, agents }).collect();
+            episode_seed += jobs.len() as u64;
+            let episodes = rollouts.collect(&policy, &policy_file, &jobs, g.horizon)?;
+            let before = samples;
+            for e in episodes {
+                samples += e.trajectories.iter().map(|t| t.steps.len()).sum::<usize>();
+                errors += e.error_sum;
+                error_n += e.error_count;
+                trajectories.extend(e.trajectories);
+            }
+            if samples == before {
                 break;
             }
-            trajectories.extend(trajs);
         }
         let rollout_seconds = t0.elapsed().as_secs_f64();
         let steps: Vec<&Transition> = trajectories.iter().flat_map(|t| &t.steps).collect();
@@ -302,7 +258,7 @@ pub fn train(
         if n == 0 {
             return Err(bad("the scenes gave no controlled vehicle to train on".into()));
         }
-        let obs = Tensor::of_slice(&steps.iter().flat_map(|s| s.obs).collect::<Vec<f32>>()).view([n as i64, FEATURE_COUNT as i64]);
+        let obs = Tensor::of_slice(&steps.iter().flat_map(|s| s.obs.iter().copied()).collect::<Vec<f32>>()).view([n as i64, FEATURE_COUNT as i64]);
         let units = Tensor::of_slice(&steps.iter().flat_map(|s| s.unit).collect::<Vec<f32>>()).view([n as i64, 2]);
         let normed = normalize(&obs, &normalization);
 
@@ -420,12 +376,12 @@ fn expert_batch(experts: &[DemoRecord], policy: &GaussianPolicy, n: &Normalizati
 
 /// Generalised advantage estimation over each trajectory (bootstrapped with
 /// the value of the tail observation where the horizon cut it).
-fn gae(trajectories: &[Trajectory], rewards: &[f64], values: &[f32], gamma: f64, lambda: f64, tail_value: impl Fn(&[f32; FEATURE_COUNT]) -> f64) -> (Vec<f64>, Vec<f64>) {
+fn gae(trajectories: &[Trajectory], rewards: &[f64], values: &[f32], gamma: f64, lambda: f64, tail_value: impl Fn(&[f32]) -> f64) -> (Vec<f64>, Vec<f64>) {
     let (mut adv, mut ret) = (vec![0.0; rewards.len()], vec![0.0; rewards.len()]);
     let mut start = 0;
     for t in trajectories {
         let len = t.steps.len();
-        let mut next_value = t.tail.as_ref().map_or(0.0, &tail_value);
+        let mut next_value = t.tail.as_deref().map_or(0.0, &tail_value);
         let mut running = 0.0;
         for k in (start..start + len).rev() {
             let delta = rewards[k] + gamma * next_value - values[k] as f64;
@@ -437,98 +393,6 @@ fn gae(trajectories: &[Trajectory], rewards: &[f64], values: &[f32], gamma: f64,
         start += len;
     }
     (adv, ret)
-}
-
-/// One episode with the shared policy (sampled actions); returns the
-/// trajectories and (sum of position errors, count) against the log.
-fn episode(env: &mut Environment, scenes: &Scenes, policy: &GaussianPolicy, agents: usize, horizon: usize, seed: u64, rng: &mut impl Rng) -> Result<(Vec<Trajectory>, (f64, usize)), TrainError> {
-    let mut open: HashMap<VehicleKey, Trajectory> = HashMap::new();
-    let mut done = Vec::new();
-    let (mut err, mut err_n) = (0.0, 0usize);
-    let window = match scenes {
-        Scenes::Ngsim { log, config } => {
-            let config = ScenarioConfig { agents, ..*config };
-            let Some(window) = log.sample(&config, rng) else { return Ok((Vec::new(), (0.0, 0))) };
-            Some((window, config))
-        }
-        Scenes::Sumo => None,
-    };
-    let fail = |e: crate::scenario::ScenarioError| TrainError::Io { file: "scenario".into(), message: e.to_string() };
-    let mut last: StepResult = match (&window, scenes) {
-        (Some((w, c)), Scenes::Ngsim { log, .. }) => scenario::start(env, log, w, c, seed).map_err(fail)?,
-        _ => {
-            env.set_selection(Selection::Count(agents));
-            env.reset(seed).map_err(|e| TrainError::Io { file: "environment".into(), message: e.to_string() })?
-        }
-    };
-    tch::manual_seed(seed as i64);
-    for step in 0..horizon {
-        let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
-        if acting.is_empty() {
-            break;
-        }
-        let features: Vec<f32> = acting.iter().flat_map(|a| a.observation.features.map(|f| f as f32)).collect();
-        let obs = Tensor::of_slice(&features).view([acting.len() as i64, FEATURE_COUNT as i64]);
-        let units = tch::no_grad(|| {
-            let mean = policy.mean(&obs);
-            &mean + policy.log_std().exp() * Tensor::randn_like(&mean)
-        });
-        let u = Vec::<f32>::from(&units.flatten(0, -1));
-        let mut actions = Vec::with_capacity(acting.len());
-        for (i, a) in acting.iter().enumerate() {
-            let unit = [u[2 * i], u[2 * i + 1]];
-            actions.push(policy.from_unit([unit[0] as f64, unit[1] as f64]));
-            open.entry(a.key).or_insert_with(|| Trajectory { steps: Vec::new(), tail: None }).steps.push(Transition {
-                obs: a.observation.features.map(|f| f as f32),
-                unit,
-                events: Events::default(),
-                accel: 0.0,
-                road_edge: 1.0,
-            });
-        }
-        let next = match (&window, scenes) {
-            (Some((w, c)), Scenes::Ngsim { log, .. }) => scenario::advance(env, log, w, c, step, &actions).map_err(fail)?,
-            _ => Some(env.step(&actions).map_err(|e| TrainError::Io { file: "environment".into(), message: e.to_string() })?),
-        };
-        let Some(next) = next else { break };
-        for a in next.agents.iter().filter(|a| !a.new) {
-            if let Some(t) = open.get_mut(&a.key) {
-                if let Some(last) = t.steps.last_mut() {
-                    let f = &a.observation.features;
-                    last.events = a.observation.events;
-                    last.accel = f[crate::features::index::ACCEL];
-                    last.road_edge = f[crate::features::index::ROAD_EDGE_LEFT].min(f[crate::features::index::ROAD_EDGE_RIGHT]);
-                }
-            }
-            if a.done {
-                if let Some(t) = open.remove(&a.key) {
-                    done.push(t);
-                }
-            }
-        }
-        if let (Some((w, c)), Scenes::Ngsim { log, .. }) = (&window, scenes) {
-            let f = scenario::frame_of(w, c, step);
-            for a in env.agents() {
-                if let Some(truth) = log.row(f, &a.id) {
-                    err += (a.state.x - truth.x).hypot(a.state.y - truth.y);
-                    err_n += 1;
-                }
-            }
-        }
-        last = next;
-    }
-    // cut by the horizon: bootstrap from the last observation
-    for a in last.agents.iter().filter(|a| !a.done) {
-        if let Some(mut t) = open.remove(&a.key) {
-            t.tail = Some(a.observation.features.map(|f| f as f32));
-            done.push(t);
-        }
-    }
-    done.extend(open.into_values());
-    done.retain(|t| !t.steps.is_empty());
-    // a deterministic order (HashMap iteration is not)
-    done.sort_by(|a, b| a.steps[0].obs.iter().zip(&b.steps[0].obs).map(|(x, y)| x.total_cmp(y)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal));
-    Ok((done, (err, err_n)))
 }
 
 #[cfg(test)]
@@ -553,8 +417,8 @@ mod tests {
     #[test]
     fn gae_discounts_and_bootstraps() {
         let t = |n: usize, tail: bool| Trajectory {
-            steps: (0..n).map(|_| Transition { obs: [0.0; FEATURE_COUNT], unit: [0.0; 2], events: Events::default(), accel: 0.0, road_edge: 1.0 }).collect(),
-            tail: tail.then_some([0.0; FEATURE_COUNT]),
+            steps: (0..n).map(|_| Transition { obs: vec![0.0; FEATURE_COUNT], unit: [0.0; 2], events: Events::default(), accel: 0.0, road_edge: 1.0 }).collect(),
+            tail: tail.then(|| vec![0.0; FEATURE_COUNT]),
         };
         let trajs = vec![t(2, false), t(1, true)];
         let (adv, ret) = gae(&trajs, &[1.0, 1.0, 1.0], &[0.0, 0.0, 0.0], 0.5, 1.0, |_| 4.0);

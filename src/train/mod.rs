@@ -9,6 +9,7 @@ use crate::policy::{Architecture, PolicyError};
 pub mod bc;
 pub mod critic;
 pub mod gail;
+pub mod rollout;
 pub mod trpo;
 
 #[derive(Debug, thiserror::Error)]
@@ -40,6 +41,9 @@ pub struct TrainConfig {
     pub bc: BcConfig,
     /// For "gail", "ps-gail" and "rail".
     pub gail: Option<gail::GailConfig>,
+    /// The file this config was read from (rollout workers read it too).
+    #[serde(skip)]
+    pub source: Option<PathBuf>,
 }
 
 fn default_seed() -> u64 {
@@ -127,6 +131,7 @@ impl TrainConfig {
             }
         };
         rebase(&mut config.data.demonstrations);
+        config.source = Some(path.canonicalize().unwrap_or_else(|_| path.to_path_buf()));
         if let Some(g) = config.gail.as_mut() {
             for p in [&mut g.scenes.expert_store, &mut g.scenes.network, &mut g.scenes.sumo_config].into_iter().flatten() {
                 rebase(p);

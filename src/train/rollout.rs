@@ -1,0 +1,420 @@
+//! Rollouts of the shared policy: episodes on NGSIM windows or on a SUMO
+//! scenario, in this process or in worker processes (libsumo holds one
+//! simulation per process, and some inputs abort SUMO outright: a worker that
+//! dies is reported, replaced, and its episodes run again).
+//!
+//! Worker protocol: the trainer starts `sumo-gail rollout-worker --config C`
+//! and writes one JSON `Request` per line on its stdin (the policy file to
+//! load and the episodes to run); the worker answers one JSON `Response` line
+//! on its stdout.
+use std::collections::HashMap;
+use std::io::{BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{self, Receiver};
+use std::time::Duration;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use tch::Tensor;
+
+use super::{TrainConfig, TrainError};
+use crate::env::{EnvConfig, Environment, Selection, StepResult};
+use crate::features::{Events, FEATURE_COUNT};
+use crate::policy::GaussianPolicy;
+use crate::scenario::{self, Background, ExpertLog, ScenarioConfig};
+use crate::scene::VehicleKey;
+
+/// How long a worker may take for one request before it counts as hung.
+const WORKER_TIMEOUT: Duration = Duration::from_secs(600);
+/// Attempts at a worker's episodes before the iteration fails.
+const WORKER_ATTEMPTS: usize = 3;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Transition {
+    pub obs: Vec<f32>,
+    pub unit: [f32; 2],
+    /// Events and penalty inputs of the state the action led to.
+    pub events: Events,
+    pub accel: f64,
+    pub road_edge: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Trajectory {
+    pub steps: Vec<Transition>,
+    /// The observation after the last step when the horizon cut the episode (for bootstrapping).
+    pub tail: Option<Vec<f32>>,
+}
+
+/// One episode to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Job {
+    pub seed: u64,
+    pub agents: usize,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Episode {
+    pub trajectories: Vec<Trajectory>,
+    /// Sum and count of the distances between controlled cars and their logs.
+    pub error_sum: f64,
+    pub error_count: usize,
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+pub struct Request {
+    pub policy: PathBuf,
+    pub jobs: Vec<Job>,
+    pub horizon: usize,
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+pub enum Response {
+    Episodes(Vec<Episode>),
+    Failed(String),
+}
+
+/// Episode sources.
+pub enum Scenes {
+    Ngsim { log: ExpertLog, config: ScenarioConfig },
+    Sumo,
+}
+
+/// Opens the scenes of a config: the source and the environment it runs in.
+pub fn open_scenes(config: &TrainConfig) -> Result<(Scenes, Environment), TrainError> {
+    let g = config.gail.as_ref().ok_or_else(|| TrainError::Config { file: "config".into(), message: "the [gail] section is missing".into() })?;
+    let bad = |m: String| TrainError::Config { file: "[gail.scenes]".into(), message: m };
+    match g.scenes.kind.as_str() {
+        "ngsim" => {
+            let store = g.scenes.expert_store.as_ref().ok_or_else(|| bad("kind = \"ngsim\" needs expert_store".into()))?;
+            let network = g.scenes.network.as_ref().ok_or_else(|| bad("kind = \"ngsim\" needs network".into()))?;
+            let background = match g.scenes.background.as_str() {
+                "replay" => Background::Replay,
+                "reactive" => Background::Reactive,
+                other => return Err(bad(format!("background '{other}' (replay, reactive)"))),
+            };
+            let log = ExpertLog::load(store).map_err(|e| bad(e.to_string()))?;
+            let mut c = EnvConfig::new(network);
+            c.selection = Selection::Ids(Vec::new());
+            c.quiet_sumo = true;
+            let (env, _) = Environment::open(c).map_err(|e| bad(e.to_string()))?;
+            let sc = ScenarioConfig { prime: g.scenes.prime, horizon: g.horizon as f64 * 0.1, agents: g.agents, background };
+            Ok((Scenes::Ngsim { log, config: sc }, env))
+        }
+        "sumo" => {
+            let cfg = g.scenes.sumo_config.as_ref().ok_or_else(|| bad("kind = \"sumo\" needs sumo_config".into()))?;
+            let mut c = EnvConfig::new(cfg);
+            c.selection = Selection::Count(g.agents);
+            c.takeover_departing = false;
+            c.warmup = g.scenes.warmup;
+            c.quiet_sumo = true;
+            let (env, _) = Environment::open(c).map_err(|e| bad(e.to_string()))?;
+            Ok((Scenes::Sumo, env))
+        }
+        other => Err(bad(format!("kind '{other}' (ngsim, sumo)"))),
+    }
+}
+
+fn env_error(e: impl std::fmt::Display) -> TrainError {
+    TrainError::Io { file: "rollout".into(), message: e.to_string() }
+}
+
+/// One episode with the shared policy (sampled actions). Its randomness
+/// (window, cars, action noise) comes from `job.seed` alone.
+pub fn episode(env: &mut Environment, scenes: &Scenes, policy: &GaussianPolicy, job: Job, horizon: usize) -> Result<Episode, TrainError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(job.seed);
+    let mut open: HashMap<VehicleKey, Trajectory> = HashMap::new();
+    let mut done = Vec::new();
+    let (mut error_sum, mut error_count) = (0.0, 0usize);
+    let window = match scenes {
+        Scenes::Ngsim { log, config } => {
+            let config = ScenarioConfig { agents: job.agents, ..*config };
+            let Some(window) = log.sample(&config, &mut rng) else { return Ok(Episode { trajectories: Vec::new(), error_sum, error_count }) };
+            Some((window, config))
+        }
+        Scenes::Sumo => None,
+    };
+    let mut last: StepResult = match (&window, scenes) {
+        (Some((w, c)), Scenes::Ngsim { log, .. }) => scenario::start(env, log, w, c, job.seed).map_err(env_error)?,
+        _ => {
+            env.set_selection(Selection::Count(job.agents));
+            env.reset(job.seed).map_err(env_error)?
+        }
+    };
+    tch::manual_seed(job.seed as i64);
+    for step in 0..horizon {
+        let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
+        if acting.is_empty() {
+            break;
+        }
+        let features: Vec<f32> = acting.iter().flat_map(|a| a.observation.features.map(|f| f as f32)).collect();
+        let obs = Tensor::of_slice(&features).view([acting.len() as i64, FEATURE_COUNT as i64]);
+        let units = tch::no_grad(|| {
+            let mean = policy.mean(&obs);
+            &mean + policy.log_std().exp() * Tensor::randn_like(&mean)
+        });
+        let u = Vec::<f32>::from(&units.flatten(0, -1));
+        let mut actions = Vec::with_capacity(acting.len());
+        for (i, a) in acting.iter().enumerate() {
+            let unit = [u[2 * i], u[2 * i + 1]];
+            actions.push(policy.from_unit([unit[0] as f64, unit[1] as f64]));
+            open.entry(a.key).or_insert_with(|| Trajectory { steps: Vec::new(), tail: None }).steps.push(Transition {
+                obs: features[i * FEATURE_COUNT..(i + 1) * FEATURE_COUNT].to_vec(),
+                unit,
+                events: Events::default(),
+                accel: 0.0,
+                road_edge: 1.0,
+            });
+        }
+        let next = match (&window, scenes) {
+            (Some((w, c)), Scenes::Ngsim { log, .. }) => scenario::advance(env, log, w, c, step, &actions).map_err(env_error)?,
+            _ => Some(env.step(&actions).map_err(env_error)?),
+        };
+        let Some(next) = next else { break };
+        for a in next.agents.iter().filter(|a| !a.new) {
+            if let Some(last) = open.get_mut(&a.key).and_then(|t| t.steps.last_mut()) {
+                let f = &a.observation.features;
+                last.events = a.observation.events;
+                last.accel = f[crate::features::index::ACCEL];
+                last.road_edge = f[crate::features::index::ROAD_EDGE_LEFT].min(f[crate::features::index::ROAD_EDGE_RIGHT]);
+            }
+            if a.done {
+                if let Some(t) = open.remove(&a.key) {
+                    done.push((a.key, t));
+                }
+            }
+        }
+        if let (Some((w, c)), Scenes::Ngsim { log, .. }) = (&window, scenes) {
+            let f = scenario::frame_of(w, c, step);
+            for a in env.agents() {
+                if let Some(truth) = log.row(f, &a.id) {
+                    error_sum += (a.state.x - truth.x).hypot(a.state.y - truth.y);
+                    error_count += 1;
+                }
+            }
+        }
+        last = next;
+    }
+    // cut by the horizon: bootstrap from the last observation
+    for a in last.agents.iter().filter(|a| !a.done) {
+        if let Some(mut t) = open.remove(&a.key) {
+            t.tail = Some(a.observation.features.map(|f| f as f32).to_vec());
+            done.push((a.key, t));
+        }
+    }
+    done.extend(open);
+    done.retain(|(_, t)| !t.steps.is_empty());
+    // a deterministic order (HashMap iteration is not)
+    done.sort_by_key(|(k, _)| *k);
+    Ok(Episode { trajectories: done.into_iter().map(|(_, t)| t).collect(), error_sum, error_count })
+}
+
+/// Where episodes run.
+pub enum Rollouts {
+    Local { scenes: Box<Scenes>, env: Box<Environment> },
+    Workers(WorkerPool),
+}
+
+impl Rollouts {
+    /// In this process (`workers` 0 or 1) or in `workers` worker processes.
+    pub fn open(config: &TrainConfig, workers: usize, out: &Path) -> Result<Rollouts, TrainError> {
+        if workers <= 1 {
+            let (scenes, env) = open_scenes(config)?;
+            return Ok(Rollouts::Local { scenes: Box::new(scenes), env: Box::new(env) });
+        }
+        let config_path = config.source.clone().ok_or_else(|| TrainError::Config { file: "config".into(), message: "worker processes need the config file it was loaded from".into() })?;
+        Ok(Rollouts::Workers(WorkerPool::start(&config_path, workers, out)?))
+    }
+
+    /// Episodes that can run at once.
+    pub fn parallelism(&self) -> usize {
+        match self {
+            Rollouts::Local { .. } => 1,
+            Rollouts::Workers(p) => p.workers.len(),
+        }
+    }
+
+    /// Makes the current policy available to the workers (a file); returns its path.
+    pub fn publish(&mut self, policy: &GaussianPolicy) -> Result<PathBuf, TrainError> {
+        match self {
+            Rollouts::Local { .. } => Ok(PathBuf::new()),
+            Rollouts::Workers(p) => {
+                p.version += 1;
+                let path = p.dir.join(format!("policy-{}.pt", p.version));
+                policy.save(&path)?;
+                if p.version > 1 {
+                    let _ = std::fs::remove_file(p.dir.join(format!("policy-{}.pt", p.version - 1)));
+                }
+                Ok(path)
+            }
+        }
+    }
+
+    /// Runs the jobs; episodes come back in job order.
+    pub fn collect(&mut self, policy: &GaussianPolicy, policy_file: &Path, jobs: &[Job], horizon: usize) -> Result<Vec<Episode>, TrainError> {
+        match self {
+            Rollouts::Local { scenes, env } => jobs.iter().map(|&j| episode(env, scenes, policy, j, horizon)).collect(),
+            Rollouts::Workers(p) => p.collect(policy_file, jobs, horizon),
+        }
+    }
+}
+
+struct Worker {
+    child: Child,
+    stdin: ChildStdin,
+    lines: Receiver<std::io::Result<String>>,
+}
+
+pub struct WorkerPool {
+    config: PathBuf,
+    workers: Vec<Worker>,
+    dir: PathBuf,
+    version: u64,
+    /// Workers that died and were replaced.
+    pub replaced: usize,
+}
+
+impl WorkerPool {
+    fn start(config: &Path, n: usize, out: &Path) -> Result<WorkerPool, TrainError> {
+        let dir = out.join("workers");
+        std::fs::create_dir_all(&dir).map_err(|e| TrainError::Io { file: dir.clone(), message: e.to_string() })?;
+        let workers = (0..n).map(|_| spawn(config)).collect::<Result<_, _>>()?;
+        Ok(WorkerPool { config: config.to_path_buf(), workers, dir, version: 0, replaced: 0 })
+    }
+
+    fn collect(&mut self, policy: &Path, jobs: &[Job], horizon: usize) -> Result<Vec<Episode>, TrainError> {
+        let n = self.workers.len();
+        let shares: Vec<Vec<(usize, Job)>> = (0..n).map(|w| jobs.iter().copied().enumerate().filter(|(i, _)| i % n == w).collect()).collect();
+        let mut results: Vec<Option<Episode>> = vec![None; jobs.len()];
+        for (w, share) in shares.iter().enumerate() {
+            if share.is_empty() {
+                continue;
+            }
+            let request = Request { policy: policy.to_path_buf(), jobs: share.iter().map(|(_, j)| *j).collect(), horizon };
+            let mut attempt = 0;
+            loop {
+                attempt += 1;
+                match self.ask(w, &request) {
+                    Ok(episodes) if episodes.len() == share.len() => {
+                        for ((i, _), e) in share.iter().zip(episodes) {
+                            results[*i] = Some(e);
+                        }
+                        break;
+                    }
+                    Ok(episodes) => self.replace(w, &format!("answered {} episodes for {}", episodes.len(), share.len()))?,
+                    Err(why) => self.replace(w, &why)?,
+                }
+                if attempt >= WORKER_ATTEMPTS {
+                    return Err(TrainError::Io { file: self.config.clone(), message: format!("rollout worker {w} failed {attempt} times on seeds {:?}", request.jobs.iter().map(|j| j.seed).collect::<Vec<_>>()) });
+                }
+            }
+        }
+        Ok(results.into_iter().map(|e| e.expect("every job answered")).collect())
+    }
+
+    /// One request to worker `w`; Err describes why it failed (died, hung, said so).
+    fn ask(&mut self, w: usize, request: &Request) -> Result<Vec<Episode>, String> {
+        let worker = &mut self.workers[w];
+        let line = serde_json::to_string(request).expect("requests serialise");
+        writeln!(worker.stdin, "{line}").and_then(|_| worker.stdin.flush()).map_err(|e| format!("could not be written to ({e})"))?;
+        match worker.lines.recv_timeout(WORKER_TIMEOUT) {
+            Ok(Ok(answer)) => match serde_json::from_str::<Response>(&answer) {
+                Ok(Response::Episodes(e)) => Ok(e),
+                Ok(Response::Failed(why)) => Err(format!("failed: {why}")),
+                Err(e) => Err(format!("answered something unreadable ({e})")),
+            },
+            Ok(Err(e)) => Err(format!("could not be read from ({e})")),
+            Err(mpsc::RecvTimeoutError::Timeout) => Err(format!("gave no answer in {} s", WORKER_TIMEOUT.as_secs())),
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                let status = worker.child.try_wait().ok().flatten().map_or("still running".to_string(), |s| s.to_string());
+                Err(format!("died ({status})"))
+            }
+        }
+    }
+
+    fn replace(&mut self, w: usize, why: &str) -> Result<(), TrainError> {
+        eprintln!("warning: rollout worker {w} {why}; starting a new one and running its episodes again");
+        let _ = self.workers[w].child.kill();
+        let _ = self.workers[w].child.wait();
+        self.workers[w] = spawn(&self.config)?;
+        self.replaced += 1;
+        Ok(())
+    }
+
+    /// Process ids of the workers (for tests and diagnostics).
+    pub fn pids(&self) -> Vec<u32> {
+        self.workers.iter().map(|w| w.child.id()).collect()
+    }
+}
+
+impl Drop for WorkerPool {
+    fn drop(&mut self) {
+        for w in &mut self.workers {
+            let _ = w.child.kill();
+            let _ = w.child.wait();
+        }
+    }
+}
+
+fn spawn(config: &Path) -> Result<Worker, TrainError> {
+    let exe = std::env::var_os("SUMO_GAIL_WORKER_EXE").map(PathBuf::from).or_else(|| std::env::current_exe().ok()).unwrap_or_else(|| PathBuf::from("sumo-gail"));
+    let mut child = Command::new(&exe)
+        .arg("rollout-worker")
+        .arg("--config")
+        .arg(config)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .map_err(|e| TrainError::Io { file: exe.clone(), message: format!("cannot start a rollout worker: {e}") })?;
+    let stdin = child.stdin.take().expect("piped stdin");
+    let stdout = child.stdout.take().expect("piped stdout");
+    let (tx, lines) = mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines() {
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    Ok(Worker { child, stdin, lines })
+}
+
+/// Fault injection for tests: when this variable names a file that does not
+/// exist yet, the worker creates it and aborts on its first request, as libsumo
+/// does on some inputs.
+pub const ABORT_ONCE_VARIABLE: &str = "SUMO_GAIL_WORKER_ABORT_ONCE";
+
+/// The worker's side: answers requests on stdin until it closes.
+pub fn serve(config: &TrainConfig) -> Result<(), TrainError> {
+    let (scenes, mut env) = open_scenes(config)?;
+    let abort_once = std::env::var_os(ABORT_ONCE_VARIABLE).map(PathBuf::from);
+    let mut loaded: Option<(PathBuf, GaussianPolicy)> = None;
+    let stdin = std::io::stdin();
+    let mut stdout = std::io::stdout();
+    for line in stdin.lock().lines() {
+        let line = line.map_err(env_error)?;
+        if let Some(marker) = abort_once.as_ref().filter(|m| !m.exists()) {
+            let _ = std::fs::write(marker, b"aborted");
+            std::process::abort();
+        }
+        let response = match serde_json::from_str::<Request>(&line) {
+            Err(e) => Response::Failed(format!("unreadable request: {e}")),
+            Ok(request) => {
+                if loaded.as_ref().map_or(true, |(p, _)| *p != request.policy) {
+                    loaded = Some((request.policy.clone(), GaussianPolicy::load(&request.policy)?));
+                }
+                let policy = &loaded.as_ref().expect("just loaded").1;
+                match request.jobs.iter().map(|&j| episode(&mut env, &scenes, policy, j, request.horizon)).collect::<Result<Vec<_>, _>>() {
+                    Ok(e) => Response::Episodes(e),
+                    Err(e) => Response::Failed(e.to_string()),
+                }
+            }
+        };
+        writeln!(stdout, "{}", serde_json::to_string(&response).expect("responses serialise")).map_err(env_error)?;
+        stdout.flush().map_err(env_error)?;
+    }
+    Ok(())
+}
