@@ -1,5 +1,5 @@
 # sumo-gail: everything a fresh Debian bookworm machine (as root) needs, then the jobs.
-#   make demo    closed-loop demo on the synthetic highway (installs the Debian packages first)
+#   make demo    the shipped learned policy driving in SUMO (installs the Debian packages first)
 #   make test    the whole test suite, against the real SUMO
 #   make bench   coupled agent-steps/s vs SUMO alone on the congested US-101-like scene
 #   make bench-peers   the same, then the peer programs of ../shared/peers on the same scene
@@ -14,7 +14,7 @@ OUT ?= out
 PEERS ?= ../shared/peers
 PEERS_RUN ?= /tmp/sumo-gail-peers
 
-.PHONY: deps build demo test bench bench-peers nets ngsim-demo clean
+.PHONY: deps build demo us101-demo-demand test bench bench-peers nets ngsim-demo clean
 
 # Installs only what is missing, so the second run costs nothing.
 deps:
@@ -28,11 +28,21 @@ deps:
 build: deps
 	$(CARGO) build --release --workspace
 
+# The shipped learned policy (RAIL, trained on generated US-101 data) drives a
+# third of the cars of 5 minutes of US-101 traffic; SUMO's drivers the rest and
+# react to them. A car that collides is handed back to SUMO.
 demo: build
 	mkdir -p $(OUT)
-	./target/release/sumo-gail run sumo_nets/synthetic/synthetic.sumocfg --policy idm --seed 42 \
-		--fcd-out $(OUT)/synthetic_fcd.csv --metrics-out $(OUT)/synthetic_metrics.json
-	@echo "trajectories: $(OUT)/synthetic_fcd.csv   metrics: $(OUT)/synthetic_metrics.json"
+	./target/release/sumo-gail run sumo_nets/us101/demo/us101-0750am-0805am.sumocfg --policy configs/policies/us101_rail.pt \
+		--control-fraction 0.33 --end-on-collision --seed 42 --fcd-out $(OUT)/us101_fcd.csv --metrics-out $(OUT)/us101_metrics.json
+	@echo "trajectories: $(OUT)/us101_fcd.csv   metrics: $(OUT)/us101_metrics.json"
+
+# The demo's demand: 5 minutes from the generator, through the NGSIM pipeline.
+us101-demo-demand: build
+	./target/release/ngsim_to_sumo generate --out target/demo_gen --duration 300 --seed 7
+	./target/release/ngsim_to_sumo convert target/demo_gen/trajectories-0750am-0805am.txt --out sumo_nets/us101/demo
+	rm sumo_nets/us101/demo/expert-0750am-0805am.csv
+	sed -i 's|<end value="900"/>|<end value="300"/>|' sumo_nets/us101/demo/us101-0750am-0805am.sumocfg
 
 # nextest runs every test in its own process (libsumo holds one simulation per
 # process); plain cargo test works too, the tests serialise themselves.

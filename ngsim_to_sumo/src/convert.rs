@@ -29,7 +29,9 @@ pub fn run(args: ConvertArgs) -> Result<()> {
     let road = road_of_network(&args.net).with_context(|| format!("reading the network {}", args.net.display()))?;
     let (tracks, summary) = convert(&args.files, &road)?;
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
-    let net = args.net.canonicalize()?;
+    // The .sumocfg names the network relative to itself where it can, so the
+    // output folder can move with the network (as in a repository).
+    let net = relative_to(&args.net.canonicalize()?, &args.out.canonicalize()?);
     let mut written = Vec::new();
     for (period, (label, _)) in PERIODS.iter().enumerate() {
         let in_period: Vec<&ExpertTrack> = tracks.iter().filter(|t| t.period == period).collect();
@@ -51,6 +53,23 @@ pub fn run(args: ConvertArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// `target` as seen from folder `base` (both absolute): "../../x/y" style.
+fn relative_to(target: &std::path::Path, base: &std::path::Path) -> PathBuf {
+    let (t, b): (Vec<_>, Vec<_>) = (target.components().collect(), base.components().collect());
+    let common = t.iter().zip(&b).take_while(|(x, y)| x == y).count();
+    if common == 0 {
+        return target.to_path_buf();
+    }
+    let mut out = PathBuf::new();
+    for _ in common..b.len() {
+        out.push("..");
+    }
+    for c in &t[common..] {
+        out.push(c);
+    }
+    out
 }
 
 fn print_summary(s: &Summary, seconds: f64) {
