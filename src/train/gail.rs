@@ -4,7 +4,7 @@
 //! (plus the RAIL penalties when enabled); a value baseline and generalised
 //! advantage estimation feed a TRPO step. The agent curriculum adds agents
 //! every few iterations. Feed-forward policies (the recurrent variant trains
-//! with behavioural cloning for now).
+//! with behavioural cloning for now). Rollouts: `rollout.rs`.
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -197,12 +197,11 @@ pub fn train(
     let started = Instant::now();
     let g = config.gail.as_ref().ok_or_else(|| TrainError::Config { file: "config".into(), message: "the [gail] section is missing".into() })?;
     let bad = |m: String| TrainError::Config { file: "[gail.scenes]".into(), message: m };
-    let (meta, records) = demonstrations::open(&config.data.demonstrations)?;
+    let (_, records) = demonstrations::open(&config.data.demonstrations)?;
     let experts: Vec<DemoRecord> = records.collect::<Result<_, _>>()?;
     if experts.is_empty() {
         return Err(TrainError::Io { file: config.data.demonstrations.clone(), message: "the demonstration dataset is empty".into() });
     }
-    let _ = meta;
     let architecture = config.policy.architecture().map_err(bad)?;
     if architecture.is_recurrent() {
         return Err(bad("GAIL trains feed-forward policies for now: use architecture = \"mlp\"".into()));
