@@ -284,6 +284,31 @@ fn the_shipped_configs_parse() {
 }
 
 #[test]
+fn a_recurrent_policy_trains_adversarially_over_whole_sequences() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("gail_gru");
+    synthetic_demos(&dir.join("demos"), 30, 40);
+    let toml = tiny_gail_toml(2).replace("architecture = \"mlp\"\nhidden = [32, 32]", "architecture = \"gru\"\nhidden = []\ngru_units = 8");
+    assert!(toml.contains("gru_units = 8"));
+    std::fs::write(dir.join("gail.toml"), toml).unwrap();
+    let bin = env!("CARGO_BIN_EXE_sumo-gail");
+    let out = Command::new(bin).args(["train", "--config"]).arg(dir.join("gail.toml")).arg("--out").arg(dir.join("run")).arg("--quiet").output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let log = std::fs::read_to_string(dir.join("run/train_log.csv")).unwrap();
+    for l in log.lines().skip(1) {
+        let kl: f64 = l.split(',').nth(7).unwrap().parse().unwrap();
+        assert!(kl > 0.0 && kl <= 0.01 + 1e-9, "a TRPO step within the bound: {l}");
+    }
+    let policy = GaussianPolicy::load(&dir.join("run/policy.pt")).unwrap();
+    assert!(policy.is_recurrent());
+    let out = Command::new(bin)
+        .args(["run", synthetic_config().to_str().unwrap(), "--policy", dir.join("run/policy.pt").to_str().unwrap(), "--steps", "50", "--quiet", "--sumo-arg=--no-warnings", "--sumo-arg=true"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
 fn rollout_workers_are_reproducible_and_a_dead_worker_is_replaced() {
     let _g = sumo_lock();
     let dir = scratch_dir("gail_workers");

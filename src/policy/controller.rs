@@ -49,7 +49,7 @@ impl Controller for PolicyController {
             let state = if self.policy.is_recurrent() {
                 let rows: Vec<Tensor> = agents
                     .iter()
-                    .map(|a| self.states.get(&a.key).map(|s| s.shallow_clone()).unwrap_or_else(|| Tensor::zeros(&[1, 1, self.hidden_units()], tch::kind::FLOAT_CPU)))
+                    .map(|a| self.states.get(&a.key).map(|s| s.shallow_clone()).unwrap_or_else(|| self.policy.zero_state(1)))
                     .collect();
                 Some(Tensor::cat(&rows, 1))
             } else {
@@ -64,14 +64,5 @@ impl Controller for PolicyController {
         let units = if self.stochastic { &mean + self.policy.log_std().exp() * Tensor::randn_like(&mean) } else { mean };
         let values: Vec<f32> = Vec::<f32>::from(&units.flatten(0, -1));
         Ok(values.chunks_exact(2).map(|u| self.policy.from_unit([u[0] as f64, u[1] as f64])).collect())
-    }
-}
-
-impl PolicyController {
-    fn hidden_units(&self) -> i64 {
-        match &self.policy.meta().architecture {
-            super::Architecture::Gru { units, .. } => *units,
-            super::Architecture::Mlp { .. } => 0,
-        }
     }
 }

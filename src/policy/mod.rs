@@ -221,6 +221,15 @@ impl GaussianPolicy {
         }
     }
 
+    /// The initial recurrent state of `n` agents, [1, n, units] (an empty
+    /// tensor for feed-forward policies).
+    pub fn zero_state(&self, n: i64) -> Tensor {
+        match &self.gru {
+            Some(g) => g.zero_state(n).0,
+            None => Tensor::zeros(&[1, n, 0], tch::kind::FLOAT_CPU),
+        }
+    }
+
     /// Log-density of actions (in [-1, 1] units) under N(mean, exp(log_std)^2),
     /// summed over the action dimensions.
     pub fn log_prob(&self, mean: &Tensor, actions: &Tensor) -> Tensor {

@@ -3,8 +3,8 @@
 //! action) pairs against the experts' and its normalised score is the reward
 //! (plus the RAIL penalties when enabled); a value baseline and generalised
 //! advantage estimation feed a TRPO step. The agent curriculum adds agents
-//! every few iterations. Feed-forward policies (the recurrent variant trains
-//! with behavioural cloning for now). Rollouts: `rollout.rs`.
+//! every few iterations. Recurrent policies are trained over each car's
+//! whole sequence (from a zero state at its takeover). Rollouts: `rollout.rs`.
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -203,9 +203,6 @@ pub fn train(
         return Err(TrainError::Io { file: config.data.demonstrations.clone(), message: "the demonstration dataset is empty".into() });
     }
     let architecture = config.policy.architecture().map_err(bad)?;
-    if architecture.is_recurrent() {
-        return Err(bad("GAIL trains feed-forward policies for now: use architecture = \"mlp\"".into()));
-    }
     let (mut policy, first_iteration) = match resume {
         Some(path) => {
             let p = GaussianPolicy::load(path)?;
@@ -214,9 +211,6 @@ pub fn train(
         }
         None => (GaussianPolicy::new(architecture, Normalization::fit(experts.iter().map(|r| &r.features)), ActionBox::default(), config.seed), 1),
     };
-    if policy.is_recurrent() {
-        return Err(bad("GAIL trains feed-forward policies for now: resume from an MLP policy".into()));
-    }
     let normalization = policy.meta().normalization.clone();
     let mut critic = Critic::new(FEATURE_COUNT as i64 + 2, g.critic.clone(), config.seed + 1)?;
     let mut value = ValueNet::new(&g.value)?;
@@ -296,17 +290,26 @@ pub fn train(
         let adv = Tensor::of_slice(&advantages.iter().map(|&a| a as f32).collect::<Vec<_>>());
         let adv = (&adv - adv.mean(Kind::Float)) / (adv.std(true) + 1e-8);
 
-        // 4. TRPO
-        let old_mean = tch::no_grad(|| policy.mean(&obs));
+        // 4. TRPO; a recurrent policy sees each car's whole sequence from a zero state
+        let (batch_obs, mask) = if policy.is_recurrent() { padded(&trajectories) } else { (obs.shallow_clone(), None) };
+        // the policy's means in the order of the flat samples
+        let means = |p: &GaussianPolicy| -> Tensor {
+            let m = p.mean(&batch_obs);
+            match &mask {
+                Some(mask) => m.masked_select(&mask.unsqueeze(-1)).view([-1, 2]),
+                None => m,
+            }
+        };
+        let old_mean = tch::no_grad(|| means(&policy));
         let old_log_std = policy.log_std().detach().copy();
         let old_logp = tch::no_grad(|| policy.log_prob(&old_mean, &units));
         let params = policy.var_store().trainable_variables();
         let surrogate = || {
-            let logp = policy.log_prob(&policy.mean(&obs), &units);
+            let logp = policy.log_prob(&means(&policy), &units);
             ((logp - &old_logp).exp() * &adv).mean(Kind::Float)
         };
         let kl = || {
-            let mean = policy.mean(&obs);
+            let mean = means(&policy);
             let log_std = policy.log_std();
             let var_ratio = ((&old_log_std - log_std) * 2.0).exp();
             let diff = (&old_mean - &mean) / log_std.exp();
@@ -359,6 +362,23 @@ fn set_info(policy: &mut GaussianPolicy, config: &TrainConfig, iterations: usize
 
 fn normalize(obs: &Tensor, n: &Normalization) -> Tensor {
     ((obs - Tensor::of_slice(&n.mean)) / Tensor::of_slice(&n.std)).clamp(-10.0, 10.0)
+}
+
+/// Trajectories as a zero-padded batch [B, T, 66] of raw observations and the
+/// mask [B, T] of real steps (its row-major order is the order of the flat samples).
+fn padded(trajectories: &[Trajectory]) -> (Tensor, Option<Tensor>) {
+    let b = trajectories.len() as i64;
+    let t = trajectories.iter().map(|t| t.steps.len()).max().unwrap_or(0) as i64;
+    let mut obs = vec![0f32; (b * t) as usize * FEATURE_COUNT];
+    let mut mask = vec![false; (b * t) as usize];
+    for (i, tr) in trajectories.iter().enumerate() {
+        for (k, s) in tr.steps.iter().enumerate() {
+            let at = i * t as usize + k;
+            obs[at * FEATURE_COUNT..(at + 1) * FEATURE_COUNT].copy_from_slice(&s.obs);
+            mask[at] = true;
+        }
+    }
+    (Tensor::of_slice(&obs).view([b, t, FEATURE_COUNT as i64]), Some(Tensor::of_slice(&mask).view([b, t])))
 }
 
 /// Expert (normalised observation, action in policy units) rows.

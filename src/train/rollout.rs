@@ -144,6 +144,8 @@ pub fn episode(env: &mut Environment, scenes: &Scenes, policy: &GaussianPolicy, 
         }
     };
     tch::manual_seed(job.seed as i64);
+    // recurrent policies: one hidden state per controlled car, from zeros at its takeover
+    let mut states: HashMap<VehicleKey, Tensor> = HashMap::new();
     for step in 0..horizon {
         let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
         if acting.is_empty() {
@@ -152,7 +154,17 @@ pub fn episode(env: &mut Environment, scenes: &Scenes, policy: &GaussianPolicy, 
         let features: Vec<f32> = acting.iter().flat_map(|a| a.observation.features.map(|f| f as f32)).collect();
         let obs = Tensor::of_slice(&features).view([acting.len() as i64, FEATURE_COUNT as i64]);
         let units = tch::no_grad(|| {
-            let mean = policy.mean(&obs);
+            let mean = if policy.is_recurrent() {
+                let rows: Vec<Tensor> = acting.iter().map(|a| states.get(&a.key).map(|s| s.shallow_clone()).unwrap_or_else(|| policy.zero_state(1))).collect();
+                let (mean, next) = policy.step(&obs, Some(&Tensor::cat(&rows, 1)));
+                let next = next.expect("a recurrent policy returns its state");
+                for (i, a) in acting.iter().enumerate() {
+                    states.insert(a.key, next.narrow(1, i as i64, 1).copy());
+                }
+                mean
+            } else {
+                policy.mean(&obs)
+            };
             &mean + policy.log_std().exp() * Tensor::randn_like(&mean)
         });
         let u = Vec::<f32>::from(&units.flatten(0, -1));
