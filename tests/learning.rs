@@ -91,6 +91,18 @@ fn synthetic_demos(out: &Path, vehicles: usize, steps: usize) {
     w.finish().unwrap();
 }
 
+/// `sumo-gail run` of a policy on the synthetic net for `steps` steps; the run's metrics.
+fn drive(policy: &Path, steps: usize, metrics: &Path) -> serde_json::Value {
+    let out = Command::new(env!("CARGO_BIN_EXE_sumo-gail"))
+        .args(["run", synthetic_config().to_str().unwrap(), "--policy", policy.to_str().unwrap(), "--steps", &steps.to_string(), "--quiet", "--sumo-arg=--no-warnings", "--sumo-arg=true"])
+        .arg("--metrics-out")
+        .arg(metrics)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_str(&std::fs::read_to_string(metrics).unwrap()).unwrap()
+}
+
 fn config(dir: &Path, architecture: &str, extra: &str) -> TrainConfig {
     let path = dir.join(format!("{architecture}.toml"));
     std::fs::write(
@@ -131,15 +143,7 @@ fn train_writes_a_policy_that_drives_in_run() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let log = std::fs::read_to_string(dir.join("run/train_log.csv")).unwrap();
     assert_eq!(log.lines().count(), 1 + 7, "{log}");
-    let policy = dir.join("run/policy.pt");
-    let out = Command::new(bin)
-        .args(["run", synthetic_config().to_str().unwrap(), "--policy", policy.to_str().unwrap(), "--steps", "100", "--quiet", "--sumo-arg=--no-warnings", "--sumo-arg=true"])
-        .arg("--metrics-out")
-        .arg(dir.join("metrics.json"))
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
+    let m = drive(&dir.join("run/policy.pt"), 100, &dir.join("metrics.json"));
     assert!(m["agent_steps"].as_u64().unwrap() > 100, "{m}");
     assert!(m["policy"].as_str().unwrap().ends_with("policy.pt"));
 }
@@ -162,14 +166,7 @@ fn the_torchscript_fixture_loads_and_drives() {
     assert!(GaussianPolicy::load(&fixture).err().unwrap().to_string().contains("not a sumo-gail policy file"));
 
     let dir = scratch_dir("torchscript_run");
-    let out = Command::new(env!("CARGO_BIN_EXE_sumo-gail"))
-        .args(["run", synthetic_config().to_str().unwrap(), "--policy", fixture.to_str().unwrap(), "--steps", "300", "--quiet", "--sumo-arg=--no-warnings", "--sumo-arg=true"])
-        .arg("--metrics-out")
-        .arg(dir.join("metrics.json"))
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
+    let m = drive(&fixture, 300, &dir.join("metrics.json"));
     assert!(m["agent_steps"].as_u64().unwrap() > 500, "{m}");
     assert_eq!(m["off_road"].as_u64(), Some(0), "{m}");
     assert!(m["mean_speed"].as_f64().unwrap() > 20.0, "{m}");
@@ -224,7 +221,6 @@ fn a_tiny_ps_gail_run_on_the_synthetic_net_writes_a_policy_that_drives() {
     let _g = sumo_lock();
     let dir = scratch_dir("gail_tiny");
     synthetic_demos(&dir.join("demos"), 30, 40);
-    let net = synthetic_config();
     std::fs::write(dir.join("gail.toml"), tiny_gail_toml(3)).unwrap();
     let bin = env!("CARGO_BIN_EXE_sumo-gail");
     let out = Command::new(bin).args(["train", "--config"]).arg(dir.join("gail.toml")).arg("--out").arg(dir.join("run")).arg("--quiet").output().unwrap();
@@ -243,11 +239,7 @@ fn a_tiny_ps_gail_run_on_the_synthetic_net_writes_a_policy_that_drives() {
     let policy = GaussianPolicy::load(&dir.join("run/policy.pt")).unwrap();
     assert_eq!(policy.meta().training.method, "rail");
     assert_eq!(policy.meta().training.iterations, 3);
-    let out = Command::new(bin)
-        .args(["run", net.to_str().unwrap(), "--policy", dir.join("run/policy.pt").to_str().unwrap(), "--steps", "50", "--quiet", "--sumo-arg=--no-warnings", "--sumo-arg=true"])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    drive(&dir.join("run/policy.pt"), 50, &dir.join("metrics.json"));
     // --resume continues the iteration count from the checkpoint
     let out = Command::new(bin)
         .args(["train", "--config"])
@@ -301,11 +293,8 @@ fn a_recurrent_policy_trains_adversarially_over_whole_sequences() {
     }
     let policy = GaussianPolicy::load(&dir.join("run/policy.pt")).unwrap();
     assert!(policy.is_recurrent());
-    let out = Command::new(bin)
-        .args(["run", synthetic_config().to_str().unwrap(), "--policy", dir.join("run/policy.pt").to_str().unwrap(), "--steps", "50", "--quiet", "--sumo-arg=--no-warnings", "--sumo-arg=true"])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let m = drive(&dir.join("run/policy.pt"), 50, &dir.join("metrics.json"));
+    assert!(m["agent_steps"].as_u64().unwrap() > 0, "{m}");
 }
 
 #[test]
