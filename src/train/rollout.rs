@@ -299,38 +299,44 @@ impl WorkerPool {
     fn collect(&mut self, policy: &Path, jobs: &[Job], horizon: usize) -> Result<Vec<Episode>, TrainError> {
         let n = self.workers.len();
         let shares: Vec<Vec<(usize, Job)>> = (0..n).map(|w| jobs.iter().copied().enumerate().filter(|(i, _)| i % n == w).collect()).collect();
+        let requests: Vec<Request> = shares.iter().map(|share| Request { policy: policy.to_path_buf(), jobs: share.iter().map(|(_, j)| *j).collect(), horizon }).collect();
+        // every worker gets its share first, so that they all run at once
+        let mut sent: Vec<Result<(), String>> = (0..n).map(|w| if shares[w].is_empty() { Ok(()) } else { self.send(w, &requests[w]) }).collect();
         let mut results: Vec<Option<Episode>> = vec![None; jobs.len()];
-        for (w, share) in shares.iter().enumerate() {
-            if share.is_empty() {
-                continue;
-            }
-            let request = Request { policy: policy.to_path_buf(), jobs: share.iter().map(|(_, j)| *j).collect(), horizon };
+        for w in (0..n).filter(|&w| !shares[w].is_empty()) {
             let mut attempt = 0;
             loop {
                 attempt += 1;
-                match self.ask(w, &request) {
-                    Ok(episodes) if episodes.len() == share.len() => {
-                        for ((i, _), e) in share.iter().zip(episodes) {
+                let answer = std::mem::replace(&mut sent[w], Ok(())).and_then(|_| self.receive(w));
+                match answer {
+                    Ok(episodes) if episodes.len() == shares[w].len() => {
+                        for ((i, _), e) in shares[w].iter().zip(episodes) {
                             results[*i] = Some(e);
                         }
                         break;
                     }
-                    Ok(episodes) => self.replace(w, &format!("answered {} episodes for {}", episodes.len(), share.len()))?,
+                    Ok(episodes) => self.replace(w, &format!("answered {} episodes for {}", episodes.len(), shares[w].len()))?,
                     Err(why) => self.replace(w, &why)?,
                 }
                 if attempt >= WORKER_ATTEMPTS {
-                    return Err(TrainError::Io { file: self.config.clone(), message: format!("rollout worker {w} failed {attempt} times on seeds {:?}", request.jobs.iter().map(|j| j.seed).collect::<Vec<_>>()) });
+                    return Err(TrainError::Io { file: self.config.clone(), message: format!("rollout worker {w} failed {attempt} times on seeds {:?}", requests[w].jobs.iter().map(|j| j.seed).collect::<Vec<_>>()) });
                 }
+                sent[w] = self.send(w, &requests[w]);
             }
         }
         Ok(results.into_iter().map(|e| e.expect("every job answered")).collect())
     }
 
-    /// One request to worker `w`; Err describes why it failed (died, hung, said so).
-    fn ask(&mut self, w: usize, request: &Request) -> Result<Vec<Episode>, String> {
+    /// Writes a request to worker `w`; Err describes why it could not be.
+    fn send(&mut self, w: usize, request: &Request) -> Result<(), String> {
         let worker = &mut self.workers[w];
         let line = serde_json::to_string(request).expect("requests serialise");
-        writeln!(worker.stdin, "{line}").and_then(|_| worker.stdin.flush()).map_err(|e| format!("could not be written to ({e})"))?;
+        writeln!(worker.stdin, "{line}").and_then(|_| worker.stdin.flush()).map_err(|e| format!("could not be written to ({e})"))
+    }
+
+    /// Worker `w`'s answer to its request; Err describes why it failed (died, hung, said so).
+    fn receive(&mut self, w: usize) -> Result<Vec<Episode>, String> {
+        let worker = &mut self.workers[w];
         match worker.lines.recv_timeout(WORKER_TIMEOUT) {
             Ok(Ok(answer)) => match serde_json::from_str::<Response>(&answer) {
                 Ok(Response::Episodes(e)) => Ok(e),
@@ -376,6 +382,9 @@ fn spawn(config: &Path) -> Result<Worker, TrainError> {
         .arg("rollout-worker")
         .arg("--config")
         .arg(config)
+        // a worker's policy runs on a handful of cars: OpenBLAS's own threads
+        // would only spin on the cores the simulations need
+        .env("OPENBLAS_NUM_THREADS", "1")
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
@@ -401,6 +410,7 @@ pub const ABORT_ONCE_VARIABLE: &str = "SUMO_GAIL_WORKER_ABORT_ONCE";
 
 /// The worker's side: answers requests on stdin until it closes.
 pub fn serve(config: &TrainConfig) -> Result<(), TrainError> {
+    tch::set_num_threads(1);
     let (scenes, mut env) = open_scenes(config)?;
     let abort_once = std::env::var_os(ABORT_ONCE_VARIABLE).map(PathBuf::from);
     let mut loaded: Option<(PathBuf, GaussianPolicy)> = None;
