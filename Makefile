@@ -33,16 +33,20 @@ build: deps
 # react to them. A car that collides is handed back to SUMO.
 demo: build
 	mkdir -p $(OUT)
-	./target/release/sumo-gail run sumo_nets/us101/demo/us101-0750am-0805am.sumocfg --policy configs/policies/us101_rail.pt \
+	./target/release/sumo-gail run sumo_nets/us101/demo/us101-0805am-0820am.sumocfg --policy configs/policies/us101_rail.pt \
 		--control-fraction 0.33 --end-on-collision --seed 42 --fcd-out $(OUT)/us101_fcd.csv --metrics-out $(OUT)/us101_metrics.json
 	@echo "trajectories: $(OUT)/us101_fcd.csv   metrics: $(OUT)/us101_metrics.json"
 
-# The demo's demand: 5 minutes from the generator, through the NGSIM pipeline.
+# The demo's demand: the first 5 minutes of the second period (08:05-08:20; the shipped
+# policy trained on the first) from the generator, through the NGSIM pipeline, with the
+# generator's bottleneck (bottleneck.add.xml, committed) keeping the traffic congested.
 us101-demo-demand: build
-	./target/release/ngsim_to_sumo generate --out target/demo_gen --duration 300 --seed 7
-	./target/release/ngsim_to_sumo convert target/demo_gen/trajectories-0750am-0805am.txt --out sumo_nets/us101/demo
-	rm sumo_nets/us101/demo/expert-0750am-0805am.csv
-	sed -i 's|<end value="900"/>|<end value="300"/>|' sumo_nets/us101/demo/us101-0750am-0805am.sumocfg
+	./target/release/ngsim_to_sumo generate --out target/demo_gen --duration 1200 --seed 7
+	rm -f sumo_nets/us101/demo/*.rou.xml sumo_nets/us101/demo/*.sumocfg
+	./target/release/ngsim_to_sumo convert target/demo_gen/trajectories-0805am-0820am.txt --out sumo_nets/us101/demo
+	rm sumo_nets/us101/demo/expert-0805am-0820am.csv
+	sed -i -e 's|<end value="900"/>|<end value="300"/>|' \
+		-e 's|\(<route-files value="[^"]*"/>\)|\1\n        <additional-files value="bottleneck.add.xml"/>|' sumo_nets/us101/demo/us101-0805am-0820am.sumocfg
 
 # nextest runs every test in its own process (libsumo holds one simulation per
 # process); plain cargo test works too, the tests serialise themselves.

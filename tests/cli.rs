@@ -51,6 +51,40 @@ fn run_writes_fcd_and_metrics_and_prints_a_summary() {
     assert_eq!(&up[1], "90.00");
 }
 
+/// `make demo`'s scene with the shipped policy: it loads, drives a third of
+/// the cars, and stays within loose bounds of safe driving (the README gives
+/// its measured rates).
+#[test]
+fn the_shipped_policy_drives_the_demo_scene() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("cli_demo");
+    let metrics = dir.join("metrics.json");
+    let repo = common::repo();
+    let policy = repo.join("configs/policies/us101_rail.pt");
+    let meta = sumo_gail::policy::GaussianPolicy::load(&policy).unwrap().meta().clone();
+    assert_eq!(meta.training.method, "rail");
+    let out = sumo_gail()
+        .arg("run")
+        .arg(repo.join("sumo_nets/us101/demo/us101-0805am-0820am.sumocfg"))
+        .arg("--policy")
+        .arg(&policy)
+        .args(["--control-fraction", "0.33", "--end-on-collision", "--seed", "42", "--steps", "1200", "--quiet"])
+        .arg("--metrics-out")
+        .arg(&metrics)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&metrics).unwrap()).unwrap();
+    assert!(m["controlled_vehicles"].as_u64().unwrap() > 30, "{m}");
+    assert!(m["agent_steps"].as_u64().unwrap() > 10_000, "{m}");
+    for (rate, bound) in [("collision_rate", 0.01), ("off_road_rate", 0.03), ("hard_brake_rate", 0.03)] {
+        assert!(m[rate].as_f64().unwrap() < bound, "{rate} over {bound}: {m}");
+    }
+    // congested, as the training data: SUMO's own drivers set the pace
+    let speed = m["mean_speed"].as_f64().unwrap();
+    assert!(speed > 2.0 && speed < 20.0, "{m}");
+}
+
 #[test]
 fn run_refuses_bad_inputs_with_messages_that_name_them() {
     let _g = sumo_lock();
