@@ -245,6 +245,8 @@ pub fn train(
                 break;
             }
         }
+        // the round that crossed the batch overshoots it by up to a round: cut back
+        cut_to_batch(&mut trajectories, g.batch);
         let rollout_seconds = t0.elapsed().as_secs_f64();
         let steps: Vec<&Transition> = trajectories.iter().flat_map(|t| &t.steps).collect();
         let n = steps.len();
@@ -393,6 +395,26 @@ fn expert_batch(experts: &[DemoRecord], policy: &GaussianPolicy, n: &Normalizati
     Tensor::cat(&[obs, Tensor::of_slice(&act).view([count as i64, 2])], 1)
 }
 
+/// Keeps the first `batch` agent-steps, in the (deterministic) order the
+/// trajectories came in: later trajectories are dropped, and the one that
+/// crosses the batch is cut and bootstrapped from the observation it was cut at.
+fn cut_to_batch(trajectories: &mut Vec<Trajectory>, batch: usize) {
+    let mut kept = 0;
+    for (i, t) in trajectories.iter_mut().enumerate() {
+        if kept + t.steps.len() >= batch {
+            let keep = batch - kept;
+            if keep < t.steps.len() {
+                t.tail = Some(t.steps[keep].obs.clone());
+                t.steps.truncate(keep);
+            }
+            let end = if keep == 0 { i } else { i + 1 };
+            trajectories.truncate(end);
+            return;
+        }
+        kept += t.steps.len();
+    }
+}
+
 /// Generalised advantage estimation over each trajectory (bootstrapped with
 /// the value of the tail observation where the horizon cut it).
 fn gae(trajectories: &[Trajectory], rewards: &[f64], values: &[f32], gamma: f64, lambda: f64, tail_value: impl Fn(&[f32]) -> f64) -> (Vec<f64>, Vec<f64>) {
@@ -431,6 +453,25 @@ mod tests {
         // 0.2 m from the edge: (0.5 - 0.2) / 0.6 of R
         assert!((smooth.penalty(&Events::default(), 0.0, 0.2) - 50.0).abs() < 1e-9);
         assert_eq!(RailConfig::default().penalty(&both, -5.0, -1.0), 0.0, "off unless enabled");
+    }
+
+    #[test]
+    fn a_batch_is_cut_to_its_size_and_the_cut_trajectory_bootstraps() {
+        let t = |n: usize| Trajectory {
+            steps: (0..n).map(|k| Transition { obs: vec![k as f32; FEATURE_COUNT], unit: [0.0; 2], events: Events::default(), accel: 0.0, road_edge: 1.0 }).collect(),
+            tail: None,
+        };
+        let mut trajs = vec![t(3), t(4), t(5)];
+        cut_to_batch(&mut trajs, 6);
+        assert_eq!(trajs.iter().map(|t| t.steps.len()).collect::<Vec<_>>(), vec![3, 3]);
+        assert_eq!(trajs[0].tail, None, "an uncut trajectory keeps its end");
+        assert_eq!(trajs[1].tail.as_deref().map(|o| o[0]), Some(3.0), "bootstrapped from the 4th observation");
+        let mut exact = vec![t(3), t(3), t(2)];
+        cut_to_batch(&mut exact, 6);
+        assert_eq!((exact.len(), exact[1].tail.clone()), (2, None), "a batch that ends with a trajectory cuts nothing");
+        let mut short = vec![t(3)];
+        cut_to_batch(&mut short, 10);
+        assert_eq!(short[0].steps.len(), 3, "fewer samples than the batch: all kept");
     }
 
     #[test]
