@@ -259,7 +259,7 @@ fn a_tiny_ps_gail_run_on_the_synthetic_net_writes_a_policy_that_drives() {
 
 #[test]
 fn the_shipped_configs_parse() {
-    for name in ["bc", "bc_gru", "gail", "psgail", "psgail_finetune", "rail"] {
+    for name in ["bc", "bc_gru", "gail", "psgail", "psgail_finetune", "rail", "rail_finetune"] {
         let path = common::repo().join(format!("configs/{name}.toml"));
         let c = TrainConfig::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
         if name.starts_with("bc") {
@@ -267,12 +267,19 @@ fn the_shipped_configs_parse() {
         } else {
             let g = c.gail.as_ref().unwrap();
             assert_eq!(g.critic.hidden, vec![128, 128, 64], "{name}");
-            assert_eq!(c.gail.as_ref().unwrap().rail.enabled, name == "rail");
+            assert_eq!(c.gail.as_ref().unwrap().rail.enabled, name.starts_with("rail"));
         }
     }
-    let ft = TrainConfig::load(&common::repo().join("configs/psgail_finetune.toml")).unwrap();
-    let g = ft.gail.unwrap();
-    assert_eq!((g.iterations, g.batch, g.discount, g.agents), (200, 40000, 0.99, 100));
+    for name in ["psgail_finetune", "rail_finetune"] {
+        let ft = TrainConfig::load(&common::repo().join(format!("configs/{name}.toml"))).unwrap();
+        let g = ft.gail.unwrap();
+        assert_eq!((g.iterations, g.batch, g.discount, g.agents), (200, 40000, 0.99, 100), "{name}");
+    }
+    // the shipped policy's own configs
+    for name in ["bc", "rail_phase1", "rail_phase2"] {
+        let path = common::repo().join(format!("docs/shipped_policy/{name}.toml"));
+        TrainConfig::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    }
 }
 
 #[test]
