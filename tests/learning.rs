@@ -1,7 +1,7 @@
 //! Policies, policy files and behavioural cloning (real libtorch).
 mod common;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use common::{scratch_dir, sumo_lock, synthetic_config};
@@ -216,14 +216,26 @@ smooth = true
     )
 }
 
+/// A scratch folder with small synthetic demonstrations and `gail.toml`.
+fn gail_dir(name: &str, toml: &str) -> PathBuf {
+    let dir = scratch_dir(name);
+    synthetic_demos(&dir.join("demos"), 30, 40);
+    std::fs::write(dir.join("gail.toml"), toml).unwrap();
+    dir
+}
+
+/// `sumo-gail train --config CONFIG --out OUT --quiet`, to add to and run.
+fn train_command(config: &Path, out: &Path) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_sumo-gail"));
+    c.args(["train", "--config"]).arg(config).arg("--out").arg(out).arg("--quiet");
+    c
+}
+
 #[test]
 fn a_tiny_ps_gail_run_on_the_synthetic_net_writes_a_policy_that_drives() {
     let _g = sumo_lock();
-    let dir = scratch_dir("gail_tiny");
-    synthetic_demos(&dir.join("demos"), 30, 40);
-    std::fs::write(dir.join("gail.toml"), tiny_gail_toml(3)).unwrap();
-    let bin = env!("CARGO_BIN_EXE_sumo-gail");
-    let out = Command::new(bin).args(["train", "--config"]).arg(dir.join("gail.toml")).arg("--out").arg(dir.join("run")).arg("--quiet").output().unwrap();
+    let dir = gail_dir("gail_tiny", &tiny_gail_toml(3));
+    let out = train_command(&dir.join("gail.toml"), &dir.join("run")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let log = std::fs::read_to_string(dir.join("run/train_log.csv")).unwrap();
     let lines: Vec<&str> = log.lines().collect();
@@ -241,16 +253,7 @@ fn a_tiny_ps_gail_run_on_the_synthetic_net_writes_a_policy_that_drives() {
     assert_eq!(policy.meta().training.iterations, 3);
     drive(&dir.join("run/policy.pt"), 50, &dir.join("metrics.json"));
     // --resume continues the iteration count from the checkpoint
-    let out = Command::new(bin)
-        .args(["train", "--config"])
-        .arg(dir.join("gail.toml"))
-        .arg("--out")
-        .arg(dir.join("resumed"))
-        .arg("--resume")
-        .arg(dir.join("run/policy-00002.pt"))
-        .arg("--quiet")
-        .output()
-        .unwrap();
+    let out = train_command(&dir.join("gail.toml"), &dir.join("resumed")).arg("--resume").arg(dir.join("run/policy-00002.pt")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let log = std::fs::read_to_string(dir.join("resumed/train_log.csv")).unwrap();
     assert!(log.lines().nth(1).unwrap().starts_with("3,"), "{log}");
@@ -285,13 +288,10 @@ fn the_shipped_configs_parse() {
 #[test]
 fn a_recurrent_policy_trains_adversarially_over_whole_sequences() {
     let _g = sumo_lock();
-    let dir = scratch_dir("gail_gru");
-    synthetic_demos(&dir.join("demos"), 30, 40);
     let toml = tiny_gail_toml(2).replace("architecture = \"mlp\"\nhidden = [32, 32]", "architecture = \"gru\"\nhidden = []\ngru_units = 8");
     assert!(toml.contains("gru_units = 8"));
-    std::fs::write(dir.join("gail.toml"), toml).unwrap();
-    let bin = env!("CARGO_BIN_EXE_sumo-gail");
-    let out = Command::new(bin).args(["train", "--config"]).arg(dir.join("gail.toml")).arg("--out").arg(dir.join("run")).arg("--quiet").output().unwrap();
+    let dir = gail_dir("gail_gru", &toml);
+    let out = train_command(&dir.join("gail.toml"), &dir.join("run")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let log = std::fs::read_to_string(dir.join("run/train_log.csv")).unwrap();
     for l in log.lines().skip(1) {
@@ -307,13 +307,10 @@ fn a_recurrent_policy_trains_adversarially_over_whole_sequences() {
 #[test]
 fn rollout_workers_are_reproducible_and_a_dead_worker_is_replaced() {
     let _g = sumo_lock();
-    let dir = scratch_dir("gail_workers");
-    synthetic_demos(&dir.join("demos"), 30, 40);
-    std::fs::write(dir.join("gail.toml"), tiny_gail_toml(2)).unwrap();
-    let bin = env!("CARGO_BIN_EXE_sumo-gail");
+    let dir = gail_dir("gail_workers", &tiny_gail_toml(2));
     let train = |out: &str, abort: Option<&Path>| {
-        let mut c = Command::new(bin);
-        c.args(["train", "--config"]).arg(dir.join("gail.toml")).arg("--out").arg(dir.join(out)).args(["--workers", "2", "--quiet"]);
+        let mut c = train_command(&dir.join("gail.toml"), &dir.join(out));
+        c.args(["--workers", "2"]);
         if let Some(marker) = abort {
             c.env(sumo_gail::train::rollout::ABORT_ONCE_VARIABLE, marker);
         }
