@@ -26,7 +26,8 @@ impl Default for ActionBox {
 
 impl ActionBox {
     /// Clips an action into the box; a non-finite component becomes 0 (so a
-    /// broken policy output cannot teleport a vehicle).
+    /// broken policy output cannot teleport a vehicle). The environment
+    /// refuses or counts non-finite actions before they get here.
     pub fn clip(&self, a: Action) -> Action {
         let c = |v: f64, (lo, hi): (f64, f64)| if v.is_finite() { v.clamp(lo, hi) } else { 0.0 };
         Action { accel: c(a.accel, self.accel), turn_rate: c(a.turn_rate, self.turn_rate) }

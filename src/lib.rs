@@ -1,6 +1,7 @@
 //! sumo-gail: learned human drivers co-simulated with SUMO.
 //!
-//! Layers, each using only those above it in this list:
+//! Layers, each using only those above it in this list ([`seed`], [`angle`]
+//! and [`output`] are small helpers every layer may use):
 //! - [`ffi`]: the C shim over libsumo and its bindgen output;
 //! - [`sumo`]: the safe handle on one SUMO simulation (SUMO's frame is converted here);
 //! - [`road`], [`scene`], [`features`], [`dynamics`]: pure geometry, observation and motion
@@ -16,9 +17,11 @@ pub mod env;
 pub mod features;
 pub mod ffi;
 pub mod ngsim;
+pub mod output;
 pub mod road;
 pub mod scenario;
 pub mod scene;
 pub mod policy;
+pub mod seed;
 pub mod sumo;
 pub mod train;

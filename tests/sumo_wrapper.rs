@@ -130,3 +130,67 @@ fn lane_table_has_shapes_widths_and_links() {
     assert_eq!(lanes[via.successors[0]].id, "down_1");
     assert!(lanes[by_id("down_0")].shape.len() > 20, "the bend is sampled densely");
 }
+
+/// A route file with the ways SUMO loses vehicles: out of order, a route with
+/// no connection (ignore-route-errors drops it without a word), a lane that
+/// does not exist.
+fn lossy_scenario(dir: &std::path::Path) -> std::path::PathBuf {
+    std::fs::write(
+        dir.join("lossy.rou.xml"),
+        r#"<routes>
+  <vType id="car" length="4.5"/>
+  <vehicle id="ok1" type="car" depart="0"><route edges="up down"/></vehicle>
+  <vehicle id="late" type="car" depart="5"><route edges="up down"/></vehicle>
+  <vehicle id="early" type="car" depart="3"><route edges="up down"/></vehicle>
+  <vehicle id="badlane" type="car" depart="6" departLane="7"><route edges="up down"/></vehicle>
+</routes>
+"#,
+    )
+    .unwrap();
+    let cfg = dir.join("lossy.sumocfg");
+    std::fs::write(
+        &cfg,
+        format!(
+            r#"<configuration><input><net-file value="{}"/><route-files value="lossy.rou.xml"/></input>
+<time><end value="60"/><step-length value="0.1"/></time><processing><ignore-route-errors value="true"/></processing></configuration>"#,
+            common::repo().join("sumo_nets/synthetic/synthetic.net.xml").display()
+        ),
+    )
+    .unwrap();
+    cfg
+}
+
+#[test]
+fn closing_reports_every_vehicle_sumo_dropped_and_its_warnings() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("lossy");
+    let cfg = lossy_scenario(&dir);
+    let mut sim = Simulation::open(&LaunchOptions::new(&cfg).quiet(true)).unwrap();
+    for _ in 0..300 {
+        sim.step().unwrap();
+    }
+    let report = sim.close().map_err(|(_, e)| e).unwrap();
+    let dropped: Vec<&str> = report.dropped.iter().map(|d| d.id.as_str()).collect();
+    assert_eq!(dropped, vec!["early", "badlane"], "{report:?}");
+    assert!(report.dropped[0].reason.contains("not sorted"), "{report:?}");
+    assert!(report.dropped[1].reason.contains("departlane"), "SUMO's warning names the reason: {report:?}");
+    assert_eq!((report.vehicles_loaded, report.vehicles_departed, report.vehicles_waiting), (3, 2, 0), "{report:?}");
+    assert_eq!(report.warnings, 2, "{report:?}");
+    assert!(report.log.contains("ignoring 'early'"), "the log text comes back: {}", report.log);
+}
+
+#[test]
+fn what_is_not_a_config_says_what_to_pass() {
+    let _g = sumo_lock();
+    let net = common::repo().join("sumo_nets/synthetic/synthetic.net.xml");
+    let err = Simulation::open(&LaunchOptions::new(&net)).err().unwrap().to_string();
+    assert!(err.contains("synthetic.net.xml") && err.contains("SUMO network") && err.contains("<route-files"), "{err}");
+    let dir = common::repo().join("sumo_nets/synthetic");
+    let err = Simulation::open(&LaunchOptions::new(&dir)).err().unwrap().to_string();
+    assert!(err.contains("is a folder"), "{err}");
+    // SUMO's own reason for a bad option, continuation line included
+    let mut options = LaunchOptions::new(synthetic_config()).quiet(true);
+    options.extra_args.push("--bogus".into());
+    let err = Simulation::open(&options).err().unwrap().to_string();
+    assert!(err.contains("No option with the name 'bogus' exists"), "{err}");
+}

@@ -28,6 +28,9 @@ pub struct RunMetrics {
     pub hard_brakes: usize,
     pub hard_brake_steps: usize,
     pub left_network: usize,
+    /// Vehicles handed back to SUMO because the controller gave them a
+    /// non-finite action (`NonFiniteActions::HandBack`).
+    pub non_finite_actions: usize,
     /// Mean speed over the agent steps, m/s.
     pub mean_speed: f64,
     /// Per-(vehicle, step) fractions, as the paper reports them.
@@ -38,6 +41,9 @@ pub struct RunMetrics {
     speed_sum: f64,
     #[serde(skip)]
     start_time: Option<f64>,
+    /// The first result recorded is the reset's; every later one is a step.
+    #[serde(skip)]
+    reset_seen: bool,
     #[serde(skip)]
     previous: HashMap<VehicleKey, Events>,
     #[serde(skip)]
@@ -49,9 +55,10 @@ impl RunMetrics {
     pub fn record(&mut self, result: &StepResult) {
         let start = *self.start_time.get_or_insert(result.time);
         self.simulated_seconds = result.time - start;
-        if result.agents.iter().any(|a| !a.new) {
+        if self.reset_seen {
             self.steps += 1;
         }
+        self.reset_seen = true;
         for a in &result.agents {
             let e = a.events();
             if a.new {
@@ -61,7 +68,10 @@ impl RunMetrics {
                 continue;
             }
             let before = self.previous.get(&a.key).copied().unwrap_or_default();
-            if e.left_network {
+            if a.non_finite_action.is_some() {
+                // SUMO drove it in this step, not the controller
+                self.non_finite_actions += 1;
+            } else if e.left_network {
                 self.left_network += 1;
             } else {
                 self.agent_steps += 1;

@@ -22,7 +22,7 @@ use crate::dynamics::{Action, ActionBox, UnicycleState, POLICY_STEP, SUBSTEPS_PE
 use crate::features::{self, Events, Kinematics, MotionTracker, Observation, FEATURE_COUNT};
 use crate::road::{LaneSpec, RoadError, RoadNetwork};
 use crate::scene::{Scene, VehicleKey, VehicleState};
-use crate::sumo::{ControlCommand, LaunchOptions, Simulation, SumoError, VehicleHandle, VehicleRecord};
+use crate::sumo::{ControlCommand, LaunchOptions, Simulation, SumoError, SumoReport, VehicleHandle, VehicleRecord};
 
 pub mod metrics;
 pub use metrics::RunMetrics;
@@ -72,6 +72,23 @@ pub enum EnvError {
     UnknownVehicleIds(Vec<String>),
     #[error("invalid vehicle selection: {0}")]
     Selection(String),
+    #[error("{0}")]
+    Invalid(String),
+    #[error(
+        "a non-finite action (acceleration {}, turn rate {}) for vehicle '{vehicle}' at t = {time:.1} s",
+        action.accel, action.turn_rate
+    )]
+    NonFiniteAction { vehicle: String, time: f64, action: Action },
+}
+
+/// What the environment does with a non-finite action (NaN or infinite).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum NonFiniteActions {
+    /// Stop with an error naming the vehicle and the time.
+    #[default]
+    Fail,
+    /// Give the vehicle back to SUMO's own models (counted in the step result).
+    HandBack,
 }
 
 pub type Result<T> = std::result::Result<T, EnvError>;
@@ -102,14 +119,28 @@ pub struct EnvConfig {
     pub warmup: f64,
     pub end_on_collision: bool,
     pub end_on_off_road: bool,
+    pub non_finite_actions: NonFiniteActions,
     pub action_box: ActionBox,
     /// Extra SUMO command-line options.
     pub sumo_args: Vec<String>,
-    /// Silence SUMO's warnings and statistics.
+    /// Silence SUMO's duration statistics.
     pub quiet_sumo: bool,
 }
 
 impl EnvConfig {
+    /// The values that need no simulation to be checked.
+    pub fn validate(&self) -> Result<()> {
+        if let Selection::Fraction(f) = self.selection {
+            if !(0.0..=1.0).contains(&f) {
+                return Err(EnvError::Selection(format!("fraction {f} is not within [0, 1]")));
+            }
+        }
+        if !(self.warmup.is_finite() && self.warmup >= 0.0) {
+            return Err(EnvError::Invalid(format!("the warm-up must be a finite number of seconds, 0 or more; got {}", self.warmup)));
+        }
+        Ok(())
+    }
+
     pub fn new(sumo_config: impl Into<PathBuf>) -> EnvConfig {
         EnvConfig {
             sumo_config: sumo_config.into(),
@@ -119,6 +150,7 @@ impl EnvConfig {
             warmup: 0.0,
             end_on_collision: false,
             end_on_off_road: false,
+            non_finite_actions: NonFiniteActions::Fail,
             action_box: ActionBox::default(),
             sumo_args: Vec::new(),
             quiet_sumo: false,
@@ -165,6 +197,9 @@ pub struct AgentStep {
     pub new: bool,
     /// Why a vehicle left the network, when it did.
     pub left_because: Option<String>,
+    /// The non-finite action that made the environment hand the vehicle back
+    /// to SUMO (with `NonFiniteActions::HandBack`).
+    pub non_finite_action: Option<Action>,
 }
 
 impl AgentStep {
@@ -215,16 +250,14 @@ pub struct Environment {
     placed: HashMap<String, VehicleKey>,
     placements: Vec<(VehicleKey, Placement)>,
     timings: StepTimings,
+    /// SUMO's account of the simulations closed so far (one per reset).
+    report: SumoReport,
 }
 
 impl Environment {
     /// Loads the scenario, runs the warm-up and takes over the first vehicles.
     pub fn open(config: EnvConfig) -> Result<(Environment, StepResult)> {
-        if let Selection::Fraction(f) = config.selection {
-            if !(0.0..=1.0).contains(&f) {
-                return Err(EnvError::Selection(format!("fraction {f} is not within [0, 1]")));
-            }
-        }
+        config.validate()?;
         let mut sim = Simulation::open(&launch_options(&config, config.seed))?;
         let (sumo_dt, k) = check_scenario(&mut sim, &config)?;
         let road = road_from_sim(&mut sim, &config)?;
@@ -250,6 +283,7 @@ impl Environment {
             placed: HashMap::new(),
             placements: Vec::new(),
             timings: StepTimings::default(),
+            report: SumoReport::default(),
         };
         let first = env.start_episode()?;
         Ok((env, first))
@@ -263,7 +297,7 @@ impl Environment {
     /// Reloads the same scenario with another seed (same network, same selection).
     pub fn reset(&mut self, seed: u64) -> Result<StepResult> {
         // libsumo holds one simulation per process: the old one must be gone first.
-        self.sim = None;
+        self.close_simulation()?;
         self.config.seed = seed;
         let mut sim = Simulation::open(&launch_options(&self.config, seed))?;
         check_scenario(&mut sim, &self.config)?;
@@ -287,6 +321,14 @@ impl Environment {
             _ => HashSet::new(),
         };
         let warmup_steps = (self.config.warmup / self.sumo_dt).round() as usize;
+        let (begin, end) = (self.sim_mut().time()?, self.end_time()?);
+        if let Some(end) = end.filter(|&e| begin + self.config.warmup > e + 1e-9) {
+            return Err(EnvError::Invalid(format!(
+                "a warm-up of {} s reaches past the end of '{}' (it runs from {begin} s to {end} s)",
+                self.config.warmup,
+                self.config.sumo_config.display()
+            )));
+        }
         for _ in 0..warmup_steps {
             self.sim_mut().step()?;
         }
@@ -316,7 +358,7 @@ impl Environment {
         if actions.len() != self.agents.len() {
             return Err(EnvError::ActionCount { expected: self.agents.len(), got: actions.len() });
         }
-        let actions: Vec<Action> = actions.iter().map(|a| self.config.action_box.clip(*a)).collect();
+        let (actions, handed_back) = self.screen_actions(actions)?;
         let mut lost: HashMap<VehicleKey, String> = HashMap::new();
         for _ in 0..self.sumo_steps_per_policy_step {
             let t0 = Instant::now();
@@ -348,6 +390,7 @@ impl Environment {
         }
         self.refresh_scene()?;
         let t_observe = Instant::now();
+        let mut steps = self.observe_handed_back(handed_back);
 
         // Who is still on the network (scene index), and why the others left.
         let index_of: HashMap<VehicleKey, usize> = self.scene.vehicles().iter().enumerate().map(|(i, v)| (v.state.key, i)).collect();
@@ -365,7 +408,6 @@ impl Environment {
         let mut observed = observed.into_iter();
         let t_book = Instant::now();
         self.timings.observe += t_book - t_observe;
-        let mut steps = Vec::with_capacity(self.agents.len());
         let mut keep = Vec::with_capacity(self.agents.len());
         for (agent, slot) in std::mem::take(&mut self.agents).into_iter().zip(presence) {
             let (observation, done, left_because) = match slot {
@@ -381,7 +423,7 @@ impl Environment {
             } else {
                 keep.push(agent.clone());
             }
-            steps.push(AgentStep { key: agent.key, id: agent.id, observation, done, new: false, left_because });
+            steps.push(AgentStep { key: agent.key, id: agent.id, observation, done, new: false, left_because, non_finite_action: None });
         }
         self.agents = keep;
 
@@ -400,6 +442,45 @@ impl Environment {
         self.timings.bookkeeping += t_book.elapsed();
         self.timings.steps += 1;
         Ok(StepResult { time: self.scene.time, agents: steps })
+    }
+
+    /// Clips the actions into the box. A non-finite one is an error or, with
+    /// `NonFiniteActions::HandBack`, gives its vehicle back to SUMO before the
+    /// step: those vehicles come back with their action, and are no agents now.
+    fn screen_actions(&mut self, actions: &[Action]) -> Result<(Vec<Action>, Vec<(Agent, Action)>)> {
+        let finite = |a: &Action| a.accel.is_finite() && a.turn_rate.is_finite();
+        if let Some(i) = actions.iter().position(|a| !finite(a)) {
+            if self.config.non_finite_actions == NonFiniteActions::Fail {
+                return Err(EnvError::NonFiniteAction { vehicle: self.agents[i].id.clone(), time: self.scene.time, action: actions[i] });
+            }
+        }
+        let mut kept = Vec::with_capacity(actions.len());
+        let mut handed_back = Vec::new();
+        for (agent, action) in std::mem::take(&mut self.agents).into_iter().zip(actions) {
+            if finite(action) {
+                kept.push(self.config.action_box.clip(*action));
+                self.agents.push(agent);
+            } else {
+                self.hand_back(&agent, false)?;
+                handed_back.push((agent, *action));
+            }
+        }
+        Ok((kept, handed_back))
+    }
+
+    /// The step results of vehicles handed back for a non-finite action:
+    /// observed where SUMO drove them (if still there), done.
+    fn observe_handed_back(&self, handed_back: Vec<(Agent, Action)>) -> Vec<AgentStep> {
+        handed_back
+            .into_iter()
+            .map(|(agent, action)| {
+                let observation = match self.scene_index(agent.key) {
+                    Some(i) => self.observe(&[i]).pop().expect("one observation"),
+                    None => left_network_observation(),
+                };
+                AgentStep { key: agent.key, id: agent.id, observation, done: true, new: false, left_because: None, non_finite_action: Some(action) }
+            })
+            .collect()
     }
 
     /// Sets where the caller's own vehicles (a replayed log) are after the next
@@ -460,7 +541,7 @@ impl Environment {
         });
         let Some(i) = self.scene_index(key) else { return Ok(None) };
         let observation = self.observe(&[i]).pop().expect("one observation");
-        Ok(Some(AgentStep { key, id: p.id, observation, done: false, new: true, left_because: None }))
+        Ok(Some(AgentStep { key, id: p.id, observation, done: false, new: true, left_because: None, non_finite_action: None }))
     }
 
     /// Gives a placed vehicle to SUMO's own driver models, on `route` (its
@@ -585,6 +666,22 @@ impl Environment {
     /// The live simulation, for callers that need SUMO itself (benchmarks, tests).
     pub fn simulation(&mut self) -> &mut Simulation {
         self.sim_mut()
+    }
+
+    /// Closes SUMO and returns its account of every simulation this
+    /// environment ran (vehicles it dropped, its warnings; the log text of the last).
+    pub fn close(mut self) -> Result<SumoReport> {
+        self.close_simulation()?;
+        Ok(std::mem::take(&mut self.report))
+    }
+
+    fn close_simulation(&mut self) -> Result<()> {
+        if let Some(sim) = self.sim.take() {
+            // On failure the returned handle is dropped, which closes it once more.
+            let report = sim.close().map_err(|(_, e)| e)?;
+            self.report.merge(report);
+        }
+        Ok(())
     }
 
     fn sim_mut(&mut self) -> &mut Simulation {
@@ -732,7 +829,7 @@ impl Environment {
         Ok(self.agents[from..]
             .iter()
             .zip(observed)
-            .map(|(a, observation)| AgentStep { key: a.key, id: a.id.clone(), observation, done: false, new: true, left_because: None })
+            .map(|(a, observation)| AgentStep { key: a.key, id: a.id.clone(), observation, done: false, new: true, left_because: None, non_finite_action: None })
             .collect())
     }
 

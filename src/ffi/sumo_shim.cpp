@@ -88,6 +88,15 @@ sg_status fail(sg_status s, const std::string& msg) {
     return s;
 }
 
+// Newline-joined ids, kept until the next call that returns a list.
+void joined(const std::vector<std::string>& ids, std::string& out) {
+    out.clear();
+    for (const std::string& id : ids) {
+        if (!out.empty()) out.push_back('\n');
+        out += id;
+    }
+}
+
 bool valid_handle(int32_t h) { return h >= 0 && static_cast<size_t>(h) < g.vehicles.size(); }
 bool valid_lane(int32_t l) { return l >= 0 && static_cast<size_t>(l) < g.lanes.size(); }
 
@@ -186,6 +195,45 @@ sg_status sg_delta_t(double* out) { GUARD({ *out = libsumo::Simulation::getDelta
 sg_status sg_end_time(double* out) { GUARD({ *out = libsumo::Simulation::getEndTime(); }) }
 
 sg_status sg_min_expected(int32_t* out) { GUARD({ *out = libsumo::Simulation::getMinExpectedNumber(); }) }
+
+sg_status sg_departures(const char** loaded, const char** departed) {
+    GUARD({
+        static std::string l;
+        static std::string d;
+        joined(libsumo::Simulation::getLoadedIDList(), l);
+        joined(libsumo::Simulation::getDepartedIDList(), d);
+        *loaded = l.c_str();
+        *departed = d.c_str();
+    })
+}
+
+sg_status sg_pending(const char** out) {
+    GUARD({
+        static std::string p;
+        joined(libsumo::Simulation::getPendingVehicles(), p);
+        *out = p.c_str();
+    })
+}
+
+sg_status sg_vehicle_known(const char* id, int32_t* out) {
+    GUARD({
+        try {
+            // libsumo finds loaded vehicles too, not only those on the road
+            libsumo::Vehicle::getTypeID(id);
+            *out = 1;
+        } catch (const libsumo::TraCIException&) {
+            *out = 0;
+        }
+    })
+}
+
+sg_status sg_vtype_ids(const char** out) {
+    GUARD({
+        static std::string t;
+        joined(libsumo::VehicleType::getIDList(), t);
+        *out = t.c_str();
+    })
+}
 
 sg_status sg_read_vehicles(sg_vehicle_state* buf, int32_t cap, int32_t* n_out) {
     GUARD({

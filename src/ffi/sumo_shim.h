@@ -81,6 +81,17 @@ sg_status sg_end_time(double* out);
  * "min expected number"); 0 means the scenario has run out. */
 sg_status sg_min_expected(int32_t* out);
 
+/* The vehicles SUMO built (loaded) and inserted (departed) in the last step,
+ * as newline-separated ids (empty when none). Valid until the next call. */
+sg_status sg_departures(const char** loaded, const char** departed);
+/* Vehicles loaded but still waiting to be inserted, newline-separated. */
+sg_status sg_pending(const char** out);
+/* *out = 1 if SUMO still holds vehicle `id` (in the network, or loaded and
+ * waiting to depart), 0 if it deleted it or never had it. */
+sg_status sg_vehicle_known(const char* id, int32_t* out);
+/* Every vType id SUMO knows now, newline-separated. */
+sg_status sg_vtype_ids(const char** out);
+
 /* Fills buf with every vehicle in the network, in SUMO's order. If cap is too
  * small nothing is written, *n_out holds the number needed and the status is
  * SG_BAD_ARGUMENT. */

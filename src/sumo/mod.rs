@@ -11,12 +11,14 @@
 use std::ffi::{CStr, CString};
 use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use crate::ffi;
 
 mod frame;
+mod report;
 mod stderr_capture;
+pub use report::{parse_log, DroppedVehicle, SumoReport};
 pub use frame::{centre_from_front, front_from_centre, heading_from_sumo_angle, sumo_angle_from_heading};
 
 /// Errors of the SUMO layer. Each names the file, id or call it is about.
@@ -26,6 +28,8 @@ pub enum SumoError {
     AlreadyOpen,
     #[error("SUMO config '{0}' does not exist")]
     ConfigMissing(PathBuf),
+    #[error("'{path}' is not a SUMO config (.sumocfg): {message}")]
+    NotAConfig { path: PathBuf, message: String },
     #[error("SUMO could not load '{path}': {message}")]
     Load { path: PathBuf, message: String },
     #[error("the SUMO simulation is closed")]
@@ -107,10 +111,11 @@ pub struct ControlFailure {
 #[derive(Debug, Clone)]
 pub struct LaunchOptions {
     pub config: PathBuf,
+    /// Any u64; SUMO gets `seed::sumo(seed)`, a number in its 31-bit range.
     pub seed: Option<u64>,
     /// Extra command-line options passed to SUMO as they are.
     pub extra_args: Vec<String>,
-    /// Silence SUMO's own messages (warnings, duration statistics); errors still show.
+    /// Silence SUMO's duration statistics at the end.
     pub quiet: bool,
 }
 
@@ -130,7 +135,15 @@ impl LaunchOptions {
     /// The full argument list. Collisions are reported, never resolved by
     /// teleporting or removing a vehicle, and a gap below minGap is not a
     /// collision: sumo-gail decides what a collision is (box overlap).
-    fn args(&self) -> Vec<String> {
+    /// Warnings go to the simulation's log file only: `--no-warnings` takes
+    /// them off the terminal, and `--error-log`, set up after it, still
+    /// receives them (errors go to stderr as well).
+    fn args(&self, log: &Path) -> std::result::Result<Vec<String>, String> {
+        // SUMO refuses an option given twice on its command line
+        let user_sets = |names: &[&str]| self.extra_args.iter().any(|a| names.contains(&a.split('=').next().unwrap_or_default()));
+        if user_sets(&["--error-log"]) {
+            return Err("sumo-gail reads SUMO's warnings from its own --error-log: pass --sumo-log FILE to `run` to keep them instead".into());
+        }
         let mut a: Vec<String> = vec![
             "-c".into(),
             self.config.display().to_string(),
@@ -142,22 +155,30 @@ impl LaunchOptions {
             "true".into(),
             "--no-step-log".into(),
             "true".into(),
+            "--error-log".into(),
+            log.display().to_string(),
         ];
+        if !user_sets(&["--no-warnings", "-W"]) {
+            a.push("--no-warnings".into());
+            a.push("true".into());
+        }
         if self.quiet {
-            for arg in ["--no-warnings", "true", "--duration-log.disable", "true", "--duration-log.statistics", "false"] {
+            for arg in ["--duration-log.disable", "true", "--duration-log.statistics", "false"] {
                 a.push(arg.into());
             }
         }
         if let Some(seed) = self.seed {
             a.push("--seed".into());
-            a.push(seed.to_string());
+            a.push(crate::seed::sumo(seed).to_string());
         }
         a.extend(self.extra_args.iter().cloned());
-        a
+        Ok(a)
     }
 }
 
 static LIVE: AtomicBool = AtomicBool::new(false);
+/// Numbers the temporary log files of this process.
+static LOGS: AtomicUsize = AtomicUsize::new(0);
 
 /// The live SUMO simulation of this process.
 ///
@@ -176,6 +197,9 @@ pub struct Simulation {
     broken: bool,
     buffer: Vec<ffi::sg_vehicle_state>,
     collision_buffer: Vec<ffi::sg_collision>,
+    /// SUMO's log file (temporary: its text goes into the report at close).
+    log: PathBuf,
+    departures: report::Departures,
     /// libsumo is global, single-threaded state: keep the handle on its thread.
     _not_send_sync: PhantomData<*const ()>,
 }
@@ -207,10 +231,9 @@ impl Simulation {
 
     fn load(options: &LaunchOptions) -> Result<Simulation> {
         let config = options.config.clone();
-        if !config.is_file() {
-            return Err(SumoError::ConfigMissing(config));
-        }
-        let all_args = options.args();
+        check_config_file(&config)?;
+        let log = std::env::temp_dir().join(format!("sumo-gail-{}-{}.log", std::process::id(), LOGS.fetch_add(1, Ordering::SeqCst)));
+        let all_args = options.args(&log).map_err(|message| SumoError::Load { path: config.clone(), message })?;
         let args: Vec<CString> = all_args
             .into_iter()
             .map(|a| CString::new(a).map_err(|_| SumoError::Load { path: config.clone(), message: "an argument contains a NUL byte".into() }))
@@ -221,38 +244,82 @@ impl Simulation {
         // ("Process Error"); capturing stderr lets the error carry the reason.
         let (status, logged) = stderr_capture::run(|| unsafe { ffi::sg_load(ptrs.as_ptr(), ptrs.len() as i32) });
         if status != ffi::sg_status::SG_OK {
-            let reasons: Vec<&str> = logged.lines().filter(|l| l.starts_with("Error:")).map(|l| l.trim_start_matches("Error:").trim()).filter(|l| !l.is_empty()).collect();
+            let reasons = report::error_messages(&logged);
             let mut message = last_error();
             if !reasons.is_empty() {
                 message = format!("{} ({message})", reasons.join("; "));
+            } else if !logged.trim().is_empty() {
+                // not in SUMO's "Error: ..." form: all of it, so that nothing is lost
+                message = format!("{} ({message})", logged.trim());
             }
             // A failed load may leave libsumo half-initialised; closing is harmless either way.
+            // SAFETY: plain call into the shim; it catches every exception.
             unsafe { ffi::sg_close() };
+            let _ = std::fs::remove_file(&log);
             return Err(SumoError::Load { path: config, message });
         }
-        Ok(Simulation {
+        let mut sim = Simulation {
             config,
             broken: false,
             buffer: Vec::new(),
             collision_buffer: Vec::new(),
+            log,
+            departures: report::Departures::default(),
             _not_send_sync: PhantomData,
-        })
+        };
+        // the vehicles SUMO built while loading wait in its insertion queue
+        let queued = sim.id_list("getPendingVehicles", ffi::sg_pending)?;
+        sim.departures.record(queued.lines(), std::iter::empty());
+        Ok(sim)
     }
 
     pub fn config(&self) -> &Path {
         &self.config
     }
 
-    /// Closes the simulation. On failure the handle comes back with the error,
-    /// so the caller can retry or drop it (Drop tries once more, silently).
-    pub fn close(mut self) -> std::result::Result<(), (Simulation, SumoError)> {
+    /// Closes the simulation and reports what SUMO did with the demand and
+    /// what it said (its log is complete only once it is closed). On failure
+    /// the handle comes back with the error, so the caller can retry or drop
+    /// it (Drop tries once more, silently).
+    pub fn close(mut self) -> std::result::Result<SumoReport, (Simulation, SumoError)> {
+        let undeparted: Vec<String> = self.departures.undeparted().map(String::from).collect();
+        let held: Vec<&String> = if self.broken { Vec::new() } else { undeparted.iter().filter(|id| self.holds(id)).collect() };
         match self.close_inner() {
             Ok(()) => {
+                let log = std::fs::read(&self.log).map(|b| String::from_utf8_lossy(&b).into_owned()).unwrap_or_default();
+                let _ = std::fs::remove_file(&self.log);
+                let departures = std::mem::take(&mut self.departures);
                 std::mem::forget(self);
-                Ok(())
+                let mut report = departures.report(&held.iter().map(|s| s.as_str()).collect(), &log);
+                report.log = log;
+                Ok(report)
             }
             Err(e) => Err((self, e)),
         }
+    }
+
+    /// Whether SUMO still holds a vehicle (on the road or waiting to depart).
+    fn holds(&mut self, id: &str) -> bool {
+        let Ok(c) = CString::new(id) else { return false };
+        let mut known = 0;
+        // SAFETY: a valid C string for the duration of the call; the shim catches every exception.
+        let s = unsafe { ffi::sg_vehicle_known(c.as_ptr(), &mut known) };
+        s == ffi::sg_status::SG_OK && known == 1
+    }
+
+    /// A newline-separated id list the shim returns.
+    fn id_list(&mut self, call: &'static str, f: unsafe extern "C" fn(*mut *const std::os::raw::c_char) -> ffi::sg_status) -> Result<String> {
+        self.ensure_open()?;
+        let mut p = std::ptr::null();
+        // SAFETY: the shim writes a pointer to its own string, valid until its next call.
+        let s = unsafe { f(&mut p) };
+        self.check(call, s)?;
+        Ok(copy_str(p))
+    }
+
+    /// Every vType id SUMO knows now.
+    pub fn vtype_ids(&mut self) -> Result<Vec<String>> {
+        Ok(self.id_list("VehicleType.getIDList", ffi::sg_vtype_ids)?.lines().map(String::from).collect())
     }
 
     fn close_inner(&mut self) -> Result<()> {
@@ -289,6 +356,7 @@ impl Simulation {
         self.ensure_open()?;
         let c = CString::new(name).map_err(|_| SumoError::Call { call: "getOption", message: "NUL in option name".into() })?;
         let mut p = std::ptr::null();
+        // SAFETY: the C string outlives the call and the out-pointer points to a live local; the shim catches every exception.
         let s = unsafe { ffi::sg_option(c.as_ptr(), &mut p) };
         self.check("getOption", s)?;
         Ok(copy_str(p))
@@ -297,13 +365,22 @@ impl Simulation {
     /// Advances SUMO by one of its own steps.
     pub fn step(&mut self) -> Result<()> {
         self.ensure_open()?;
+        // SAFETY: plain call into the shim; it catches every exception.
         let s = unsafe { ffi::sg_step() };
-        self.check("simulationStep", s)
+        self.check("simulationStep", s)?;
+        let (mut loaded, mut departed) = (std::ptr::null(), std::ptr::null());
+        // SAFETY: the shim writes two pointers to its own strings, valid until its next call.
+        let s = unsafe { ffi::sg_departures(&mut loaded, &mut departed) };
+        self.check("getLoadedIDList / getDepartedIDList", s)?;
+        let (loaded, departed) = (copy_str(loaded), copy_str(departed));
+        self.departures.record(loaded.lines(), departed.lines());
+        Ok(())
     }
 
     fn get_f64(&mut self, call: &'static str, f: unsafe extern "C" fn(*mut f64) -> ffi::sg_status) -> Result<f64> {
         self.ensure_open()?;
         let mut v = 0.0;
+        // SAFETY: the shim writes only through the out-pointer, which points to a live local; it catches every exception.
         let s = unsafe { f(&mut v) };
         self.check(call, s)?;
         Ok(v)
@@ -328,6 +405,7 @@ impl Simulation {
     pub fn expected_vehicles(&mut self) -> Result<usize> {
         self.ensure_open()?;
         let mut n = 0;
+        // SAFETY: the shim writes only through the out-pointer, which points to a live local; it catches every exception.
         let s = unsafe { ffi::sg_min_expected(&mut n) };
         self.check("getMinExpectedNumber", s)?;
         Ok(n.max(0) as usize)
@@ -340,6 +418,7 @@ impl Simulation {
         loop {
             let mut n = 0;
             let cap = self.buffer.len() as i32;
+            // SAFETY: the buffer holds as many elements as the capacity passed; the shim writes no more (it reports a larger need instead).
             let s = unsafe { ffi::sg_read_vehicles(self.buffer.as_mut_ptr(), cap, &mut n) };
             if s == ffi::sg_status::SG_BAD_ARGUMENT && n > cap {
                 self.buffer.resize(n as usize + 64, ffi::sg_vehicle_state::default());
@@ -355,6 +434,7 @@ impl Simulation {
     pub fn vehicle_id(&mut self, handle: VehicleHandle) -> Result<String> {
         self.ensure_open()?;
         let mut p = std::ptr::null();
+        // SAFETY: the shim writes only through the out-pointer, which points to a live local; it catches every exception.
         let s = unsafe { ffi::sg_vehicle_id(handle.0, &mut p) };
         self.check("vehicle id", s)?;
         Ok(copy_str(p))
@@ -365,6 +445,7 @@ impl Simulation {
         self.ensure_open()?;
         let c = CString::new(id).map_err(|_| SumoError::UnknownVehicle(id.into()))?;
         let mut h = -1;
+        // SAFETY: the C string outlives the call and the out-pointer points to a live local; the shim catches every exception.
         let s = unsafe { ffi::sg_vehicle_handle(c.as_ptr(), &mut h) };
         match s {
             ffi::sg_status::SG_OK => Ok(VehicleHandle(h)),
@@ -375,6 +456,7 @@ impl Simulation {
 
     fn vehicle_call(&mut self, call: &'static str, handle: VehicleHandle, f: unsafe extern "C" fn(i32) -> ffi::sg_status) -> Result<()> {
         self.ensure_open()?;
+        // SAFETY: the shim writes only through the out-pointer, which points to a live local; it catches every exception.
         let s = unsafe { f(handle.0) };
         self.check(call, s)
     }
@@ -389,9 +471,13 @@ impl Simulation {
         self.vehicle_call("release", handle, ffi::sg_release)
     }
 
-    /// Removes a vehicle from the simulation.
+    /// Removes a vehicle from the simulation (it does not count as dropped by SUMO).
     pub fn remove(&mut self, handle: VehicleHandle) -> Result<()> {
-        self.vehicle_call("remove", handle, ffi::sg_remove)
+        self.vehicle_call("remove", handle, ffi::sg_remove)?;
+        if let Ok(id) = self.vehicle_id(handle) {
+            self.departures.forget(&id);
+        }
+        Ok(())
     }
 
     /// Adds a vehicle with its own length, width and SUMO vClass on `route`,
@@ -407,6 +493,7 @@ impl Simulation {
         let ptrs: Vec<*const std::os::raw::c_char> = edges.iter().map(|e| e.as_ptr()).collect();
         let (lane, pos) = depart.map_or((-1, -1.0), |(l, p)| (l as i32, p));
         let mut h = -1;
+        // SAFETY: the C strings and the pointer array outlive the call, the out-pointer points to a live local; the shim copies what it keeps.
         let s = unsafe { ffi::sg_add_vehicle(cid.as_ptr(), ptrs.as_ptr(), ptrs.len() as i32, shape.0, shape.1, cclass.as_ptr(), lane, pos, speed, &mut h) };
         self.check("add vehicle", s)?;
         Ok(VehicleHandle(h))
@@ -420,6 +507,7 @@ impl Simulation {
             .map(|e| CString::new(e.as_str()).map_err(|_| SumoError::Call { call: "setRoute", message: "an edge id contains a NUL byte".into() }))
             .collect::<Result<_>>()?;
         let ptrs: Vec<*const std::os::raw::c_char> = edges.iter().map(|e| e.as_ptr()).collect();
+        // SAFETY: the C strings and the pointer array outlive the call, the out-pointer points to a live local; the shim copies what it keeps.
         let s = unsafe { ffi::sg_set_route(handle.0, ptrs.as_ptr(), ptrs.len() as i32) };
         self.check("setRoute", s)
     }
@@ -442,6 +530,7 @@ impl Simulation {
         }
         let mut failed = vec![0u8; n];
         let mut n_failed = 0;
+        // SAFETY: every array holds n elements (or the lane-info out-pointers point to live locals); the shim catches every exception.
         let s = unsafe {
             ffi::sg_control(
                 handles.as_ptr(),
@@ -459,6 +548,7 @@ impl Simulation {
             .iter()
             .enumerate()
             .filter(|(_, f)| **f != 0)
+            // SAFETY: an index the shim just reported as failed; it returns its own string.
             .map(|(i, _)| ControlFailure { handle: commands[i].handle, message: copy_str(unsafe { ffi::sg_control_error(i as i32) }) })
             .collect())
     }
@@ -470,6 +560,7 @@ impl Simulation {
         loop {
             let mut n = 0;
             let cap = self.collision_buffer.len() as i32;
+            // SAFETY: the buffer holds as many elements as the capacity passed; the shim writes no more (it reports a larger need instead).
             let s = unsafe { ffi::sg_collisions(self.collision_buffer.as_mut_ptr(), cap, &mut n) };
             if s == ffi::sg_status::SG_BAD_ARGUMENT && n > cap {
                 self.collision_buffer.resize(n as usize + 16, ffi::sg_collision::default());
@@ -484,33 +575,40 @@ impl Simulation {
     /// Every lane of the network (internal junction lanes included), indexed by `LaneIndex`.
     pub fn lanes(&mut self) -> Result<Vec<LaneRecord>> {
         self.ensure_open()?;
+        // SAFETY: plain call into the shim, no arguments.
         let count = unsafe { ffi::sg_lane_count() }.max(0) as usize;
         let mut lanes = Vec::with_capacity(count);
         let mut succ = vec![0i32; 64];
         for i in 0..count as i32 {
             let mut p = std::ptr::null();
+            // SAFETY: the shim writes only through the out-pointer, which points to a live local; it catches every exception.
             let s = unsafe { ffi::sg_lane_id(i, &mut p) };
             self.check("lane id", s)?;
             let id = copy_str(p);
             let (mut edge, mut index, mut internal, mut points) = (0, 0, 0, 0);
             let (mut width, mut length, mut max_speed) = (0.0, 0.0, 0.0);
+            // SAFETY: every array holds n elements (or the lane-info out-pointers point to live locals); the shim catches every exception.
             let s = unsafe {
                 ffi::sg_lane_info(i, &mut edge, &mut index, &mut width, &mut length, &mut max_speed, &mut internal, &mut points)
             };
             self.check("lane info", s)?;
             let mut xy = vec![0.0; 2 * points.max(0) as usize];
+            // SAFETY: the buffer holds as many elements as the capacity passed; the shim writes no more (it reports a larger need instead).
             let s = unsafe { ffi::sg_lane_shape(i, xy.as_mut_ptr(), points) };
             self.check("lane shape", s)?;
             let mut n = 0;
+            // SAFETY: the buffer holds as many elements as the capacity passed; the shim writes no more (it reports a larger need instead).
             let s = unsafe { ffi::sg_lane_successors(i, succ.as_mut_ptr(), succ.len() as i32, &mut n) };
             if s == ffi::sg_status::SG_BAD_ARGUMENT && n as usize > succ.len() {
                 succ.resize(n as usize, 0);
+                // SAFETY: the buffer holds as many elements as the capacity passed; the shim writes no more (it reports a larger need instead).
                 let s = unsafe { ffi::sg_lane_successors(i, succ.as_mut_ptr(), succ.len() as i32, &mut n) };
                 self.check("lane successors", s)?;
             } else {
                 self.check("lane successors", s)?;
             }
             let mut ep = std::ptr::null();
+            // SAFETY: the shim writes only through the out-pointer, which points to a live local; it catches every exception.
             let s = unsafe { ffi::sg_edge_id(edge, &mut ep) };
             self.check("edge id", s)?;
             lanes.push(LaneRecord {
@@ -533,6 +631,7 @@ impl Simulation {
         self.ensure_open()?;
         let c = CString::new(id).map_err(|_| SumoError::UnknownLane(id.into()))?;
         let mut i = -1;
+        // SAFETY: the C string outlives the call and the out-pointer points to a live local; the shim catches every exception.
         match unsafe { ffi::sg_lane_index_of(c.as_ptr(), &mut i) } {
             ffi::sg_status::SG_OK => Ok(i as usize),
             _ => Err(SumoError::UnknownLane(id.into())),
@@ -557,9 +656,54 @@ impl Simulation {
     ) -> Result<String> {
         self.ensure_open()?;
         let mut p = std::ptr::null();
+        // SAFETY: the shim writes only through the out-pointer, which points to a live local; it catches every exception.
         let s = unsafe { f(i as i32, &mut p) };
         self.check(call, s)?;
         Ok(copy_str(p))
+    }
+}
+
+/// Refuses, with a message that says what to pass, what is not a SUMO
+/// config: a folder, a missing file, or another SUMO file (a network, routes).
+fn check_config_file(path: &Path) -> Result<()> {
+    if path.is_dir() {
+        return Err(SumoError::NotAConfig { path: path.into(), message: "it is a folder; pass the .sumocfg file in it".into() });
+    }
+    if !path.is_file() {
+        return Err(SumoError::ConfigMissing(path.into()));
+    }
+    let mut head = vec![0u8; 4096];
+    let n = std::fs::File::open(path).and_then(|mut f| std::io::Read::read(&mut f, &mut head)).unwrap_or(0);
+    let text = String::from_utf8_lossy(&head[..n]);
+    let what = match root_element(&text).as_deref() {
+        Some("net") => "it is a SUMO network (.net.xml)",
+        Some("routes") => "it is a SUMO route file (.rou.xml)",
+        Some("additional") => "it is a SUMO additional file (.add.xml)",
+        _ => return Ok(()),
+    };
+    Err(SumoError::NotAConfig {
+        path: path.into(),
+        message: format!(
+            "{what}. Pass the .sumocfg that names the network and its route files, or write one: \
+             <configuration><input><net-file value=\"NET.net.xml\"/><route-files value=\"ROUTES.rou.xml\"/></input></configuration>"
+        ),
+    })
+}
+
+/// The name of the first element of an XML text (after the declaration and comments).
+fn root_element(text: &str) -> Option<String> {
+    let mut rest = text;
+    loop {
+        let start = rest.find('<')?;
+        rest = &rest[start..];
+        if let Some(after) = rest.strip_prefix("<!--") {
+            rest = &after[after.find("-->")? + 3..];
+        } else if rest.starts_with("<?") || rest.starts_with("<!") {
+            rest = &rest[rest.find('>')? + 1..];
+        } else {
+            let name: String = rest[1..].chars().take_while(|c| c.is_alphanumeric() || *c == '_' || *c == '-' || *c == ':').collect();
+            return Some(name);
+        }
     }
 }
 
@@ -567,6 +711,21 @@ impl Drop for Simulation {
     fn drop(&mut self) {
         let _ = self.close_inner();
         LIVE.store(false, Ordering::SeqCst);
+        let _ = std::fs::remove_file(&self.log);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::root_element;
+
+    #[test]
+    fn the_root_element_tells_a_network_from_a_config() {
+        let net = "<?xml version=\"1.0\"?>\n<!-- generated on ... <net> -->\n<net version=\"1.9\">";
+        assert_eq!(root_element(net).as_deref(), Some("net"));
+        assert_eq!(root_element("<configuration>").as_deref(), Some("configuration"));
+        assert_eq!(root_element("<!DOCTYPE x><sumoConfiguration/>").as_deref(), Some("sumoConfiguration"));
+        assert_eq!(root_element("no xml here"), None);
     }
 }
 

@@ -1,6 +1,7 @@
 //! Runs a call with the process's stderr (fd 2) redirected to a temporary
-//! file, then puts stderr back and replays what was written, so nothing SUMO
-//! printed is lost and the caller also gets it as text.
+//! file, then puts stderr back and returns what was written: SUMO prints why a
+//! load failed there, and the caller puts it into its error (what SUMO says
+//! while a load succeeds is in the simulation's log as well).
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::os::fd::AsRawFd;
 
@@ -14,21 +15,20 @@ pub fn run<T>(f: impl FnOnce() -> T) -> (T, String) {
         return (f(), String::new());
     }
     let _ = std::io::stderr().flush();
+    // SAFETY: both descriptors are open and owned here (see above).
     unsafe { libc::dup2(file.as_raw_fd(), 2) };
     let out = f();
     let _ = std::io::stderr().flush();
+    // SAFETY: `saved` is the descriptor dup'ed above; restoring it and closing the copy.
     unsafe {
         libc::dup2(saved, 2);
         libc::close(saved);
     }
-    let mut text = String::new();
+    let mut bytes = Vec::new();
     if file.seek(SeekFrom::Start(0)).is_ok() {
-        let _ = file.read_to_string(&mut text);
+        let _ = file.read_to_end(&mut bytes);
     }
-    if !text.is_empty() {
-        let _ = std::io::stderr().write_all(text.as_bytes());
-    }
-    (out, text)
+    (out, String::from_utf8_lossy(&bytes).into_owned())
 }
 
 fn tempfile() -> std::io::Result<std::fs::File> {
