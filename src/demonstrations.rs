@@ -8,7 +8,7 @@
 //! feature layout version and names, the action names, the vehicle ids the
 //! index refers to, the record count and the source store.
 use std::fs::File;
-use std::io::{BufReader, BufWriter, Read, Write};
+use std::io::{BufReader, Read, Write};
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -17,6 +17,7 @@ use crate::env::{EnvConfig, EnvError, Environment, Placement, Selection};
 use crate::features::{FEATURE_COUNT, FEATURE_LAYOUT_VERSION, FEATURE_NAMES};
 use crate::ngsim::expert::StoreReader;
 use crate::ngsim::NgsimError;
+use crate::output::AtomicFile;
 use crate::scenario::placement;
 
 /// A vehicle needs this many earlier frames before its features are complete
@@ -62,11 +63,12 @@ pub struct DemoRecord {
     pub action: [f32; 2],
 }
 
-/// Writes a dataset: records one by one, the metadata at the end.
+/// Writes a dataset: records one by one, the metadata at the end. Both files
+/// appear when `finish` is called (see `output`).
 pub struct DemoWriter {
     bin: PathBuf,
     json: PathBuf,
-    out: BufWriter<File>,
+    out: AtomicFile,
     pub meta: DemoMetadata,
     index_of: std::collections::HashMap<String, u32>,
 }
@@ -75,10 +77,10 @@ impl DemoWriter {
     /// `out` without extension: writes `<out>.bin` and `<out>.json`.
     pub fn create(out: &Path, source: &Path) -> Result<DemoWriter, DemoError> {
         let bin = out.with_extension("bin");
-        let file = File::create(&bin).map_err(io(&bin))?;
+        let file = AtomicFile::create(&bin).map_err(io(&bin))?;
         Ok(DemoWriter {
             json: out.with_extension("json"),
-            out: BufWriter::new(file),
+            out: file,
             bin,
             meta: DemoMetadata {
                 format: "sumo-gail demonstrations v1".into(),
@@ -96,8 +98,13 @@ impl DemoWriter {
         })
     }
 
-    /// Appends one sample of vehicle `vehicle` (a SUMO id).
+    /// Appends one sample of vehicle `vehicle` (a SUMO id). A value that is
+    /// not finite is refused, naming the vehicle, the time and the feature.
     pub fn push(&mut self, vehicle: &str, time: f32, features: [f32; FEATURE_COUNT], action: [f32; 2]) -> Result<(), DemoError> {
+        let names = FEATURE_NAMES.iter().copied().chain(["accel", "turn_rate"]);
+        if let Some((name, v)) = names.zip(features.iter().chain(&action)).find(|(_, v)| !v.is_finite()) {
+            return Err(DemoError::Io { file: self.bin.clone(), message: format!("vehicle '{vehicle}' at t = {time:.1} s: {name} is {v}; refusing to write it") });
+        }
         let next = self.index_of.len() as u32;
         let index = *self.index_of.entry(vehicle.to_string()).or_insert_with(|| {
             self.meta.vehicles.push(vehicle.to_string());
@@ -108,9 +115,10 @@ impl DemoWriter {
         Ok(())
     }
 
-    pub fn finish(mut self) -> Result<DemoMetadata, DemoError> {
-        self.out.flush().map_err(io(&self.bin))?;
-        std::fs::write(&self.json, serde_json::to_string_pretty(&self.meta).expect("metadata serialises") + "\n").map_err(io(&self.json))?;
+    pub fn finish(self) -> Result<DemoMetadata, DemoError> {
+        self.out.commit().map_err(io(&self.bin))?;
+        let json = serde_json::to_string_pretty(&self.meta).expect("metadata serialises") + "\n";
+        crate::output::write(&self.json, json.as_bytes()).map_err(io(&self.json))?;
         Ok(self.meta)
     }
 }
@@ -189,12 +197,16 @@ pub fn open(path: &Path) -> Result<(DemoMetadata, impl Iterator<Item = Result<De
             return Some(Err(DemoError::Io { file: bin.clone(), message: format!("record {read}: {e}") }));
         }
         let f32_at = |i: usize| f32::from_le_bytes(buf[i..i + 4].try_into().expect("4 bytes"));
-        Some(Ok(DemoRecord {
+        let r = DemoRecord {
             vehicle: u32::from_le_bytes(buf[0..4].try_into().expect("4 bytes")),
             time: f32_at(4),
             features: std::array::from_fn(|k| f32_at(8 + 4 * k)),
             action: [f32_at(8 + 4 * FEATURE_COUNT), f32_at(12 + 4 * FEATURE_COUNT)],
-        }))
+        };
+        if r.features.iter().chain(&r.action).chain([&r.time]).any(|v| !v.is_finite()) {
+            return Some(Err(DemoError::Io { file: bin.clone(), message: format!("record {read} holds a value that is not finite: the file is damaged") }));
+        }
+        Some(Ok(r))
     });
     Ok((meta, records))
 }

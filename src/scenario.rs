@@ -20,7 +20,8 @@ use crate::ngsim::demand::vclass;
 use crate::ngsim::expert::{ExpertRow, StoreReader};
 use crate::ngsim::NgsimError;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Background {
     Replay,
     Reactive,

@@ -44,7 +44,8 @@ pub fn run(args: ConvertArgs) -> Result<()> {
         let counts = write_demand(&args.out, &name, &net, &in_period, &road)?;
         written.push((label, counts, rows));
     }
-    std::fs::write(args.out.join("summary.json"), serde_json::to_string_pretty(&summary)? + "\n")?;
+    let summary_path = args.out.join("summary.json");
+    sumo_gail::output::write(&summary_path, (serde_json::to_string_pretty(&summary)? + "\n").as_bytes()).with_context(|| format!("writing {}", summary_path.display()))?;
     print_summary(&summary, started.elapsed().as_secs_f64());
     for (label, c, rows) in written {
         println!(
@@ -81,5 +82,12 @@ fn print_summary(s: &Summary, seconds: f64) {
         "  repairs: duplicated frames {}, missing positions {}, jumps {}, tracks split at long gaps {}, tracks without any position {}; missing Lane_ID {}, missing v_Vel {}",
         s.duplicated_frames, s.missing_positions, s.jumps_repaired, s.tracks_split, s.tracks_without_positions, s.missing_lane_ids, s.missing_speeds
     );
+    println!(
+        "  values out of range: positions not finite {}, implausible v_Vel {}, implausible sizes {} (the vehicle's median used), sizes off the median {}, Global_Time off the frame clock {}",
+        s.positions_not_finite, s.speeds_implausible, s.sizes_implausible, s.size_disagreements, s.times_inconsistent
+    );
     println!("  lane agreement with NGSIM's Lane_ID: {:.2} % of {} samples", 100.0 * s.lane_agreement(), s.lane_compared);
+    for note in &s.notes {
+        println!("  note: {note}");
+    }
 }

@@ -45,8 +45,28 @@ pub struct GenerateArgs {
     /// Demand multiplier (1.0: about 7,500 veh/h on the mainline, 900 on the on-ramp).
     #[arg(long, default_value_t = 1.0)]
     pub demand: f64,
+    /// Any whole number from 0 to 18446744073709551615.
     #[arg(long, default_value_t = 7)]
     pub seed: u64,
+}
+
+impl GenerateArgs {
+    /// Every number finite and in its range (an infinite duration would never end).
+    fn validate(&self) -> Result<()> {
+        let checks = [
+            ("--duration", self.duration, self.duration > 0.0 && self.duration <= 2700.0, "above 0 and at most 2700 (the three periods)"),
+            ("--warmup", self.warmup, self.warmup >= 0.0 && self.warmup <= 3600.0, "from 0 to 3600"),
+            ("--noise-ft", self.noise_ft, self.noise_ft >= 0.0 && self.noise_ft <= 100.0, "from 0 to 100"),
+            ("--spike-rate", self.spike_rate, (0.0..=1.0).contains(&self.spike_rate), "from 0 to 1"),
+            ("--demand", self.demand, self.demand > 0.0 && self.demand <= 10.0, "above 0 and at most 10"),
+        ];
+        for (flag, value, ok, range) in checks {
+            if !(value.is_finite() && ok) {
+                anyhow::bail!("{flag} {value}: must be {range}");
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Vehicle types: four kinds of car driver plus trucks and motorcycles, each
@@ -140,7 +160,8 @@ struct Pending {
 }
 
 pub fn generate(args: GenerateArgs) -> Result<()> {
-    std::fs::create_dir_all(&args.out)?;
+    args.validate()?;
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let cfg = write_scenario(&args.out, &args)?;
     let cad = read_centerlines(&args.network.join("geometry/centerlines101.txt"))?;
     let line = |name: &str| -> Result<Polyline> {
@@ -162,7 +183,7 @@ pub fn generate(args: GenerateArgs) -> Result<()> {
     let mut numbers: HashMap<i32, u32> = HashMap::new();
     let mut pending: BTreeMap<u32, Pending> = BTreeMap::new();
     let mut finished: Vec<Vec<NgsimRow>> = Vec::new();
-    let mut truth = std::io::BufWriter::new(std::fs::File::create(args.out.join("truth.csv"))?);
+    let mut truth = sumo_gail::output::AtomicFile::create(&args.out.join("truth.csv"))?;
     writeln!(truth, "vehicle,global_time,x,y,heading,speed,lane")?;
     let mut last_lane: HashMap<u32, u8> = HashMap::new();
     let steps = (args.duration / 0.1).round() as usize;
@@ -258,38 +279,47 @@ pub fn generate(args: GenerateArgs) -> Result<()> {
         }
     }
     finished.extend(pending.into_values().map(|p| p.rows));
-    truth.flush()?;
+    truth.commit()?;
     drop(env);
 
-    // Both layouts: one raw file per period (its vehicles by entry time), one CSV export of everything.
-    let mut raw: Vec<NgsimWriter> = PERIODS
-        .iter()
-        .map(|(label, _)| NgsimWriter::create(&args.out.join(format!("trajectories-{label}.txt")), Layout::Raw))
-        .collect::<Result<_, _>>()?;
-    let mut csv = NgsimWriter::create(&args.out.join("US101_generated.csv"), Layout::Csv)?;
+    // Both layouts: one raw file per period that has data (its vehicles by
+    // entry time), one CSV export of everything.
     finished.sort_by_key(|rows| rows[0].vehicle_id);
+    let period_of = |rows: &[NgsimRow]| sumo_gail::ngsim::us101::period_of(rows[0].global_time).unwrap_or(0);
+    let mut raw: Vec<Option<NgsimWriter>> = (0..PERIODS.len()).map(|_| None).collect();
+    for p in finished.iter().map(|rows| period_of(rows)) {
+        if raw[p].is_none() {
+            raw[p] = Some(NgsimWriter::create(&args.out.join(format!("trajectories-{}.txt", PERIODS[p].0)), Layout::Raw)?);
+        }
+    }
+    let mut csv = NgsimWriter::create(&args.out.join("US101_generated.csv"), Layout::Csv)?;
     let mut rows_written = 0usize;
     for mut rows in finished {
         let total = rows.len() as u32;
-        let period = sumo_gail::ngsim::us101::period_of(rows[0].global_time).unwrap_or(0);
+        let writer = raw[period_of(&rows)].as_mut().expect("a writer for every period with data");
         for r in &mut rows {
             r.total_frames = total;
-            raw[period].write(r)?;
+            writer.write(r)?;
             csv.write(r)?;
             rows_written += 1;
         }
     }
-    for w in raw {
-        w.finish()?;
+    let mut periods = Vec::new();
+    for (p, w) in raw.into_iter().enumerate() {
+        if let Some(w) = w {
+            w.finish()?;
+            periods.push(format!("trajectories-{}.txt", PERIODS[p].0));
+        }
     }
     csv.finish()?;
     println!(
-        "generated {:.0} s of NGSIM-format data (not real NGSIM): {} vehicles, {} rows per layout, up to {} vehicles at once -> {}",
+        "generated {:.0} s of NGSIM-format data (not real NGSIM): {} vehicles, {} rows per layout, up to {} vehicles at once -> {} ({} and US101_generated.csv)",
         args.duration,
         numbers.len(),
         rows_written,
         max_present,
-        args.out.display()
+        args.out.display(),
+        periods.join(", ")
     );
     Ok(())
 }

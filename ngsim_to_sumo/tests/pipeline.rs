@@ -84,11 +84,18 @@ fn generated_data_round_trips_to_sumos_ground_truth() {
     c.quiet_sumo = true;
     let (mut env, _) = sumo_gail::env::Environment::open(c).unwrap();
     let mut most = 0;
-    for _ in 0..300 {
+    // the demand departs within the 120 s generated: give it 60 s more to enter
+    for _ in 0..1800 {
         env.step(&[]).unwrap();
         most = most.max(env.scene().len());
     }
     assert!(most > 50, "SUMO inserts the converted demand: {most} vehicles at most");
+    // every vehicle of the .rou.xml entered SUMO: none ignored, none dropped
+    let vehicles = rou.matches("<vehicle ").count();
+    let report = env.close().unwrap();
+    assert_eq!(report.vehicles_dropped, 0, "{:?}", report.dropped);
+    assert_eq!(report.vehicles_loaded, vehicles, "{report:?}");
+    assert_eq!(report.vehicles_departed, vehicles, "{report:?}");
 }
 
 #[test]
@@ -266,4 +273,107 @@ fn scenarios_prime_on_the_log_then_control_with_either_background() {
     }
     assert!(background > 10, "SUMO drives the background: {background}");
     assert!(drifted > 0, "SUMO's drivers do not follow the log exactly");
+}
+
+/// A raw NGSIM row of vehicle `id` at `frame` along mainline lane 3, with the
+/// given v_length, Global_X and Global_Y texts.
+fn lane3_row(id: u32, frame: u32, length: &str, position: Option<(&str, &str)>) -> String {
+    let k = frame as f64 + 10.0 * id as f64;
+    let (x, y) = (6451300.0 + 3.0 * k * 0.75, 1873100.0 - 3.0 * k * 0.66);
+    let (xs, ys) = position.map_or((format!("{x:.3}"), format!("{y:.3}")), |(a, b)| (a.to_string(), b.to_string()));
+    format!("{id} {frame} 30 {} 10.0 100.0 {xs} {ys} {length} 6.0 2 30.0 0.0 3 0 0 0.0 0.0\n", 1_118_847_000_000i64 + frame as i64 * 100)
+}
+
+fn convert_text(dir: &Path, name: &str, text: &[u8]) -> Output {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    tool(&["convert", path.to_str().unwrap(), "--out", dir.join(format!("{name}.out")).to_str().unwrap()])
+}
+
+fn summary_of(dir: &Path, name: &str) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join(format!("{name}.out/summary.json"))).unwrap()).unwrap()
+}
+
+#[test]
+fn impossible_sizes_are_repaired_from_the_vehicles_other_rows_or_refused_naming_line_and_column() {
+    let dir = scratch("impossible_sizes");
+    for bad in ["-15.1", "0", "-nan", "inf", "1e308"] {
+        let text: String = (1..=30).map(|f| lane3_row(1, f, if f == 1 { bad } else { "15.0" }, None)).collect();
+        let name = format!("size_{bad}.txt");
+        ok(&convert_text(&dir, &name, text.as_bytes()));
+        let s = summary_of(&dir, &name);
+        assert_eq!(s["sizes_implausible"], 1, "{bad}: {s}");
+        let rou = std::fs::read_to_string(dir.join(format!("{name}.out/us101-0750am-0805am.rou.xml"))).unwrap();
+        assert!(rou.contains("length=\"4.57\""), "{bad}: the median of the plausible rows (15 ft): {rou}");
+    }
+    // no plausible length in any row: an error that names where
+    let text: String = (1..=30).map(|f| lane3_row(1, f, "-15.1", None)).collect();
+    let out = convert_text(&dir, "no_size.txt", text.as_bytes());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("no_size.txt, line 1") && err.contains("column 9 (v_length)"), "{err}");
+    // a size that changes along the track: the median, and every disagreeing row counted
+    let text: String = (1..=30).map(|f| lane3_row(1, f, if f % 10 == 0 { "25.0" } else { "15.0" }, None)).collect();
+    ok(&convert_text(&dir, "changing.txt", text.as_bytes()));
+    assert_eq!(summary_of(&dir, "changing.txt")["size_disagreements"], 3);
+}
+
+#[test]
+fn positions_and_times_out_of_range_never_reach_the_outputs() {
+    let dir = scratch("impossible_positions");
+    let text: String = (1..=30)
+        .map(|f| match f {
+            7 => lane3_row(1, f, "15.0", Some(("-nan", "1873000.0"))),
+            8 => lane3_row(1, f, "15.0", Some(("inf", "-inf"))),
+            // a Global_Time that disagrees with its frame
+            1 => lane3_row(1, f, "15.0", None).replacen("1118847000100", "1118847000900", 1),
+            _ => lane3_row(1, f, "15.0", None),
+        })
+        .collect();
+    ok(&convert_text(&dir, "positions.txt", text.as_bytes()));
+    let s = summary_of(&dir, "positions.txt");
+    assert_eq!(s["positions_not_finite"], 2, "{s}");
+    assert_eq!(s["times_inconsistent"], 1, "{s}");
+    for file in ["expert-0750am-0805am.csv", "us101-0750am-0805am.rou.xml"] {
+        let t = std::fs::read_to_string(dir.join("positions.txt.out").join(file)).unwrap().to_ascii_lowercase();
+        assert!(!t.contains("nan") && !t.contains("inf"), "{file} holds a non-finite value");
+    }
+    let store = read_csv(&dir.join("positions.txt.out/expert-0750am-0805am.csv"));
+    assert_eq!(store[0]["time"], "0.1", "the frame clock, not the first row's wrong time");
+}
+
+#[test]
+fn files_that_are_not_plain_ngsim_text_say_so_with_a_line_number() {
+    let dir = scratch("not_text");
+    let good: String = (1..=30).map(|f| lane3_row(1, f, "15.0", None)).collect();
+    let mut latin1 = good.clone().into_bytes();
+    let third_line = latin1.iter().enumerate().filter(|(_, b)| **b == b'\n').nth(1).unwrap().0 + 1;
+    latin1.insert(third_line + 3, 0xe9);
+    let out = convert_text(&dir, "latin1.txt", &latin1);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("latin1.txt, line 3") && err.contains("not UTF-8"), "{err}");
+
+    let mut bom = "\u{feff}".as_bytes().to_vec();
+    bom.extend(good.as_bytes());
+    let text = ok(&convert_text(&dir, "bom.txt", &bom));
+    assert!(text.contains("byte-order mark"), "noted: {text}");
+    assert_eq!(summary_of(&dir, "bom.txt")["rows_kept"], 30);
+
+    let semicolons = good.replace(' ', ";");
+    let out = convert_text(&dir, "semicolons.txt", semicolons.as_bytes());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("semicolons.txt, line 1") && err.contains("';'"), "{err}");
+}
+
+#[test]
+fn a_short_generation_writes_only_the_periods_it_has_and_converts() {
+    let gen = scratch("short_gen");
+    let text = ok(&tool(&["generate", "--out", gen.to_str().unwrap(), "--duration", "60", "--warmup", "30", "--seed", "2"]));
+    assert!(gen.join("trajectories-0750am-0805am.txt").is_file(), "{text}");
+    assert!(!gen.join("trajectories-0805am-0820am.txt").exists() && !gen.join("trajectories-0820am-0835am.txt").exists(), "no empty period files: {text}");
+    let files: Vec<String> = std::fs::read_dir(&gen).unwrap().filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("trajectories-")).map(|p| p.display().to_string()).collect();
+    let conv = gen.join("out");
+    let mut args = vec!["convert".to_string()];
+    args.extend(files);
+    args.extend(["--out".to_string(), conv.display().to_string()]);
+    ok(&tool(&args.iter().map(String::as_str).collect::<Vec<_>>()));
 }

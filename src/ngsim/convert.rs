@@ -7,7 +7,16 @@
 //! * a row without Global_X / Global_Y, a missing frame, or a position jump (a
 //!   sample more than `JUMP` off the midpoint of its neighbours): a hole, filled
 //!   by linear interpolation when it is at most `MAX_GAP_FRAMES` long;
-//! * a longer hole splits the vehicle's track in two (the second gets `#2`, ...).
+//! * a longer hole splits the vehicle's track in two (the second gets `#2`, ...);
+//! * a position that is not a finite number is a missing position;
+//! * a vehicle's length and width are the medians of its rows' plausible
+//!   values (`LENGTH_FT`, `WIDTH_FT`): a row without a plausible one, or one
+//!   that disagrees with the median, is counted; a vehicle without a single
+//!   plausible size is an error naming the file, line and column;
+//! * a row whose Global_Time disagrees with its Frame_ID (frames are 100 ms
+//!   apart) is counted, and its time follows the vehicle's frame clock;
+//! * a v_Vel that is not finite or not plausible is counted as missing (the
+//!   speed comes from the positions anyway).
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -27,6 +36,13 @@ pub const FRAME_DT: f64 = 0.1;
 pub const MAX_GAP_FRAMES: u32 = 10;
 /// A sample this far (m) from the midpoint of its neighbours is a measurement jump.
 pub const JUMP: f64 = 3.0;
+/// Plausible vehicle lengths and widths, feet (a motorcycle to the longest truck).
+pub const LENGTH_FT: (f64, f64) = (3.0, 120.0);
+pub const WIDTH_FT: (f64, f64) = (1.5, 15.0);
+/// A size further than this from the vehicle's median counts as a disagreement, feet.
+const SIZE_TOLERANCE_FT: f64 = 0.5;
+/// Plausible speeds, ft/s (0 to about 200 km/h).
+const SPEED_FT: (f64, f64) = (0.0, 180.0);
 
 /// One smoothed sample of an expert track, SI units, network frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -96,6 +112,18 @@ pub struct Summary {
     pub missing_positions: usize,
     pub missing_lane_ids: usize,
     pub missing_speeds: usize,
+    /// Global_X / Global_Y values that were not finite numbers (treated as missing).
+    pub positions_not_finite: usize,
+    /// v_Vel values that were not finite or not plausible (treated as missing).
+    pub speeds_implausible: usize,
+    /// Rows whose v_length / v_Width was not a plausible size (the vehicle's median is used).
+    pub sizes_implausible: usize,
+    /// Rows whose plausible size differs from their vehicle's median by more than 0.5 ft.
+    pub size_disagreements: usize,
+    /// Rows whose Global_Time is not their Frame_ID's time (the frame's is used).
+    pub times_inconsistent: usize,
+    /// What the readers noticed in the files themselves (a byte-order mark).
+    pub notes: Vec<String>,
     pub jumps_repaired: usize,
     /// Samples filled in by interpolation (holes, missing positions, jumps).
     pub samples_interpolated: usize,
@@ -132,13 +160,38 @@ struct RawSample {
     global_time: i64,
     position_ft: Option<(f64, f64)>,
     lane: Option<u8>,
+    /// The row's size where plausible.
+    length_ft: Option<f64>,
+    width_ft: Option<f64>,
+}
+
+/// Where a vehicle's first row is, for errors about the vehicle.
+#[derive(Debug, Clone)]
+struct Origin {
+    file: PathBuf,
+    line: usize,
+    length_column: Option<usize>,
+    width_column: Option<usize>,
 }
 
 struct RawVehicle {
     class: u8,
-    length_ft: f64,
-    width_ft: f64,
+    origin: Origin,
     samples: Vec<RawSample>,
+}
+
+fn plausible(v: f64, (lo, hi): (f64, f64)) -> Option<f64> {
+    (v.is_finite() && v >= lo && v <= hi).then_some(v)
+}
+
+/// The median of the values (None when there are none).
+fn median(mut values: Vec<f64>) -> Option<f64> {
+    if values.is_empty() {
+        return None;
+    }
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    Some(if n % 2 == 1 { values[n / 2] } else { 0.5 * (values[n / 2 - 1] + values[n / 2]) })
 }
 
 /// Reads NGSIM files (either layout, any mix) and builds the expert tracks.
@@ -148,8 +201,11 @@ pub fn convert(files: &[PathBuf], road: &RoadNetwork) -> Result<(Vec<ExpertTrack
     let mut locations: BTreeMap<String, usize> = BTreeMap::new();
     for path in files {
         let before = summary.rows_kept;
-        for item in NgsimReader::open(path)? {
-            let (_, row) = item?;
+        let mut reader = NgsimReader::open(path)?;
+        summary.notes.append(&mut reader.notes);
+        let (length_column, width_column) = (reader.column(8), reader.column(9));
+        while let Some(item) = reader.next() {
+            let (line, mut row) = item?;
             summary.rows_read += 1;
             if let Some(loc) = &row.location {
                 *locations.entry(loc.clone()).or_default() += 1;
@@ -158,7 +214,11 @@ pub fn convert(files: &[PathBuf], road: &RoadNetwork) -> Result<(Vec<ExpertTrack
                     continue;
                 }
             }
-            let position = row.global_x.zip(row.global_y);
+            let finite = |v: Option<f64>| v.filter(|v| v.is_finite());
+            if row.global_x.zip(row.global_y).is_some() && finite(row.global_x).zip(finite(row.global_y)).is_none() {
+                summary.positions_not_finite += 1;
+            }
+            let position = finite(row.global_x).zip(finite(row.global_y));
             if let Some((x, y)) = position {
                 if !in_area(x, y) {
                     summary.rows_outside_area += 1;
@@ -170,14 +230,19 @@ pub fn convert(files: &[PathBuf], road: &RoadNetwork) -> Result<(Vec<ExpertTrack
                 continue;
             };
             summary.rows_kept += 1;
+            if row.velocity.is_some_and(|v| plausible(v, SPEED_FT).is_none()) {
+                summary.speeds_implausible += 1;
+                row.velocity = None;
+            }
             count_missing(&mut summary, &row);
+            let (length_ft, width_ft) = (plausible(row.length, LENGTH_FT), plausible(row.width, WIDTH_FT));
+            summary.sizes_implausible += (length_ft.is_none() || width_ft.is_none()) as usize;
             let v = vehicles.entry((period, row.vehicle_id)).or_insert_with(|| RawVehicle {
                 class: row.class,
-                length_ft: row.length,
-                width_ft: row.width,
+                origin: Origin { file: path.clone(), line, length_column, width_column },
                 samples: Vec::new(),
             });
-            v.samples.push(RawSample { frame: row.frame, global_time: row.global_time, position_ft: position, lane: row.lane });
+            v.samples.push(RawSample { frame: row.frame, global_time: row.global_time, position_ft: position, lane: row.lane, length_ft, width_ft });
         }
         if summary.rows_kept == before {
             let found: Vec<String> = locations.iter().map(|(l, n)| format!("{l} ({n} rows)")).collect();
@@ -195,9 +260,11 @@ pub fn convert(files: &[PathBuf], road: &RoadNetwork) -> Result<(Vec<ExpertTrack
     summary.vehicles_read = vehicles.len();
 
     let results: Vec<(Vec<ExpertTrack>, Counts)> =
-        vehicles.into_par_iter().map(|((period, id), raw)| build_tracks(period, id, raw, road)).collect();
+        vehicles.into_par_iter().map(|((period, id), raw)| build_tracks(period, id, raw, road)).collect::<Result<_, _>>()?;
     let mut tracks = Vec::new();
     for (t, c) in results {
+        summary.size_disagreements += c.size_disagreements;
+        summary.times_inconsistent += c.times_inconsistent;
         summary.tracks_without_positions += c.without_positions;
         summary.duplicated_frames += c.duplicated;
         summary.jumps_repaired += c.jumps;
@@ -228,6 +295,8 @@ fn count_missing(summary: &mut Summary, row: &NgsimRow) {
 
 #[derive(Default)]
 struct Counts {
+    size_disagreements: usize,
+    times_inconsistent: usize,
     without_positions: usize,
     duplicated: usize,
     jumps: usize,
@@ -238,13 +307,50 @@ struct Counts {
     lane_agreed: usize,
 }
 
+/// A vehicle's length and width: the medians of its plausible values, and
+/// how many rows disagree with them.
+fn vehicle_size(vehicle_id: u32, raw: &RawVehicle) -> Result<(f64, f64, usize), NgsimError> {
+    let pick = |get: fn(&RawSample) -> Option<f64>, column: Option<usize>, what: &str, range: (f64, f64)| {
+        median(raw.samples.iter().filter_map(get).collect()).ok_or_else(|| NgsimError::Malformed {
+            file: raw.origin.file.clone(),
+            line: raw.origin.line,
+            message: format!(
+                "column {} ({what}): Vehicle_ID {vehicle_id} has no plausible {what} in any row ({} to {} ft)",
+                column.map_or("?".into(), |c| c.to_string()),
+                range.0,
+                range.1
+            ),
+        })
+    };
+    let length = pick(|s| s.length_ft, raw.origin.length_column, "v_length", LENGTH_FT)?;
+    let width = pick(|s| s.width_ft, raw.origin.width_column, "v_Width", WIDTH_FT)?;
+    let off = |v: Option<f64>, m: f64| v.is_some_and(|v| (v - m).abs() > SIZE_TOLERANCE_FT);
+    let disagreements = raw.samples.iter().filter(|s| off(s.length_ft, length) || off(s.width_ft, width)).count();
+    Ok((length, width, disagreements))
+}
+
+/// A vehicle's frame clock: Global_Time minus 100 ms per frame, the median
+/// over its rows (a wrong first row must not shift the whole track), and how
+/// many rows disagree with it.
+fn frame_clock(samples: &[RawSample]) -> (i64, usize) {
+    let offsets: Vec<i64> = samples.iter().map(|s| s.global_time - s.frame as i64 * 100).collect();
+    let mut sorted = offsets.clone();
+    sorted.sort_unstable();
+    let clock = sorted[sorted.len() / 2];
+    (clock, offsets.iter().filter(|&&o| (o - clock).abs() > 50).count())
+}
+
 /// One vehicle's rows -> its tracks (usually one).
-fn build_tracks(period: usize, vehicle_id: u32, mut raw: RawVehicle, road: &RoadNetwork) -> (Vec<ExpertTrack>, Counts) {
+fn build_tracks(period: usize, vehicle_id: u32, mut raw: RawVehicle, road: &RoadNetwork) -> Result<(Vec<ExpertTrack>, Counts), NgsimError> {
     let mut c = Counts::default();
+    let (length_ft, width_ft, disagreements) = vehicle_size(vehicle_id, &raw)?;
+    c.size_disagreements = disagreements;
     raw.samples.sort_by_key(|s| s.frame);
     let before = raw.samples.len();
     raw.samples.dedup_by_key(|s| s.frame);
     c.duplicated = before - raw.samples.len();
+    let (clock, inconsistent) = frame_clock(&raw.samples);
+    c.times_inconsistent = inconsistent;
 
     // Positions in metres; None where missing.
     let mut frames: Vec<u32> = Vec::new();
@@ -273,11 +379,10 @@ fn build_tracks(period: usize, vehicle_id: u32, mut raw: RawVehicle, road: &Road
     }
     parts.push((part_start, frames.len()));
 
-    // Time of a frame, from the first row's Global_Time (frames are 100 ms apart).
-    let (frame0, time0) = (raw.samples[0].frame, raw.samples[0].global_time);
-    let seconds = |frame: u32| ((time0 - PERIODS[period].1) as f64 + (frame as f64 - frame0 as f64) * 1000.0 * FRAME_DT) / 1000.0;
-    let length = raw.length_ft * FOOT;
-    let width = raw.width_ft * FOOT;
+    // Time of a frame, from the vehicle's frame clock (frames are 100 ms apart).
+    let seconds = |frame: u32| ((clock - PERIODS[period].1) as f64 + frame as f64 * 1000.0 * FRAME_DT) / 1000.0;
+    let length = length_ft * FOOT;
+    let width = width_ft * FOOT;
     let mut tracks = Vec::new();
     for (k, &(a, b)) in parts.iter().enumerate() {
         let pts = &mut points[a..b];
@@ -323,7 +428,7 @@ fn build_tracks(period: usize, vehicle_id: u32, mut raw: RawVehicle, road: &Road
             .collect();
         tracks.push(ExpertTrack { period, vehicle_id, part: k as u32 + 1, class: raw.class, length, width, samples });
     }
-    (tracks, c)
+    Ok((tracks, c))
 }
 
 /// Turns samples that jump away from both neighbours into holes; returns how
@@ -396,5 +501,30 @@ mod tests {
         assert_eq!(xs, vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0]);
         assert_eq!(repaired, vec![false, false, true, false, true, false]);
         assert!(fill_holes(&[None, None]).is_none());
+    }
+
+    fn sample(frame: u32, global_time: i64, length_ft: Option<f64>) -> RawSample {
+        RawSample { frame, global_time, position_ft: Some((0.0, 0.0)), lane: None, length_ft, width_ft: Some(6.0) }
+    }
+
+    #[test]
+    fn a_vehicles_size_is_the_median_of_its_plausible_rows() {
+        let origin = Origin { file: "f.txt".into(), line: 7, length_column: Some(9), width_column: Some(10) };
+        let raw = RawVehicle { class: 2, origin: origin.clone(), samples: vec![sample(1, 100, Some(15.0)), sample(2, 200, None), sample(3, 300, Some(15.2)), sample(4, 400, Some(19.0))] };
+        let (length, width, disagreements) = vehicle_size(3, &raw).unwrap();
+        assert_eq!((length, width, disagreements), (15.2, 6.0, 1));
+        let none = RawVehicle { class: 2, origin, samples: vec![sample(1, 100, None)] };
+        let err = vehicle_size(3, &none).unwrap_err().to_string();
+        assert!(err.contains("f.txt, line 7") && err.contains("column 9 (v_length)") && err.contains("Vehicle_ID 3"), "{err}");
+        assert_eq!(plausible(-15.1, LENGTH_FT), None);
+        assert_eq!(plausible(f64::NAN, LENGTH_FT), None);
+        assert_eq!(plausible(1e308, LENGTH_FT), None);
+        assert_eq!(plausible(14.5, LENGTH_FT), Some(14.5));
+    }
+
+    #[test]
+    fn the_frame_clock_outvotes_a_wrong_time() {
+        let samples = vec![sample(10, 5_000, Some(15.0)), sample(11, 1_100, Some(15.0)), sample(12, 1_200, Some(15.0))];
+        assert_eq!(frame_clock(&samples), (0, 1));
     }
 }

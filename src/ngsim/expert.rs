@@ -19,7 +19,7 @@
 //! | `ngsim_lane` | NGSIM's own Lane_ID (empty when it had none) |
 //! | `repaired` | 1 when the position was interpolated over a hole |
 use std::fs::File;
-use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 
 use super::convert::ExpertTrack;
@@ -60,11 +60,15 @@ pub fn write_store(path: &Path, tracks: &[&ExpertTrack], road: &RoadNetwork) -> 
     }
     let ids: Vec<String> = tracks.iter().map(|t| t.sumo_id()).collect();
     rows.sort_unstable_by(|a, b| a.0.cmp(&b.0).then_with(|| ids[a.1].cmp(&ids[b.1])));
-    let mut out = BufWriter::new(File::create(path).map_err(io)?);
+    let mut out = crate::output::AtomicFile::create(path).map_err(io)?;
     writeln!(out, "{HEADER}").map_err(io)?;
     for &(_, t, k) in &rows {
         let track = tracks[t];
         let s = &track.samples[k];
+        let values = [s.time, s.x, s.y, s.heading, s.speed, s.accel, s.turn_rate, track.length, track.width, s.s, s.offset];
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(NgsimError::Invalid { file: path.into(), message: format!("vehicle '{}' at t = {:.1} s: refusing to write the value {v}", ids[t], s.time) });
+        }
         writeln!(
             out,
             "{:.1},{},{:.3},{:.3},{:.5},{:.3},{:.3},{:.5},{:.2},{:.2},{},{},{:.3},{:.3},{},{}",
@@ -87,7 +91,7 @@ pub fn write_store(path: &Path, tracks: &[&ExpertTrack], road: &RoadNetwork) -> 
         )
         .map_err(io)?;
     }
-    out.flush().map_err(io)?;
+    out.commit().map_err(io)?;
     Ok(rows.len())
 }
 
@@ -129,7 +133,12 @@ fn parse_row(line: &str) -> Result<ExpertRow, String> {
     if f.len() != 16 {
         return Err(format!("{} columns, expected 16", f.len()));
     }
-    let num = |i: usize| f[i].parse::<f64>().map_err(|_| format!("column {} '{}' is not a number", i + 1, f[i]));
+    let names: Vec<&str> = HEADER.split(',').collect();
+    let num = |i: usize| match f[i].parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(format!("column {} ({}) '{}' is not a finite number", i + 1, names[i], f[i])),
+        Err(_) => Err(format!("column {} ({}) '{}' is not a number", i + 1, names[i], f[i])),
+    };
     Ok(ExpertRow {
         time: num(0)?,
         vehicle: f[1].to_string(),

@@ -82,35 +82,82 @@ pub const CSV_HEADER: [&str; 25] = [
 ];
 
 /// Streams the rows of an NGSIM file, detecting its layout from the first line.
+/// Lines must be UTF-8 (NGSIM's files are ASCII); a UTF-8 byte-order mark at
+/// the start is skipped and noted.
 pub struct NgsimReader {
     path: PathBuf,
-    lines: std::io::Lines<BufReader<File>>,
+    input: BufReader<File>,
     line_no: usize,
     layout: Layout,
     /// For the CSV layout: the position of each of the 25 columns in this file's header.
     columns: [usize; 25],
     pending: Option<String>,
+    /// What the reader noticed and repaired (a byte-order mark).
+    pub notes: Vec<String>,
+}
+
+const BYTE_ORDER_MARK: &str = "\u{feff}";
+
+/// The next line of `input` as text, without its line break; None at the end.
+fn read_line(input: &mut BufReader<File>, path: &Path, line_no: usize) -> Option<Result<String, NgsimError>> {
+    let mut bytes = Vec::new();
+    match input.read_until(b'\n', &mut bytes) {
+        Ok(0) => return None,
+        Ok(_) => {}
+        Err(e) => return Some(Err(NgsimError::io(path, e))),
+    }
+    while bytes.last().is_some_and(|b| *b == b'\n' || *b == b'\r') {
+        bytes.pop();
+    }
+    Some(String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let byte = e.as_bytes()[at];
+        NgsimError::Malformed {
+            file: path.into(),
+            line: line_no,
+            message: format!("not UTF-8 text (byte 0x{byte:02x} at column {}): NGSIM files are plain ASCII; is this the right file?", at + 1),
+        }
+    }))
 }
 
 impl NgsimReader {
     pub fn open(path: &Path) -> Result<NgsimReader, NgsimError> {
         let file = File::open(path).map_err(|e| NgsimError::io(path, e))?;
-        let mut lines = BufReader::new(file).lines();
+        let mut input = BufReader::new(file);
         let mut line_no = 0;
+        let mut notes = Vec::new();
         let first = loop {
-            match lines.next() {
+            line_no += 1;
+            match read_line(&mut input, path, line_no) {
                 None => return Err(NgsimError::Invalid { file: path.into(), message: "the file is empty".into() }),
-                Some(Err(e)) => return Err(NgsimError::io(path, e)),
-                Some(Ok(l)) => {
-                    line_no += 1;
+                Some(Err(e)) => return Err(e),
+                Some(Ok(mut l)) => {
+                    if line_no == 1 && l.starts_with(BYTE_ORDER_MARK) {
+                        l = l[BYTE_ORDER_MARK.len()..].to_string();
+                        notes.push(format!("{}, line 1: starts with a UTF-8 byte-order mark, skipped", path.display()));
+                    }
                     if !l.trim().is_empty() {
                         break l;
                     }
                 }
             }
         };
-        let mut reader =
-            NgsimReader { path: path.into(), lines, line_no, layout: Layout::Raw, columns: std::array::from_fn(|i| i), pending: None };
+        if first.split(';').count() >= 18 {
+            return Err(NgsimError::Malformed {
+                file: path.into(),
+                line: line_no,
+                message: "the fields are separated by ';': NGSIM files separate them by spaces (the raw files) or ',' (the CSV export); re-export it with ','".into(),
+            });
+        }
+        let mut reader = NgsimReader {
+            path: path.into(),
+            input,
+            line_no,
+            layout: Layout::Raw,
+            columns: std::array::from_fn(|i| i),
+            pending: None,
+            notes,
+        };
         if first.contains("Vehicle_ID") {
             reader.layout = Layout::Csv;
             let header: Vec<String> = first.split(',').map(|h| h.trim().trim_matches('"').to_ascii_lowercase()).collect();
@@ -129,6 +176,23 @@ impl NgsimReader {
 
     pub fn layout(&self) -> Layout {
         self.layout
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The 1-based column of this file that holds field `k` of the 25-column
+    /// schema (`CSV_HEADER[k]`); None for the fields the raw layout lacks.
+    pub fn column(&self, k: usize) -> Option<usize> {
+        match self.layout {
+            Layout::Csv => Some(self.columns[k] + 1),
+            Layout::Raw => match k {
+                0..=13 => Some(k + 1),
+                14..=19 | 24 => None,
+                _ => Some(k - 6 + 1),
+            },
+        }
     }
 
     fn malformed(&self, message: String) -> NgsimError {
@@ -158,7 +222,10 @@ impl NgsimReader {
                 },
             }
         };
-        let name = |k: usize| CSV_HEADER[k];
+        let name = |k: usize| match self.column(k) {
+            Some(c) => format!("column {c} ({})", CSV_HEADER[k]),
+            None => CSV_HEADER[k].to_string(),
+        };
         let missing = |v: &str| v.is_empty() || v.eq_ignore_ascii_case("na") || v.eq_ignore_ascii_case("nan");
         let required_f64 = |k: usize| -> Result<f64, NgsimError> {
             let v = col(k).unwrap_or("");
@@ -176,7 +243,8 @@ impl NgsimReader {
         };
         let integer = |k: usize| -> Result<i64, NgsimError> {
             let v = required_f64(k)?;
-            if v.fract() != 0.0 {
+            // within +-2^53: every such f64 that is whole is exactly an integer
+            if v.fract() != 0.0 || v.abs() > 9.0e15 {
                 return Err(self.malformed(format!("{} '{v}' is not a whole number", name(k))));
             }
             Ok(v as i64)
@@ -186,12 +254,12 @@ impl NgsimReader {
         };
         let class = integer(10)?;
         if !(1..=3).contains(&class) {
-            return Err(self.malformed(format!("v_Class {class} is not 1, 2 or 3")));
+            return Err(self.malformed(format!("{}: v_Class {class} is not 1, 2 or 3", name(10))));
         }
         let lane = match optional_f64(13)? {
             None => None,
             Some(l) if l.fract() == 0.0 && (1.0..=8.0).contains(&l) => Some(l as u8),
-            Some(l) => return Err(self.malformed(format!("Lane_ID {l} is not within 1..8"))),
+            Some(l) => return Err(self.malformed(format!("{}: Lane_ID {l} is not within 1..8", name(13)))),
         };
         Ok(NgsimRow {
             vehicle_id: id(0)?,
@@ -225,13 +293,13 @@ impl Iterator for NgsimReader {
         loop {
             let line = match self.pending.take() {
                 Some(l) => l,
-                None => match self.lines.next()? {
-                    Ok(l) => {
-                        self.line_no += 1;
-                        l
+                None => {
+                    self.line_no += 1;
+                    match read_line(&mut self.input, &self.path, self.line_no)? {
+                        Ok(l) => l,
+                        Err(e) => return Some(Err(e)),
                     }
-                    Err(e) => return Some(Err(NgsimError::io(&self.path, e))),
-                },
+                }
             };
             if line.trim().is_empty() {
                 continue;
@@ -247,15 +315,15 @@ fn opt(v: Option<f64>, decimals: usize) -> String {
 
 /// Writes rows in one of the two layouts.
 pub struct NgsimWriter {
-    out: std::io::BufWriter<File>,
+    out: crate::output::AtomicFile,
     layout: Layout,
     path: PathBuf,
 }
 
 impl NgsimWriter {
     pub fn create(path: &Path, layout: Layout) -> Result<NgsimWriter, NgsimError> {
-        let file = File::create(path).map_err(|e| NgsimError::io(path, e))?;
-        let mut w = NgsimWriter { out: std::io::BufWriter::new(file), layout, path: path.into() };
+        let file = crate::output::AtomicFile::create(path).map_err(|e| NgsimError::io(path, e))?;
+        let mut w = NgsimWriter { out: file, layout, path: path.into() };
         if layout == Layout::Csv {
             writeln!(w.out, "{}", CSV_HEADER.join(",")).map_err(|e| NgsimError::io(path, e))?;
         }
@@ -263,6 +331,10 @@ impl NgsimWriter {
     }
 
     pub fn write(&mut self, r: &NgsimRow) -> Result<(), NgsimError> {
+        let values = [r.local_x, r.local_y, r.global_x, r.global_y, Some(r.length), Some(r.width), r.velocity, r.acceleration, r.space_headway, r.time_headway];
+        if let Some(v) = values.iter().flatten().find(|v| !v.is_finite()) {
+            return Err(NgsimError::Invalid { file: self.path.clone(), message: format!("Vehicle_ID {} frame {}: refusing to write the value {v}", r.vehicle_id, r.frame) });
+        }
         // A missing value is an empty CSV field; the whitespace layout needs a token: NA.
         let raw = self.layout == Layout::Raw;
         let opt = |v: Option<f64>, decimals: usize| if raw && v.is_none() { "NA".to_string() } else { opt(v, decimals) };
@@ -297,8 +369,9 @@ impl NgsimWriter {
         result.map_err(|e| NgsimError::io(&self.path, e))
     }
 
-    pub fn finish(mut self) -> Result<(), NgsimError> {
-        self.out.flush().map_err(|e| NgsimError::io(&self.path, e))
+    /// Completes the file: it appears at its path now.
+    pub fn finish(self) -> Result<(), NgsimError> {
+        self.out.commit().map_err(|e| NgsimError::io(&self.path, e))
     }
 }
 
@@ -384,7 +457,7 @@ mod tests {
         assert!(err.contains("v_Class 7"), "{err}");
         std::fs::write(&path, "1 2 3 1118847034500 1 2 x 4 15 6 2 20 0 3 0 0 0 0\n").unwrap();
         let err = NgsimReader::open(&path).unwrap().next().unwrap().unwrap_err().to_string();
-        assert!(err.contains("Global_X 'x'"), "{err}");
+        assert!(err.contains("line 1") && err.contains("column 7 (Global_X) 'x'"), "{err}");
         std::fs::write(&path, "\n\n").unwrap();
         assert!(NgsimReader::open(&path).err().unwrap().to_string().contains("empty"));
     }
