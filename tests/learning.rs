@@ -122,7 +122,7 @@ fn behavioural_cloning_lowers_the_held_out_nll_for_both_architectures() {
     for (arch, extra) in [("mlp", "hidden = [64, 32]"), ("gru", "hidden = [32]\ngru_units = 16")] {
         let cfg = config(&dir, arch, extra);
         let mut seen = 0;
-        let (policy, log) = bc::train(&cfg, None, None, |_| seen += 1).unwrap();
+        let (policy, log) = bc::train(&cfg, None, || false, |_| seen += 1).unwrap();
         assert_eq!(seen, 7, "{arch}: the untrained policy, then 6 epochs");
         let (first, last) = (log[0].holdout_nll, log.last().unwrap().holdout_nll);
         assert!(last < first - 0.3, "{arch}: held-out NLL {first} -> {last}");
@@ -266,7 +266,7 @@ fn the_shipped_configs_parse() {
         let path = common::repo().join(format!("configs/{name}.toml"));
         let c = TrainConfig::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
         if name.starts_with("bc") {
-            assert_eq!(c.method, "bc");
+            assert_eq!(c.method, sumo_gail::train::Method::Bc);
         } else {
             let g = c.gail.as_ref().unwrap();
             assert_eq!(g.critic.hidden, vec![128, 128, 64], "{name}");
@@ -288,8 +288,11 @@ fn the_shipped_configs_parse() {
 #[test]
 fn a_recurrent_policy_trains_adversarially_over_whole_sequences() {
     let _g = sumo_lock();
-    let toml = tiny_gail_toml(2).replace("architecture = \"mlp\"\nhidden = [32, 32]", "architecture = \"gru\"\nhidden = []\ngru_units = 8");
-    assert!(toml.contains("gru_units = 8"));
+    // and the largest seed there is: episode seeds are derived, never overflow
+    let toml = tiny_gail_toml(2)
+        .replace("architecture = \"mlp\"\nhidden = [32, 32]", "architecture = \"gru\"\nhidden = []\ngru_units = 8")
+        .replace("seed = 3", "seed = \"18446744073709551615\"");
+    assert!(toml.contains("gru_units = 8") && toml.contains("seed = \"18446744073709551615\""));
     let dir = gail_dir("gail_gru", &toml);
     let out = train_command(&dir.join("gail.toml"), &dir.join("run")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -329,4 +332,128 @@ fn rollout_workers_are_reproducible_and_a_dead_worker_is_replaced() {
     assert!(marker.exists(), "a worker aborted");
     assert!(stderr.contains("rollout worker") && stderr.contains("died"), "{stderr}");
     assert_eq!(a, c, "the replaced worker reran the same episodes");
+}
+
+/// A policy whose mean is NaN for every observation (its output bias is NaN).
+fn nan_policy(path: &Path) {
+    let policy = GaussianPolicy::new(Architecture::Mlp { hidden: vec![8] }, Normalization::identity(), ActionBox::default(), 1);
+    tch::no_grad(|| {
+        for (name, mut t) in policy.var_store().variables() {
+            if name == "mean.bias" {
+                let _ = t.fill_(f64::NAN);
+            }
+        }
+    });
+    policy.save(path).unwrap();
+}
+
+#[test]
+fn a_policy_that_outputs_nan_is_an_error_naming_it_or_a_counted_hand_back() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("nan_policy");
+    let policy = dir.join("nan.pt");
+    nan_policy(&policy);
+    let run = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_sumo-gail"))
+            .args(["run", synthetic_config().to_str().unwrap(), "--policy", policy.to_str().unwrap(), "--steps", "50", "--quiet"])
+            .args(extra)
+            .arg("--metrics-out")
+            .arg(dir.join("m.json"))
+            .output()
+            .unwrap()
+    };
+    let out = run(&[]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "a NaN action must not pass silently");
+    assert!(err.contains("nan.pt") && err.contains("non-finite action") && err.contains("vehicle '") && err.contains(", step "), "{err}");
+    let out = run(&["--on-non-finite-action", "hand-back"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("non-finite actions"), "{stdout}");
+    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("m.json")).unwrap()).unwrap();
+    assert!(m["non_finite_actions"].as_u64().unwrap() > 0, "{m}");
+    assert_eq!(m["non_finite_actions"], m["controlled_vehicles"], "every controlled vehicle was handed back: {m}");
+}
+
+#[test]
+fn a_policy_file_changed_after_saving_is_refused_and_libtorch_frames_are_hidden() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("policy_checksum");
+    let path = dir.join("p.pt");
+    GaussianPolicy::new(Architecture::Mlp { hidden: vec![8] }, Normalization::identity(), ActionBox::default(), 1).save(&path).unwrap();
+    // one weight changed inside the archive, the metadata (and its checksum) kept
+    let mut tensors = Tensor::load_multi(&path).unwrap();
+    let w = tensors.iter_mut().find(|(n, _)| n == "mean.bias").unwrap();
+    w.1 = &w.1 + 0.5;
+    let changed = dir.join("changed.pt");
+    Tensor::save_multi(&tensors.iter().map(|(n, t)| (n.as_str(), t)).collect::<Vec<_>>(), &changed).unwrap();
+    let err = GaussianPolicy::load(&changed).err().unwrap().to_string();
+    assert!(err.contains("changed.pt") && err.contains("checksum"), "{err}");
+    // a truncated file: one clear line, libtorch's stack only with --verbose
+    let bytes = std::fs::read(&path).unwrap();
+    let truncated = dir.join("truncated.pt");
+    std::fs::write(&truncated, &bytes[..bytes.len() / 2]).unwrap();
+    let run = |verbose: bool| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_sumo-gail"));
+        c.args(["run", synthetic_config().to_str().unwrap(), "--steps", "5", "--quiet", "--policy", truncated.to_str().unwrap()]);
+        if verbose {
+            c.arg("--verbose");
+        }
+        String::from_utf8_lossy(&c.output().unwrap().stderr).into_owned()
+    };
+    let short = run(false);
+    assert!(short.contains("truncated.pt") && !short.contains("frame #"), "{short}");
+    assert!(short.lines().count() <= 8, "{short}");
+    assert!(run(true).contains("frame #"), "--verbose shows libtorch's frames");
+}
+
+#[test]
+fn train_refuses_a_used_out_folder_too_many_workers_and_a_resume_of_another_architecture() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("train_refusals");
+    synthetic_demos(&dir.join("demos"), 30, 40);
+    config(&dir, "mlp", "hidden = [16]");
+    let cfg = dir.join("mlp.toml");
+    let train = |extra: &[&str]| {
+        let o = train_command(&cfg, &dir.join("run")).args(extra).output().unwrap();
+        (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    assert!(train(&[]).0);
+    let (ok, err) = train(&[]);
+    assert!(!ok && err.contains("holds an earlier run") && err.contains("--overwrite"), "{err}");
+    let (ok, err) = train(&["--overwrite"]);
+    assert!(ok, "{err}");
+    let (ok, err) = train(&["--workers", "64", "--overwrite"]);
+    assert!(!ok && err.contains("--workers 64"), "{err}");
+    // the run's MLP resumed by a config that asks for a GRU
+    config(&dir, "gru", "hidden = []\ngru_units = 8");
+    let o = train_command(&dir.join("gru.toml"), &dir.join("resumed")).arg("--resume").arg(dir.join("run/policy.pt")).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--resume") && err.contains("Gru"), "{err}");
+    // impossible values are named by their key
+    std::fs::write(dir.join("bad.toml"), std::fs::read_to_string(&cfg).unwrap().replace("hidden = [16]", "hidden = [0]").replace("batch = 64", "batch = 0")).unwrap();
+    let o = train_command(&dir.join("bad.toml"), &dir.join("bad")).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("policy.hidden = [0]") && err.contains("bc.batch = 0"), "{err}");
+}
+
+#[test]
+fn sigterm_stops_training_after_an_iteration_and_writes_its_policy() {
+    let _g = sumo_lock();
+    let dir = gail_dir("gail_sigterm", &tiny_gail_toml(500));
+    let child = train_command(&dir.join("gail.toml"), &dir.join("run")).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let log = dir.join("run/train_log.csv");
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(300);
+    while std::fs::read_to_string(&log).map_or(0, |l| l.lines().count()) < 3 && std::time::Instant::now() < until {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    // SAFETY: a signal to our own child.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGTERM) }, 0);
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(143), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&log).unwrap();
+    let last: usize = text.lines().last().unwrap().split(',').next().unwrap().parse().unwrap();
+    assert!(last < 500, "stopped early: {text}");
+    let policy = GaussianPolicy::load(&dir.join("run/policy.pt")).unwrap();
+    assert_eq!(policy.meta().training.iterations, last, "policy.pt is the last finished iteration's");
 }

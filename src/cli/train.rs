@@ -1,26 +1,36 @@
 //! `sumo-gail train`: a policy from demonstrations.
 use std::io::Write;
-use std::path::PathBuf;
-use std::time::Duration;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use sumo_gail::train::{bc, gail, TrainConfig};
+use sumo_gail::policy::GaussianPolicy;
+use sumo_gail::train::{bc, gail, Method, TrainConfig};
+
+use super::interrupt::Interrupt;
 
 #[derive(Args, Debug)]
+#[command(after_help = "Ctrl-C (or SIGTERM) stops after the current epoch or iteration: policy.pt is written from the \
+last one finished and the exit code is 130 (143). A second signal stops at once.")]
 pub struct TrainArgs {
-    /// Training config (TOML; see configs/).
+    /// Training config (TOML; see configs/). Its seed may be any whole number from 0 to 18446744073709551615.
     #[arg(long)]
     pub config: PathBuf,
-    /// Output folder: policy.pt and train_log.csv.
+    /// Output folder: policy.pt, train_log.csv and checkpoints. It must not hold an earlier run (see --overwrite).
     #[arg(long)]
     pub out: PathBuf,
+    /// Delete an earlier run's files in --out (train_log.csv, policy*.pt, workers/) first.
+    #[arg(long)]
+    pub overwrite: bool,
     /// Continue from this policy file (a checkpoint or a finished run; e.g. the
     /// fine-tuning phase of PS-GAIL resumes the first phase's policy).
     #[arg(long)]
     pub resume: Option<PathBuf>,
-    /// Rollout worker processes (each owns one SUMO simulation); 0 or 1 runs rollouts in this process.
+    /// Rollout worker processes (each owns one SUMO simulation), at most one per core; 0 or 1
+    /// runs rollouts in this process.
     #[arg(long, default_value_t = 0)]
     pub workers: usize,
     /// Stop after this many seconds (the policy so far is written).
@@ -32,65 +42,141 @@ pub struct TrainArgs {
 
 /// `sumo-gail rollout-worker`: the child process side of `train --workers`.
 pub fn rollout_worker(config: PathBuf) -> Result<()> {
+    // Ctrl-C reaches the whole process group: the trainer decides when workers stop.
+    Interrupt::ignore()?;
     let config = TrainConfig::load(&config)?;
     sumo_gail::train::rollout::serve(&config)?;
     Ok(())
 }
 
-pub fn train(args: TrainArgs) -> Result<()> {
+pub fn train(args: TrainArgs) -> Result<ExitCode> {
     let config = TrainConfig::load(&args.config)?;
-    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    check_args(&args)?;
+    prepare_out(&args)?;
+    let interrupt = Interrupt::install()?;
+    let started = Instant::now();
+    let limit = args.max_wall_time.map(Duration::from_secs_f64);
+    let stop = || interrupt.requested().is_some() || limit.is_some_and(|t| started.elapsed() >= t);
     let log_path = args.out.join("train_log.csv");
     let mut log = std::fs::File::create(&log_path).with_context(|| format!("creating {}", log_path.display()))?;
-    let limit = args.max_wall_time.map(Duration::from_secs_f64);
-    let (policy, lines) = match config.method.as_str() {
-        "bc" => {
-            writeln!(log, "epoch,samples,train_nll,holdout_nll,seconds")?;
-            let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(config.bc.epochs as u64) };
-            bar.set_style(ProgressStyle::with_template("{bar:40} epoch {pos}/{len} {msg}").expect("valid template"));
-            let result = bc::train(&config, args.resume.as_deref(), limit, |l| {
-                let _ = writeln!(log, "{},{},{:.5},{:.5},{:.2}", l.epoch, l.samples, l.train_nll, l.holdout_nll, l.seconds);
-                bar.set_position(l.epoch as u64);
-                bar.set_message(format!("held-out NLL {:.4}", l.holdout_nll));
-            })?;
-            bar.finish_and_clear();
-            result
+    // one write per line: a reader (or a crash) never sees half a line
+    let mut line = |text: String| log.write_all(text.as_bytes()).with_context(|| format!("writing {}", log_path.display()));
+    let (policy, summary) = if config.method == Method::Bc {
+        line("epoch,samples,train_nll,holdout_nll,seconds\n".into())?;
+        let bar = bar(args.quiet, config.bc.epochs, "{bar:40} epoch {pos}/{len} {msg}");
+        let mut failed = None;
+        let (policy, lines) = bc::train(&config, args.resume.as_deref(), stop, |l| {
+            if let Err(e) = line(format!("{},{},{:.5},{:.5},{:.2}\n", l.epoch, l.samples, l.train_nll, l.holdout_nll, l.seconds)) {
+                failed.get_or_insert(e);
+            }
+            bar.set_position(l.epoch as u64);
+            bar.set_message(format!("held-out NLL {:.4}", l.holdout_nll));
+        })?;
+        bar.finish_and_clear();
+        if let Some(e) = failed {
+            return Err(e);
         }
-        "gail" | "ps-gail" | "rail" => {
-            let iterations = config.gail.as_ref().map_or(0, |g| g.iterations);
-            let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(iterations as u64) };
-            bar.set_style(ProgressStyle::with_template("{bar:40} iteration {pos}/{len} {msg}").expect("valid template"));
-            writeln!(log, "iteration,samples,agents,rollout_s,critic_s,policy_s,critic_loss,kl,mean_reward,collision_rate,off_road_rate,hard_brake_rate,position_error")?;
-            let result = gail::train(&config, &args.out, args.resume.as_deref(), args.workers, limit, |l| {
-                let _ = writeln!(
-                    log,
-                    "{},{},{},{:.3},{:.3},{:.3},{:.5},{:.6},{:.4},{:.5},{:.5},{:.5},{:.3}",
-                    l.iteration, l.samples, l.agents, l.rollout_seconds, l.critic_seconds, l.policy_seconds, l.critic_loss, l.kl, l.mean_reward, l.collision_rate, l.off_road_rate, l.hard_brake_rate, l.position_error
-                );
-                bar.set_position(l.iteration as u64);
-                bar.set_message(format!("reward {:.3} kl {:.4}", l.mean_reward, l.kl));
-            })?;
-            bar.finish_and_clear();
-            let (policy, lines) = result;
-            let path = args.out.join("policy.pt");
-            policy.save(&path)?;
-            let last = lines.last().map(|l| l.iteration).unwrap_or(0);
-            println!("sumo-gail train ({}): {last} iterations; policy {}", config.method, path.display());
-            return Ok(());
+        let (first, last) = (&lines[0], lines.last().expect("a log line"));
+        (policy, format!("{} epochs in {:.1} s, held-out NLL {:.4} -> {:.4}", last.epoch, last.seconds, first.holdout_nll, last.holdout_nll))
+    } else {
+        let iterations = config.gail.as_ref().map_or(0, |g| g.iterations);
+        let bar = bar(args.quiet, iterations, "{bar:40} iteration {pos}/{len} {msg}");
+        line("iteration,samples,agents,rollout_s,critic_s,policy_s,critic_loss,kl,mean_reward,collision_rate,off_road_rate,hard_brake_rate,position_error\n".into())?;
+        let mut failed = None;
+        let (policy, lines) = gail::train(&config, &args.out, args.resume.as_deref(), args.workers, stop, |l| {
+            let text = format!(
+                "{},{},{},{:.3},{:.3},{:.3},{:.5},{:.6},{:.4},{:.5},{:.5},{:.5},{:.3}\n",
+                l.iteration, l.samples, l.agents, l.rollout_seconds, l.critic_seconds, l.policy_seconds, l.critic_loss, l.kl, l.mean_reward, l.collision_rate, l.off_road_rate, l.hard_brake_rate, l.position_error
+            );
+            if let Err(e) = line(text) {
+                failed.get_or_insert(e);
+            }
+            bar.set_position(l.iteration as u64);
+            bar.set_message(format!("reward {:.3} kl {:.4}", l.mean_reward, l.kl));
+        })?;
+        bar.finish_and_clear();
+        if let Some(e) = failed {
+            return Err(e);
         }
-        other => bail!("{}: unknown method '{other}' (bc, gail, ps-gail, rail)", args.config.display()),
+        let last = lines.last().map(|l| l.iteration).unwrap_or(0);
+        (policy, format!("{last} iterations"))
     };
     let path = args.out.join("policy.pt");
     policy.save(&path)?;
-    let (first, last) = (&lines[0], lines.last().expect("a log line"));
-    println!(
-        "sumo-gail train ({}): {} epochs in {:.1} s, held-out NLL {:.4} -> {:.4}; policy {}",
-        config.method,
-        last.epoch,
-        last.seconds,
-        first.holdout_nll,
-        last.holdout_nll,
-        path.display()
-    );
+    let interrupted = interrupt.requested();
+    if let Some(signal) = interrupted {
+        eprintln!("{}: stopped after the last finished {}", signal.name(), if config.method == Method::Bc { "epoch" } else { "iteration" });
+    }
+    println!("sumo-gail train ({}): {summary}; policy {}", config.method.name(), path.display());
+    Ok(interrupted.map_or(ExitCode::SUCCESS, |s| ExitCode::from(s.exit_code())))
+}
+
+fn bar(quiet: bool, len: usize, template: &str) -> ProgressBar {
+    let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::new(len as u64) };
+    bar.set_style(ProgressStyle::with_template(template).expect("valid template"));
+    bar
+}
+
+/// The flags' values, checked before anything runs.
+fn check_args(args: &TrainArgs) -> Result<()> {
+    if let Some(t) = args.max_wall_time {
+        if !(t.is_finite() && t > 0.0) {
+            bail!("--max-wall-time {t} is not a number of seconds above 0");
+        }
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if args.workers > cores {
+        bail!(
+            "--workers {}: this machine has {cores} cores and each worker runs one SUMO simulation on one of them; use --workers {cores} or fewer",
+            args.workers
+        );
+    }
+    if let Some(resume) = &args.resume {
+        // loaded here too, so that a bad file is refused before the output folder is touched
+        GaussianPolicy::load(resume)?;
+    }
+    Ok(())
+}
+
+/// The files an earlier run left in `out`.
+fn earlier_run(out: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(out) else { return Vec::new() };
+    let mut found: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            name == "train_log.csv" || name == "workers" || (name.starts_with("policy") && name.ends_with(".pt"))
+        })
+        .collect();
+    found.sort();
+    found
+}
+
+/// Creates the output folder; one that holds an earlier run is refused, or
+/// emptied of that run with --overwrite.
+fn prepare_out(args: &TrainArgs) -> Result<()> {
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let found = earlier_run(&args.out);
+    if found.is_empty() {
+        return Ok(());
+    }
+    let names: Vec<String> = found.iter().map(|p| p.file_name().unwrap_or_default().to_string_lossy().into_owned()).collect();
+    if !args.overwrite {
+        bail!(
+            "--out '{}' holds an earlier run ({}): its checkpoints would mix with this run's. Choose a new folder, or pass --overwrite to delete them first",
+            args.out.display(),
+            names.join(", ")
+        );
+    }
+    if let Some(resume) = &args.resume {
+        let resume = sumo_gail::output::resolved(resume);
+        if found.iter().any(|p| sumo_gail::output::resolved(p) == resume) {
+            bail!("--overwrite would delete the --resume file '{}': copy it elsewhere first", resume.display());
+        }
+    }
+    for p in &found {
+        let removed = if p.is_dir() { std::fs::remove_dir_all(p) } else { std::fs::remove_file(p) };
+        removed.with_context(|| format!("deleting {}", p.display()))?;
+    }
     Ok(())
 }

@@ -14,6 +14,7 @@ use crate::features::{FEATURE_COUNT, FEATURE_LAYOUT_VERSION, FEATURE_NAMES};
 mod controller;
 mod file;
 mod torchscript;
+pub use file::weights_checksum;
 pub use torchscript::TorchScriptController;
 pub use controller::PolicyController;
 
@@ -104,6 +105,37 @@ pub struct PolicyMeta {
     pub normalization: Normalization,
     pub action_box: ActionBox,
     pub training: TrainingInfo,
+}
+
+/// Widest layer a policy file may describe.
+const MAX_WIDTH: i64 = 4096;
+
+impl PolicyMeta {
+    /// What building and running the network relies on: layer widths, one
+    /// normalisation value per feature, a proper action box.
+    pub fn validate(&self) -> Result<(), String> {
+        let (hidden, units) = match &self.architecture {
+            Architecture::Mlp { hidden } => (hidden, None),
+            Architecture::Gru { hidden, units } => (hidden, Some(*units)),
+        };
+        if let Some(w) = hidden.iter().copied().chain(units).find(|w| !(1..=MAX_WIDTH).contains(w)) {
+            return Err(format!("a layer of {w} units (1 to {MAX_WIDTH})"));
+        }
+        let n = &self.normalization;
+        if n.mean.len() != FEATURE_COUNT || n.std.len() != FEATURE_COUNT {
+            return Err(format!("normalisation for {} / {} features, not {FEATURE_COUNT}", n.mean.len(), n.std.len()));
+        }
+        if n.mean.iter().any(|m| !m.is_finite()) || n.std.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+            return Err("a normalisation mean that is not finite or a standard deviation that is not above 0".into());
+        }
+        let b = &self.action_box;
+        for (name, (lo, hi)) in [("acceleration", b.accel), ("turn rate", b.turn_rate)] {
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(format!("an action box of [{lo}, {hi}] for the {name}"));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// A Gaussian policy. Not `Sync` (tch tensors are not): one per thread.

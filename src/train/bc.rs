@@ -2,7 +2,7 @@
 //! actions under the policy, on the demonstration dataset, with a held-out
 //! split by vehicle (a vehicle's samples are all in one side).
 use std::collections::HashSet;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -10,9 +10,9 @@ use rand_chacha::ChaCha8Rng;
 use tch::nn::OptimizerConfig;
 use tch::{nn, Kind, Tensor};
 
-use super::{TrainConfig, TrainError};
+use super::{initial_policy, TrainConfig, TrainError};
 use crate::demonstrations::{self, DemoRecord};
-use crate::dynamics::{Action, ActionBox};
+use crate::dynamics::Action;
 use crate::features::FEATURE_COUNT;
 use crate::policy::{GaussianPolicy, Normalization, TrainingInfo};
 
@@ -33,9 +33,10 @@ struct Split {
 }
 
 /// Trains a policy by behavioural cloning. `on_epoch` sees every log line
-/// (epoch 0 is the untrained policy). Stops early at `max_wall_time`.
+/// (epoch 0 is the untrained policy). `stop` is asked after every epoch (a
+/// signal, a wall-time limit): when it says so, training ends there.
 /// `resume`: continue from a policy file (its architecture and normalisation).
-pub fn train(config: &TrainConfig, resume: Option<&std::path::Path>, max_wall_time: Option<Duration>, mut on_epoch: impl FnMut(&EpochLog)) -> Result<(GaussianPolicy, Vec<EpochLog>), TrainError> {
+pub fn train(config: &TrainConfig, resume: Option<&std::path::Path>, stop: impl Fn() -> bool, mut on_epoch: impl FnMut(&EpochLog)) -> Result<(GaussianPolicy, Vec<EpochLog>), TrainError> {
     let started = Instant::now();
     let (meta, records) = demonstrations::open(&config.data.demonstrations)?;
     let records: Vec<DemoRecord> = records.collect::<Result<_, _>>()?;
@@ -46,18 +47,20 @@ pub fn train(config: &TrainConfig, resume: Option<&std::path::Path>, max_wall_ti
     let mut vehicles: Vec<u32> = (0..meta.vehicles.len() as u32).collect();
     vehicles.shuffle(&mut rng);
     let held = ((vehicles.len() as f64 * config.data.holdout).round() as usize).min(vehicles.len().saturating_sub(1));
+    if held == 0 {
+        return Err(TrainError::Config {
+            file: config.source.clone().unwrap_or_default(),
+            message: format!(
+                "data.holdout = {} of {} vehicles holds out none, so there is nothing to measure the held-out NLL on: use more vehicles or a larger share",
+                config.data.holdout,
+                vehicles.len()
+            ),
+        });
+    }
     let holdout: HashSet<u32> = vehicles[..held].iter().copied().collect();
     let (train, test): (Vec<&DemoRecord>, Vec<&DemoRecord>) = records.iter().partition(|r| !holdout.contains(&r.vehicle));
 
-    let architecture = config.policy.architecture().map_err(|message| TrainError::Config { file: "policy".into(), message })?;
-    let (mut policy, done) = match resume {
-        Some(path) => {
-            let p = GaussianPolicy::load(path)?;
-            let done = p.meta().training.iterations;
-            (p, done)
-        }
-        None => (GaussianPolicy::new(architecture, Normalization::fit(train.iter().map(|r| &r.features)), ActionBox::default(), config.seed), 0),
-    };
+    let (mut policy, done) = initial_policy(config, resume, || Normalization::fit(train.iter().map(|r| &r.features)))?;
     let recurrent = policy.is_recurrent();
     let seq = config.bc.sequence.max(1);
     let to_split = |rows: &[&DemoRecord]| -> Split {
@@ -79,6 +82,12 @@ pub fn train(config: &TrainConfig, resume: Option<&std::path::Path>, max_wall_ti
         });
     }
 
+    if test_split.obs.size()[0] == 0 {
+        return Err(TrainError::Io {
+            file: config.data.demonstrations.clone(),
+            message: format!("the {held} held-out vehicles give no {} to validate on (data.holdout = {})", if recurrent { format!("sequence of {seq} samples") } else { "sample".into() }, config.data.holdout),
+        });
+    }
     let mut opt = nn::Adam::default().build(policy.var_store(), config.bc.learning_rate)?;
     let mut log = Vec::new();
     let evaluate = |p: &GaussianPolicy, s: &Split| -> f64 {
@@ -109,7 +118,7 @@ pub fn train(config: &TrainConfig, resume: Option<&std::path::Path>, max_wall_ti
         let line = EpochLog { epoch, samples, train_nll: total / batches as f64, holdout_nll: evaluate(&policy, &test_split), seconds: started.elapsed().as_secs_f64() };
         on_epoch(&line);
         log.push(line);
-        if max_wall_time.is_some_and(|t| started.elapsed() >= t) {
+        if stop() {
             break;
         }
     }

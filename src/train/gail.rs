@@ -5,110 +5,21 @@
 //! advantage estimation feed a TRPO step. The agent curriculum adds agents
 //! every few iterations. Recurrent policies are trained over each car's
 //! whole sequence (from a zero state at its takeover). Rollouts: `rollout.rs`.
-use std::path::PathBuf;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::Deserialize;
 use tch::nn::{self, Module, OptimizerConfig};
 use tch::{Device, Kind, Tensor};
 
-use super::critic::{Critic, CriticConfig, RewardNormalizer};
+use super::critic::{Critic, RewardNormalizer};
 use super::rollout::{Job, Rollouts, Trajectory, Transition};
-use super::trpo::{self, TrpoConfig};
-use super::{TrainConfig, TrainError};
+use super::trpo;
+use super::{initial_policy, RailConfig, TrainConfig, TrainError, ValueConfig};
 use crate::demonstrations::{self, DemoRecord};
-use crate::dynamics::{Action, ActionBox};
+use crate::dynamics::Action;
 use crate::features::{Events, FEATURE_COUNT, HARD_BRAKE, OFF_ROAD_EDGE};
 use crate::policy::{GaussianPolicy, Normalization, TrainingInfo};
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GailConfig {
-    pub iterations: usize,
-    /// Agent-steps per iteration.
-    pub batch: usize,
-    pub discount: f64,
-    pub gae_lambda: f64,
-    /// Control steps per episode (0.1 s each).
-    pub horizon: usize,
-    /// Curriculum: agents at the start, added every `curriculum_every` iterations, at most `max_agents`.
-    pub agents: usize,
-    pub curriculum_step: usize,
-    pub curriculum_every: usize,
-    pub max_agents: usize,
-    pub scenes: SceneConfig,
-    #[serde(default)]
-    pub critic: CriticConfig,
-    #[serde(default)]
-    pub trpo: TrpoConfig,
-    #[serde(default)]
-    pub value: ValueConfig,
-    #[serde(default)]
-    pub rail: RailConfig,
-    /// Normalised critic rewards are clipped to +-this.
-    pub reward_clip: f64,
-    /// Iterations between checkpoints (policy-<iteration>.pt).
-    pub checkpoint_every: usize,
-}
-
-/// Where episodes come from.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SceneConfig {
-    /// "ngsim": windows of an expert-trajectory store (primed on the log); "sumo": a SUMO scenario's own traffic.
-    pub kind: String,
-    /// For "ngsim": the store, and the network alone as a .sumocfg.
-    pub expert_store: Option<PathBuf>,
-    pub network: Option<PathBuf>,
-    /// For "ngsim": "replay" or "reactive" background.
-    #[serde(default = "default_background")]
-    pub background: String,
-    #[serde(default = "default_prime")]
-    pub prime: f64,
-    /// For "sumo": the scenario, and seconds SUMO runs alone first.
-    pub sumo_config: Option<PathBuf>,
-    #[serde(default)]
-    pub warmup: f64,
-}
-
-fn default_background() -> String {
-    "replay".into()
-}
-fn default_prime() -> f64 {
-    5.0
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ValueConfig {
-    pub hidden: Vec<i64>,
-    pub learning_rate: f64,
-    pub epochs: usize,
-}
-
-impl Default for ValueConfig {
-    fn default() -> Self {
-        ValueConfig { hidden: vec![64, 64], learning_rate: 1e-3, epochs: 5 }
-    }
-}
-
-/// RAIL: penalties for collisions and off-road driving (R) and hard braking (R/2).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RailConfig {
-    pub enabled: bool,
-    pub penalty: f64,
-    /// Smoothed: ramps from 0 at -2 m/s^2 to R/2 at -3, and from 0 at 0.5 m from the road edge to R at -0.1 m.
-    pub smooth: bool,
-}
-
-impl Default for RailConfig {
-    fn default() -> Self {
-        RailConfig { enabled: false, penalty: 2000.0, smooth: false }
-    }
-}
 
 impl RailConfig {
     /// The paper's penalty for the state a transition ends in: the maximum of
@@ -186,33 +97,27 @@ impl ValueNet {
 /// Trains a policy with GAIL / PS-GAIL (and RAIL when enabled).
 /// `resume`: continue from a policy file (its weights, normalisation and
 /// iteration count; the critic and the value baseline start afresh).
+/// `stop` is asked after every iteration (a signal, a wall-time limit): when
+/// it says so, training ends with the policy of the last finished iteration.
 pub fn train(
     config: &TrainConfig,
     out: &std::path::Path,
     resume: Option<&std::path::Path>,
     workers: usize,
-    max_wall_time: Option<Duration>,
+    stop: impl Fn() -> bool,
     mut on_iteration: impl FnMut(&IterationLog),
 ) -> Result<(GaussianPolicy, Vec<IterationLog>), TrainError> {
-    let started = Instant::now();
-    let g = config.gail.as_ref().ok_or_else(|| TrainError::Config { file: "config".into(), message: "the [gail] section is missing".into() })?;
+    let g = config.gail.as_ref().ok_or_else(|| TrainError::Config { file: config.source.clone().unwrap_or_default(), message: "the [gail] section is missing".into() })?;
     let bad = |m: String| TrainError::Config { file: "[gail.scenes]".into(), message: m };
     let (_, records) = demonstrations::open(&config.data.demonstrations)?;
     let experts: Vec<DemoRecord> = records.collect::<Result<_, _>>()?;
     if experts.is_empty() {
         return Err(TrainError::Io { file: config.data.demonstrations.clone(), message: "the demonstration dataset is empty".into() });
     }
-    let architecture = config.policy.architecture().map_err(bad)?;
-    let (mut policy, first_iteration) = match resume {
-        Some(path) => {
-            let p = GaussianPolicy::load(path)?;
-            let done = p.meta().training.iterations;
-            (p, done + 1)
-        }
-        None => (GaussianPolicy::new(architecture, Normalization::fit(experts.iter().map(|r| &r.features)), ActionBox::default(), config.seed), 1),
-    };
+    let (mut policy, done) = initial_policy(config, resume, || Normalization::fit(experts.iter().map(|r| &r.features)))?;
+    let first_iteration = done + 1;
     let normalization = policy.meta().normalization.clone();
-    let mut critic = Critic::new(FEATURE_COUNT as i64 + 2, g.critic.clone(), config.seed + 1)?;
+    let mut critic = Critic::new(FEATURE_COUNT as i64 + 2, g.critic.clone(), crate::seed::derive(config.seed, 1))?;
     let mut value = ValueNet::new(&g.value)?;
     let mut rewards_norm = RewardNormalizer::default();
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
@@ -220,7 +125,9 @@ pub fn train(
     let mut rollouts = Rollouts::open(config, workers, out)?;
     let mut memory: Vec<Tensor> = Vec::new();
     let mut logs = Vec::new();
-    let mut episode_seed = config.seed.wrapping_mul(1000);
+    // episodes are numbered from the first iteration of this run on; each
+    // one's seed is derived from (config seed, episode number)
+    let mut episode = (first_iteration as u64).wrapping_mul(1 << 32);
     for iteration in first_iteration..first_iteration + g.iterations {
         let agents = (g.agents + g.curriculum_step * ((iteration - first_iteration) / g.curriculum_every.max(1))).min(g.max_agents.max(g.agents));
         // 1. rollouts
@@ -231,8 +138,8 @@ pub fn train(
         while samples < g.batch {
             // one episode per worker and round; seeds fixed by the episode count,
             // so a run is reproducible for a given worker count
-            let jobs: Vec<Job> = (0..rollouts.parallelism()).map(|k| Job { seed: episode_seed + k as u64 + 1, agents }).collect();
-            episode_seed += jobs.len() as u64;
+            let jobs: Vec<Job> = (0..rollouts.parallelism()).map(|k| Job { seed: crate::seed::derive(config.seed, episode + k as u64), agents }).collect();
+            episode += jobs.len() as u64;
             let episodes = rollouts.collect(&policy, &policy_file, &jobs, g.horizon)?;
             let before = samples;
             for e in episodes {
@@ -343,18 +250,18 @@ pub fn train(
             set_info(&mut policy, config, iteration);
             policy.save(&out.join(format!("policy-{iteration:05}.pt")))?;
         }
-        if max_wall_time.is_some_and(|t| started.elapsed() >= t) {
+        if stop() {
             break;
         }
     }
-    set_info(&mut policy, config, logs.last().map_or(0, |l| l.iteration));
+    set_info(&mut policy, config, logs.last().map_or(done, |l| l.iteration));
     Ok((policy, logs))
 }
 
 fn set_info(policy: &mut GaussianPolicy, config: &TrainConfig, iterations: usize) {
     let rail = config.gail.as_ref().is_some_and(|g| g.rail.enabled);
     policy.set_training_info(TrainingInfo {
-        method: if rail { "rail".into() } else { config.method.clone() },
+        method: if rail { "rail".into() } else { config.method.name().into() },
         data: config.data.demonstrations.display().to_string(),
         iterations,
         seed: config.seed,

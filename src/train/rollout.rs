@@ -19,11 +19,11 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use tch::Tensor;
 
-use super::{TrainConfig, TrainError};
+use super::{SceneConfig, TrainConfig, TrainError};
 use crate::env::{EnvConfig, Environment, Selection, StepResult};
 use crate::features::{Events, FEATURE_COUNT};
 use crate::policy::GaussianPolicy;
-use crate::scenario::{self, Background, ExpertLog, ScenarioConfig};
+use crate::scenario::{self, ExpertLog, ScenarioConfig};
 use crate::scene::VehicleKey;
 
 /// How long a worker may take for one request before it counts as hung.
@@ -84,36 +84,27 @@ pub enum Scenes {
 
 /// Opens the scenes of a config: the source and the environment it runs in.
 pub fn open_scenes(config: &TrainConfig) -> Result<(Scenes, Environment), TrainError> {
-    let g = config.gail.as_ref().ok_or_else(|| TrainError::Config { file: "config".into(), message: "the [gail] section is missing".into() })?;
+    let g = config.gail.as_ref().ok_or_else(|| TrainError::Config { file: config.source.clone().unwrap_or_default(), message: "the [gail] section is missing".into() })?;
     let bad = |m: String| TrainError::Config { file: "[gail.scenes]".into(), message: m };
-    match g.scenes.kind.as_str() {
-        "ngsim" => {
-            let store = g.scenes.expert_store.as_ref().ok_or_else(|| bad("kind = \"ngsim\" needs expert_store".into()))?;
-            let network = g.scenes.network.as_ref().ok_or_else(|| bad("kind = \"ngsim\" needs network".into()))?;
-            let background = match g.scenes.background.as_str() {
-                "replay" => Background::Replay,
-                "reactive" => Background::Reactive,
-                other => return Err(bad(format!("background '{other}' (replay, reactive)"))),
-            };
-            let log = ExpertLog::load(store).map_err(|e| bad(e.to_string()))?;
+    match &g.scenes {
+        SceneConfig::Ngsim { expert_store, network, background, prime } => {
+            let log = ExpertLog::load(expert_store).map_err(|e| bad(e.to_string()))?;
             let mut c = EnvConfig::new(network);
             c.selection = Selection::Ids(Vec::new());
             c.quiet_sumo = true;
             let (env, _) = Environment::open(c).map_err(|e| bad(e.to_string()))?;
-            let sc = ScenarioConfig { prime: g.scenes.prime, horizon: g.horizon as f64 * 0.1, agents: g.agents, background };
+            let sc = ScenarioConfig { prime: *prime, horizon: g.horizon as f64 * 0.1, agents: g.agents, background: *background };
             Ok((Scenes::Ngsim { log, config: sc }, env))
         }
-        "sumo" => {
-            let cfg = g.scenes.sumo_config.as_ref().ok_or_else(|| bad("kind = \"sumo\" needs sumo_config".into()))?;
-            let mut c = EnvConfig::new(cfg);
+        SceneConfig::Sumo { sumo_config, warmup } => {
+            let mut c = EnvConfig::new(sumo_config);
             c.selection = Selection::Count(g.agents);
             c.takeover_departing = false;
-            c.warmup = g.scenes.warmup;
+            c.warmup = *warmup;
             c.quiet_sumo = true;
             let (env, _) = Environment::open(c).map_err(|e| bad(e.to_string()))?;
             Ok((Scenes::Sumo, env))
         }
-        other => Err(bad(format!("kind '{other}' (ngsim, sumo)"))),
     }
 }
 

@@ -1,0 +1,434 @@
+//! Training configs (TOML), read once into typed values and validated there:
+//! every choice is an enum, every number is checked against its range, and an
+//! error names the key as the config spells it (`gail.batch = 0: ...`).
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use super::critic::CriticConfig;
+use super::trpo::TrpoConfig;
+use super::TrainError;
+use crate::policy::Architecture;
+use crate::scenario::Background;
+
+/// The training method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Behavioural cloning.
+    Bc,
+    /// The adversarial trainer: GAIL, PS-GAIL (with the agent curriculum) and
+    /// RAIL (`[gail.rail] enabled`) share it.
+    Gail,
+    PsGail,
+    Rail,
+}
+
+impl Method {
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Bc => "bc",
+            Method::Gail => "gail",
+            Method::PsGail => "ps-gail",
+            Method::Rail => "rail",
+        }
+    }
+
+    pub fn is_adversarial(self) -> bool {
+        self != Method::Bc
+    }
+}
+
+/// A training config. Every number is a default here, not a constant in code.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainConfig {
+    pub method: Method,
+    /// Any u64. TOML integers stop at 2^63 - 1: larger seeds are written as a
+    /// string ("18446744073709551615").
+    #[serde(default = "default_seed", deserialize_with = "seed_from_toml")]
+    pub seed: u64,
+    pub data: DataConfig,
+    /// The policy to train. Optional with `--resume`, which continues the
+    /// file's; without it a new policy is the paper's MLP.
+    pub policy: Option<PolicyConfig>,
+    #[serde(default)]
+    pub bc: BcConfig,
+    /// For the adversarial methods.
+    pub gail: Option<GailConfig>,
+    /// The file this config was read from (rollout workers read it too).
+    #[serde(skip)]
+    pub source: Option<PathBuf>,
+}
+
+fn default_seed() -> u64 {
+    1
+}
+
+fn seed_from_toml<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Seed {
+        Integer(i64),
+        Text(String),
+    }
+    let bad = |shown: String| serde::de::Error::custom(format!("seed = {shown}: must be a whole number from 0 to 18446744073709551615"));
+    match Seed::deserialize(d)? {
+        Seed::Integer(i) => u64::try_from(i).map_err(|_| bad(i.to_string())),
+        Seed::Text(t) => t.trim().parse::<u64>().map_err(|_| bad(format!("\"{t}\""))),
+    }
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DataConfig {
+    /// A demonstration dataset (path without extension, as `ngsim_to_sumo demos` wrote it).
+    pub demonstrations: PathBuf,
+    /// Share of the vehicles held out for validation, in (0, 1).
+    #[serde(default = "default_holdout")]
+    pub holdout: f64,
+}
+
+fn default_holdout() -> f64 {
+    0.1
+}
+
+/// The network family of a policy, as a config names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ArchitectureKind {
+    Mlp,
+    Gru,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolicyConfig {
+    #[serde(default = "default_architecture")]
+    pub architecture: ArchitectureKind,
+    /// Feed-forward layers (for "gru": before the GRU; the paper's PS-GAIL GRU has none).
+    pub hidden: Option<Vec<i64>>,
+    #[serde(default = "default_gru_units")]
+    pub gru_units: i64,
+}
+
+fn default_architecture() -> ArchitectureKind {
+    ArchitectureKind::Mlp
+}
+fn default_gru_units() -> i64 {
+    64
+}
+
+impl PolicyConfig {
+    pub fn architecture(&self) -> Architecture {
+        match self.architecture {
+            ArchitectureKind::Mlp => match &self.hidden {
+                Some(h) => Architecture::Mlp { hidden: h.clone() },
+                None => Architecture::paper_mlp(),
+            },
+            ArchitectureKind::Gru => Architecture::Gru { hidden: self.hidden.clone().unwrap_or_default(), units: self.gru_units },
+        }
+    }
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BcConfig {
+    pub epochs: usize,
+    /// Samples per minibatch (MLP) or sequences per minibatch (GRU).
+    pub batch: usize,
+    /// Sequence length for recurrent policies, steps.
+    pub sequence: usize,
+    pub learning_rate: f64,
+}
+
+impl Default for BcConfig {
+    fn default() -> Self {
+        BcConfig { epochs: 20, batch: 512, sequence: 50, learning_rate: 1e-3 }
+    }
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GailConfig {
+    pub iterations: usize,
+    /// Agent-steps per iteration.
+    pub batch: usize,
+    pub discount: f64,
+    pub gae_lambda: f64,
+    /// Control steps per episode (0.1 s each).
+    pub horizon: usize,
+    /// Curriculum: agents at the start, added every `curriculum_every` iterations, at most `max_agents`.
+    pub agents: usize,
+    pub curriculum_step: usize,
+    pub curriculum_every: usize,
+    pub max_agents: usize,
+    pub scenes: SceneConfig,
+    #[serde(default)]
+    pub critic: CriticConfig,
+    #[serde(default)]
+    pub trpo: TrpoConfig,
+    #[serde(default)]
+    pub value: ValueConfig,
+    #[serde(default)]
+    pub rail: RailConfig,
+    /// Normalised critic rewards are clipped to +-this.
+    pub reward_clip: f64,
+    /// Iterations between checkpoints (policy-<iteration>.pt); 0: none.
+    pub checkpoint_every: usize,
+}
+
+/// Where episodes come from.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum SceneConfig {
+    /// Windows of an expert-trajectory store, primed on the log.
+    Ngsim {
+        expert_store: PathBuf,
+        /// The network alone, as a .sumocfg.
+        network: PathBuf,
+        #[serde(default = "default_background")]
+        background: Background,
+        /// Seconds of log replay before control.
+        #[serde(default = "default_prime")]
+        prime: f64,
+    },
+    /// A SUMO scenario's own traffic.
+    Sumo {
+        sumo_config: PathBuf,
+        /// Seconds SUMO runs alone first.
+        #[serde(default)]
+        warmup: f64,
+    },
+}
+
+fn default_background() -> Background {
+    Background::Replay
+}
+fn default_prime() -> f64 {
+    5.0
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ValueConfig {
+    pub hidden: Vec<i64>,
+    pub learning_rate: f64,
+    pub epochs: usize,
+}
+
+impl Default for ValueConfig {
+    fn default() -> Self {
+        ValueConfig { hidden: vec![64, 64], learning_rate: 1e-3, epochs: 5 }
+    }
+}
+
+/// RAIL: penalties for collisions and off-road driving (R) and hard braking (R/2).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RailConfig {
+    pub enabled: bool,
+    pub penalty: f64,
+    /// Smoothed: ramps from 0 at -2 m/s^2 to R/2 at -3, and from 0 at 0.5 m from the road edge to R at -0.1 m.
+    pub smooth: bool,
+}
+
+impl Default for RailConfig {
+    fn default() -> Self {
+        RailConfig { enabled: false, penalty: 2000.0, smooth: false }
+    }
+}
+
+/// Widest layer a config may ask for (a typo like 1e9 units would exhaust memory).
+const MAX_WIDTH: i64 = 4096;
+
+/// Range checks, each naming its key.
+struct Check(Vec<String>);
+
+impl Check {
+    fn at_least(&mut self, key: &str, value: usize, min: usize) {
+        if value < min {
+            self.0.push(format!("{key} = {value}: must be at least {min}"));
+        }
+    }
+    fn positive(&mut self, key: &str, value: f64) {
+        if !(value.is_finite() && value > 0.0) {
+            self.0.push(format!("{key} = {value}: must be a finite number above 0"));
+        }
+    }
+    fn within(&mut self, key: &str, value: f64, lo: f64, hi: f64, bounds: &str) {
+        let inside = match bounds {
+            "[]" => value >= lo && value <= hi,
+            "[)" => value >= lo && value < hi,
+            "(]" => value > lo && value <= hi,
+            _ => value > lo && value < hi,
+        };
+        if !inside {
+            let (open, close) = (bounds.chars().next().unwrap_or('('), bounds.chars().nth(1).unwrap_or(')'));
+            self.0.push(format!("{key} = {value}: must be within {open}{lo}, {hi}{close}"));
+        }
+    }
+    fn layers(&mut self, key: &str, widths: &[i64]) {
+        if let Some(w) = widths.iter().find(|&&w| !(1..=MAX_WIDTH).contains(&w)) {
+            self.0.push(format!("{key} = {widths:?}: every layer needs 1 to {MAX_WIDTH} units, not {w}"));
+        }
+    }
+}
+
+impl TrainConfig {
+    pub fn load(path: &Path) -> Result<TrainConfig, TrainError> {
+        let bad = |message: String| TrainError::Config { file: path.into(), message };
+        let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
+        let mut config: TrainConfig = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        // Data paths are relative to the config file.
+        let dir = path.parent().map(|d| d.to_path_buf()).unwrap_or_default();
+        let rebase = |p: &mut PathBuf| {
+            if p.is_relative() {
+                *p = dir.join(&*p);
+            }
+        };
+        rebase(&mut config.data.demonstrations);
+        config.source = Some(path.canonicalize().unwrap_or_else(|_| path.to_path_buf()));
+        if let Some(g) = config.gail.as_mut() {
+            match &mut g.scenes {
+                SceneConfig::Ngsim { expert_store, network, .. } => {
+                    rebase(expert_store);
+                    rebase(network);
+                }
+                SceneConfig::Sumo { sumo_config, .. } => rebase(sumo_config),
+            }
+        }
+        config.validate().map_err(bad)?;
+        Ok(config)
+    }
+
+    /// Every value within its range; the message lists each one that is not.
+    pub fn validate(&self) -> Result<(), String> {
+        let mut c = Check(Vec::new());
+        c.within("data.holdout", self.data.holdout, 0.0, 1.0, "()");
+        if let Some(p) = &self.policy {
+            c.layers("policy.hidden", p.hidden.as_deref().unwrap_or_default());
+            if p.architecture == ArchitectureKind::Gru {
+                c.layers("policy.gru_units", &[p.gru_units]);
+            }
+        }
+        if self.method == Method::Bc {
+            let b = &self.bc;
+            c.at_least("bc.epochs", b.epochs, 1);
+            c.at_least("bc.batch", b.batch, 1);
+            c.at_least("bc.sequence", b.sequence, 1);
+            c.positive("bc.learning_rate", b.learning_rate);
+        }
+        match (&self.gail, self.method.is_adversarial()) {
+            (Some(g), true) => g.validate(&mut c),
+            (None, true) => c.0.push(format!("method \"{}\" needs a [gail] section", self.method.name())),
+            (Some(_), false) => c.0.push("method \"bc\" does not use the [gail] section: remove it, or choose an adversarial method".into()),
+            (None, false) => {}
+        }
+        if c.0.is_empty() {
+            Ok(())
+        } else {
+            Err(c.0.join("; "))
+        }
+    }
+}
+
+impl GailConfig {
+    fn validate(&self, c: &mut Check) {
+        c.at_least("gail.iterations", self.iterations, 1);
+        c.at_least("gail.batch", self.batch, 1);
+        c.within("gail.discount", self.discount, 0.0, 1.0, "(]");
+        c.within("gail.gae_lambda", self.gae_lambda, 0.0, 1.0, "[]");
+        c.at_least("gail.horizon", self.horizon, 1);
+        c.at_least("gail.agents", self.agents, 1);
+        c.at_least("gail.curriculum_every", self.curriculum_every, 1);
+        c.at_least("gail.max_agents", self.max_agents, self.agents);
+        c.positive("gail.reward_clip", self.reward_clip);
+        match &self.scenes {
+            SceneConfig::Ngsim { prime, .. } => c.within("gail.scenes.prime", *prime, 0.0, 3600.0, "[]"),
+            SceneConfig::Sumo { warmup, .. } => c.within("gail.scenes.warmup", *warmup, 0.0, 1e6, "[]"),
+        }
+        let k = &self.critic;
+        c.layers("gail.critic.hidden", &k.hidden);
+        c.within("gail.critic.gradient_penalty", k.gradient_penalty, 0.0, 1e6, "[]");
+        c.within("gail.critic.dropout", k.dropout, 0.0, 1.0, "[)");
+        c.positive("gail.critic.learning_rate", k.learning_rate);
+        c.at_least("gail.critic.epochs", k.epochs, 1);
+        c.at_least("gail.critic.batch", k.batch, 1);
+        c.at_least("gail.critic.replay_iterations", k.replay_iterations, 1);
+        let t = &self.trpo;
+        c.positive("gail.trpo.max_kl", t.max_kl);
+        c.at_least("gail.trpo.cg_iterations", t.cg_iterations, 1);
+        c.within("gail.trpo.cg_damping", t.cg_damping, 0.0, 1e6, "[]");
+        c.within("gail.trpo.backtrack_ratio", t.backtrack_ratio, 0.0, 1.0, "()");
+        c.at_least("gail.trpo.max_backtracks", t.max_backtracks, 1);
+        let v = &self.value;
+        c.layers("gail.value.hidden", &v.hidden);
+        c.positive("gail.value.learning_rate", v.learning_rate);
+        c.at_least("gail.value.epochs", v.epochs, 1);
+        c.within("gail.rail.penalty", self.rail.penalty, 0.0, 1e9, "[]");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BC: &str = "method = \"bc\"\n[data]\ndemonstrations = \"d\"\n[bc]\nepochs = 2\nbatch = 8\nsequence = 4\nlearning_rate = 0.001\n";
+
+    fn load(text: &str) -> Result<TrainConfig, String> {
+        let dir = std::env::temp_dir().join(format!("sg-config-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(format!("c{}.toml", rand::random::<u64>()));
+        std::fs::write(&path, text).unwrap();
+        let r = TrainConfig::load(&path).map_err(|e| e.to_string());
+        let _ = std::fs::remove_file(&path);
+        r
+    }
+
+    #[test]
+    fn a_valid_config_loads_into_typed_values() {
+        let c = load(&format!("{BC}[policy]\narchitecture = \"gru\"\nhidden = []\ngru_units = 8\n")).unwrap();
+        assert_eq!(c.method, Method::Bc);
+        assert_eq!(c.policy.unwrap().architecture(), Architecture::Gru { hidden: vec![], units: 8 });
+        assert!(c.data.demonstrations.ends_with("d") && c.data.demonstrations.is_absolute() || c.data.demonstrations.components().count() > 1);
+    }
+
+    #[test]
+    fn out_of_range_values_are_named_by_their_key() {
+        for (change, key) in [
+            ("epochs = 2", "bc.epochs = 0"),
+            ("batch = 8", "bc.batch = 0"),
+            ("learning_rate = 0.001", "bc.learning_rate = -1"),
+            ("learning_rate = 0.001", "bc.learning_rate = NaN"),
+        ] {
+            let value = key.split(" = ").nth(1).unwrap().replace("NaN", "nan");
+            let text = BC.replace(change, &format!("{} = {value}", change.split(" = ").next().unwrap()));
+            let err = load(&text).unwrap_err();
+            assert!(err.contains(key), "{key}: {err}");
+        }
+        let err = load(&format!("{BC}[policy]\nhidden = [0]\n")).unwrap_err();
+        assert!(err.contains("policy.hidden = [0]"), "{err}");
+        let err = load(&BC.replace("demonstrations = \"d\"", "demonstrations = \"d\"\nholdout = 0")).unwrap_err();
+        assert!(err.contains("data.holdout = 0"), "{err}");
+    }
+
+    #[test]
+    fn seeds_are_any_u64() {
+        let with = |seed: &str| load(&BC.replace("method = \"bc\"", &format!("method = \"bc\"\nseed = {seed}")));
+        assert_eq!(with("\"18446744073709551615\"").unwrap().seed, u64::MAX);
+        assert_eq!(with("9223372036854775807").unwrap().seed, i64::MAX as u64);
+        assert!(with("-1").unwrap_err().contains("seed = -1"));
+        assert!(with("\"18446744073709551616\"").unwrap_err().contains("seed"));
+    }
+
+    #[test]
+    fn choices_are_enums_and_unknown_ones_are_refused_with_the_choices() {
+        let err = load(&BC.replace("\"bc\"", "\"bcc\"")).unwrap_err();
+        assert!(err.contains("bcc") && err.contains("ps-gail"), "{err}");
+        let err = load(&format!("{BC}[policy]\narchitecture = \"lstm\"\n")).unwrap_err();
+        assert!(err.contains("lstm") && err.contains("gru"), "{err}");
+        let err = load(&BC.replace("method = \"bc\"", "method = \"gail\"")).unwrap_err();
+        assert!(err.contains("needs a [gail] section"), "{err}");
+    }
+}
