@@ -2,11 +2,5 @@
 mod cli;
 
 fn main() -> std::process::ExitCode {
-    match cli::main() {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            std::process::ExitCode::FAILURE
-        }
-    }
+    cli::main()
 }

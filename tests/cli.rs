@@ -116,3 +116,216 @@ fn help_explains_every_run_flag() {
         assert!(help.contains(flag), "--help lacks {flag}");
     }
 }
+
+/// Waits until `path` exists (the run has started writing), at most `secs`.
+fn wait_for(path: &std::path::Path, secs: u64) {
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(secs);
+    while !path.exists() && std::time::Instant::now() < until {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    assert!(path.exists(), "{} never appeared", path.display());
+}
+
+/// A long run (an hour of the synthetic scenario) with both outputs, interrupted.
+fn interrupted_run(name: &str, signals: &[i32]) -> (std::process::Output, std::path::PathBuf) {
+    let dir = scratch_dir(name);
+    let child = sumo_gail()
+        .args(["run", synthetic_config().to_str().unwrap(), "--quiet", "--sumo-arg=--end", "--sumo-arg=3600"])
+        .arg("--fcd-out")
+        .arg(dir.join("fcd.csv"))
+        .arg("--metrics-out")
+        .arg(dir.join("metrics.json"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // the metrics file's temporary twin appears once the run has checked its outputs
+    let pid = child.id();
+    let temp = dir.join(format!(".metrics.json.{pid}.tmp"));
+    wait_for(&temp, 60);
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    for &s in signals {
+        // SAFETY: sending a signal to our own child process.
+        assert_eq!(unsafe { libc::kill(pid as i32, s) }, 0);
+    }
+    (child.wait_with_output().unwrap(), dir)
+}
+
+#[test]
+fn an_interrupted_run_writes_whole_outputs_a_summary_and_exits_130_or_143() {
+    let _g = sumo_lock();
+    for (signal, code, name) in [(libc::SIGINT, 130, "SIGINT"), (libc::SIGTERM, 143, "SIGTERM")] {
+        let (out, dir) = interrupted_run(&format!("cli_interrupt_{code}"), &[signal]);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(out.status.code(), Some(code), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+        assert!(stdout.contains("vehicles controlled"), "the summary is printed: {stdout}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains(name));
+        let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
+        assert_eq!(m["interrupted"], serde_json::Value::Bool(true), "{m}");
+        assert_eq!(m["interrupted_by"].as_str(), Some(name));
+        let steps = m["steps"].as_u64().unwrap();
+        assert!(steps > 0 && steps < 36_000, "{m}");
+        // every line of the FCD is whole, and the last step is complete
+        let fcd = std::fs::read_to_string(dir.join("fcd.csv")).unwrap();
+        assert!(fcd.ends_with('\n'));
+        assert!(fcd.lines().all(|l| l.split(';').count() == 11), "a cut line in the FCD");
+        let last_time: f64 = fcd.lines().last().unwrap().split(';').next().unwrap().parse().unwrap();
+        assert!((last_time - steps as f64 * 0.1).abs() < 1e-6, "FCD ends at {last_time}, the metrics at step {steps}");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2, "no temporary file is left");
+    }
+    // a second signal stops at once: no output at all rather than half of one
+    // (two different signals, so the kernel cannot merge them into one)
+    let (out, dir) = interrupted_run("cli_interrupt_twice", &[libc::SIGTERM, libc::SIGINT]);
+    assert!(matches!(out.status.code(), Some(130 | 143)), "{:?}", out.status);
+    assert!(!dir.join("fcd.csv").exists() && !dir.join("metrics.json").exists());
+}
+
+#[test]
+fn outputs_never_overwrite_inputs_or_each_other_and_are_checked_first() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("cli_outputs");
+    let cfg = synthetic_config_with_step(&dir, 0.1);
+    let original = std::fs::read_to_string(&cfg).unwrap();
+    let routes = common::repo().join("sumo_nets/synthetic/synthetic.rou.xml");
+    let run = |extra: &[&std::ffi::OsStr]| {
+        let mut c = sumo_gail();
+        c.args(["run", cfg.to_str().unwrap(), "--quiet"]).args(extra);
+        if !extra.iter().any(|a| *a == "--steps") {
+            c.args(["--steps", "50"]);
+        }
+        let started = std::time::Instant::now();
+        let out = c.output().unwrap();
+        (out, started.elapsed())
+    };
+    for (flag, path, says) in [
+        ("--fcd-out", cfg.clone(), "is the config"),
+        ("--metrics-out", routes.clone(), "route-files"),
+        ("--sumo-log", common::repo().join("sumo_nets/synthetic/synthetic.net.xml"), "net-file"),
+    ] {
+        let (out, _) = run(&[flag.as_ref(), path.as_os_str()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains(flag) && err.contains(says), "{flag}: {err}");
+    }
+    assert_eq!(std::fs::read_to_string(&cfg).unwrap(), original, "the config is untouched");
+    let same = dir.join("same.out");
+    let (out, _) = run(&["--fcd-out".as_ref(), same.as_os_str(), "--metrics-out".as_ref(), same.as_os_str()]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("are the same file"), "{}", String::from_utf8_lossy(&out.stderr));
+    let nowhere = dir.join("no/such/folder/metrics.json");
+    let (out, _) = run(&["--metrics-out".as_ref(), nowhere.as_os_str(), "--steps".as_ref(), "100000".as_ref()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("--metrics-out") && err.contains("cannot be written"), "{err}");
+    assert!(String::from_utf8_lossy(&out.stdout).is_empty(), "refused before running: {}", String::from_utf8_lossy(&out.stdout));
+}
+
+#[test]
+fn numeric_flags_and_scenario_paths_are_validated() {
+    let _g = sumo_lock();
+    let cfg = synthetic_config();
+    let fails = |args: &[&str], says: &str| {
+        let out = sumo_gail().arg("run").args(args).arg("--quiet").output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains(says), "{args:?}: {err}");
+    };
+    let c = cfg.to_str().unwrap();
+    fails(&[c, "--warmup", "inf"], "--warmup inf");
+    fails(&[c, "--warmup", "nan"], "--warmup NaN");
+    fails(&[c, "--warmup", "-5"], "--warmup -5");
+    fails(&[c, "--warmup", "400"], "reaches past the end");
+    fails(&[c, "--control-fraction", "nan"], "NaN");
+    let folder = common::repo().join("sumo_nets/synthetic");
+    fails(&[folder.to_str().unwrap()], "is a folder");
+    let net = folder.join("synthetic.net.xml");
+    fails(&[net.to_str().unwrap()], "is a SUMO network");
+    fails(&[c, "--sumo-arg=--bogus"], "No option with the name 'bogus' exists");
+}
+
+#[test]
+fn flags_that_match_nothing_say_so() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("cli_unmatched");
+    let metrics = dir.join("m.json");
+    let out = sumo_gail()
+        .args(["run", synthetic_config().to_str().unwrap(), "--quiet", "--steps", "30", "--control-type", "nosuch"])
+        .arg("--metrics-out")
+        .arg(&metrics)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("--control-type 'nosuch'") && err.contains("car"), "the vTypes it has are listed: {err}");
+    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&metrics).unwrap()).unwrap();
+    assert_eq!(m["unmatched_type"].as_str(), Some("nosuch"), "{m}");
+    let out = sumo_gail().args(["run", synthetic_config().to_str().unwrap(), "--quiet", "--steps", "10", "--control-count", "0"]).output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--control-count 0 controls no vehicle"));
+    // the steps are counted even when nothing is controlled
+    assert!(String::from_utf8_lossy(&out.stdout).contains("run: 10 steps"), "{}", String::from_utf8_lossy(&out.stdout));
+}
+
+#[test]
+fn the_committed_demo_demand_enters_sumo_whole() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("cli_demo_demand");
+    let demo = common::repo().join("sumo_nets/us101/demo");
+    let vehicles = std::fs::read_to_string(demo.join("us101-0805am-0820am.rou.xml")).unwrap().matches("<vehicle ").count();
+    let metrics = dir.join("m.json");
+    let out = sumo_gail()
+        .arg("run")
+        .arg(demo.join("us101-0805am-0820am.sumocfg"))
+        .args(["--control-count", "0", "--quiet"])
+        .arg("--metrics-out")
+        .arg(&metrics)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let sumo = &serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(&metrics).unwrap()).unwrap()["sumo"];
+    assert_eq!(sumo["vehicles_dropped"].as_u64(), Some(0), "{sumo}");
+    assert_eq!(sumo["vehicles_loaded"].as_u64(), Some(vehicles as u64), "{sumo}");
+    let entered = sumo["vehicles_departed"].as_u64().unwrap() + sumo["vehicles_waiting"].as_u64().unwrap();
+    assert_eq!(entered, vehicles as u64, "every vehicle of the .rou.xml entered or waits at the end: {sumo}");
+}
+
+#[test]
+fn what_sumo_dropped_is_in_the_summary_and_the_metrics() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("cli_dropped");
+    std::fs::write(
+        dir.join("d.rou.xml"),
+        "<routes><vType id=\"car\"/>\n<vehicle id=\"a\" type=\"car\" depart=\"2\"><route edges=\"up down\"/></vehicle>\n<vehicle id=\"b\" type=\"car\" depart=\"1\"><route edges=\"up down\"/></vehicle>\n</routes>\n",
+    )
+    .unwrap();
+    let cfg = dir.join("d.sumocfg");
+    let net = common::repo().join("sumo_nets/synthetic/synthetic.net.xml");
+    std::fs::write(&cfg, format!("<configuration><input><net-file value=\"{}\"/><route-files value=\"d.rou.xml\"/></input><time><end value=\"20\"/><step-length value=\"0.1\"/></time></configuration>", net.display())).unwrap();
+    let (metrics, log) = (dir.join("m.json"), dir.join("sumo.log"));
+    let out = sumo_gail().arg("run").arg(&cfg).arg("--quiet").arg("--metrics-out").arg(&metrics).arg("--sumo-log").arg(&log).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success());
+    assert!(stdout.contains("DROPPED BY SUMO") && stdout.contains("'b'"), "{stdout}");
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("Warning:"), "SUMO's warnings stay off the terminal");
+    assert!(std::fs::read_to_string(&log).unwrap().contains("ignoring 'b'"));
+    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&metrics).unwrap()).unwrap();
+    assert_eq!(m["sumo"]["vehicles_dropped"].as_u64(), Some(1), "{m}");
+    assert_eq!(m["sumo"]["dropped"][0]["id"].as_str(), Some("b"), "{m}");
+}
+
+#[test]
+fn any_u64_seed_runs_and_reproduces() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("cli_seeds");
+    let run = |seed: &str, name: &str| {
+        let fcd = dir.join(name);
+        let out = sumo_gail()
+            .args(["run", synthetic_config().to_str().unwrap(), "--quiet", "--steps", "100", "--control-fraction", "0.5", "--seed", seed])
+            .arg("--fcd-out")
+            .arg(&fcd)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "--seed {seed}: {}", String::from_utf8_lossy(&out.stderr));
+        std::fs::read(&fcd).unwrap()
+    };
+    let a = run("18446744073709551615", "a.csv");
+    assert_eq!(a, run("18446744073709551615", "b.csv"), "the same seed, the same run");
+    assert_ne!(a, run("2147484", "c.csv"), "seeds past SUMO's 31 bits still differ");
+    let help = String::from_utf8_lossy(&sumo_gail().args(["run", "--help"]).output().unwrap().stdout).into_owned();
+    assert!(help.contains("18446744073709551615"), "--help says what seeds may be");
+}

@@ -37,11 +37,18 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
 
+    /// Any whole number from 0 to 18446744073709551615.
     #[arg(long, default_value_t = 42)]
     pub seed: u64,
 }
 
 pub fn bench(args: BenchArgs) -> Result<()> {
+    if args.steps == 0 || args.repeat == 0 || args.threads == 0 || args.ks.is_empty() {
+        anyhow::bail!("--steps, --repeat and --threads must be at least 1, and --ks must name at least one count");
+    }
+    if !(args.warmup.is_finite() && args.warmup >= 0.0) {
+        anyhow::bail!("--warmup {} is not a number of seconds of 0 or more", args.warmup);
+    }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads.max(1)).build()?;
     pool.install(|| bench_in_pool(&args))
 }

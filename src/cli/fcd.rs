@@ -1,22 +1,22 @@
 //! Trajectories as CSV with the columns of SUMO's FCD output converted by
 //! SUMO's xml2csv (`;`-separated, SUMO's own frame: front-bumper x/y and
-//! degrees clockwise from north), plus a `vehicle_controlled` flag.
-use std::fs::File;
-use std::io::BufWriter;
+//! degrees clockwise from north), plus a `vehicle_controlled` flag. The file
+//! appears at its path when the run ends (written whole, see `output`).
 use std::path::Path;
 
 use anyhow::{Context, Result};
 use sumo_gail::env::Environment;
+use sumo_gail::output::AtomicFile;
 use sumo_gail::sumo::{front_from_centre, sumo_angle_from_heading};
 
 pub struct FcdWriter {
-    out: csv::Writer<BufWriter<File>>,
+    out: csv::Writer<AtomicFile>,
 }
 
 impl FcdWriter {
     pub fn create(path: &Path) -> Result<FcdWriter> {
-        let file = File::create(path).with_context(|| format!("creating FCD output '{}'", path.display()))?;
-        let mut out = csv::WriterBuilder::new().delimiter(b';').from_writer(BufWriter::new(file));
+        let file = AtomicFile::create(path).with_context(|| format!("creating FCD output '{}'", path.display()))?;
+        let mut out = csv::WriterBuilder::new().delimiter(b';').from_writer(file);
         out.write_record([
             "timestep_time",
             "vehicle_angle",
@@ -62,8 +62,9 @@ impl FcdWriter {
         Ok(())
     }
 
-    pub fn finish(mut self) -> Result<()> {
-        self.out.flush()?;
-        Ok(())
+    pub fn finish(self) -> Result<()> {
+        let file = self.out.into_inner().map_err(|e| anyhow::anyhow!("writing the FCD output: {}", e.error()))?;
+        let path = file.path().to_path_buf();
+        file.commit().with_context(|| format!("writing FCD output '{}'", path.display()))
     }
 }

@@ -1,9 +1,11 @@
 //! Command-line front end (binary only): argument parsing and the commands.
-use anyhow::Result;
+use std::process::ExitCode;
+
 use clap::{Parser, Subcommand};
 
 mod bench;
 mod fcd;
+mod interrupt;
 mod run;
 mod train;
 
@@ -12,6 +14,9 @@ mod train;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Show errors in full (libtorch's C++ stack frames included).
+    #[arg(long, global = true)]
+    verbose: bool,
 }
 
 #[derive(Subcommand)]
@@ -30,11 +35,56 @@ enum Command {
     },
 }
 
-pub fn main() -> Result<()> {
-    match Cli::parse().command {
-        Command::Run(args) => run::run(args),
-        Command::Bench(args) => bench::bench(args),
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => run::run(args).map(|o| match o {
+            run::Outcome::Finished => ExitCode::SUCCESS,
+            run::Outcome::Interrupted(signal) => ExitCode::from(signal.exit_code()),
+        }),
+        Command::Bench(args) => bench::bench(args).map(|_| ExitCode::SUCCESS),
         Command::Train(args) => train::train(args),
-        Command::RolloutWorker { config } => train::rollout_worker(config),
+        Command::RolloutWorker { config } => train::rollout_worker(config).map(|_| ExitCode::SUCCESS),
+    };
+    result.unwrap_or_else(|e| {
+        let text = format!("{e:#}");
+        eprintln!("error: {}", if cli.verbose { text } else { without_libtorch_frames(&text) });
+        ExitCode::FAILURE
+    })
+}
+
+/// libtorch's exceptions carry its C++ stack: "Exception raised from ..." and
+/// dozens of "frame #N: ..." lines after the one line that says what is wrong.
+/// They are kept for --verbose.
+fn without_libtorch_frames(text: &str) -> String {
+    let mut kept: Vec<&str> = Vec::new();
+    let mut hidden = 0;
+    for line in text.lines() {
+        let t = line.trim_start();
+        if t.starts_with("Exception raised from ") || (t.starts_with("frame #") && t[7..].starts_with(|c: char| c.is_ascii_digit())) {
+            hidden += 1;
+        } else {
+            kept.push(line);
+        }
+    }
+    let mut out = kept.join("\n").trim_end().to_string();
+    if hidden > 0 {
+        out.push_str(&format!("\n({hidden} lines of libtorch's C++ stack hidden: --verbose shows them)"));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::without_libtorch_frames;
+
+    #[test]
+    fn libtorch_stack_frames_are_hidden() {
+        let text = "loading --policy: policy file 'x.pt': not a sumo-gail policy file (Internal torch error: PytorchStreamReader failed reading zip archive: failed finding central directory\nException raised from valid at ../caffe2/serialize/inline_container.cc:184 (most recent call first):\nframe #0: c10::Error::Error(c10::SourceLocation, std::string) + 0x6c (0x7f in /lib/libc10.so)\nframe #1: <unknown function> + 0x2 (0x7f in /lib/libtorch_cpu.so)\n)";
+        let short = without_libtorch_frames(text);
+        assert!(short.starts_with("loading --policy: policy file 'x.pt'"), "{short}");
+        assert!(!short.contains("frame #"), "{short}");
+        assert!(short.contains("3 lines of libtorch's C++ stack hidden"), "{short}");
+        assert_eq!(without_libtorch_frames("plain error"), "plain error");
     }
 }

@@ -1,19 +1,26 @@
 //! `sumo-gail run`: closed loop on a SUMO config.
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
-use clap::Args;
+use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use sumo_gail::control::{self, Controller};
-use sumo_gail::env::{EnvConfig, Environment, RunMetrics, Selection, StepResult};
+use sumo_gail::env::{EnvConfig, Environment, NonFiniteActions, RunMetrics, Selection};
+use sumo_gail::output::{self, AtomicFile};
 use sumo_gail::policy::{GaussianPolicy, PolicyController, TorchScriptController};
+use sumo_gail::sumo::SumoReport;
 
 use super::fcd::FcdWriter;
+use super::interrupt::{Interrupt, Signal};
 
 #[derive(Args, Debug)]
 #[command(after_help = "Without a --control-* flag every vehicle is controlled. \
-Vehicles that enter later are taken over too (a --control-count is topped up) unless --initial-only is given.")]
+Vehicles that enter later are taken over too (a --control-count is topped up) unless --initial-only is given.\n\n\
+Ctrl-C (or SIGTERM) stops after the current step: the outputs are written whole, the metrics say \
+\"interrupted\": true, the summary is printed, and the exit code is 130 (143). A second signal stops at once.\n\n\
+SUMO's own warnings and errors do not go to the terminal: the summary counts them (and every vehicle \
+SUMO dropped), and --sumo-log keeps them.")]
 pub struct RunArgs {
     /// The SUMO scenario (.sumocfg). Its step length must be 0.1 s or 0.1 s divided by a whole number.
     pub config: PathBuf,
@@ -31,7 +38,9 @@ pub struct RunArgs {
     #[arg(long)]
     pub steps: Option<usize>,
 
-    /// Seed for SUMO and for choosing vehicles; the same seed gives the same run, bit for bit.
+    /// Seed for SUMO and for choosing vehicles: any whole number from 0 to 18446744073709551615
+    /// (SUMO gets a number in its own 31-bit range derived from it). The same seed gives the
+    /// same run, bit for bit.
     #[arg(long, default_value_t = 42)]
     pub seed: u64,
 
@@ -55,8 +64,8 @@ pub struct RunArgs {
     #[arg(long)]
     pub initial_only: bool,
 
-    /// Seconds SUMO runs on its own before control starts.
-    #[arg(long, default_value_t = 0.0)]
+    /// Seconds SUMO runs on its own before control starts (0 or more, within the config's time).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub warmup: f64,
 
     /// Give a vehicle back to SUMO when it collides.
@@ -67,13 +76,23 @@ pub struct RunArgs {
     #[arg(long)]
     pub end_on_off_road: bool,
 
+    /// What a non-finite action (NaN, infinite) from the controller does: stop the run with an
+    /// error naming the vehicle and step, or give that vehicle back to SUMO (counted in the summary).
+    #[arg(long, value_enum, default_value_t = OnNonFinite::Fail)]
+    pub on_non_finite_action: OnNonFinite,
+
     /// Write every vehicle's trajectory as CSV with SUMO's FCD columns (`;`-separated, as xml2csv writes them).
     #[arg(long)]
     pub fcd_out: Option<PathBuf>,
 
-    /// Write the run's metrics as JSON (controlled_vehicles, collisions, off_road, hard_brakes, mean_speed, rates, ...).
+    /// Write the run's metrics as JSON (controlled_vehicles, collisions, off_road, hard_brakes, mean_speed, rates,
+    /// what SUMO dropped, ...).
     #[arg(long)]
     pub metrics_out: Option<PathBuf>,
+
+    /// Keep SUMO's own warnings and errors in this file.
+    #[arg(long)]
+    pub sumo_log: Option<PathBuf>,
 
     /// Extra option passed to SUMO as is (repeatable), e.g. --sumo-arg=--time-to-teleport --sumo-arg=-1.
     #[arg(long = "sumo-arg", allow_hyphen_values = true)]
@@ -84,9 +103,18 @@ pub struct RunArgs {
     pub quiet: bool,
 }
 
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OnNonFinite {
+    Fail,
+    HandBack,
+}
+
 impl RunArgs {
     fn selection(&self) -> Result<Selection> {
         Ok(if let Some(n) = self.control_count {
+            if n == 0 {
+                eprintln!("note: --control-count 0 controls no vehicle: SUMO drives them all");
+            }
             Selection::Count(n)
         } else if let Some(f) = self.control_fraction {
             if !(0.0..=1.0).contains(&f) {
@@ -101,23 +129,52 @@ impl RunArgs {
             Selection::All
         })
     }
+
+    fn env_config(&self) -> Result<EnvConfig> {
+        if !(self.warmup.is_finite() && self.warmup >= 0.0) {
+            bail!("--warmup {} is not a number of seconds of 0 or more", self.warmup);
+        }
+        let mut config = EnvConfig::new(&self.config);
+        config.seed = self.seed;
+        config.selection = self.selection()?;
+        config.takeover_departing = !self.initial_only;
+        config.warmup = self.warmup;
+        config.end_on_collision = self.end_on_collision;
+        config.end_on_off_road = self.end_on_off_road;
+        config.non_finite_actions = match self.on_non_finite_action {
+            OnNonFinite::Fail => NonFiniteActions::Fail,
+            OnNonFinite::HandBack => NonFiniteActions::HandBack,
+        };
+        config.sumo_args = self.sumo_args.clone();
+        Ok(config)
+    }
+
+    /// The outputs, each with its flag.
+    fn outputs(&self) -> Vec<(&'static str, &Path)> {
+        [("--fcd-out", &self.fcd_out), ("--metrics-out", &self.metrics_out), ("--sumo-log", &self.sumo_log)]
+            .into_iter()
+            .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
+            .collect()
+    }
 }
 
-pub fn run(args: RunArgs) -> Result<()> {
-    let mut controller = controller(&args)?;
-    let mut config = EnvConfig::new(&args.config);
-    config.seed = args.seed;
-    config.selection = args.selection()?;
-    config.takeover_departing = !args.initial_only;
-    config.warmup = args.warmup;
-    config.end_on_collision = args.end_on_collision;
-    config.end_on_off_road = args.end_on_off_road;
-    config.sumo_args = args.sumo_args.clone();
+/// How a run ended.
+pub enum Outcome {
+    Finished,
+    Interrupted(Signal),
+}
 
+pub fn run(args: RunArgs) -> Result<Outcome> {
+    let config = args.env_config()?;
+    let mut controller = controller(&args)?;
+    let interrupt = Interrupt::install()?;
     let started = Instant::now();
     let (mut env, first) = Environment::open(config).with_context(|| format!("starting '{}'", args.config.display()))?;
-    controller.reset(args.seed);
+    check_outputs(&args, &mut env)?;
+    warn_unknown_type(&args, &mut env)?;
     let mut fcd = args.fcd_out.as_deref().map(FcdWriter::create).transpose()?;
+    let metrics_file = args.metrics_out.as_deref().map(|p| AtomicFile::create(p).with_context(|| format!("--metrics-out '{}' cannot be written", p.display()))).transpose()?;
+    controller.reset(args.seed);
     let mut metrics = RunMetrics::default();
     metrics.record(&first);
     if let Some(f) = fcd.as_mut() {
@@ -131,13 +188,21 @@ pub fn run(args: RunArgs) -> Result<()> {
     let bar = progress_bar(total, args.quiet);
     let mut last = first;
     let mut step = 0usize;
+    let mut interrupted = None;
     loop {
         if args.steps.is_some_and(|n| step >= n) || (args.steps.is_none() && env.is_finished()?) {
             break;
         }
+        if let Some(signal) = interrupt.requested() {
+            bar.suspend(|| eprintln!("{}: stopping after step {step}; the outputs and the summary follow (a second signal stops at once)", signal.name()));
+            interrupted = Some(signal);
+            break;
+        }
         let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
-        let actions = controller.act(&acting).context("controller")?;
-        last = env.step(&actions).with_context(|| format!("step {} (t = {:.1} s)", step + 1, env.time()))?;
+        let actions = controller.act(&acting).with_context(|| format!("controller '{}'", controller.name()))?;
+        last = env
+            .step(&actions)
+            .with_context(|| format!("controller '{}', step {} (t = {:.1} s)", controller.name(), step + 1, env.time()))?;
         metrics.record(&last);
         if let Some(f) = fcd.as_mut() {
             f.write_scene(&mut env)?;
@@ -156,16 +221,65 @@ pub fn run(args: RunArgs) -> Result<()> {
     if !unmatched.is_empty() {
         eprintln!("warning: these --control-ids never appeared in the network: {}", unmatched.join(", "));
     }
-    if let Some(path) = &args.metrics_out {
-        let mut json = serde_json::to_value(&metrics)?;
-        json["config"] = serde_json::Value::String(args.config.display().to_string());
-        json["policy"] = serde_json::Value::String(controller.name().to_string());
-        json["seed"] = serde_json::Value::from(args.seed);
-        json["unmatched_ids"] = serde_json::Value::from(unmatched);
-        std::fs::write(path, serde_json::to_string_pretty(&json)? + "\n")
-            .with_context(|| format!("writing metrics to '{}'", path.display()))?;
+    let unmatched_type = args.control_type.clone().filter(|_| metrics.controlled_vehicles == 0);
+    if let Some(t) = &unmatched_type {
+        eprintln!("warning: --control-type '{t}' matched no vehicle");
     }
-    print_summary(&metrics, &last, started.elapsed().as_secs_f64(), controller.as_ref());
+    let end_time = env.time();
+    let report = env.close().context("closing SUMO")?;
+    if let Some(path) = &args.sumo_log {
+        output::write(path, report.log.as_bytes()).with_context(|| format!("writing --sumo-log '{}'", path.display()))?;
+    }
+    if let Some(file) = metrics_file {
+        let summary = RunSummary { args: &args, controller: controller.as_ref(), metrics: &metrics, report: &report, unmatched, unmatched_type, interrupted };
+        write_metrics(file, &summary)?;
+    }
+    print_summary(&metrics, &report, end_time, started.elapsed().as_secs_f64(), controller.as_ref(), &args);
+    Ok(match interrupted {
+        Some(signal) => Outcome::Interrupted(signal),
+        None => Outcome::Finished,
+    })
+}
+
+/// Outputs may not overwrite an input (the config, the policy, the files the
+/// config names) or each other.
+fn check_outputs(args: &RunArgs, env: &mut Environment) -> Result<()> {
+    let mut inputs: Vec<(String, PathBuf)> = vec![("the config".into(), output::resolved(&args.config))];
+    if Path::new(&args.policy).is_file() {
+        inputs.push(("the --policy file".into(), output::resolved(Path::new(&args.policy))));
+    }
+    let dir = args.config.parent().unwrap_or(Path::new("")).to_path_buf();
+    for option in ["net-file", "route-files", "additional-files"] {
+        let value = env.simulation().option(option).unwrap_or_default();
+        for file in value.split(',').map(str::trim).filter(|f| !f.is_empty()) {
+            // SUMO may hold the path as written in the config (relative to it) or resolved
+            for candidate in [PathBuf::from(file), dir.join(file)] {
+                inputs.push((format!("the config's {option}"), output::resolved(&candidate)));
+            }
+        }
+    }
+    let outputs = args.outputs();
+    for (i, (flag, path)) in outputs.iter().enumerate() {
+        let resolved = output::resolved(path);
+        if let Some((what, _)) = inputs.iter().find(|(_, p)| *p == resolved) {
+            bail!("{flag} '{}' is {what}: writing there would overwrite an input", path.display());
+        }
+        if let Some((other, _)) = outputs[..i].iter().find(|(_, p)| output::resolved(p) == resolved) {
+            bail!("{flag} and {other} are the same file '{}'", path.display());
+        }
+    }
+    Ok(())
+}
+
+/// `--control-type` of a vType the scenario does not define: said at once.
+fn warn_unknown_type(args: &RunArgs, env: &mut Environment) -> Result<()> {
+    if let Some(t) = &args.control_type {
+        let types = env.simulation().vtype_ids()?;
+        if !types.iter().any(|k| k == t) {
+            let listed: Vec<&str> = types.iter().map(String::as_str).filter(|k| !k.starts_with("DEFAULT_")).collect();
+            eprintln!("warning: --control-type '{t}': the scenario defines no such vType so far (it has: {})", listed.join(", "));
+        }
+    }
     Ok(())
 }
 
@@ -202,8 +316,35 @@ fn progress_bar(total: Option<u64>, quiet: bool) -> ProgressBar {
     }
 }
 
-fn print_summary(m: &RunMetrics, last: &StepResult, wall: f64, controller: &dyn Controller) {
-    println!("sumo-gail run: {} steps ({:.1} s simulated, until t = {:.1} s) in {:.2} s wall", m.steps, m.simulated_seconds, last.time, wall);
+/// Everything the metrics file says about a run.
+struct RunSummary<'a> {
+    args: &'a RunArgs,
+    controller: &'a dyn Controller,
+    metrics: &'a RunMetrics,
+    report: &'a SumoReport,
+    unmatched: Vec<String>,
+    unmatched_type: Option<String>,
+    interrupted: Option<Signal>,
+}
+
+fn write_metrics(mut file: AtomicFile, s: &RunSummary) -> Result<()> {
+    use std::io::Write;
+    let mut json = serde_json::to_value(s.metrics)?;
+    json["config"] = serde_json::Value::String(s.args.config.display().to_string());
+    json["policy"] = serde_json::Value::String(s.controller.name().to_string());
+    json["seed"] = serde_json::Value::from(s.args.seed);
+    json["unmatched_ids"] = serde_json::Value::from(s.unmatched.clone());
+    json["unmatched_type"] = serde_json::to_value(&s.unmatched_type)?;
+    json["interrupted"] = serde_json::Value::Bool(s.interrupted.is_some());
+    json["interrupted_by"] = serde_json::to_value(s.interrupted.map(|i| i.name()))?;
+    json["sumo"] = serde_json::to_value(s.report)?;
+    let path = file.path().to_path_buf();
+    let text = serde_json::to_string_pretty(&json)? + "\n";
+    file.write_all(text.as_bytes()).and_then(|_| file.commit()).with_context(|| format!("writing metrics to '{}'", path.display()))
+}
+
+fn print_summary(m: &RunMetrics, report: &SumoReport, end: f64, wall: f64, controller: &dyn Controller, args: &RunArgs) {
+    println!("sumo-gail run: {} steps ({:.1} s simulated, until t = {:.1} s) in {:.2} s wall", m.steps, m.simulated_seconds, end, wall);
     println!("  controller            {}", controller.name());
     println!("  vehicles controlled   {}", m.controlled_vehicles);
     println!("  agent steps           {}", m.agent_steps);
@@ -211,5 +352,33 @@ fn print_summary(m: &RunMetrics, last: &StepResult, wall: f64, controller: &dyn 
     println!("  off-road              {} ({:.4} of agent steps)", m.off_road, m.off_road_rate);
     println!("  hard brakes           {} ({:.4} of agent steps)", m.hard_brakes, m.hard_brake_rate);
     println!("  left the network      {}", m.left_network);
+    if m.non_finite_actions > 0 {
+        println!("  non-finite actions    {} vehicles handed back to SUMO", m.non_finite_actions);
+    }
     println!("  mean speed            {:.2} m/s", m.mean_speed);
+    print_sumo_report(report, args.sumo_log.as_deref());
+}
+
+fn print_sumo_report(r: &SumoReport, log: Option<&Path>) {
+    println!(
+        "  SUMO                  {} vehicles loaded, {} entered, {} had not entered yet when the run ended, {} teleported",
+        r.vehicles_loaded, r.vehicles_departed, r.vehicles_waiting, r.teleports
+    );
+    let log_note = match log {
+        Some(p) => format!("in {}", p.display()),
+        None => "keep them with --sumo-log FILE".to_string(),
+    };
+    println!("  SUMO's messages       {} warnings, {} errors ({log_note})", r.warnings, r.errors);
+    if r.vehicles_dropped > 0 {
+        println!("  DROPPED BY SUMO       {} vehicles never drove:", r.vehicles_dropped);
+        for d in r.dropped.iter().take(5) {
+            println!("                          '{}': {}", d.id, d.reason);
+        }
+        if r.vehicles_dropped > 5 {
+            println!("                          ... and {} more (all in the metrics, --metrics-out)", r.vehicles_dropped - 5);
+        }
+    }
+    if r.other_ignored > 0 {
+        println!("  ignored by SUMO       {} other things, e.g. \"{}\"", r.other_ignored, r.other_ignored_messages[0]);
+    }
 }
