@@ -429,7 +429,7 @@ fn train_refuses_a_used_out_folder_too_many_workers_and_a_resume_of_another_arch
     config(&dir, "gru", "hidden = []\ngru_units = 8");
     let o = train_command(&dir.join("gru.toml"), &dir.join("resumed")).arg("--resume").arg(dir.join("run/policy.pt")).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("--resume") && err.contains("Gru"), "{err}");
+    assert!(!o.status.success() && err.contains("--resume") && err.contains("an MLP (16 units)") && err.contains("a GRU of 8 units"), "{err}");
     // impossible values are named by their key
     std::fs::write(dir.join("bad.toml"), std::fs::read_to_string(&cfg).unwrap().replace("hidden = [16]", "hidden = [0]").replace("batch = 64", "batch = 0")).unwrap();
     let o = train_command(&dir.join("bad.toml"), &dir.join("bad")).output().unwrap();

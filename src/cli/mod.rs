@@ -57,14 +57,17 @@ pub fn main() -> ExitCode {
 /// dozens of "frame #N: ..." lines after the one line that says what is wrong.
 /// They are kept for --verbose.
 fn without_libtorch_frames(text: &str) -> String {
-    let mut kept: Vec<&str> = Vec::new();
+    let mut kept: Vec<String> = Vec::new();
     let mut hidden = 0;
     for line in text.lines() {
         let t = line.trim_start();
         if t.starts_with("Exception raised from ") || (t.starts_with("frame #") && t[7..].starts_with(|c: char| c.is_ascii_digit())) {
             hidden += 1;
+        } else if let Some(last) = kept.last_mut().filter(|_| t.starts_with(')') && hidden > 0) {
+            // the rest of the sentence the stack interrupted
+            last.push_str(t);
         } else {
-            kept.push(line);
+            kept.push(line.to_string());
         }
     }
     let mut out = kept.join("\n").trim_end().to_string();
@@ -85,6 +88,7 @@ mod tests {
         assert!(short.starts_with("loading --policy: policy file 'x.pt'"), "{short}");
         assert!(!short.contains("frame #"), "{short}");
         assert!(short.contains("3 lines of libtorch's C++ stack hidden"), "{short}");
+        assert!(short.lines().next().unwrap().ends_with("central directory)"), "the sentence is whole again: {short}");
         assert_eq!(without_libtorch_frames("plain error"), "plain error");
     }
 }

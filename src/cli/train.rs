@@ -7,7 +7,6 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use sumo_gail::policy::GaussianPolicy;
 use sumo_gail::train::{bc, gail, Method, TrainConfig};
 
 use super::interrupt::Interrupt;
@@ -51,8 +50,30 @@ pub fn rollout_worker(config: PathBuf) -> Result<()> {
 
 pub fn train(args: TrainArgs) -> Result<ExitCode> {
     let config = TrainConfig::load(&args.config)?;
-    check_args(&args)?;
+    check_args(&args, &config)?;
+    let created = !args.out.exists();
     prepare_out(&args)?;
+    let result = run_training(&args, &config);
+    if result.is_err() {
+        forget_failed_start(&args.out, created);
+    }
+    result
+}
+
+/// A run that failed before its first epoch or iteration leaves nothing that
+/// would make the next attempt refuse the folder.
+fn forget_failed_start(out: &Path, created: bool) {
+    let log = out.join("train_log.csv");
+    if std::fs::read_to_string(&log).is_ok_and(|t| t.lines().count() <= 1) {
+        let _ = std::fs::remove_file(&log);
+    }
+    if created {
+        // only if empty
+        let _ = std::fs::remove_dir(out);
+    }
+}
+
+fn run_training(args: &TrainArgs, config: &TrainConfig) -> Result<ExitCode> {
     let interrupt = Interrupt::install()?;
     let started = Instant::now();
     let limit = args.max_wall_time.map(Duration::from_secs_f64);
@@ -65,7 +86,7 @@ pub fn train(args: TrainArgs) -> Result<ExitCode> {
         line("epoch,samples,train_nll,holdout_nll,seconds\n".into())?;
         let bar = bar(args.quiet, config.bc.epochs, "{bar:40} epoch {pos}/{len} {msg}");
         let mut failed = None;
-        let (policy, lines) = bc::train(&config, args.resume.as_deref(), stop, |l| {
+        let (policy, lines) = bc::train(config, args.resume.as_deref(), stop, |l| {
             if let Err(e) = line(format!("{},{},{:.5},{:.5},{:.2}\n", l.epoch, l.samples, l.train_nll, l.holdout_nll, l.seconds)) {
                 failed.get_or_insert(e);
             }
@@ -83,7 +104,7 @@ pub fn train(args: TrainArgs) -> Result<ExitCode> {
         let bar = bar(args.quiet, iterations, "{bar:40} iteration {pos}/{len} {msg}");
         line("iteration,samples,agents,rollout_s,critic_s,policy_s,critic_loss,kl,mean_reward,collision_rate,off_road_rate,hard_brake_rate,position_error\n".into())?;
         let mut failed = None;
-        let (policy, lines) = gail::train(&config, &args.out, args.resume.as_deref(), args.workers, stop, |l| {
+        let (policy, lines) = gail::train(config, &args.out, args.resume.as_deref(), args.workers, stop, |l| {
             let text = format!(
                 "{},{},{},{:.3},{:.3},{:.3},{:.5},{:.6},{:.4},{:.5},{:.5},{:.5},{:.3}\n",
                 l.iteration, l.samples, l.agents, l.rollout_seconds, l.critic_seconds, l.policy_seconds, l.critic_loss, l.kl, l.mean_reward, l.collision_rate, l.off_road_rate, l.hard_brake_rate, l.position_error
@@ -118,7 +139,7 @@ fn bar(quiet: bool, len: usize, template: &str) -> ProgressBar {
 }
 
 /// The flags' values, checked before anything runs.
-fn check_args(args: &TrainArgs) -> Result<()> {
+fn check_args(args: &TrainArgs, config: &TrainConfig) -> Result<()> {
     if let Some(t) = args.max_wall_time {
         if !(t.is_finite() && t > 0.0) {
             bail!("--max-wall-time {t} is not a number of seconds above 0");
@@ -133,7 +154,7 @@ fn check_args(args: &TrainArgs) -> Result<()> {
     }
     if let Some(resume) = &args.resume {
         // loaded here too, so that a bad file is refused before the output folder is touched
-        GaussianPolicy::load(resume)?;
+        sumo_gail::train::resumable(config, resume)?;
     }
     Ok(())
 }

@@ -39,6 +39,17 @@ pub enum Architecture {
     Gru { hidden: Vec<i64>, units: i64 },
 }
 
+impl std::fmt::Display for Architecture {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let layers = |h: &[i64]| h.iter().map(|w| w.to_string()).collect::<Vec<_>>().join("-");
+        match self {
+            Architecture::Mlp { hidden } => write!(f, "an MLP ({} units)", layers(hidden)),
+            Architecture::Gru { hidden, units } if hidden.is_empty() => write!(f, "a GRU of {units} units"),
+            Architecture::Gru { hidden, units } => write!(f, "a GRU of {units} units after an MLP ({} units)", layers(hidden)),
+        }
+    }
+}
+
 impl Architecture {
     /// The paper's MLP: five layers from 256 down to 32, ELU.
     pub fn paper_mlp() -> Architecture {

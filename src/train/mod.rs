@@ -27,6 +27,23 @@ pub enum TrainError {
     Io { file: PathBuf, message: String },
 }
 
+/// The policy file `--resume` names, if the config can continue it: its
+/// architecture must be the config's `[policy]` when the config has one.
+pub fn resumable(config: &TrainConfig, path: &Path) -> Result<GaussianPolicy, TrainError> {
+    let p = GaussianPolicy::load(path)?;
+    if let Some(w) = config.policy.as_ref().map(PolicyConfig::architecture).filter(|w| *w != p.meta().architecture) {
+        return Err(TrainError::Config {
+            file: config.source.clone().unwrap_or_default(),
+            message: format!(
+                "--resume '{}' is {}, but [policy] asks for {w}: remove [policy] to continue the file's, or train a new policy without --resume",
+                path.display(),
+                p.meta().architecture
+            ),
+        });
+    }
+    Ok(p)
+}
+
 /// The policy a run starts from, and the iterations (or epochs) it already
 /// has: the `--resume` file's, whose architecture must be the config's
 /// `[policy]` when the config has one; or a new one (the config's, or the
@@ -35,17 +52,7 @@ pub(crate) fn initial_policy(config: &TrainConfig, resume: Option<&Path>, normal
     let wanted = config.policy.as_ref().map(PolicyConfig::architecture);
     match resume {
         Some(path) => {
-            let p = GaussianPolicy::load(path)?;
-            if let Some(w) = wanted.filter(|w| *w != p.meta().architecture) {
-                return Err(TrainError::Config {
-                    file: config.source.clone().unwrap_or_default(),
-                    message: format!(
-                        "--resume '{}' is a {:?} policy, but [policy] asks for {w:?}: remove [policy] to continue the file's, or train a new policy without --resume",
-                        path.display(),
-                        p.meta().architecture
-                    ),
-                });
-            }
+            let p = resumable(config, path)?;
             let done = p.meta().training.iterations;
             Ok((p, done))
         }
