@@ -92,12 +92,19 @@ fn run_refuses_bad_inputs_with_messages_that_name_them() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("/no/such/scenario.sumocfg"));
 
+    // a step length that does not divide 0.1 s runs at 0.1 s, said once and recorded
     let dir = scratch_dir("cli_bad");
-    let cfg = synthetic_config_with_step(&dir, 0.25);
-    let out = sumo_gail().args(["run", cfg.to_str().unwrap(), "--quiet"]).output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success());
-    assert!(stderr.contains("step length of 0.25"), "{stderr}");
+    for step in [0.2, 0.5, 1.0] {
+        let cfg = synthetic_config_with_step(&dir, step);
+        let metrics = dir.join("m.json");
+        let out = sumo_gail().args(["run", cfg.to_str().unwrap(), "--quiet", "--steps", "30"]).arg("--metrics-out").arg(&metrics).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{stderr}");
+        assert_eq!(stderr.matches(&format!("step length of {step} s")).count(), 1, "{stderr}");
+        let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&metrics).unwrap()).unwrap();
+        assert_eq!((m["sumo_step_length"].as_f64(), m["config_step_length"].as_f64()), (Some(0.1), Some(step)), "{m}");
+        assert_eq!(m["steps"].as_u64(), Some(30));
+    }
 
     let out = sumo_gail().args(["run", synthetic_config().to_str().unwrap(), "--policy", "nonsense", "--quiet"]).output().unwrap();
     assert!(!out.status.success());
@@ -171,13 +178,14 @@ fn an_interrupted_run_writes_whole_outputs_a_summary_and_exits_130_or_143() {
         assert!(fcd.lines().all(|l| l.split(';').count() == 11), "a cut line in the FCD");
         let last_time: f64 = fcd.lines().last().unwrap().split(';').next().unwrap().parse().unwrap();
         assert!((last_time - steps as f64 * 0.1).abs() < 1e-6, "FCD ends at {last_time}, the metrics at step {steps}");
-        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2, "no temporary file is left");
+        assert!(dir.join("metrics.sumo.log").is_file(), "SUMO's log lies beside the metrics");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 3, "no temporary file is left");
     }
     // a second signal stops at once: no output at all rather than half of one
     // (two different signals, so the kernel cannot merge them into one)
     let (out, dir) = interrupted_run("cli_interrupt_twice", &[libc::SIGTERM, libc::SIGINT]);
     assert!(matches!(out.status.code(), Some(130 | 143)), "{:?}", out.status);
-    assert!(!dir.join("fcd.csv").exists() && !dir.join("metrics.json").exists());
+    assert!(!dir.join("fcd.csv").exists() && !dir.join("metrics.json").exists() && !dir.join("metrics.sumo.log").exists());
 }
 
 #[test]

@@ -5,7 +5,7 @@ mod common;
 use common::{scratch_dir, sumo_lock, synthetic_config, synthetic_config_with_step};
 use sumo_gail::control::{Controller, IdmController, IdmParams};
 use sumo_gail::dynamics::Action;
-use sumo_gail::env::{EnvConfig, EnvError, Environment, Placement, RunMetrics, Selection, StepResult};
+use sumo_gail::env::{EnvConfig, Environment, Placement, RunMetrics, Selection, StepResult};
 use sumo_gail::features::index;
 
 fn config(selection: Selection, seed: u64) -> EnvConfig {
@@ -80,16 +80,22 @@ fn same_seed_gives_identical_trajectories_and_another_seed_does_not() {
 }
 
 #[test]
-fn step_length_must_divide_the_policy_step() {
+fn any_step_length_runs_at_the_policy_step_or_a_divisor_of_it() {
     let _g = sumo_lock();
     let dir = scratch_dir("step_length");
-    for bad in [0.3, 0.07, 0.2] {
+    for other in [0.2, 0.5, 1.0, 0.07] {
         let mut c = config(Selection::All, 1);
-        c.sumo_config = synthetic_config_with_step(&dir, bad);
-        let err = Environment::open(c).err().expect("refused");
-        assert!(matches!(err, EnvError::StepLength { step, .. } if (step - bad).abs() < 1e-9), "{err:?}");
-        let text = err.to_string();
-        assert!(text.contains(&format!("step_{bad}.sumocfg")) && text.contains("0.1"), "{text}");
+        c.sumo_config = synthetic_config_with_step(&dir, other);
+        c.warmup = 5.0;
+        let (mut env, first) = Environment::open(c).unwrap();
+        assert_eq!(env.sumo_step_length(), 0.1, "{other} s runs at 0.1 s");
+        assert_eq!(env.config_step_length(), Some(other));
+        let mut last = first;
+        for _ in 0..10 {
+            let n = last.agents.iter().filter(|a| !a.done).count();
+            last = env.step(&vec![Action::default(); n]).unwrap();
+        }
+        assert!((last.time - 6.0).abs() < 1e-9, "{other}: 5 s of warm-up and 10 steps of 0.1 s end at {}", last.time);
     }
     // 0.05 s: two SUMO steps per policy step, the policy still acts every 0.1 s
     let mut c = config(Selection::All, 1);

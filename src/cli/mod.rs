@@ -14,7 +14,7 @@ mod train;
 struct Cli {
     #[command(subcommand)]
     command: Command,
-    /// Show errors in full (libtorch's C++ stack frames included).
+    /// Show errors in full (libtorch's C++ stack frames included), and SUMO's warnings as they come.
     #[arg(long, global = true)]
     verbose: bool,
 }
@@ -38,7 +38,7 @@ enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run(args) => run::run(args).map(|o| match o {
+        Command::Run(args) => run::run(args, cli.verbose).map(|o| match o {
             run::Outcome::Finished => ExitCode::SUCCESS,
             run::Outcome::Interrupted(signal) => ExitCode::from(signal.exit_code()),
         }),

@@ -22,7 +22,7 @@ Ctrl-C (or SIGTERM) stops after the current step: the outputs are written whole,
 SUMO's own warnings and errors do not go to the terminal: the summary counts them (and every vehicle \
 SUMO dropped), and --sumo-log keeps them.")]
 pub struct RunArgs {
-    /// The SUMO scenario (.sumocfg). Its step length must be 0.1 s or 0.1 s divided by a whole number.
+    /// The SUMO scenario (.sumocfg). A step length other than 0.1 s divided by a whole number runs at 0.1 s.
     pub config: PathBuf,
 
     /// What drives the chosen vehicles: a policy file (`sumo-gail train` writes them) or `idm`
@@ -90,7 +90,9 @@ pub struct RunArgs {
     #[arg(long)]
     pub metrics_out: Option<PathBuf>,
 
-    /// Keep SUMO's own warnings and errors in this file.
+    /// Where SUMO's own warnings and errors go (default: next to --metrics-out or --fcd-out, as
+    /// NAME.sumo.log; without either, sumo-gail-last-run.sumo.log in the temporary folder).
+    /// --verbose also shows them live.
     #[arg(long)]
     pub sumo_log: Option<PathBuf>,
 
@@ -130,6 +132,18 @@ impl RunArgs {
         })
     }
 
+    /// Where SUMO's log goes: --sumo-log, else beside the first output, else the temporary folder.
+    fn sumo_log(&self) -> PathBuf {
+        if let Some(p) = &self.sumo_log {
+            return p.clone();
+        }
+        match self.metrics_out.as_ref().or(self.fcd_out.as_ref()) {
+            Some(out) => out.with_extension("sumo.log"),
+            // one file, replaced by every such run, so that runs do not pile up logs
+            None => std::env::temp_dir().join("sumo-gail-last-run.sumo.log"),
+        }
+    }
+
     fn env_config(&self) -> Result<EnvConfig> {
         if !(self.warmup.is_finite() && self.warmup >= 0.0) {
             bail!("--warmup {} is not a number of seconds of 0 or more", self.warmup);
@@ -150,11 +164,11 @@ impl RunArgs {
     }
 
     /// The outputs, each with its flag.
-    fn outputs(&self) -> Vec<(&'static str, &Path)> {
-        [("--fcd-out", &self.fcd_out), ("--metrics-out", &self.metrics_out), ("--sumo-log", &self.sumo_log)]
-            .into_iter()
-            .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
-            .collect()
+    fn outputs(&self, sumo_log: &Path) -> Vec<(&'static str, PathBuf)> {
+        let mut out: Vec<(&'static str, PathBuf)> =
+            [("--fcd-out", &self.fcd_out), ("--metrics-out", &self.metrics_out)].into_iter().filter_map(|(flag, p)| p.clone().map(|p| (flag, p))).collect();
+        out.push(("--sumo-log", sumo_log.to_path_buf()));
+        out
     }
 }
 
@@ -164,13 +178,18 @@ pub enum Outcome {
     Interrupted(Signal),
 }
 
-pub fn run(args: RunArgs) -> Result<Outcome> {
-    let config = args.env_config()?;
+pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
+    let mut config = args.env_config()?;
+    config.live_sumo_warnings = verbose;
+    let sumo_log = args.sumo_log();
     let mut controller = controller(&args)?;
     let interrupt = Interrupt::install()?;
     let started = Instant::now();
     let (mut env, first) = Environment::open(config).with_context(|| format!("starting '{}'", args.config.display()))?;
-    check_outputs(&args, &mut env)?;
+    if let Some(step) = env.config_step_length() {
+        eprintln!("note: '{}' has a step length of {step} s; SUMO runs at the policy's 0.1 s instead (--step-length 0.1)", args.config.display());
+    }
+    check_outputs(&args, &sumo_log, &mut env)?;
     warn_unknown_type(&args, &mut env)?;
     let mut fcd = args.fcd_out.as_deref().map(FcdWriter::create).transpose()?;
     let metrics_file = args.metrics_out.as_deref().map(|p| AtomicFile::create(p).with_context(|| format!("--metrics-out '{}' cannot be written", p.display()))).transpose()?;
@@ -226,15 +245,14 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
         eprintln!("warning: --control-type '{t}' matched no vehicle");
     }
     let end_time = env.time();
+    let steps = (env.sumo_step_length(), env.config_step_length());
     let report = env.close().context("closing SUMO")?;
-    if let Some(path) = &args.sumo_log {
-        output::write(path, report.log.as_bytes()).with_context(|| format!("writing --sumo-log '{}'", path.display()))?;
-    }
+    output::write(&sumo_log, report.log.as_bytes()).with_context(|| format!("writing SUMO's log to '{}'", sumo_log.display()))?;
     if let Some(file) = metrics_file {
-        let summary = RunSummary { args: &args, controller: controller.as_ref(), metrics: &metrics, report: &report, unmatched, unmatched_type, interrupted };
+        let summary = RunSummary { args: &args, controller: controller.as_ref(), metrics: &metrics, report: &report, unmatched, unmatched_type, interrupted, steps };
         write_metrics(file, &summary)?;
     }
-    print_summary(&metrics, &report, end_time, started.elapsed().as_secs_f64(), controller.as_ref(), &args);
+    print_summary(&metrics, &report, end_time, started.elapsed().as_secs_f64(), controller.as_ref(), &sumo_log);
     Ok(match interrupted {
         Some(signal) => Outcome::Interrupted(signal),
         None => Outcome::Finished,
@@ -243,7 +261,7 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
 
 /// Outputs may not overwrite an input (the config, the policy, the files the
 /// config names) or each other.
-fn check_outputs(args: &RunArgs, env: &mut Environment) -> Result<()> {
+fn check_outputs(args: &RunArgs, sumo_log: &Path, env: &mut Environment) -> Result<()> {
     let mut inputs: Vec<(String, PathBuf)> = vec![("the config".into(), output::resolved(&args.config))];
     if Path::new(&args.policy).is_file() {
         inputs.push(("the --policy file".into(), output::resolved(Path::new(&args.policy))));
@@ -258,7 +276,7 @@ fn check_outputs(args: &RunArgs, env: &mut Environment) -> Result<()> {
             }
         }
     }
-    let outputs = args.outputs();
+    let outputs = args.outputs(sumo_log);
     for (i, (flag, path)) in outputs.iter().enumerate() {
         let resolved = output::resolved(path);
         if let Some((what, _)) = inputs.iter().find(|(_, p)| *p == resolved) {
@@ -325,6 +343,8 @@ struct RunSummary<'a> {
     unmatched: Vec<String>,
     unmatched_type: Option<String>,
     interrupted: Option<Signal>,
+    /// SUMO's step length, and the config's when SUMO ran at another.
+    steps: (f64, Option<f64>),
 }
 
 fn write_metrics(mut file: AtomicFile, s: &RunSummary) -> Result<()> {
@@ -338,12 +358,14 @@ fn write_metrics(mut file: AtomicFile, s: &RunSummary) -> Result<()> {
     json["interrupted"] = serde_json::Value::Bool(s.interrupted.is_some());
     json["interrupted_by"] = serde_json::to_value(s.interrupted.map(|i| i.name()))?;
     json["sumo"] = serde_json::to_value(s.report)?;
+    json["sumo_step_length"] = serde_json::Value::from(s.steps.0);
+    json["config_step_length"] = serde_json::to_value(s.steps.1)?;
     let path = file.path().to_path_buf();
     let text = serde_json::to_string_pretty(&json)? + "\n";
     file.write_all(text.as_bytes()).and_then(|_| file.commit()).with_context(|| format!("writing metrics to '{}'", path.display()))
 }
 
-fn print_summary(m: &RunMetrics, report: &SumoReport, end: f64, wall: f64, controller: &dyn Controller, args: &RunArgs) {
+fn print_summary(m: &RunMetrics, report: &SumoReport, end: f64, wall: f64, controller: &dyn Controller, sumo_log: &Path) {
     println!("sumo-gail run: {} steps ({:.1} s simulated, until t = {:.1} s) in {:.2} s wall", m.steps, m.simulated_seconds, end, wall);
     println!("  controller            {}", controller.name());
     println!("  vehicles controlled   {}", m.controlled_vehicles);
@@ -356,19 +378,15 @@ fn print_summary(m: &RunMetrics, report: &SumoReport, end: f64, wall: f64, contr
         println!("  non-finite actions    {} vehicles handed back to SUMO", m.non_finite_actions);
     }
     println!("  mean speed            {:.2} m/s", m.mean_speed);
-    print_sumo_report(report, args.sumo_log.as_deref());
+    print_sumo_report(report, sumo_log);
 }
 
-fn print_sumo_report(r: &SumoReport, log: Option<&Path>) {
+fn print_sumo_report(r: &SumoReport, log: &Path) {
     println!(
         "  SUMO                  {} vehicles loaded, {} entered, {} had not entered yet when the run ended, {} teleported",
         r.vehicles_loaded, r.vehicles_departed, r.vehicles_waiting, r.teleports
     );
-    let log_note = match log {
-        Some(p) => format!("in {}", p.display()),
-        None => "keep them with --sumo-log FILE".to_string(),
-    };
-    println!("  SUMO's messages       {} warnings, {} errors ({log_note})", r.warnings, r.errors);
+    println!("  SUMO's messages       {} warnings, {} errors, in {}", r.warnings, r.errors, log.display());
     if r.vehicles_dropped > 0 {
         println!("  DROPPED BY SUMO       {} vehicles never drove:", r.vehicles_dropped);
         for d in r.dropped.iter().take(5) {

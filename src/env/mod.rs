@@ -3,7 +3,8 @@
 //! unicycle model from one action each per 0.1 s, and observes every
 //! controlled vehicle from one scene snapshot per step.
 //!
-//! One step, for a config whose SUMO step is 0.1 s / k:
+//! A config with any other step length runs at 0.1 s (SUMO's
+//! `--step-length` override). One step, for a config whose SUMO step is 0.1 s / k:
 //! 1. k times: integrate every controlled vehicle over one SUMO step and push
 //!    its pose and speed (moveToXY keepRoute 2 + setSpeed), then let SUMO step,
 //!    so SUMO's own vehicles see the controlled ones and react;
@@ -125,6 +126,8 @@ pub struct EnvConfig {
     pub sumo_args: Vec<String>,
     /// Silence SUMO's duration statistics.
     pub quiet_sumo: bool,
+    /// Show SUMO's warnings on the terminal as they come (they go to the log either way).
+    pub live_sumo_warnings: bool,
 }
 
 impl EnvConfig {
@@ -154,6 +157,7 @@ impl EnvConfig {
             action_box: ActionBox::default(),
             sumo_args: Vec::new(),
             quiet_sumo: false,
+            live_sumo_warnings: false,
         }
     }
 }
@@ -231,6 +235,8 @@ pub struct Environment {
     sumo_dt: f64,
     sumo_steps_per_policy_step: usize,
     substeps_per_sumo_step: usize,
+    /// The config's own step length when SUMO runs at another (see `open`).
+    config_step_length: Option<f64>,
     rng: ChaCha8Rng,
     agents: Vec<Agent>,
     tracker: MotionTracker,
@@ -256,12 +262,26 @@ pub struct Environment {
 
 impl Environment {
     /// Loads the scenario, runs the warm-up and takes over the first vehicles.
-    pub fn open(config: EnvConfig) -> Result<(Environment, StepResult)> {
+    /// A config whose step length does not divide the policy's 0.1 s runs at
+    /// 0.1 s (SUMO's command-line override); `config_step_length` says so.
+    pub fn open(mut config: EnvConfig) -> Result<(Environment, StepResult)> {
         config.validate()?;
         let mut sim = Simulation::open(&launch_options(&config, config.seed))?;
-        let (sumo_dt, k) = check_scenario(&mut sim, &config)?;
+        let mut config_step_length = None;
+        let (sumo_dt, k) = match check_scenario(&mut sim, &config) {
+            Err(EnvError::StepLength { step, .. }) => {
+                // libsumo holds one simulation per process: the first one goes before the second loads
+                drop(sim);
+                config.sumo_args.extend(["--step-length".to_string(), format!("{POLICY_STEP}")]);
+                config_step_length = Some(step);
+                sim = Simulation::open(&launch_options(&config, config.seed))?;
+                check_scenario(&mut sim, &config)?
+            }
+            other => other?,
+        };
         let road = road_from_sim(&mut sim, &config)?;
         let mut env = Environment {
+            config_step_length,
             rng: ChaCha8Rng::seed_from_u64(config.seed),
             config,
             sim: Some(sim),
@@ -645,6 +665,12 @@ impl Environment {
         self.sumo_dt
     }
 
+    /// The config's step length when it does not divide the policy step and
+    /// SUMO runs at the policy's 0.1 s instead.
+    pub fn config_step_length(&self) -> Option<f64> {
+        self.config_step_length
+    }
+
     /// The SUMO id of a vehicle of the scene.
     pub fn vehicle_id(&mut self, key: VehicleKey) -> Result<&str> {
         if !self.names.contains_key(&key) {
@@ -862,6 +888,7 @@ fn left_network_observation() -> Observation {
 fn launch_options(config: &EnvConfig, seed: u64) -> LaunchOptions {
     let mut o = LaunchOptions::new(&config.sumo_config).seed(seed).quiet(config.quiet_sumo);
     o.extra_args = config.sumo_args.clone();
+    o.live_warnings = config.live_sumo_warnings;
     o
 }
 

@@ -5,9 +5,12 @@
 //! * The handle is neither `Send` nor `Sync`: libsumo's state is global and not
 //!   thread-safe, so it stays on the thread that opened it.
 //! * `Drop` closes it; `close` returns the handle back on failure.
+//! * Every `unsafe` block says why it is sound (`// SAFETY:`, enforced below).
 //! * This is the boundary where SUMO's frame becomes the project's: vehicle
 //!   positions come out as box centres and headings as radians counter-clockwise
 //!   from +x, and go back in as SUMO's front bumper and degrees from north.
+#![deny(clippy::undocumented_unsafe_blocks)]
+
 use std::ffi::{CStr, CString};
 use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
@@ -117,11 +120,13 @@ pub struct LaunchOptions {
     pub extra_args: Vec<String>,
     /// Silence SUMO's duration statistics at the end.
     pub quiet: bool,
+    /// Show SUMO's warnings on the terminal as they come, besides the log.
+    pub live_warnings: bool,
 }
 
 impl LaunchOptions {
     pub fn new(config: impl Into<PathBuf>) -> Self {
-        LaunchOptions { config: config.into(), seed: None, extra_args: Vec::new(), quiet: false }
+        LaunchOptions { config: config.into(), seed: None, extra_args: Vec::new(), quiet: false, live_warnings: false }
     }
     pub fn seed(mut self, seed: u64) -> Self {
         self.seed = Some(seed);
@@ -158,7 +163,7 @@ impl LaunchOptions {
             "--error-log".into(),
             log.display().to_string(),
         ];
-        if !user_sets(&["--no-warnings", "-W"]) {
+        if !self.live_warnings && !user_sets(&["--no-warnings", "-W"]) {
             a.push("--no-warnings".into());
             a.push("true".into());
         }
@@ -195,6 +200,8 @@ pub struct Simulation {
     config: PathBuf,
     /// Set when SUMO failed fatally: every later call returns `Closed`.
     broken: bool,
+    /// Set once closed: closing again (Drop after `close`) does nothing.
+    closed: bool,
     buffer: Vec<ffi::sg_vehicle_state>,
     collision_buffer: Vec<ffi::sg_collision>,
     /// SUMO's log file (temporary: its text goes into the report at close).
@@ -209,8 +216,13 @@ fn last_error() -> String {
     unsafe { CStr::from_ptr(ffi::sg_last_error()) }.to_string_lossy().into_owned()
 }
 
-fn copy_str(p: *const std::os::raw::c_char) -> String {
-    // SAFETY: only called on pointers the shim just returned with SG_OK.
+/// The text of a C string the shim returned.
+///
+/// # Safety
+/// `p` must be a non-null pointer to a NUL-terminated string the shim just
+/// returned with `SG_OK` (it stays valid until the shim's next call).
+unsafe fn copy_str(p: *const std::os::raw::c_char) -> String {
+    // SAFETY: the caller guarantees a valid NUL-terminated string.
     unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
 }
 
@@ -261,6 +273,7 @@ impl Simulation {
         let mut sim = Simulation {
             config,
             broken: false,
+            closed: false,
             buffer: Vec::new(),
             collision_buffer: Vec::new(),
             log,
@@ -289,7 +302,6 @@ impl Simulation {
                 let log = std::fs::read(&self.log).map(|b| String::from_utf8_lossy(&b).into_owned()).unwrap_or_default();
                 let _ = std::fs::remove_file(&self.log);
                 let departures = std::mem::take(&mut self.departures);
-                std::mem::forget(self);
                 let mut report = departures.report(&held.iter().map(|s| s.as_str()).collect(), &log);
                 report.log = log;
                 Ok(report)
@@ -314,7 +326,8 @@ impl Simulation {
         // SAFETY: the shim writes a pointer to its own string, valid until its next call.
         let s = unsafe { f(&mut p) };
         self.check(call, s)?;
-        Ok(copy_str(p))
+        // SAFETY: the shim returned SG_OK and a pointer to its own string.
+        Ok(unsafe { copy_str(p) })
     }
 
     /// Every vType id SUMO knows now.
@@ -322,12 +335,17 @@ impl Simulation {
         Ok(self.id_list("VehicleType.getIDList", ffi::sg_vtype_ids)?.lines().map(String::from).collect())
     }
 
+    /// Closes libsumo's simulation once; later calls (Drop after `close`) do nothing.
     fn close_inner(&mut self) -> Result<()> {
+        if self.closed {
+            return Ok(());
+        }
         // SAFETY: plain call into the shim; it catches every exception.
         let status = unsafe { ffi::sg_close() };
         if status != ffi::sg_status::SG_OK && !self.broken {
             return Err(SumoError::Call { call: "close", message: last_error() });
         }
+        self.closed = true;
         LIVE.store(false, Ordering::SeqCst);
         Ok(())
     }
@@ -359,7 +377,8 @@ impl Simulation {
         // SAFETY: the C string outlives the call and the out-pointer points to a live local; the shim catches every exception.
         let s = unsafe { ffi::sg_option(c.as_ptr(), &mut p) };
         self.check("getOption", s)?;
-        Ok(copy_str(p))
+        // SAFETY: the shim returned SG_OK and a pointer to its own string.
+        Ok(unsafe { copy_str(p) })
     }
 
     /// Advances SUMO by one of its own steps.
@@ -372,7 +391,8 @@ impl Simulation {
         // SAFETY: the shim writes two pointers to its own strings, valid until its next call.
         let s = unsafe { ffi::sg_departures(&mut loaded, &mut departed) };
         self.check("getLoadedIDList / getDepartedIDList", s)?;
-        let (loaded, departed) = (copy_str(loaded), copy_str(departed));
+        // SAFETY: the shim returned SG_OK and two pointers to its own strings.
+        let (loaded, departed) = unsafe { (copy_str(loaded), copy_str(departed)) };
         self.departures.record(loaded.lines(), departed.lines());
         Ok(())
     }
@@ -437,7 +457,8 @@ impl Simulation {
         // SAFETY: the shim writes only through the out-pointer, which points to a live local; it catches every exception.
         let s = unsafe { ffi::sg_vehicle_id(handle.0, &mut p) };
         self.check("vehicle id", s)?;
-        Ok(copy_str(p))
+        // SAFETY: the shim returned SG_OK and a pointer to its own string.
+        Ok(unsafe { copy_str(p) })
     }
 
     /// The handle of a vehicle in the network, by SUMO id.
@@ -548,8 +569,8 @@ impl Simulation {
             .iter()
             .enumerate()
             .filter(|(_, f)| **f != 0)
-            // SAFETY: an index the shim just reported as failed; it returns its own string.
-            .map(|(i, _)| ControlFailure { handle: commands[i].handle, message: copy_str(unsafe { ffi::sg_control_error(i as i32) }) })
+            // SAFETY: an index the shim just reported as failed; it returns its own string (empty, never null, otherwise).
+            .map(|(i, _)| ControlFailure { handle: commands[i].handle, message: unsafe { copy_str(ffi::sg_control_error(i as i32)) } })
             .collect())
     }
 
@@ -584,7 +605,8 @@ impl Simulation {
             // SAFETY: the shim writes only through the out-pointer, which points to a live local; it catches every exception.
             let s = unsafe { ffi::sg_lane_id(i, &mut p) };
             self.check("lane id", s)?;
-            let id = copy_str(p);
+            // SAFETY: the shim returned SG_OK and a pointer to its own string.
+            let id = unsafe { copy_str(p) };
             let (mut edge, mut index, mut internal, mut points) = (0, 0, 0, 0);
             let (mut width, mut length, mut max_speed) = (0.0, 0.0, 0.0);
             // SAFETY: every array holds n elements (or the lane-info out-pointers point to live locals); the shim catches every exception.
@@ -613,7 +635,8 @@ impl Simulation {
             self.check("edge id", s)?;
             lanes.push(LaneRecord {
                 id,
-                edge: copy_str(ep),
+                // SAFETY: the shim returned SG_OK and a pointer to its own string.
+                edge: unsafe { copy_str(ep) },
                 index_in_edge: index.max(0) as usize,
                 width,
                 length,
@@ -659,7 +682,8 @@ impl Simulation {
         // SAFETY: the shim writes only through the out-pointer, which points to a live local; it catches every exception.
         let s = unsafe { f(i as i32, &mut p) };
         self.check(call, s)?;
-        Ok(copy_str(p))
+        // SAFETY: the shim returned SG_OK and a pointer to its own string.
+        Ok(unsafe { copy_str(p) })
     }
 }
 
@@ -709,8 +733,11 @@ fn root_element(text: &str) -> Option<String> {
 
 impl Drop for Simulation {
     fn drop(&mut self) {
-        let _ = self.close_inner();
-        LIVE.store(false, Ordering::SeqCst);
+        if !self.closed {
+            let _ = self.close_inner();
+            // the handle is gone either way: a new simulation may open
+            LIVE.store(false, Ordering::SeqCst);
+        }
         let _ = std::fs::remove_file(&self.log);
     }
 }
