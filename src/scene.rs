@@ -157,6 +157,50 @@ impl Scene {
         Some(Leader { index, distance, gap })
     }
 
+    /// The first vehicle other than `ego` ahead of arc length `s` on `lane`
+    /// (for a lane the ego is not on: a neighbour's lane, at the ego's
+    /// projection), along the lanes that follow, up to `max_distance`. The
+    /// distance is measured from `s`; the gap uses the ego's length.
+    pub fn leader_at(&self, road: &RoadNetwork, lane: LaneIndex, s: f64, ego: usize, max_distance: f64) -> Option<Leader> {
+        let (index, distance) = self.first_ahead(road, lane, s, s, ego, 0.0, max_distance, 0)?;
+        let gap = distance - 0.5 * (self.vehicles[ego].state.length + self.vehicles[index].state.length);
+        Some(Leader { index, distance, gap })
+    }
+
+    /// The first vehicle other than `ego` behind arc length `s` on `lane`,
+    /// along the lanes that lead into it, up to `max_distance` (`Leader`'s
+    /// distance and gap, measured backwards).
+    pub fn follower_at(&self, road: &RoadNetwork, lane: LaneIndex, s: f64, ego: usize, max_distance: f64) -> Option<Leader> {
+        let (index, distance) = self.first_behind(road, lane, s, ego, 0.0, max_distance, 0)?;
+        let gap = distance - 0.5 * (self.vehicles[ego].state.length + self.vehicles[index].state.length);
+        Some(Leader { index, distance, gap })
+    }
+
+    /// Search backwards along `lane` for the first vehicle other than `ego`
+    /// before arc length `from` (`travelled`: the distance already covered on
+    /// later lanes); then along every predecessor, the nearest winning.
+    #[allow(clippy::too_many_arguments)]
+    fn first_behind(&self, road: &RoadNetwork, lane: LaneIndex, from: f64, ego: usize, travelled: f64, max_distance: f64, depth: usize) -> Option<(usize, f64)> {
+        let end = self.along_lane.partition_point(|e| e.0 < lane || (e.0 == lane && e.1 < from));
+        let start = self.along_lane.partition_point(|e| e.0 < lane);
+        for &(_, sv, i) in self.along_lane[start..end].iter().rev() {
+            if i == ego {
+                continue;
+            }
+            let d = travelled + from - sv;
+            return (d <= max_distance).then_some((i, d));
+        }
+        let next_travelled = travelled + from.max(0.0);
+        if next_travelled > max_distance || depth > 16 {
+            return None;
+        }
+        road.lane(lane)
+            .predecessors
+            .iter()
+            .filter_map(|&p| self.first_behind(road, p, road.lane(p).centre.length(), ego, next_travelled, max_distance, depth + 1))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
     /// Search along `lane` for the first vehicle other than `ego` past arc
     /// length `from`; `base` is the lane arc length that counts as distance
     /// `travelled` (the distance already covered on earlier lanes).
@@ -189,11 +233,35 @@ impl Scene {
         if next_travelled > max_distance || depth > 16 {
             return None;
         }
+        let merging = self.merging_ahead(road, lane, ego, next_travelled, max_distance);
         lane_ref
             .successors
             .iter()
             .filter_map(|&n| self.first_ahead(road, n, f64::NEG_INFINITY, 0.0, ego, next_travelled, max_distance, depth + 1))
+            .chain(merging)
             .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
+    /// Vehicles on the lanes that merge with `lane` into a common successor,
+    /// nearer to the merge point than the ego (whose distance to it is
+    /// `to_merge`): they go first, so they are leaders. A queue at the end of
+    /// a merging lane is ahead of the cars behind it on the other lane.
+    fn merging_ahead(&self, road: &RoadNetwork, lane: LaneIndex, ego: usize, to_merge: f64, max_distance: f64) -> Option<(usize, f64)> {
+        let lane_ref = road.lane(lane);
+        let mut best: Option<(usize, f64)> = None;
+        for &next in &lane_ref.successors {
+            for &other in road.lane(next).predecessors.iter().filter(|&&o| o != lane) {
+                let length = road.lane(other).centre.length();
+                let start = self.along_lane.partition_point(|e| e.0 < other);
+                // the one nearest to the merge point: the last on the lane
+                let Some(&(_, sv, i)) = self.along_lane[start..].iter().take_while(|e| e.0 == other).filter(|e| e.2 != ego).last() else { continue };
+                let d = to_merge - (length - sv);
+                if d > 0.0 && d <= max_distance && best.map_or(true, |b| d < b.1) {
+                    best = Some((i, d));
+                }
+            }
+        }
+        best
     }
 }
 
@@ -327,6 +395,45 @@ pub(crate) mod tests {
         assert!(scene.leader(&road, 1, 50.0).is_none());
         // the left lane has nobody ahead and no successor
         assert!(scene.leader(&road, 2, 100.0).is_none());
+    }
+
+    #[test]
+    fn neighbours_ahead_and_behind_on_any_lane() {
+        let road = road();
+        // the ego on a_0 at x = 50; on a_1 one car behind it, one ahead; on a_0 one behind
+        let scene = Scene::new(
+            0.0,
+            vec![car(0, 50.0, 0.0, 0.0, 10.0), car(1, 40.0, 3.5, 0.0, 8.0), car(2, 70.0, 3.5, 0.0, 9.0), car(3, 20.0, 0.0, 0.0, 12.0), car(4, 120.0, 0.0, 0.0, 5.0)],
+            &road,
+        );
+        let a1 = road.lane_index("a_1").unwrap();
+        let ahead = scene.leader_at(&road, a1, 50.0, 0, 100.0).unwrap();
+        assert_eq!((ahead.index, ahead.distance, ahead.gap), (2, 20.0, 16.0));
+        let behind = scene.follower_at(&road, a1, 50.0, 0, 100.0).unwrap();
+        assert_eq!((behind.index, behind.distance), (1, 10.0));
+        let a0 = road.lane_index("a_0").unwrap();
+        assert_eq!(scene.follower_at(&road, a0, 50.0, 0, 100.0).unwrap().index, 3);
+        // from b_0 backwards into a_0: car 0 is 70 m behind x = 120
+        let b0 = road.lane_index("b_0").unwrap();
+        let f = scene.follower_at(&road, b0, 20.0, 4, 100.0).unwrap();
+        assert_eq!(f.index, 0);
+        assert!((f.distance - 70.0).abs() < 1e-9);
+        assert!(scene.follower_at(&road, a1, 30.0, 0, 100.0).is_none(), "nobody behind x = 30 on a_1");
+    }
+
+    #[test]
+    fn a_queue_at_the_end_of_a_merging_lane_leads_the_other_lane() {
+        // m_0 (the mainline) and r_0 (a ramp beside it) both lead into c_0
+        let lane = crate::road::tests::straight;
+        let road = RoadNetwork::new(&[lane("m_0", "m", 0, 0.0, 0.0, 100.0, vec![2]), lane("r_0", "r", 0, -3.5, 0.0, 100.0, vec![2]), lane("c_0", "c", 0, 0.0, 100.0, 200.0, vec![])]).unwrap();
+        // the ego on m_0 at x = 40; a car queued on r_0 at x = 95, 5 m from the merge
+        let scene = Scene::new(0.0, vec![car(0, 40.0, 0.0, 0.0, 10.0), car(1, 95.0, -3.5, 0.0, 0.0)], &road);
+        let l = scene.leader(&road, 0, 100.0).expect("the queued car goes first");
+        assert_eq!(l.index, 1);
+        assert!((l.distance - 55.0).abs() < 1e-9, "{l:?}");
+        // a car on the ramp farther from the merge than the ego is not its leader
+        let scene = Scene::new(0.0, vec![car(0, 90.0, 0.0, 0.0, 10.0), car(1, 50.0, -3.5, 0.0, 10.0)], &road);
+        assert!(scene.leader(&road, 0, 100.0).is_none());
     }
 
     #[test]

@@ -25,10 +25,16 @@ pub struct RunArgs {
     /// The SUMO scenario (.sumocfg). A step length other than 0.1 s divided by a whole number runs at 0.1 s.
     pub config: PathBuf,
 
-    /// What drives the chosen vehicles: a policy file (`sumo-gail train` writes them) or `idm`
-    /// (IDM speed + lane centering, no lane changes).
-    #[arg(long, default_value = "idm")]
+    /// What drives the chosen vehicles: `idm-mobil` (IDM speed, MOBIL and route lane changes, the
+    /// curve law), `idm` (the same without lane changes), or a policy file (`sumo-gail train`
+    /// writes them; TorchScript modules work too).
+    #[arg(long, default_value = "idm-mobil")]
     pub policy: String,
+
+    /// Parameters of the rule-based drivers: a TOML file with [idm] and [mobil] tables (every key
+    /// optional; README, "Controllers").
+    #[arg(long)]
+    pub driver_params: Option<PathBuf>,
 
     /// Sample actions from the policy's Gaussian instead of acting with its mean (seeded by --seed).
     #[arg(long)]
@@ -183,6 +189,7 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
     config.live_sumo_warnings = verbose;
     let sumo_log = args.sumo_log();
     let mut controller = controller(&args)?;
+    config.driving_context = controller.wants_context();
     let interrupt = Interrupt::install()?;
     let started = Instant::now();
     let (mut env, first) = Environment::open(config).with_context(|| format!("starting '{}'", args.config.display()))?;
@@ -314,7 +321,11 @@ fn controller(args: &RunArgs) -> Result<Box<dyn Controller>> {
             },
         };
     }
-    control::builtin(&args.policy).context("choosing the controller (--policy)")
+    let params = match &args.driver_params {
+        Some(path) => control::DriverParams::load(path)?,
+        None => control::DriverParams::default(),
+    };
+    control::builtin_with(&args.policy, params).context("choosing the controller (--policy)")
 }
 
 fn progress_bar(total: Option<u64>, quiet: bool) -> ProgressBar {

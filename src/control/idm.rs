@@ -1,11 +1,19 @@
 //! The rule-based baseline: the Intelligent Driver Model for speed and a
 //! proportional lane-centering law for the turn rate (no lane changes).
+//! With a driving context (see `features::context`) the speed also respects
+//! the curves ahead (the curve law: at most sqrt(a_lat R) and the turn rate
+//! share of the action box times R, braked for comfortably in advance) and a
+//! lane that ends ahead is an obstacle to stop for.
+use serde::Deserialize;
+
 use super::{ControlError, Controller};
-use crate::dynamics::Action;
+use crate::dynamics::{Action, ActionBox};
 use crate::env::AgentStep;
+use crate::features::context::DrivingContext;
 use crate::features::index;
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct IdmParams {
     /// Desired speed when the lane has no limit, m/s.
     pub desired_speed: f64,
@@ -24,6 +32,12 @@ pub struct IdmParams {
     pub lateral_gain: f64,
     /// Heading-error gain of the turn-rate law, 1/s.
     pub heading_gain: f64,
+    /// Comfortable lateral acceleration in curves, m/s^2.
+    pub lateral_accel: f64,
+    /// Share of the action box's turn rate a curve may take (the rest is for staying centred).
+    pub turn_rate_share: f64,
+    /// Deceleration planned for slowing before a curve, m/s^2.
+    pub curve_decel: f64,
 }
 
 impl Default for IdmParams {
@@ -38,6 +52,9 @@ impl Default for IdmParams {
             exponent: 4.0,
             lateral_gain: 0.4,
             heading_gain: 2.0,
+            lateral_accel: 2.0,
+            turn_rate_share: 0.8,
+            curve_decel: 1.0,
         }
     }
 }
@@ -70,10 +87,80 @@ impl IdmController {
     /// Turn rate that follows the lane's curvature and steers the heading
     /// towards a target that closes the lateral offset.
     pub fn turn_rate(&self, v: f64, offset: f64, heading_error: f64, curvature: f64) -> f64 {
+        self.turn_rate_with(v, offset, heading_error, curvature, None)
+    }
+
+    /// `turn_rate` with another lateral convergence rate (a lane change's).
+    pub fn turn_rate_with(&self, v: f64, offset: f64, heading_error: f64, curvature: f64, lateral_gain: Option<f64>) -> f64 {
         let p = &self.params;
-        let target_heading = (-p.lateral_gain * offset / v.max(1.0)).atan();
+        let target_heading = (-lateral_gain.unwrap_or(p.lateral_gain) * offset / v.max(1.0)).atan();
         v * curvature + p.heading_gain * (target_heading - heading_error)
     }
+
+    pub fn params(&self) -> &IdmParams {
+        &self.params
+    }
+
+    /// The speed aimed for on a lane with this limit.
+    pub fn desired_speed(&self, limit: f64) -> f64 {
+        if limit.is_finite() && limit > 0.0 {
+            limit * self.params.speed_factor
+        } else {
+            self.params.desired_speed
+        }
+    }
+
+    /// IDM behind the nearer of `leader` and the end of the lane (a standing
+    /// obstacle `lane_end` m ahead of the centre).
+    pub fn accel_with_obstacle(&self, v: f64, v0: f64, leader: Option<(f64, f64)>, lane_end: Option<f64>) -> f64 {
+        // stop with the front a metre before the end
+        let end = lane_end.map(|d| ((d - 3.5).max(0.1), 0.0));
+        let nearest = match (leader, end) {
+            (Some(l), Some(e)) => Some(if e.0 < l.0 { e } else { l }),
+            (l, e) => l.or(e),
+        };
+        self.accel(v, v0, nearest)
+    }
+
+    /// The speed to cruise at: the lane's desired speed, and no more than the
+    /// curves ahead allow.
+    pub fn cruise_speed(&self, c: &DrivingContext, _v: f64) -> f64 {
+        let p = &self.params;
+        let turn = ActionBox::default().turn_rate.1 * p.turn_rate_share;
+        self.desired_speed(c.own.speed_limit).min(curve_speed(&c.curvature_ahead, p.lateral_accel, turn, p.curve_decel))
+    }
+
+    /// The action of one vehicle: IDM and lane centering, with the curve law
+    /// and lane ends when it has a driving context.
+    pub fn action(&self, a: &AgentStep) -> Action {
+        let f = &a.observation.features;
+        let v = f[index::SPEED];
+        match &a.context {
+            Some(c) => Action {
+                accel: self.accel_with_obstacle(v, self.cruise_speed(c, v), c.own.leader.map(|l| (l.gap, l.speed)), c.own.lane_end),
+                turn_rate: self.turn_rate(v, c.steer.offset, c.steer.heading, c.steer.curvature),
+            },
+            None => {
+                let v0 = a.observation.lane_speed_limit.map_or(self.params.desired_speed, |l| l * self.params.speed_factor);
+                Action { accel: self.accel(v, v0, a.observation.leader), turn_rate: self.turn_rate(v, f[index::OFFSET], f[index::HEADING], f[index::CURVATURE]) }
+            }
+        }
+    }
+}
+
+/// The curve law: the highest speed now from which every curve ahead can be
+/// taken. A curve of curvature k allows v_c = min(sqrt(a_lat / |k|),
+/// turn_rate / |k|); d metres ahead it is reached braking at `decel` from
+/// sqrt(v_c^2 + 2 decel d).
+pub fn curve_speed(curvature_ahead: &[(f64, f64)], lateral_accel: f64, turn_rate: f64, decel: f64) -> f64 {
+    curvature_ahead
+        .iter()
+        .filter(|(_, k)| k.abs() > 1e-6)
+        .map(|&(d, k)| {
+            let vc = (lateral_accel / k.abs()).sqrt().min(turn_rate / k.abs());
+            (vc * vc + 2.0 * decel * d.max(0.0)).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 impl Controller for IdmController {
@@ -81,19 +168,12 @@ impl Controller for IdmController {
         "idm"
     }
 
+    fn wants_context(&self) -> bool {
+        true
+    }
+
     fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
-        Ok(agents
-            .iter()
-            .map(|a| {
-                let f = &a.observation.features;
-                let v = f[index::SPEED];
-                let v0 = a.observation.lane_speed_limit.map_or(self.params.desired_speed, |l| l * self.params.speed_factor);
-                Action {
-                    accel: self.accel(v, v0, a.observation.leader),
-                    turn_rate: self.turn_rate(v, f[index::OFFSET], f[index::HEADING], f[index::CURVATURE]),
-                }
-            })
-            .collect())
+        Ok(agents.iter().map(|a| self.action(a)).collect())
     }
 }
 
@@ -112,6 +192,30 @@ mod tests {
         let gap = 2.0 + v * 1.5;
         let a = c.accel(v, 29.0, Some((gap, v)));
         assert!((a - 1.5 * (1.0 - (v / 29.0f64).powi(4) - 1.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_curve_law_against_a_hand_computation() {
+        // a 55 m radius loop 200 m ahead: v_c = min(sqrt(2 * 55), 0.12 * 55) = 6.6 m/s,
+        // and braking at 1 m/s^2 over 200 m allows sqrt(6.6^2 + 400) = 21.06 m/s now
+        let ahead: Vec<(f64, f64)> = (0..=80).map(|i| (5.0 * i as f64, if 5.0 * i as f64 >= 200.0 { -1.0 / 55.0 } else { 0.0 })).collect();
+        let v = curve_speed(&ahead, 2.0, 0.12, 1.0);
+        assert!((v - (6.6f64 * 6.6 + 400.0).sqrt()).abs() < 1e-9, "{v}");
+        // in the loop itself: the curve speed
+        assert!((curve_speed(&[(0.0, 1.0 / 55.0)], 2.0, 0.12, 1.0) - 6.6).abs() < 1e-9);
+        // a gentle curve (R = 2000 m): the lateral limit sqrt(2 * 2000) = 63 m/s, the turn rate 0.12 * 2000 = 240
+        assert!((curve_speed(&[(0.0, 1.0 / 2000.0)], 2.0, 0.12, 1.0) - 4000f64.sqrt()).abs() < 1e-9);
+        assert_eq!(curve_speed(&[(0.0, 0.0)], 2.0, 0.12, 1.0), f64::INFINITY, "straight: no limit");
+    }
+
+    #[test]
+    fn a_lane_end_is_a_standing_obstacle() {
+        let c = IdmController::new(IdmParams::default());
+        let free = c.accel_with_obstacle(20.0, 27.0, None, None);
+        let ending = c.accel_with_obstacle(20.0, 27.0, None, Some(40.0));
+        assert!(free > 0.0 && ending < -2.0, "{free} {ending}");
+        // a leader nearer than the end decides
+        assert_eq!(c.accel_with_obstacle(20.0, 27.0, Some((10.0, 20.0)), Some(40.0)), c.accel(20.0, 27.0, Some((10.0, 20.0))));
     }
 
     #[test]

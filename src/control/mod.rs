@@ -5,14 +5,77 @@ use crate::dynamics::Action;
 use crate::env::AgentStep;
 
 mod idm;
-pub use idm::{IdmController, IdmParams};
+mod mobil;
+pub use idm::{curve_speed, IdmController, IdmParams};
+pub use mobil::{IdmMobilController, MobilParams};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ControlError {
-    #[error("unknown controller '{0}' (built in: idm; or the path of a policy file)")]
+    #[error("unknown controller '{0}' (built in: idm-mobil, idm; or the path of a policy file)")]
     Unknown(String),
     #[error("controller failed: {0}")]
     Failed(String),
+    #[error("driver parameters '{file}': {message}")]
+    Params { file: std::path::PathBuf, message: String },
+}
+
+/// The rule-based drivers' parameters, as a small TOML file gives them:
+/// `[idm]` and `[mobil]` tables, every key optional (the defaults are the
+/// documented ones).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DriverParams {
+    pub idm: IdmParams,
+    pub mobil: MobilParams,
+}
+
+impl DriverParams {
+    pub fn load(path: &std::path::Path) -> Result<DriverParams, ControlError> {
+        let bad = |message: String| ControlError::Params { file: path.to_path_buf(), message };
+        let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
+        let p: DriverParams = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        p.validate().map_err(bad)?;
+        Ok(p)
+    }
+
+    /// Every value finite and in its range.
+    pub fn validate(&self) -> Result<(), String> {
+        let (i, m) = (&self.idm, &self.mobil);
+        let positive = [
+            ("idm.desired_speed", i.desired_speed),
+            ("idm.speed_factor", i.speed_factor),
+            ("idm.time_headway", i.time_headway),
+            ("idm.max_accel", i.max_accel),
+            ("idm.comfort_decel", i.comfort_decel),
+            ("idm.exponent", i.exponent),
+            ("idm.lateral_gain", i.lateral_gain),
+            ("idm.heading_gain", i.heading_gain),
+            ("idm.lateral_accel", i.lateral_accel),
+            ("idm.turn_rate_share", i.turn_rate_share),
+            ("idm.curve_decel", i.curve_decel),
+            ("mobil.safe_decel", m.safe_decel),
+            ("mobil.lateral_gain", m.lateral_gain),
+            ("mobil.urgency_distance", m.urgency_distance),
+        ];
+        let at_least_zero = [("idm.min_gap", i.min_gap), ("mobil.politeness", m.politeness), ("mobil.threshold", m.threshold), ("mobil.min_gap", m.min_gap), ("mobil.cooldown", m.cooldown)];
+        for (key, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{key} = {v}: must be a finite number above 0"));
+            }
+        }
+        for (key, v) in at_least_zero {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("{key} = {v}: must be a finite number, 0 or more"));
+            }
+        }
+        if !m.right_bias.is_finite() {
+            return Err(format!("mobil.right_bias = {}: must be finite", m.right_bias));
+        }
+        if i.turn_rate_share > 1.0 {
+            return Err(format!("idm.turn_rate_share = {}: a share of the action box, at most 1", i.turn_rate_share));
+        }
+        Ok(())
+    }
 }
 
 /// Drives every controlled vehicle of a scene.
@@ -22,6 +85,12 @@ pub trait Controller {
     /// Called at the start of an episode.
     fn reset(&mut self, _seed: u64) {}
 
+    /// Whether it decides from a `DrivingContext` (neighbouring lanes, route,
+    /// curves ahead): the environment computes one per agent and step then.
+    fn wants_context(&self) -> bool {
+        false
+    }
+
     /// One action per agent, in the order given. `agents` are the vehicles that
     /// act next: the entries of the last step result that are not done.
     fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError>;
@@ -29,8 +98,14 @@ pub trait Controller {
 
 /// A built-in controller by name.
 pub fn builtin(name: &str) -> Result<Box<dyn Controller>, ControlError> {
+    builtin_with(name, DriverParams::default())
+}
+
+/// A built-in controller by name, with its parameters.
+pub fn builtin_with(name: &str, params: DriverParams) -> Result<Box<dyn Controller>, ControlError> {
     match name {
-        "idm" => Ok(Box::new(IdmController::new(IdmParams::default()))),
+        "idm" => Ok(Box::new(IdmController::new(params.idm))),
+        "idm-mobil" => Ok(Box::new(IdmMobilController::new(params.idm, params.mobil))),
         other => Err(ControlError::Unknown(other.to_string())),
     }
 }

@@ -20,6 +20,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::dynamics::{Action, ActionBox, UnicycleState, POLICY_STEP, SUBSTEPS_PER_POLICY_STEP};
+use crate::features::context::{driving_context, DrivingContext, RouteLane};
 use crate::features::{self, Events, Kinematics, MotionTracker, Observation, FEATURE_COUNT};
 use crate::road::{LaneSpec, RoadError, RoadNetwork};
 use crate::scene::{Scene, VehicleKey, VehicleState};
@@ -121,6 +122,9 @@ pub struct EnvConfig {
     pub end_on_collision: bool,
     pub end_on_off_road: bool,
     pub non_finite_actions: NonFiniteActions,
+    /// Give every agent step a `DrivingContext` (neighbouring lanes, route,
+    /// curvature ahead) for rule-based controllers; costs a little per step.
+    pub driving_context: bool,
     pub action_box: ActionBox,
     /// Extra SUMO command-line options.
     pub sumo_args: Vec<String>,
@@ -154,6 +158,7 @@ impl EnvConfig {
             end_on_collision: false,
             end_on_off_road: false,
             non_finite_actions: NonFiniteActions::Fail,
+            driving_context: false,
             action_box: ActionBox::default(),
             sumo_args: Vec::new(),
             quiet_sumo: false,
@@ -172,6 +177,9 @@ pub struct Agent {
     pub length: f64,
     pub width: f64,
     pub taken_over_at: f64,
+    /// SUMO's route lanes of the edge it was last on (edge index, lanes):
+    /// read again when the edge changes.
+    pub route: Option<(usize, Vec<RouteLane>)>,
 }
 
 /// Where the caller puts a vehicle it drives itself (a replayed log) for the
@@ -204,6 +212,8 @@ pub struct AgentStep {
     /// The non-finite action that made the environment hand the vehicle back
     /// to SUMO (with `NonFiniteActions::HandBack`).
     pub non_finite_action: Option<Action>,
+    /// With `EnvConfig::driving_context`: what a rule-based driver decides from.
+    pub context: Option<DrivingContext>,
 }
 
 impl AgentStep {
@@ -426,10 +436,13 @@ impl Environment {
         let egos: Vec<usize> = presence.iter().filter_map(|p| p.as_ref().ok().copied()).collect();
         let observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos);
         let mut observed = observed.into_iter();
+        let at: Vec<Option<usize>> = presence.iter().map(|p| p.as_ref().ok().copied()).collect();
+        let mut contexts = self.contexts(0, &at)?.into_iter();
         let t_book = Instant::now();
         self.timings.observe += t_book - t_observe;
         let mut keep = Vec::with_capacity(self.agents.len());
         for (agent, slot) in std::mem::take(&mut self.agents).into_iter().zip(presence) {
+            let context = contexts.next().expect("one context slot per agent");
             let (observation, done, left_because) = match slot {
                 Ok(_) => {
                     let o = observed.next().expect("one observation per present agent");
@@ -443,7 +456,7 @@ impl Environment {
             } else {
                 keep.push(agent.clone());
             }
-            steps.push(AgentStep { key: agent.key, id: agent.id, observation, done, new: false, left_because, non_finite_action: None });
+            steps.push(AgentStep { key: agent.key, id: agent.id, observation, done, new: false, left_because, non_finite_action: None, context });
         }
         self.agents = keep;
 
@@ -498,7 +511,7 @@ impl Environment {
                     Some(i) => self.observe(&[i]).pop().expect("one observation"),
                     None => left_network_observation(),
                 };
-                AgentStep { key: agent.key, id: agent.id, observation, done: true, new: false, left_because: None, non_finite_action: Some(action) }
+                AgentStep { key: agent.key, id: agent.id, observation, done: true, new: false, left_because: None, non_finite_action: Some(action), context: None }
             })
             .collect()
     }
@@ -558,10 +571,11 @@ impl Environment {
             length: p.length,
             width: p.width,
             taken_over_at: self.scene.time,
+            route: None,
         });
         let Some(i) = self.scene_index(key) else { return Ok(None) };
         let observation = self.observe(&[i]).pop().expect("one observation");
-        Ok(Some(AgentStep { key, id: p.id, observation, done: false, new: true, left_because: None, non_finite_action: None }))
+        Ok(Some(AgentStep { key, id: p.id, observation, done: false, new: true, left_because: None, non_finite_action: None, context: None }))
     }
 
     /// Gives a placed vehicle to SUMO's own driver models, on `route` (its
@@ -843,6 +857,7 @@ impl Environment {
             length: r.length,
             width: r.width,
             taken_over_at: self.scene.time,
+            route: None,
         });
         Ok(())
     }
@@ -852,10 +867,41 @@ impl Environment {
         let index_of: HashMap<VehicleKey, usize> = self.scene.vehicles().iter().enumerate().map(|(i, v)| (v.state.key, i)).collect();
         let egos: Vec<usize> = self.agents[from..].iter().map(|a| index_of[&a.key]).collect();
         let observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos);
+        let contexts = self.contexts(from, &egos.iter().map(|&i| Some(i)).collect::<Vec<_>>())?;
         Ok(self.agents[from..]
             .iter()
             .zip(observed)
-            .map(|(a, observation)| AgentStep { key: a.key, id: a.id.clone(), observation, done: false, new: true, left_because: None, non_finite_action: None })
+            .zip(contexts)
+            .map(|((a, observation), context)| AgentStep { key: a.key, id: a.id.clone(), observation, done: false, new: true, left_because: None, non_finite_action: None, context })
+            .collect())
+    }
+
+    /// The driving contexts of the agents from `from` on, at scene indices
+    /// `at` (None: not on the road); all None unless the config asks for them.
+    /// SUMO's route lanes are read once per agent and edge.
+    fn contexts(&mut self, from: usize, at: &[Option<usize>]) -> Result<Vec<Option<DrivingContext>>> {
+        if !self.config.driving_context {
+            return Ok(vec![None; at.len()]);
+        }
+        for (k, i) in at.iter().enumerate() {
+            let Some(lane) = i.and_then(|i| self.records[i].lane) else { continue };
+            let l = self.road.lane(lane);
+            // on a junction lane SUMO's best lanes describe the edge to come: keep the last edge's
+            if l.internal || self.agents[from + k].route.as_ref().is_some_and(|(e, _)| *e == l.edge) {
+                continue;
+            }
+            let edge = l.edge;
+            let handle = VehicleHandle(self.agents[from + k].key.0);
+            let best = self.sim_mut().best_lanes(handle)?;
+            let lanes = best.into_iter().map(|b| RouteLane { lane: b.lane, length: b.length, offset: b.offset, next: b.next }).collect();
+            self.agents[from + k].route = Some((edge, lanes));
+        }
+        let (scene, road, agents) = (&self.scene, &self.road, &self.agents[from..]);
+        use rayon::prelude::*;
+        Ok(at
+            .par_iter()
+            .enumerate()
+            .map(|(k, i)| i.and_then(|i| driving_context(scene, road, i, agents[k].route.as_ref().map_or(&[][..], |(_, r)| r.as_slice()))))
             .collect())
     }
 

@@ -15,6 +15,7 @@
 //! set to their 30 s censor value.
 use rayon::prelude::*;
 
+pub mod context;
 pub mod lidar;
 pub mod motion;
 

@@ -337,6 +337,29 @@ sg_status sg_add_vehicle(const char* id, const char* const* edges, int32_t n_edg
     })
 }
 
+sg_status sg_best_lanes(int32_t handle, sg_best_lane* buf, int32_t cap, int32_t* n_out) {
+    if (!valid_handle(handle)) return fail(SG_BAD_ARGUMENT, "unknown vehicle handle " + std::to_string(handle));
+    GUARD({
+        const std::vector<libsumo::TraCIBestLanesData> best = libsumo::Vehicle::getBestLanes(g.vehicles[handle].id);
+        *n_out = static_cast<int32_t>(best.size());
+        if (*n_out > cap) return fail(SG_BAD_ARGUMENT, "best-lane buffer too small");
+        for (size_t i = 0; i < best.size(); ++i) {
+            sg_best_lane& b = buf[i];
+            auto lane = g.lane_index.find(best[i].laneID);
+            b.lane = lane == g.lane_index.end() ? -1 : lane->second;
+            b.length = best[i].length;
+            b.offset = best[i].bestLaneOffset;
+            b.allows_continuation = best[i].allowsContinuation ? 1 : 0;
+            b.n_next = 0;
+            for (const std::string& next : best[i].continuationLanes) {
+                if (b.n_next == SG_BEST_LANE_NEXT) break;
+                auto it = g.lane_index.find(next);
+                if (it != g.lane_index.end()) b.next[b.n_next++] = it->second;
+            }
+        }
+    })
+}
+
 sg_status sg_set_route(int32_t handle, const char* const* edges, int32_t n_edges) {
     if (!valid_handle(handle)) return fail(SG_BAD_ARGUMENT, "unknown vehicle handle " + std::to_string(handle));
     GUARD({ libsumo::Vehicle::setRoute(g.vehicles[handle].id, std::vector<std::string>(edges, edges + n_edges)); })

@@ -54,6 +54,21 @@ typedef struct sg_vehicle_state {
     double lateral;     /* m, SUMO's lateral lane position (left positive) */
 } sg_vehicle_state;
 
+/* Lanes a vehicle's route continues on, per lane of its current edge (SUMO's
+ * "best lanes"): how far the lane carries it along its route without a lane
+ * change (from the lane's start), how many lane changes lead to the best lane
+ * (positive: left), and the first lanes of its continuation (lane table indices,
+ * normal lanes only). */
+#define SG_BEST_LANE_NEXT 8
+typedef struct sg_best_lane {
+    int32_t lane;
+    double length;
+    int32_t offset;
+    int32_t allows_continuation;
+    int32_t n_next;
+    int32_t next[SG_BEST_LANE_NEXT];
+} sg_best_lane;
+
 /* A colliding pair reported by SUMO in the last step. */
 typedef struct sg_collision {
     int32_t collider;
@@ -114,6 +129,9 @@ sg_status sg_remove(int32_t handle);
 sg_status sg_add_vehicle(const char* id, const char* const* edges, int32_t n_edges, double length,
                          double width, const char* vclass, int32_t depart_lane, double depart_pos,
                          double speed, int32_t* handle);
+/* The best lanes of a vehicle in the network (see sg_best_lane). Same
+ * buffer rule as sg_read_vehicles. */
+sg_status sg_best_lanes(int32_t handle, sg_best_lane* buf, int32_t cap, int32_t* n_out);
 /* Replaces a vehicle's route (it must start with the vehicle's current edge). */
 sg_status sg_set_route(int32_t handle, const char* const* edges, int32_t n_edges);
 

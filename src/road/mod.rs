@@ -212,6 +212,17 @@ impl RoadNetwork {
         best.filter(|(score, _)| *score <= MAX_LOCATE_DISTANCE).map(|(_, p)| p)
     }
 
+    /// Every lane that carries the pose within `within` metres (how well:
+    /// `fit_score`), best first: where lanes overlap (a diverge, a merge)
+    /// there are several.
+    pub fn lanes_at(&self, x: f64, y: f64, heading: f64, within: f64) -> Vec<LanePosition> {
+        let mut found: Vec<(f64, LanePosition)> =
+            self.grid.lanes_near(x, y).map(|l| self.project_on(l, x, y, heading)).map(|p| (self.fit_score(&p), p)).filter(|(score, _)| *score <= within).collect();
+        found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.lane.cmp(&b.1.lane)));
+        found.dedup_by_key(|(_, p)| p.lane);
+        found.into_iter().map(|(_, p)| p).collect()
+    }
+
     /// How badly a lane fits a projected pose: the lateral distance plus how
     /// far beyond the lane's ends it lies, and a large penalty for driving
     /// against the lane's direction.

@@ -92,6 +92,20 @@ pub struct LaneRecord {
     pub successors: Vec<LaneIndex>,
 }
 
+/// One lane of a vehicle's current edge as its route sees it (SUMO's best lanes).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BestLane {
+    pub lane: LaneIndex,
+    /// How far the lane carries the vehicle along its route without a lane
+    /// change, measured from the lane's start, m.
+    pub length: f64,
+    /// Lane changes to the best lane: positive to the left.
+    pub offset: i32,
+    pub allows_continuation: bool,
+    /// The first normal lanes after this one along the route.
+    pub next: Vec<LaneIndex>,
+}
+
 /// Where a controlled vehicle must be after this step (centre pose).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControlCommand {
@@ -518,6 +532,33 @@ impl Simulation {
         let s = unsafe { ffi::sg_add_vehicle(cid.as_ptr(), ptrs.as_ptr(), ptrs.len() as i32, shape.0, shape.1, cclass.as_ptr(), lane, pos, speed, &mut h) };
         self.check("add vehicle", s)?;
         Ok(VehicleHandle(h))
+    }
+
+    /// The lanes of the vehicle's current edge as its route sees them.
+    pub fn best_lanes(&mut self, handle: VehicleHandle) -> Result<Vec<BestLane>> {
+        self.ensure_open()?;
+        let mut buf = vec![ffi::sg_best_lane::default(); 8];
+        loop {
+            let mut n = 0;
+            // SAFETY: the buffer holds as many elements as the capacity passed; the shim writes no more (it reports a larger need instead).
+            let s = unsafe { ffi::sg_best_lanes(handle.0, buf.as_mut_ptr(), buf.len() as i32, &mut n) };
+            if s == ffi::sg_status::SG_BAD_ARGUMENT && n as usize > buf.len() {
+                buf.resize(n as usize, ffi::sg_best_lane::default());
+                continue;
+            }
+            self.check("getBestLanes", s)?;
+            return Ok(buf[..n as usize]
+                .iter()
+                .filter(|b| b.lane >= 0)
+                .map(|b| BestLane {
+                    lane: b.lane as usize,
+                    length: b.length,
+                    offset: b.offset,
+                    allows_continuation: b.allows_continuation != 0,
+                    next: b.next[..b.n_next.clamp(0, b.next.len() as i32) as usize].iter().map(|&l| l as usize).collect(),
+                })
+                .collect());
+        }
     }
 
     /// Replaces a vehicle's route; it must start with the edge the vehicle is on.

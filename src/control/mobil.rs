@@ -1,0 +1,284 @@
+//! IDM + MOBIL, the paper's rule-based baseline: IDM for the speed, MOBIL
+//! (Kesting, Treiber and Helbing 2007, "General lane-changing model MOBIL for
+//! car-following models") for the choice of lane, plus strategic changes that
+//! keep a car on its route (SUMO's best lanes say which lanes continue it).
+//! A change is driven through the turn-rate channel: the lateral target moves
+//! to the next lane's centre and the lane-centering law steers there, inside
+//! the action box. Speeds respect the curvature ahead and the end of a lane
+//! (see `idm.rs`).
+use std::collections::HashMap;
+
+use serde::Deserialize;
+
+use super::idm::{IdmController, IdmParams};
+use super::{ControlError, Controller};
+use crate::dynamics::Action;
+use crate::env::AgentStep;
+use crate::features::context::{DrivingContext, LaneView, Neighbour};
+use crate::features::index;
+use crate::road::LaneIndex;
+use crate::scene::VehicleKey;
+
+/// MOBIL's parameters and those of the lane-change manoeuvre.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MobilParams {
+    /// Weight of the others' advantage against one's own (0: selfish, 1: altruistic).
+    pub politeness: f64,
+    /// Advantage a change must bring, m/s^2.
+    pub threshold: f64,
+    /// The deceleration a change may impose on the new follower at most, m/s^2 (safety).
+    pub safe_decel: f64,
+    /// Extra advantage for the right lane (keep-right), m/s^2; negative favours the left.
+    pub right_bias: f64,
+    /// Smallest gap to the new leader and the new follower, m.
+    pub min_gap: f64,
+    /// Seconds after a change before the next discretionary one.
+    pub cooldown: f64,
+    /// Lateral convergence rate while changing lane, 1/s.
+    pub lateral_gain: f64,
+    /// A route change becomes urgent this far (per change needed) before its lane stops carrying the car, m.
+    pub urgency_distance: f64,
+}
+
+impl Default for MobilParams {
+    fn default() -> Self {
+        MobilParams {
+            politeness: 0.3,
+            threshold: 0.2,
+            safe_decel: 2.5,
+            right_bias: 0.1,
+            min_gap: 2.0,
+            cooldown: 3.0,
+            lateral_gain: 0.7,
+            urgency_distance: 250.0,
+        }
+    }
+}
+
+/// A lane change under way.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LaneChange {
+    /// +1 left, -1 right.
+    direction: i32,
+    from: LaneIndex,
+    target: LaneIndex,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct DriverState {
+    change: Option<LaneChange>,
+    /// Policy steps since the last change ended (or since taken over).
+    since_change: u32,
+}
+
+pub struct IdmMobilController {
+    idm: IdmController,
+    mobil: MobilParams,
+    drivers: HashMap<VehicleKey, DriverState>,
+}
+
+/// Which side a lane is on: +1 left, -1 right.
+fn side(context: &DrivingContext, direction: i32) -> Option<&LaneView> {
+    if direction > 0 {
+        context.left.as_ref()
+    } else {
+        context.right.as_ref()
+    }
+}
+
+impl IdmMobilController {
+    pub fn new(idm: IdmParams, mobil: MobilParams) -> Self {
+        IdmMobilController { idm: IdmController::new(idm), mobil, drivers: HashMap::new() }
+    }
+
+    pub fn idm(&self) -> &IdmController {
+        &self.idm
+    }
+
+    /// IDM acceleration of a vehicle at speed `v` behind `leader` on a lane limited to `limit`.
+    fn follow(&self, v: f64, limit: f64, leader: Option<Neighbour>) -> f64 {
+        self.idm.accel(v, self.idm.desired_speed(limit), leader.map(|l| (l.gap, l.speed)))
+    }
+
+    /// Whether a change to `lane` is safe: gaps to the new leader and follower,
+    /// and the follower's braking for the ego.
+    fn safe(&self, lane: &LaneView, v: f64) -> bool {
+        let gaps_ok = lane.leader.map_or(true, |l| l.gap > self.mobil.min_gap) && lane.follower.map_or(true, |f| f.gap > self.mobil.min_gap);
+        let follower_ok = lane.follower.map_or(true, |f| self.follow(f.speed, lane.speed_limit, Some(Neighbour { key: VehicleKey(-1), gap: f.gap, speed: v })) >= -self.mobil.safe_decel);
+        gaps_ok && follower_ok
+    }
+
+    /// MOBIL's incentive to change to `target` (positive: worth it), before the threshold.
+    fn incentive(&self, c: &DrivingContext, target: &LaneView, v: f64, own_accel: f64) -> f64 {
+        let mine = self.idm.accel_with_obstacle(v, self.idm.desired_speed(target.speed_limit), target.leader.map(|l| (l.gap, l.speed)), target.lane_end) - own_accel;
+        let ego = |gap: f64| Neighbour { key: VehicleKey(-1), gap, speed: v };
+        // the new follower: behind its leader now, behind the ego after
+        let new_follower = target.follower.map_or(0.0, |f| {
+            let now = self.follow(f.speed, target.speed_limit, target.leader.map(|l| Neighbour { gap: l.gap + f.gap + 5.0, ..l }));
+            let after = self.follow(f.speed, target.speed_limit, Some(ego(f.gap)));
+            after - now
+        });
+        // the old follower: behind the ego now, behind the ego's leader after
+        let old_follower = c.own.follower.map_or(0.0, |f| {
+            let now = self.follow(f.speed, c.own.speed_limit, Some(ego(f.gap)));
+            let after = self.follow(f.speed, c.own.speed_limit, c.own.leader.map(|l| Neighbour { gap: l.gap + f.gap + 5.0, ..l }));
+            after - now
+        });
+        mine + self.mobil.politeness * (new_follower + old_follower)
+    }
+
+    /// The direction the route needs the ego to change to (toward the lanes
+    /// that continue it, or away from a lane that ends), if any.
+    fn needed(&self, c: &DrivingContext) -> Option<i32> {
+        if c.own.route_offset != 0 {
+            Some(c.own.route_offset.signum())
+        } else if c.own.lane_end.is_some() {
+            // no route to say: away from the end, to a side that goes on
+            [1, -1].into_iter().find(|&d| side(c, d).is_some_and(|l| l.lane_end.is_none()))
+        } else {
+            None
+        }
+    }
+
+    /// The lane change the ego should start now, if any: a needed change when
+    /// safe, else MOBIL's discretionary choice.
+    fn decide(&self, c: &DrivingContext, v: f64, own_accel: f64) -> Option<i32> {
+        if let Some(needed) = self.needed(c) {
+            let target = side(c, needed)?;
+            return self.safe(target, v).then_some(needed);
+        }
+        let mut best: Option<(f64, i32)> = None;
+        for direction in [1, -1] {
+            let Some(target) = side(c, direction) else { continue };
+            // a discretionary change never leaves the route, nor goes into a lane that ends
+            if target.route_offset != 0 || target.lane_end.is_some() || target.route_remaining < c.own.route_remaining.min(self.mobil.urgency_distance) {
+                continue;
+            }
+            let bias = if direction < 0 { self.mobil.right_bias } else { -self.mobil.right_bias };
+            let gain = self.incentive(c, target, v, own_accel) + bias - self.mobil.threshold;
+            if gain > 0.0 && self.safe(target, v) && best.map_or(true, |(g, _)| gain > g) {
+                best = Some((gain, direction));
+            }
+        }
+        best.map(|(_, d)| d)
+    }
+
+    /// The courtesy a blocked change asks of the vehicle behind in the target
+    /// lane: (that vehicle, the ego as a leader it should keep a gap to).
+    fn courtesy(&self, a: &AgentStep, state: &DriverState) -> Option<(VehicleKey, Neighbour)> {
+        let c = a.context.as_ref()?;
+        if state.change.is_some() {
+            return None;
+        }
+        let target = side(c, self.needed(c)?)?;
+        let follower = target.follower?;
+        let v = a.observation.features[index::SPEED];
+        (!self.safe(target, v)).then_some((follower.key, Neighbour { key: a.key, gap: follower.gap, speed: v }))
+    }
+
+    /// The ego's action and its next state. `yield_to`: a controlled car in
+    /// a neighbouring lane that must change in front of the ego (it is kept
+    /// as a leader, so that a gap opens).
+    fn drive(&self, a: &AgentStep, mut state: DriverState, yield_to: Option<Neighbour>) -> (Action, DriverState) {
+        let f = &a.observation.features;
+        let v = f[index::SPEED];
+        let Some(c) = a.context.as_ref() else {
+            // nothing to change lanes by: plain IDM
+            return (self.idm.action(a), state);
+        };
+        let cruise = self.idm.cruise_speed(c, v);
+        let obstacle = |lane: &LaneView| self.idm.accel_with_obstacle(v, cruise.min(self.idm.desired_speed(lane.speed_limit)), lane.leader.map(|l| (l.gap, l.speed)), lane.lane_end);
+        let mut accel = obstacle(&c.own);
+        if let Some(y) = yield_to {
+            accel = accel.min(self.follow(v, c.own.speed_limit, Some(Neighbour { gap: y.gap.max(0.1), ..y })));
+        }
+        state.since_change = state.since_change.saturating_add(1);
+        // a change under way: finished once on the target lane and near its centre, abandoned when it stops being safe
+        if let Some(change) = state.change {
+            if c.own.lane == change.target {
+                if c.steer.offset.abs() < 0.3 {
+                    state.change = None;
+                    state.since_change = 0;
+                }
+            } else if c.own.lane != change.from || side(c, change.direction).map_or(true, |t| t.lane != change.target || !self.safe(t, v)) {
+                state.change = None;
+            }
+        }
+        let cooled = state.since_change as f64 * 0.1 >= self.mobil.cooldown;
+        if state.change.is_none() && (cooled || c.own.route_offset != 0 || c.own.lane_end.is_some()) {
+            if let Some(direction) = self.decide(c, v, accel) {
+                let target = side(c, direction).expect("decide picks an existing lane").lane;
+                state.change = Some(LaneChange { direction, from: c.own.lane, target });
+            }
+        }
+        // a needed change that no gap allows yet: fall behind a car alongside
+        // or too close ahead in the target lane, or pull ahead of one too close
+        // behind, so that a gap opens (the own lane's IDM still bounds it)
+        if state.change.is_none() {
+            if let Some(t) = self.needed(c).and_then(|d| side(c, d)) {
+                let leader_blocks = t.leader.is_some_and(|l| l.gap < self.mobil.min_gap || self.follow(v, t.speed_limit, Some(l)) < -self.mobil.safe_decel);
+                let follower_blocks = !self.safe(t, v);
+                let pace = match (leader_blocks, follower_blocks, t.leader, t.follower) {
+                    (true, _, Some(l), _) => Some(l.speed - 2.0),
+                    (false, true, _, Some(f)) => Some(f.speed + 3.0),
+                    _ => None,
+                };
+                if let Some(pace) = pace {
+                    accel = accel.min(0.5 * (pace.max(0.0) - v));
+                }
+            }
+        }
+        let mut target_offset = 0.0;
+        let mut gain = None;
+        if let Some(change) = state.change {
+            if let Some(t) = side(c, change.direction).filter(|_| c.own.lane == change.from) {
+                // between two lanes: follow the slower of the two leaders
+                accel = accel.min(obstacle(t));
+                target_offset = change.direction as f64 * 0.5 * (c.own.width + t.width);
+            }
+            gain = Some(self.mobil.lateral_gain);
+        }
+        let turn_rate = self.idm.turn_rate_with(v, c.steer.offset - target_offset, c.steer.heading, c.steer.curvature, gain);
+        (Action { accel, turn_rate }, state)
+    }
+}
+
+impl Controller for IdmMobilController {
+    fn name(&self) -> &str {
+        "idm-mobil"
+    }
+
+    fn reset(&mut self, _seed: u64) {
+        self.drivers.clear();
+    }
+
+    fn wants_context(&self) -> bool {
+        true
+    }
+
+    fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
+        // the courtesies asked of controlled cars, nearest merging car first
+        let mut courtesies: HashMap<VehicleKey, Neighbour> = HashMap::new();
+        for a in agents {
+            if let Some((by, merging)) = self.courtesy(a, &self.drivers.get(&a.key).copied().unwrap_or_default()) {
+                let slot = courtesies.entry(by).or_insert(merging);
+                if merging.gap < slot.gap {
+                    *slot = merging;
+                }
+            }
+        }
+        let mut next = HashMap::with_capacity(agents.len());
+        let actions = agents
+            .iter()
+            .map(|a| {
+                let (action, state) = self.drive(a, self.drivers.get(&a.key).copied().unwrap_or_default(), courtesies.get(&a.key).copied());
+                next.insert(a.key, state);
+                action
+            })
+            .collect();
+        // vehicles that are gone do not come back
+        self.drivers = next;
+        Ok(actions)
+    }
+}

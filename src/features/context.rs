@@ -1,0 +1,295 @@
+//! What a rule-based driver sees beyond the 66 features: its own and the
+//! neighbouring lanes (leader and follower on each, how far each lane carries
+//! the vehicle along its route, where a lane ends), and the curvature of the
+//! road ahead along its route. Pure: computed from the scene, the road and the
+//! vehicle's route lanes (SUMO's best lanes, read by the environment).
+use crate::road::{LaneIndex, RoadNetwork};
+use crate::scene::Scene;
+
+/// How far ahead (and behind) neighbours are searched, m.
+pub const NEIGHBOUR_RANGE: f64 = 150.0;
+/// How far ahead the curvature of the route is sampled, m.
+pub const CURVATURE_RANGE: f64 = 400.0;
+/// Spacing of the curvature samples, m.
+pub const CURVATURE_STEP: f64 = 5.0;
+
+/// One lane of a vehicle's edge as its route sees it (from SUMO's best lanes).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RouteLane {
+    pub lane: LaneIndex,
+    /// How far the lane carries the vehicle along its route without a lane
+    /// change, from the lane's start (m).
+    pub length: f64,
+    /// Lane changes to the best lane: positive to the left.
+    pub offset: i32,
+    /// The normal lanes after this one along the route.
+    pub next: Vec<LaneIndex>,
+}
+
+/// Another vehicle relative to the ego on some lane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Neighbour {
+    pub key: crate::scene::VehicleKey,
+    /// Bumper-to-bumper gap, m.
+    pub gap: f64,
+    pub speed: f64,
+}
+
+/// A lane the vehicle is on or could change to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LaneView {
+    pub lane: LaneIndex,
+    pub leader: Option<Neighbour>,
+    pub follower: Option<Neighbour>,
+    /// How far this lane carries the vehicle along its route from its
+    /// position, m (infinite when the route does not say).
+    pub route_remaining: f64,
+    /// Lane changes from this lane to the best one (positive: left).
+    pub route_offset: i32,
+    /// Distance from the ego's centre to where this lane (or the lanes it
+    /// leads into) ends within `NEIGHBOUR_RANGE` while others of its edge go
+    /// on: a dropped lane, an acceleration lane. The network's own end is none.
+    pub lane_end: Option<f64>,
+    pub speed_limit: f64,
+    pub width: f64,
+}
+
+/// A pose relative to a lane centre.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Steering {
+    /// Lateral offset, positive to the left, m.
+    pub offset: f64,
+    /// Heading minus the lane's, rad.
+    pub heading: f64,
+    /// The lane's curvature there, 1/m.
+    pub curvature: f64,
+}
+
+/// Everything a rule-based driver decides from, besides its own state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DrivingContext {
+    /// The ego's pose relative to the lane its route takes where it is: its
+    /// own lane, except on a junction where the lane it is located on leads
+    /// elsewhere than the route (a diverge): then the route's.
+    pub steer: Steering,
+    pub own: LaneView,
+    pub left: Option<LaneView>,
+    pub right: Option<LaneView>,
+    /// (distance ahead of the ego's centre, curvature) along the lanes the
+    /// route takes, every `CURVATURE_STEP` m up to `CURVATURE_RANGE`.
+    pub curvature_ahead: Vec<(f64, f64)>,
+}
+
+/// The context of scene vehicle `ego` (None when it is on no lane).
+/// `route`: its edge's route lanes (empty when unknown: every lane counts as
+/// continuing, and the path ahead follows the straightest successor).
+pub fn driving_context(scene: &Scene, road: &RoadNetwork, ego: usize, route: &[RouteLane]) -> Option<DrivingContext> {
+    let me = scene.vehicles().get(ego)?;
+    let pos = me.position?;
+    let lane = road.lane(pos.lane);
+    let view = |l: LaneIndex| -> LaneView {
+        let s = if l == pos.lane { pos.frenet.s } else { road.project_on(l, me.state.x, me.state.y, me.state.heading).frenet.s };
+        let neighbour = |n: crate::scene::Leader| Neighbour { key: scene.vehicles()[n.index].state.key, gap: n.gap, speed: scene.vehicles()[n.index].state.speed };
+        let r = route.iter().find(|r| r.lane == l);
+        LaneView {
+            lane: l,
+            leader: scene.leader_at(road, l, s, ego, NEIGHBOUR_RANGE).map(neighbour),
+            follower: scene.follower_at(road, l, s, ego, NEIGHBOUR_RANGE).map(neighbour),
+            route_remaining: r.map_or(f64::INFINITY, |r| r.length - s),
+            route_offset: r.map_or(0, |r| r.offset),
+            lane_end: lane_end(road, l, s, route),
+            speed_limit: road.lane(l).max_speed,
+            width: road.lane(l).width,
+        }
+    };
+    Some(DrivingContext {
+        steer: steering(road, pos, me.state.x, me.state.y, me.state.heading, route),
+        own: view(pos.lane),
+        left: lane.left.map(view),
+        right: lane.right.map(view),
+        curvature_ahead: curvature_ahead(road, pos.lane, pos.frenet.s, route),
+    })
+}
+
+/// How far ahead the route's path is followed for steering, m.
+const STEER_PATH: f64 = 80.0;
+
+/// The pose relative to the path the route takes from here: the located
+/// lane (or, on a junction, the junction lane that leads where the route
+/// goes) and the lanes after it, joined into one centre line. Following it
+/// takes a car through a diverge onto its exit.
+fn steering(road: &RoadNetwork, pos: crate::road::LanePosition, x: f64, y: f64, heading: f64, route: &[RouteLane]) -> Steering {
+    let of = |p: crate::road::FrenetPose| Steering { offset: p.offset, heading: p.heading, curvature: p.curvature };
+    let wanted: Vec<LaneIndex> = route.iter().flat_map(|r| std::iter::once(r.lane).chain(r.next.iter().copied())).collect();
+    let on_route = |l: LaneIndex| wanted.contains(&l) || (road.lane(l).internal && road.lane(l).successors.iter().any(|n| wanted.contains(n)));
+    // where lanes overlap (a diverge), the one the route takes, if the car is on it too
+    let mut start = pos.lane;
+    if !route.is_empty() && !on_route(pos.lane) {
+        if let Some(p) = road.lanes_at(x, y, heading, 1.5).into_iter().find(|p| on_route(p.lane)) {
+            start = p.lane;
+        }
+    }
+    let here = if start == pos.lane { pos.frenet } else { road.project_on(start, x, y, heading).frenet };
+    let centre = &road.lane(start).centre;
+    let mut points = centre.slice((here.s - 5.0).max(0.0), centre.length());
+    let mut ahead = centre.length() - here.s;
+    let mut lane = start;
+    let continuation = best_continuation(route, pos.lane);
+    for _ in 0..16 {
+        if ahead >= STEER_PATH {
+            break;
+        }
+        let Some(next) = next_on_route(road, lane, if continuation.is_empty() { &wanted } else { &continuation }) else { break };
+        lane = next;
+        let c = &road.lane(lane).centre;
+        points.extend(c.points().iter().skip(1).map(|p| [p.x, p.y]));
+        ahead += c.length();
+    }
+    points.dedup_by(|a, b| (a[0] - b[0]).hypot(a[1] - b[1]) < 0.05);
+    match crate::road::Polyline::new(&points) {
+        Ok(path) if points.len() >= 2 => of(path.project(x, y, heading)),
+        _ => of(here),
+    }
+}
+
+/// Whether `lane` ends while another lane of its edge goes on.
+fn is_dropped(road: &RoadNetwork, lane: LaneIndex) -> bool {
+    let l = road.lane(lane);
+    l.successors.is_empty() && road.edges()[l.edge].lanes.iter().any(|&o| !road.lane(o).successors.is_empty())
+}
+
+/// Distance from arc length `s` on `lane` to the end of a dropped lane along
+/// the path the route takes, within `NEIGHBOUR_RANGE`.
+fn lane_end(road: &RoadNetwork, mut lane: LaneIndex, s: f64, route: &[RouteLane]) -> Option<f64> {
+    let wanted = best_continuation(route, lane);
+    let mut ahead = road.lane(lane).centre.length() - s;
+    for _ in 0..32 {
+        if ahead > NEIGHBOUR_RANGE {
+            return None;
+        }
+        if is_dropped(road, lane) {
+            return Some(ahead.max(0.0));
+        }
+        lane = next_on_route(road, lane, &wanted)?;
+        ahead += road.lane(lane).centre.length();
+    }
+    None
+}
+
+/// The lanes the route continues on after the vehicle's edge.
+fn best_continuation(route: &[RouteLane], lane: LaneIndex) -> Vec<LaneIndex> {
+    let best = route.iter().find(|r| r.offset == 0).or_else(|| route.iter().find(|r| r.lane == lane));
+    best.map(|b| b.next.clone()).unwrap_or_default()
+}
+
+/// The lane after `lane` along the route: the successor (or, through a
+/// junction lane, the one it leads to) that the route names; without a route,
+/// the straightest one.
+fn next_on_route(road: &RoadNetwork, lane: LaneIndex, wanted: &[LaneIndex]) -> Option<LaneIndex> {
+    let successors = &road.lane(lane).successors;
+    let leads_to = |l: LaneIndex| -> Vec<LaneIndex> {
+        let lr = road.lane(l);
+        if lr.internal {
+            lr.successors.clone()
+        } else {
+            vec![l]
+        }
+    };
+    if let Some(&n) = successors.iter().find(|&&n| leads_to(n).iter().any(|t| wanted.contains(t))) {
+        return Some(n);
+    }
+    successors.iter().copied().min_by(|&a, &b| road.lane(a).centre.curvature_at(0.0).abs().total_cmp(&road.lane(b).centre.curvature_at(0.0).abs()))
+}
+
+/// The curvature every `CURVATURE_STEP` m ahead of arc length `s` on `lane`,
+/// following the route's lanes. The route's lanes for the next edges are the
+/// best lane's continuation.
+fn curvature_ahead(road: &RoadNetwork, mut lane: LaneIndex, mut s: f64, route: &[RouteLane]) -> Vec<(f64, f64)> {
+    let wanted = best_continuation(route, lane);
+    let mut out = Vec::new();
+    let mut ahead = 0.0;
+    let mut hops = 0;
+    while ahead <= CURVATURE_RANGE {
+        let centre = &road.lane(lane).centre;
+        if s <= centre.length() {
+            out.push((ahead, centre.curvature_at(s)));
+            s += CURVATURE_STEP;
+            ahead += CURVATURE_STEP;
+            continue;
+        }
+        let over = s - centre.length();
+        match next_on_route(road, lane, &wanted).filter(|_| hops < 32) {
+            Some(next) => {
+                lane = next;
+                s = over;
+                hops += 1;
+            }
+            None => break,
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::road::tests::straight;
+    use crate::road::LaneSpec;
+    use crate::scene::tests::car;
+
+    /// A 2-lane edge (a_0 right, a_1 left), 200 m; a_0 goes on to a 100 m arc
+    /// of radius 50 turning right, a_1 to a straight; a_1's lane ends.
+    fn fork() -> RoadNetwork {
+        let arc: Vec<[f64; 2]> = (0..=20)
+            .map(|i| {
+                let a = std::f64::consts::FRAC_PI_2 - (i as f64 / 20.0) * 2.0;
+                [200.0 + 50.0 * a.cos(), -50.0 + 50.0 * a.sin()]
+            })
+            .collect();
+        let ramp = LaneSpec { id: "ramp_0".into(), edge: "ramp".into(), index_in_edge: 0, width: 3.5, length: 100.0, max_speed: 20.0, internal: false, shape: arc, successors: vec![] };
+        RoadNetwork::new(&[straight("a_0", "a", 0, 0.0, 0.0, 200.0, vec![2]), straight("a_1", "a", 1, 3.5, 0.0, 200.0, vec![3]), ramp, straight("b_1", "b", 0, 3.5, 200.0, 300.0, vec![])]).unwrap()
+    }
+
+    #[test]
+    fn lanes_neighbours_and_route_are_seen_from_the_ego() {
+        let road = fork();
+        let scene = Scene::new(0.0, vec![car(0, 100.0, 0.0, 0.0, 20.0), car(1, 130.0, 3.5, 0.0, 15.0), car(2, 80.0, 3.5, 0.0, 25.0), car(3, 150.0, 0.0, 0.0, 10.0)], &road);
+        let (a0, a1) = (road.lane_index("a_0").unwrap(), road.lane_index("a_1").unwrap());
+        // the route takes the ramp: a_0 is the best lane, a_1 one change away
+        let route = vec![
+            RouteLane { lane: a0, length: 300.0, offset: 0, next: vec![road.lane_index("ramp_0").unwrap()] },
+            RouteLane { lane: a1, length: 200.0, offset: -1, next: vec![] },
+        ];
+        let c = driving_context(&scene, &road, 0, &route).unwrap();
+        assert_eq!(c.own.lane, a0);
+        assert_eq!(c.own.leader, Some(Neighbour { key: crate::scene::VehicleKey(3), gap: 46.0, speed: 10.0 }));
+        assert_eq!(c.own.follower, None);
+        assert_eq!(c.own.route_remaining, 200.0);
+        let left = c.left.as_ref().unwrap();
+        assert_eq!((left.leader.unwrap().gap, left.follower.unwrap().gap), (26.0, 16.0));
+        assert_eq!((left.route_remaining, left.route_offset), (100.0, -1));
+        assert!(c.right.is_none());
+        // the path ahead turns onto the ramp's curve (1/50) 100 m ahead
+        let at = |d: f64| c.curvature_ahead.iter().find(|(x, _)| (*x - d).abs() < 1e-9).map(|p| p.1).unwrap();
+        assert!(at(50.0).abs() < 1e-9);
+        assert!((at(150.0) + 0.02).abs() < 1e-3, "{}", at(150.0));
+        // without a route the straightest successor is taken: a_1 goes on straight
+        let c = driving_context(&scene, &road, 1, &[]).unwrap();
+        assert!(c.curvature_ahead.iter().all(|(_, k)| k.abs() < 1e-9));
+        assert_eq!(c.own.route_remaining, f64::INFINITY);
+    }
+
+    #[test]
+    fn a_dropped_lane_ahead_is_seen_and_the_networks_end_is_not() {
+        // a_0 -> b_0; a_1 ends at x = 100 while a_0 goes on
+        let road = crate::scene::tests::road();
+        let scene = Scene::new(0.0, vec![car(0, 80.0, 3.5, 0.0, 20.0), car(1, 80.0, 0.0, 0.0, 20.0)], &road);
+        let c = driving_context(&scene, &road, 0, &[]).unwrap();
+        assert!((c.own.lane_end.unwrap() - 20.0).abs() < 1e-9, "{:?}", c.own);
+        assert!(c.right.as_ref().unwrap().lane_end.is_none(), "a_0 goes on into b_0");
+        // b_0 is the network's end: arriving there is no obstacle
+        let c = driving_context(&scene, &road, 1, &[]).unwrap();
+        assert_eq!(c.own.lane_end, None);
+        assert!((c.left.unwrap().lane_end.unwrap() - 20.0).abs() < 1e-9);
+    }
+}
