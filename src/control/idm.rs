@@ -12,6 +12,9 @@ use crate::env::AgentStep;
 use crate::features::context::DrivingContext;
 use crate::features::index;
 
+/// The tightest turn a car makes, m (a turn rate of at most v / R).
+pub const MIN_TURN_RADIUS: f64 = 6.0;
+
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct IdmParams {
@@ -91,10 +94,12 @@ impl IdmController {
     }
 
     /// `turn_rate` with another lateral convergence rate (a lane change's).
+    /// A car turns no tighter than `MIN_TURN_RADIUS`: standing, it does not turn.
     pub fn turn_rate_with(&self, v: f64, offset: f64, heading_error: f64, curvature: f64, lateral_gain: Option<f64>) -> f64 {
         let p = &self.params;
         let target_heading = (-lateral_gain.unwrap_or(p.lateral_gain) * offset / v.max(1.0)).atan();
-        v * curvature + p.heading_gain * (target_heading - heading_error)
+        let limit = v.max(0.0) / MIN_TURN_RADIUS;
+        (v * curvature + p.heading_gain * (target_heading - heading_error)).clamp(-limit, limit)
     }
 
     pub fn params(&self) -> &IdmParams {
@@ -227,5 +232,8 @@ mod tests {
         assert!(c.turn_rate(20.0, 0.0, 0.05, 0.0) < 0.0);
         // on the centre, aligned, in a bend: follow the bend
         assert!((c.turn_rate(20.0, 0.0, 0.0, 0.002) - 0.04).abs() < 1e-12);
+        // standing, it does not turn; slowly, no tighter than the minimum radius
+        assert_eq!(c.turn_rate(0.0, 1.0, 0.3, 0.0), 0.0);
+        assert!((c.turn_rate(0.6, 1.0, 0.3, 0.0).abs() - 0.1).abs() < 1e-12);
     }
 }

@@ -37,8 +37,12 @@ pub struct MobilParams {
     pub cooldown: f64,
     /// Lateral convergence rate while changing lane, 1/s.
     pub lateral_gain: f64,
-    /// A route change becomes urgent this far (per change needed) before its lane stops carrying the car, m.
+    /// A route change becomes urgent this far before its lane stops carrying the car, m:
+    /// from there on the braking it may ask of the new follower rises to `forced_decel`.
     pub urgency_distance: f64,
+    /// The braking a change that must be made now may ask of the new follower, m/s^2 (how
+    /// drivers force in at a lane's end; SUMO's drivers brake up to 4.5 by default).
+    pub forced_decel: f64,
 }
 
 impl Default for MobilParams {
@@ -52,6 +56,7 @@ impl Default for MobilParams {
             cooldown: 3.0,
             lateral_gain: 0.7,
             urgency_distance: 250.0,
+            forced_decel: 4.5,
         }
     }
 }
@@ -102,10 +107,22 @@ impl IdmMobilController {
     }
 
     /// Whether a change to `lane` is safe: gaps to the new leader and follower,
-    /// and the follower's braking for the ego.
+    /// and the follower's braking for the ego. In a standstill (a queue at a
+    /// lane's end, zipper-wise) half a metre to a stopped follower is enough:
+    /// nobody has to brake.
     fn safe(&self, lane: &LaneView, v: f64) -> bool {
-        let gaps_ok = lane.leader.map_or(true, |l| l.gap > self.mobil.min_gap) && lane.follower.map_or(true, |f| f.gap > self.mobil.min_gap);
-        let follower_ok = lane.follower.map_or(true, |f| self.follow(f.speed, lane.speed_limit, Some(Neighbour { key: VehicleKey(-1), gap: f.gap, speed: v })) >= -self.mobil.safe_decel);
+        self.safe_with(lane, v, self.mobil.safe_decel)
+    }
+
+    /// `safe` with another bound on the new follower's braking.
+    fn safe_with(&self, lane: &LaneView, v: f64, decel: f64) -> bool {
+        let crawling = v < 2.0 && lane.follower.map_or(true, |f| f.speed < 1.0);
+        let min_gap = if crawling { 0.5 } else { self.mobil.min_gap };
+        let gaps_ok = lane.leader.map_or(true, |l| l.gap > min_gap) && lane.follower.map_or(true, |f| f.gap > min_gap);
+        if crawling {
+            return gaps_ok;
+        }
+        let follower_ok = lane.follower.map_or(true, |f| self.follow(f.speed, lane.speed_limit, Some(Neighbour { key: VehicleKey(-1), gap: f.gap, speed: v })) >= -decel);
         gaps_ok && follower_ok
     }
 
@@ -141,18 +158,28 @@ impl IdmMobilController {
         }
     }
 
+    /// The braking a needed change may ask of the new follower: MOBIL's
+    /// `safe_decel` far from where it must be done, rising to `forced_decel`
+    /// over the last `urgency_distance` metres.
+    fn needed_decel(&self, c: &DrivingContext) -> f64 {
+        let remaining = c.own.route_remaining.min(c.own.lane_end.unwrap_or(f64::INFINITY));
+        let urgency = (1.0 - remaining / self.mobil.urgency_distance).clamp(0.0, 1.0);
+        self.mobil.safe_decel + urgency * (self.mobil.forced_decel - self.mobil.safe_decel).max(0.0)
+    }
+
     /// The lane change the ego should start now, if any: a needed change when
     /// safe, else MOBIL's discretionary choice.
     fn decide(&self, c: &DrivingContext, v: f64, own_accel: f64) -> Option<i32> {
         if let Some(needed) = self.needed(c) {
             let target = side(c, needed)?;
-            return self.safe(target, v).then_some(needed);
+            return self.safe_with(target, v, self.needed_decel(c)).then_some(needed);
         }
         let mut best: Option<(f64, i32)> = None;
         for direction in [1, -1] {
             let Some(target) = side(c, direction) else { continue };
-            // a discretionary change never leaves the route, nor goes into a lane that ends
-            if target.route_offset != 0 || target.lane_end.is_some() || target.route_remaining < c.own.route_remaining.min(self.mobil.urgency_distance) {
+            // a discretionary change never leaves the route, nor goes into a lane that ends,
+            // nor starts beside someone two lanes over who may be heading for the same lane
+            if target.route_offset != 0 || target.lane_end.is_some() || target.route_remaining < c.own.route_remaining.min(self.mobil.urgency_distance) || target.beyond_alongside.is_some() {
                 continue;
             }
             let bias = if direction < 0 { self.mobil.right_bias } else { -self.mobil.right_bias };
@@ -174,7 +201,7 @@ impl IdmMobilController {
         let target = side(c, self.needed(c)?)?;
         let follower = target.follower?;
         let v = a.observation.features[index::SPEED];
-        (!self.safe(target, v)).then_some((follower.key, Neighbour { key: a.key, gap: follower.gap, speed: v }))
+        (!self.safe_with(target, v, self.needed_decel(c))).then_some((follower.key, Neighbour { key: a.key, gap: follower.gap, speed: v }))
     }
 
     /// The ego's action and its next state. `yield_to`: a controlled car in
@@ -191,7 +218,8 @@ impl IdmMobilController {
         let obstacle = |lane: &LaneView| self.idm.accel_with_obstacle(v, cruise.min(self.idm.desired_speed(lane.speed_limit)), lane.leader.map(|l| (l.gap, l.speed)), lane.lane_end);
         let mut accel = obstacle(&c.own);
         if let Some(y) = yield_to {
-            accel = accel.min(self.follow(v, c.own.speed_limit, Some(Neighbour { gap: y.gap.max(0.1), ..y })));
+            // hold back a few metres more than IDM would, so that the merging car fits in
+            accel = accel.min(self.follow(v, c.own.speed_limit, Some(Neighbour { gap: (y.gap - 3.0).max(0.1), ..y })));
         }
         state.since_change = state.since_change.saturating_add(1);
         // a change under way: finished once on the target lane and near its centre, abandoned when it stops being safe
@@ -201,7 +229,7 @@ impl IdmMobilController {
                     state.change = None;
                     state.since_change = 0;
                 }
-            } else if c.own.lane != change.from || side(c, change.direction).map_or(true, |t| t.lane != change.target || !self.safe(t, v)) {
+            } else if c.own.lane != change.from || side(c, change.direction).map_or(true, |t| t.lane != change.target || !self.safe_with(t, v, self.needed_decel(c).max(self.mobil.safe_decel))) {
                 state.change = None;
             }
         }
@@ -218,7 +246,7 @@ impl IdmMobilController {
         if state.change.is_none() {
             if let Some(t) = self.needed(c).and_then(|d| side(c, d)) {
                 let leader_blocks = t.leader.is_some_and(|l| l.gap < self.mobil.min_gap || self.follow(v, t.speed_limit, Some(l)) < -self.mobil.safe_decel);
-                let follower_blocks = !self.safe(t, v);
+                let follower_blocks = !self.safe_with(t, v, self.needed_decel(c));
                 let pace = match (leader_blocks, follower_blocks, t.leader, t.follower) {
                     (true, _, Some(l), _) => Some(l.speed - 2.0),
                     (false, true, _, Some(f)) => Some(f.speed + 3.0),

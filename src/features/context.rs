@@ -52,7 +52,14 @@ pub struct LaneView {
     pub lane_end: Option<f64>,
     pub speed_limit: f64,
     pub width: f64,
+    /// For a neighbouring lane: a vehicle in the lane beyond it that is
+    /// alongside the ego (less than `ALONGSIDE` m apart), which could be
+    /// changing into the same lane now.
+    pub beyond_alongside: Option<Neighbour>,
 }
+
+/// Vehicles closer than this along the road count as alongside, m.
+pub const ALONGSIDE: f64 = 8.0;
 
 /// A pose relative to a lane centre.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -100,13 +107,22 @@ pub fn driving_context(scene: &Scene, road: &RoadNetwork, ego: usize, route: &[R
             lane_end: lane_end(road, l, s, route),
             speed_limit: road.lane(l).max_speed,
             width: road.lane(l).width,
+            beyond_alongside: None,
         }
     };
+    // the lane beyond a neighbour, on the far side
+    let beyond = |l: LaneIndex, left: bool| -> Option<Neighbour> {
+        let far = if left { road.lane(l).left } else { road.lane(l).right }?;
+        let s = road.project_on(far, me.state.x, me.state.y, me.state.heading).frenet.s;
+        let near = |n: crate::scene::Leader| (n.gap < ALONGSIDE).then(|| Neighbour { key: scene.vehicles()[n.index].state.key, gap: n.gap, speed: scene.vehicles()[n.index].state.speed });
+        scene.leader_at(road, far, s, ego, ALONGSIDE + 20.0).and_then(near).or_else(|| scene.follower_at(road, far, s, ego, ALONGSIDE + 20.0).and_then(near))
+    };
+    let side_view = |l: LaneIndex, left: bool| LaneView { beyond_alongside: beyond(l, left), ..view(l) };
     Some(DrivingContext {
         steer: steering(road, pos, me.state.x, me.state.y, me.state.heading, route),
         own: view(pos.lane),
-        left: lane.left.map(view),
-        right: lane.right.map(view),
+        left: lane.left.map(|l| side_view(l, true)),
+        right: lane.right.map(|l| side_view(l, false)),
         curvature_ahead: curvature_ahead(road, pos.lane, pos.frenet.s, route),
     })
 }
