@@ -79,6 +79,7 @@ nets:
 	cd sumo_nets/us101 && netconvert -c us101.netccfg
 	cd sumo_nets/synthetic && netconvert -c synthetic.netccfg
 	cd sumo_nets/us101_like && netconvert -c us101_like.netccfg
+	cd sumo_nets/highway_cases && for n in merge_end offramp cloverleaf lane_drop; do netconvert -c $$n.netccfg; done
 
 clean:
 	$(CARGO) clean

@@ -17,9 +17,13 @@ fn committed_nets_regenerate_identically() {
         ("synthetic", "synthetic.netccfg", "synthetic.net.xml"),
         ("us101_like", "us101_like.netccfg", "us101_like.net.xml"),
         ("us101", "us101.netccfg", "us101.net.xml"),
+        ("highway_cases", "merge_end.netccfg", "merge_end.net.xml"),
+        ("highway_cases", "offramp.netccfg", "offramp.net.xml"),
+        ("highway_cases", "cloverleaf.netccfg", "cloverleaf.net.xml"),
+        ("highway_cases", "lane_drop.netccfg", "lane_drop.net.xml"),
     ] {
         let src = repo().join("sumo_nets").join(folder);
-        let out = scratch_dir(&format!("net_{folder}")).join(net);
+        let out = scratch_dir(&format!("net_{folder}_{cfg}")).join(net);
         let status = Command::new("netconvert")
             .current_dir(&src)
             .env("SUMO_HOME", "/usr/share/sumo")

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 use clap::Args;
-use sumo_gail::control::{Controller, IdmController, IdmParams};
+use sumo_gail::control::{Controller, DriverParams, IdmController, IdmMobilController, IdmParams};
 use sumo_gail::env::{EnvConfig, Environment, Selection, StepTimings};
 use sumo_gail::sumo::{LaunchOptions, Simulation};
 
@@ -60,6 +60,7 @@ struct Row {
     coupled_ms: f64,
     agents: f64,
     timings: StepTimings,
+    controller: &'static str,
 }
 
 fn bench_in_pool(args: &BenchArgs) -> Result<()> {
@@ -81,22 +82,38 @@ fn bench_in_pool(args: &BenchArgs) -> Result<()> {
             if alone.0 < best_alone.0 {
                 best_alone = alone;
             }
-            let (coupled_ms, agents, timings) = coupled(args, k)?;
+            let (coupled_ms, agents, timings) = coupled(args, k, false)?;
             if best.as_ref().map_or(true, |b| coupled_ms < b.coupled_ms) {
-                best = Some(Row { k, sumo_ms: 0.0, sumo_vehicles: 0.0, coupled_ms, agents, timings });
+                best = Some(Row { k, sumo_ms: 0.0, sumo_vehicles: 0.0, coupled_ms, agents, timings, controller: "idm" });
             }
         }
         let mut row = best.expect("at least one repetition");
         (row.sumo_ms, row.sumo_vehicles) = best_alone;
         rows.push(row);
     }
+    // IDM + MOBIL at the largest K: its driving context (neighbouring lanes,
+    // route, curves) and its decisions, next to IDM's row and SUMO alone
+    if let Some(&k) = args.ks.iter().max() {
+        let mut best: Option<Row> = None;
+        for _ in 0..args.repeat.max(1) {
+            let (coupled_ms, agents, timings) = coupled(args, k, true)?;
+            if best.as_ref().map_or(true, |b| coupled_ms < b.coupled_ms) {
+                best = Some(Row { k, sumo_ms: 0.0, sumo_vehicles: 0.0, coupled_ms, agents, timings, controller: "idm-mobil" });
+            }
+        }
+        let idm = rows.iter().find(|r| r.k == k).expect("the row of the same K");
+        let mut row = best.expect("at least one repetition");
+        (row.sumo_ms, row.sumo_vehicles) = (idm.sumo_ms, idm.sumo_vehicles);
+        rows.push(row);
+    }
     println!();
-    println!("| K | vehicles | SUMO alone ms/step | coupled ms/step | coupled / alone | mean agents | agent-steps/s |");
-    println!("|---:|---:|---:|---:|---:|---:|---:|");
+    println!("| K | controller | vehicles | SUMO alone ms/step | coupled ms/step | coupled / alone | mean agents | agent-steps/s |");
+    println!("|---:|---|---:|---:|---:|---:|---:|---:|");
     for r in &rows {
         println!(
-            "| {} | {:.1} | {:.3} | {:.3} | {:.2} | {:.1} | {:.0} |",
+            "| {} | {} | {:.1} | {:.3} | {:.3} | {:.2} | {:.1} | {:.0} |",
             r.k,
+            r.controller,
             r.sumo_vehicles,
             r.sumo_ms,
             r.coupled_ms,
@@ -107,15 +124,16 @@ fn bench_in_pool(args: &BenchArgs) -> Result<()> {
     }
     println!();
     println!("Coupled step split (ms/step): control write, SUMO step, state read, scene, features, bookkeeping, controller");
-    println!("| K | control | SUMO step | read | scene | features | bookkeeping | controller |");
-    println!("|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("| K | controller | control | SUMO step | read | scene | features (+ context) | bookkeeping | controller |");
+    println!("|---:|---|---:|---:|---:|---:|---:|---:|---:|");
     for r in &rows {
         let t = &r.timings;
         let per = |d: Duration| d.as_secs_f64() * 1000.0 / t.steps.max(1) as f64;
         let env_total = per(t.control) + per(t.sumo_step) + per(t.read) + per(t.scene) + per(t.observe) + per(t.bookkeeping);
         println!(
-            "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
             r.k,
+            r.controller,
             per(t.control),
             per(t.sumo_step),
             per(t.read),
@@ -153,16 +171,22 @@ fn sumo_alone(args: &BenchArgs) -> Result<(f64, f64)> {
     Ok((elapsed.as_secs_f64() * 1000.0 / args.steps as f64, vehicles as f64 / args.steps as f64))
 }
 
-/// The whole coupled step with K vehicles under IDM (topped up as they leave).
-fn coupled(args: &BenchArgs, k: usize) -> Result<(f64, f64, StepTimings)> {
+/// The whole coupled step with K vehicles under IDM, or IDM + MOBIL (topped up as they leave).
+fn coupled(args: &BenchArgs, k: usize, mobil: bool) -> Result<(f64, f64, StepTimings)> {
     let mut config = EnvConfig::new(&args.config);
     config.seed = args.seed;
     config.selection = Selection::Count(k);
     config.takeover_departing = true;
     config.warmup = args.warmup;
     config.quiet_sumo = true;
+    let mut controller: Box<dyn Controller> = if mobil {
+        Box::new(IdmMobilController::new(DriverParams::default().idm, DriverParams::default().mobil))
+    } else {
+        // the coupling's own cost: IDM on the 66 features alone
+        Box::new(PlainIdm(IdmController::new(IdmParams::default())))
+    };
+    config.driving_context = controller.wants_context();
     let (mut env, first) = Environment::open(config)?;
-    let mut controller = IdmController::new(IdmParams::default());
     let mut last = first;
     env.take_timings();
     let mut agent_steps = 0usize;
@@ -176,4 +200,18 @@ fn coupled(args: &BenchArgs, k: usize) -> Result<(f64, f64, StepTimings)> {
     let elapsed = started.elapsed();
     let timings = env.take_timings();
     Ok((elapsed.as_secs_f64() * 1000.0 / args.steps as f64, agent_steps as f64 / args.steps as f64, timings))
+}
+
+/// IDM from the features alone (no driving context), as the coupling's
+/// benchmarks have always measured it.
+struct PlainIdm(IdmController);
+
+impl Controller for PlainIdm {
+    fn name(&self) -> &str {
+        "idm (features only)"
+    }
+
+    fn act(&mut self, agents: &[&sumo_gail::env::AgentStep]) -> Result<Vec<sumo_gail::dynamics::Action>, sumo_gail::control::ControlError> {
+        Ok(agents.iter().map(|a| self.0.action(a)).collect())
+    }
 }

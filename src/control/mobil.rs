@@ -310,3 +310,59 @@ impl Controller for IdmMobilController {
         Ok(actions)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::features::context::driving_context;
+    use crate::scene::tests::car;
+    use crate::scene::Scene;
+
+    /// Three parallel straight lanes of one edge, 3.5 m apart (c_0 right, c_2 left).
+    fn three_lanes() -> crate::road::RoadNetwork {
+        let lane = crate::road::tests::straight;
+        crate::road::RoadNetwork::new(&[lane("c_0", "c", 0, -3.5, 0.0, 1000.0, vec![]), lane("c_1", "c", 1, 0.0, 0.0, 1000.0, vec![]), lane("c_2", "c", 2, 3.5, 0.0, 1000.0, vec![])]).unwrap()
+    }
+
+    fn decide(cars: Vec<crate::scene::VehicleState>) -> Option<i32> {
+        let road = three_lanes();
+        let scene = Scene::new(0.0, cars, &road);
+        let c = driving_context(&scene, &road, 0, &[]).unwrap();
+        let m = IdmMobilController::new(IdmParams::default(), MobilParams::default());
+        let v = scene.vehicles()[0].state.speed;
+        let own = m.idm().accel_with_obstacle(v, m.idm().desired_speed(c.own.speed_limit), c.own.leader.map(|l| (l.gap, l.speed)), c.own.lane_end);
+        m.decide(&c, v, own)
+    }
+
+    #[test]
+    fn mobil_changes_to_a_free_faster_lane() {
+        // the ego (middle lane, 25 m/s) behind a slow car (15 m/s, 30 m ahead); the left lane is free
+        let cars = vec![car(0, 100.0, 0.0, 0.0, 25.0), car(1, 134.0, 0.0, 0.0, 15.0), car(2, 150.0, -3.5, 0.0, 15.0)];
+        assert_eq!(decide(cars), Some(1), "left: free and faster");
+        // with the slow car gone there is nothing to gain
+        assert_eq!(decide(vec![car(0, 100.0, 0.0, 0.0, 25.0)]), None);
+    }
+
+    #[test]
+    fn mobil_keeps_its_lane_when_the_new_follower_would_brake_too_hard() {
+        // the same slow leader; on the left a fast car 8 m behind the ego, which would have to
+        // brake hard; on the right a car alongside
+        let cars = vec![car(0, 100.0, 0.0, 0.0, 25.0), car(1, 134.0, 0.0, 0.0, 15.0), car(2, 101.0, -3.5, 0.0, 25.0), car(3, 88.0, 3.5, 0.0, 32.0)];
+        assert_eq!(decide(cars), None);
+        // without the car on the right, the right lane takes the change instead
+        let cars = vec![car(0, 100.0, 0.0, 0.0, 25.0), car(1, 134.0, 0.0, 0.0, 15.0), car(3, 88.0, 3.5, 0.0, 32.0)];
+        assert_eq!(decide(cars), Some(-1));
+    }
+
+    #[test]
+    fn a_change_never_starts_beside_someone_two_lanes_over() {
+        let road = three_lanes();
+        // the ego on the right lane behind a slow car; a car on the left lane alongside
+        let scene = Scene::new(0.0, vec![car(0, 100.0, -3.5, 0.0, 25.0), car(1, 134.0, -3.5, 0.0, 15.0), car(2, 102.0, 3.5, 0.0, 25.0)], &road);
+        let c = driving_context(&scene, &road, 0, &[]).unwrap();
+        assert!(c.left.as_ref().unwrap().beyond_alongside.is_some());
+        let m = IdmMobilController::new(IdmParams::default(), MobilParams::default());
+        let own = m.idm().accel(25.0, 30.0, c.own.leader.map(|l| (l.gap, l.speed)));
+        assert_eq!(m.decide(&c, 25.0, own), None);
+    }
+}

@@ -28,6 +28,8 @@ pub struct RunMetrics {
     pub hard_brakes: usize,
     pub hard_brake_steps: usize,
     pub left_network: usize,
+    /// Of those: vehicles SUMO put on no lane after they were moved (removed then).
+    pub placed_on_no_lane: usize,
     /// Vehicles handed back to SUMO because the controller gave them a
     /// non-finite action (`NonFiniteActions::HandBack`).
     pub non_finite_actions: usize,
@@ -73,6 +75,7 @@ impl RunMetrics {
                 self.non_finite_actions += 1;
             } else if e.left_network {
                 self.left_network += 1;
+                self.placed_on_no_lane += a.left_because.as_deref().is_some_and(|r| r.starts_with(super::NO_LANE)) as usize;
             } else {
                 self.agent_steps += 1;
                 self.speed_sum += a.observation.features[index::SPEED];

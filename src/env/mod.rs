@@ -95,6 +95,11 @@ pub enum NonFiniteActions {
 
 pub type Result<T> = std::result::Result<T, EnvError>;
 
+/// How `AgentStep::left_because` begins for a controlled vehicle that SUMO
+/// put on no lane after it was moved (it is removed: driving on would be
+/// driving where SUMO's own vehicles cannot see it).
+pub const NO_LANE: &str = "SUMO placed it on no lane";
+
 /// Which vehicles the controller drives.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Selection {
@@ -430,6 +435,7 @@ impl Environment {
             .map(|a| match (index_of.get(&a.key), lost.get(&a.key)) {
                 (_, Some(message)) => Err(format!("SUMO could not place it: {message}")),
                 (None, None) => Err("SUMO removed it (it arrived or was teleported)".to_string()),
+                (Some(&i), None) if self.records[i].lane.is_none() => Err(format!("{NO_LANE} (lane '', off every road), so SUMO's drivers cannot see it")),
                 (Some(&i), None) => self.network_exit(i).map_or(Ok(i), Err),
             })
             .collect();

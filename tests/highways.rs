@@ -1,0 +1,131 @@
+//! IDM + MOBIL on the committed highway test networks (sumo_nets/highway_cases):
+//! an acceleration lane that ends, an off-ramp two lane changes away, a
+//! cloverleaf loop of 55 m radius with a 33 m/s limit, and a lane drop. A
+//! third of the cars and then all of them are controlled, from the 0.1 s
+//! configs and from copies at 0.2 s (which run at 0.1 s).
+mod common;
+
+use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
+
+use common::{repo, scratch_dir, sumo_lock};
+use sumo_gail::control::{Controller, DriverParams, IdmMobilController};
+use sumo_gail::env::{EnvConfig, Environment, RunMetrics, Selection};
+
+/// What a run did, by the tests' measures.
+#[derive(Debug, Default)]
+struct Outcome {
+    metrics: RunMetrics,
+    /// Controlled cars of the exiting flows, and those of them that reached the exit edge.
+    exiting: HashSet<String>,
+    exited: HashSet<String>,
+    /// Controlled cars SUMO reported on no lane, at some step.
+    lane_less: HashSet<String>,
+    /// Controlled cars whose last lane was one that ends (they never merged).
+    stranded: Vec<String>,
+}
+
+/// A copy of a highway case's config with another step length.
+fn with_step(name: &str, step: f64, dir: &Path) -> PathBuf {
+    let src = repo().join("sumo_nets/highway_cases");
+    let text = std::fs::read_to_string(src.join(format!("{name}.sumocfg"))).unwrap();
+    let text = text
+        .replace("<step-length value=\"0.1\"/>", &format!("<step-length value=\"{step}\"/>"))
+        .replace(&format!("value=\"{name}.net.xml\""), &format!("value=\"{}\"", src.join(format!("{name}.net.xml")).display()))
+        .replace(&format!("value=\"{name}.rou.xml\""), &format!("value=\"{}\"", src.join(format!("{name}.rou.xml")).display()));
+    let path = dir.join(format!("{name}_{step}.sumocfg"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Runs a case to its end under IDM + MOBIL. `exit_edge` / `exit_flows`: where
+/// the cars of those flows must go; `dead_end`: the lane that ends.
+fn drive(config: &Path, fraction: f64, exit_edge: Option<&str>, exit_flows: &[&str], dead_end: Option<&str>) -> Outcome {
+    let mut c = EnvConfig::new(config);
+    c.seed = 1;
+    c.selection = Selection::Fraction(fraction);
+    c.driving_context = true;
+    c.quiet_sumo = true;
+    let (mut env, first) = Environment::open(c).unwrap();
+    let mut controller = IdmMobilController::new(DriverParams::default().idm, DriverParams::default().mobil);
+    controller.reset(1);
+    let mut out = Outcome::default();
+    out.metrics.record(&first);
+    let mut last = first;
+    let mut last_lane: HashMap<String, String> = HashMap::new();
+    while !env.is_finished().unwrap() {
+        let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
+        let actions = controller.act(&acting).unwrap();
+        last = env.step(&actions).unwrap();
+        out.metrics.record(&last);
+        let index_of: HashMap<_, _> = env.scene().vehicles().iter().enumerate().map(|(i, v)| (v.state.key, i)).collect();
+        for agent in env.agents().to_vec() {
+            let Some(&i) = index_of.get(&agent.key) else { continue };
+            let lane = env.record(i).lane.map(|l| env.road().lane(l).id.clone());
+            let flow = agent.id.split('.').next().unwrap_or_default();
+            if exit_flows.contains(&flow) {
+                out.exiting.insert(agent.id.clone());
+                if let (Some(l), Some(e)) = (&lane, exit_edge) {
+                    if l.starts_with(&format!("{e}_")) {
+                        out.exited.insert(agent.id.clone());
+                    }
+                }
+            }
+            match lane {
+                Some(l) => {
+                    last_lane.insert(agent.id.clone(), l);
+                }
+                None => {
+                    out.lane_less.insert(agent.id.clone());
+                }
+            }
+        }
+    }
+    out.stranded = last_lane.into_iter().filter(|(_, l)| Some(l.as_str()) == dead_end).map(|(id, _)| id).collect();
+    env.close().unwrap();
+    out
+}
+
+fn check(name: &str, exit_edge: Option<&str>, exit_flows: &[&str], dead_end: Option<&str>) {
+    let _g = sumo_lock();
+    let dir = scratch_dir(&format!("highway_{name}"));
+    for step in [0.1, 0.2] {
+        let config = if step == 0.1 { repo().join(format!("sumo_nets/highway_cases/{name}.sumocfg")) } else { with_step(name, step, &dir) };
+        for fraction in [0.3, 1.0] {
+            let o = drive(&config, fraction, exit_edge, exit_flows, dead_end);
+            let m = &o.metrics;
+            let what = format!("{name} at {step} s, {fraction} controlled: {m:?}");
+            println!("{name} step {step} fraction {fraction}: {} cars, {} agent-steps, {} simulated s, exits {}/{}, hard brakes {}", m.controlled_vehicles, m.agent_steps, m.simulated_seconds, o.exited.len(), o.exiting.len(), m.hard_brakes);
+            assert!(m.controlled_vehicles > 20, "{what}");
+            assert_eq!(m.collisions, 0, "{what}");
+            assert_eq!(m.off_road_steps, 0, "{what}");
+            assert!(o.lane_less.is_empty(), "{what}: SUMO placed no lane under {:?}", o.lane_less);
+            assert!(o.stranded.is_empty(), "{what}: never left the lane that ends: {:?}", o.stranded);
+            if exit_edge.is_some() {
+                assert!(!o.exiting.is_empty(), "{what}");
+                let missed: Vec<&String> = o.exiting.difference(&o.exited).collect();
+                assert!(missed.is_empty(), "{what}: {} of {} exiting cars missed the exit: {missed:?}", missed.len(), o.exiting.len());
+            }
+        }
+    }
+}
+
+#[test]
+fn an_acceleration_lane_that_ends_is_left_in_time() {
+    check("merge_end", None, &[], Some("accel_0"));
+}
+
+#[test]
+fn an_off_ramp_two_lane_changes_away_is_reached() {
+    check("offramp", Some("exit"), &["exit_left", "exit_right"], None);
+}
+
+#[test]
+fn the_cloverleaf_loop_is_driven_at_its_curve_speed() {
+    check("cloverleaf", Some("loop"), &["loop"], None);
+}
+
+#[test]
+fn a_lane_drop_is_merged_away_from() {
+    check("lane_drop", None, &[], Some("up_0"));
+}
