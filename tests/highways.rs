@@ -101,6 +101,7 @@ fn check(name: &str, exit_edge: Option<&str>, exit_flows: &[&str], dead_end: Opt
             assert_eq!(m.off_road_steps, 0, "{what}");
             assert!(o.lane_less.is_empty(), "{what}: SUMO placed no lane under {:?}", o.lane_less);
             assert!(o.stranded.is_empty(), "{what}: never left the lane that ends: {:?}", o.stranded);
+            assert_eq!(m.stranded, 0, "{what}: none needed SUMO's help at a lane's end");
             if exit_edge.is_some() {
                 assert!(!o.exiting.is_empty(), "{what}");
                 let missed: Vec<&String> = o.exiting.difference(&o.exited).collect();
@@ -128,4 +129,41 @@ fn the_cloverleaf_loop_is_driven_at_its_curve_speed() {
 #[test]
 fn a_lane_drop_is_merged_away_from() {
     check("lane_drop", None, &[], Some("up_0"));
+}
+
+/// IDM does not change lanes: its cars stop at the end of the lane that ends,
+/// and after 3 s there they go back to SUMO, which merges them (before, they
+/// were removed as if they had left the network).
+#[test]
+fn a_car_stranded_at_a_lane_end_goes_back_to_sumo_and_is_merged() {
+    let _g = sumo_lock();
+    let mut c = EnvConfig::new(repo().join("sumo_nets/highway_cases/lane_drop.sumocfg"));
+    c.seed = 1;
+    c.driving_context = true;
+    c.quiet_sumo = true;
+    let (mut env, first) = Environment::open(c).unwrap();
+    let mut idm = sumo_gail::control::IdmController::new(DriverParams::default().idm);
+    let mut metrics = RunMetrics::default();
+    metrics.record(&first);
+    let mut last = first;
+    let mut stranded: HashSet<sumo_gail::scene::VehicleKey> = HashSet::new();
+    let mut merged: HashSet<sumo_gail::scene::VehicleKey> = HashSet::new();
+    while !env.is_finished().unwrap() {
+        let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
+        let actions = idm.act(&acting).unwrap();
+        last = env.step(&actions).unwrap();
+        metrics.record(&last);
+        for a in last.agents.iter().filter(|a| a.left_because.as_deref().is_some_and(|r| r.starts_with(sumo_gail::env::STRANDED))) {
+            assert!(a.done && !a.events().left_network, "handed back, not removed: {a:?}");
+            stranded.insert(a.key);
+        }
+        for (i, v) in env.scene().vehicles().iter().enumerate() {
+            if stranded.contains(&v.state.key) && env.record(i).lane.is_some_and(|l| env.road().lane(l).id.starts_with("down_")) {
+                merged.insert(v.state.key);
+            }
+        }
+    }
+    assert!(metrics.stranded > 0 && metrics.stranded == stranded.len(), "{metrics:?}");
+    assert_eq!(merged, stranded, "SUMO merged every car it was given");
+    assert_eq!(metrics.collisions, 0, "{metrics:?}");
 }

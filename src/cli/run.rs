@@ -385,6 +385,9 @@ fn print_summary(m: &RunMetrics, report: &SumoReport, end: f64, wall: f64, contr
     println!("  off-road              {} ({:.4} of agent steps)", m.off_road, m.off_road_rate);
     println!("  hard brakes           {} ({:.4} of agent steps)", m.hard_brakes, m.hard_brake_rate);
     println!("  left the network      {}", m.left_network);
+    if m.stranded > 0 {
+        println!("  STRANDED              {} stood at the end of a lane that ends and went back to SUMO", m.stranded);
+    }
     if m.placed_on_no_lane > 0 {
         println!("  ON NO LANE            {} of them: SUMO placed them on no lane after a move (removed)", m.placed_on_no_lane);
     }

@@ -30,6 +30,8 @@ pub struct RunMetrics {
     pub left_network: usize,
     /// Of those: vehicles SUMO put on no lane after they were moved (removed then).
     pub placed_on_no_lane: usize,
+    /// Vehicles that stood at the end of a lane that ends and went back to SUMO.
+    pub stranded: usize,
     /// Vehicles handed back to SUMO because the controller gave them a
     /// non-finite action (`NonFiniteActions::HandBack`).
     pub non_finite_actions: usize,
@@ -86,6 +88,7 @@ impl RunMetrics {
                 self.off_road += (e.off_road && !before.off_road) as usize;
                 self.hard_brakes += (e.hard_brake && !before.hard_brake) as usize;
             }
+            self.stranded += a.left_because.as_deref().is_some_and(|r| r.starts_with(super::STRANDED)) as usize;
             if a.done {
                 self.previous.remove(&a.key);
             } else {

@@ -100,6 +100,12 @@ pub type Result<T> = std::result::Result<T, EnvError>;
 /// driving where SUMO's own vehicles cannot see it).
 pub const NO_LANE: &str = "SUMO placed it on no lane";
 
+/// How `AgentStep::left_because` begins for a controlled vehicle that stood
+/// at the end of a lane that ends for `STRANDED_STEPS`: it goes back to SUMO,
+/// whose drivers let SUMO's vehicles in.
+pub const STRANDED: &str = "stranded at the end of lane";
+const STRANDED_STEPS: u32 = 30;
+
 /// Which vehicles the controller drives.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Selection {
@@ -185,6 +191,8 @@ pub struct Agent {
     /// SUMO's route lanes of the edge it was last on (edge index, lanes):
     /// read again when the edge changes.
     pub route: Option<(usize, Vec<RouteLane>)>,
+    /// Policy steps it has stood at the end of a lane that ends.
+    pub standing_at_end: u32,
 }
 
 /// Where the caller puts a vehicle it drives itself (a replayed log) for the
@@ -447,18 +455,19 @@ impl Environment {
         let t_book = Instant::now();
         self.timings.observe += t_book - t_observe;
         let mut keep = Vec::with_capacity(self.agents.len());
-        for (agent, slot) in std::mem::take(&mut self.agents).into_iter().zip(presence) {
+        for (mut agent, slot) in std::mem::take(&mut self.agents).into_iter().zip(presence) {
             let context = contexts.next().expect("one context slot per agent");
             let (observation, done, left_because) = match slot {
-                Ok(_) => {
+                Ok(i) => {
                     let o = observed.next().expect("one observation per present agent");
-                    let done = (self.config.end_on_collision && o.events.collision) || (self.config.end_on_off_road && o.events.off_road);
-                    (o, done, None)
+                    let stranded = self.stranded(&mut agent, i);
+                    let done = stranded.is_some() || (self.config.end_on_collision && o.events.collision) || (self.config.end_on_off_road && o.events.off_road);
+                    (o, done, stranded)
                 }
                 Err(reason) => (left_network_observation(), true, Some(reason)),
             };
             if done {
-                self.hand_back(&agent, left_because.is_some())?;
+                self.hand_back(&agent, observation.events.left_network)?;
             } else {
                 keep.push(agent.clone());
             }
@@ -578,6 +587,7 @@ impl Environment {
             width: p.width,
             taken_over_at: self.scene.time,
             route: None,
+            standing_at_end: 0,
         });
         let Some(i) = self.scene_index(key) else { return Ok(None) };
         let observation = self.observe(&[i]).pop().expect("one observation");
@@ -787,6 +797,18 @@ impl Environment {
         Ok(())
     }
 
+    /// Counts the steps a controlled vehicle stands at the end of a lane that
+    /// ends; after `STRANDED_STEPS` it is stranded (the reason, for a hand-back).
+    fn stranded(&self, agent: &mut Agent, i: usize) -> Option<String> {
+        let v = &self.scene.vehicles()[i];
+        let at_end = v.position.filter(|p| self.road.is_dropped(p.lane)).filter(|p| {
+            let lane = self.road.lane(p.lane);
+            lane.centre.length() - (p.frenet.s + 0.5 * v.state.length) < 8.0 && v.state.speed < 0.5
+        });
+        agent.standing_at_end = if at_end.is_some() { agent.standing_at_end + 1 } else { 0 };
+        (agent.standing_at_end >= STRANDED_STEPS).then(|| format!("{STRANDED} '{}': handed to SUMO", self.road.lane(at_end.expect("at the end").lane).id))
+    }
+
     /// Why controlled scene vehicle `i` has left the network, if it has: its
     /// front would pass the end of a lane with no successor within the next
     /// step (removing it a step early keeps SUMO from braking it to a stop at
@@ -798,7 +820,9 @@ impl Environment {
             Some(p) => {
                 let lane = self.road.lane(p.lane);
                 let front_next_step = p.frenet.s + 0.5 * v.state.length + v.state.speed * POLICY_STEP;
-                (lane.successors.is_empty() && front_next_step >= lane.centre.length()).then(|| format!("reached the end of lane '{}'", lane.id))
+                // the end of a lane that ends while others go on is not the network's
+                let exit = lane.successors.is_empty() && !self.road.is_dropped(p.lane);
+                (exit && front_next_step >= lane.centre.length()).then(|| format!("reached the end of lane '{}'", lane.id))
             }
         }
     }
@@ -864,6 +888,7 @@ impl Environment {
             width: r.width,
             taken_over_at: self.scene.time,
             route: None,
+            standing_at_end: 0,
         });
         Ok(())
     }

@@ -168,12 +168,6 @@ fn steering(road: &RoadNetwork, pos: crate::road::LanePosition, x: f64, y: f64, 
     }
 }
 
-/// Whether `lane` ends while another lane of its edge goes on.
-fn is_dropped(road: &RoadNetwork, lane: LaneIndex) -> bool {
-    let l = road.lane(lane);
-    l.successors.is_empty() && road.edges()[l.edge].lanes.iter().any(|&o| !road.lane(o).successors.is_empty())
-}
-
 /// Distance from arc length `s` on `lane` to the end of a dropped lane along
 /// the path the route takes, within `NEIGHBOUR_RANGE`.
 fn lane_end(road: &RoadNetwork, mut lane: LaneIndex, s: f64, route: &[RouteLane]) -> Option<f64> {
@@ -183,7 +177,7 @@ fn lane_end(road: &RoadNetwork, mut lane: LaneIndex, s: f64, route: &[RouteLane]
         if ahead > NEIGHBOUR_RANGE {
             return None;
         }
-        if is_dropped(road, lane) {
+        if road.is_dropped(lane) {
             return Some(ahead.max(0.0));
         }
         lane = next_on_route(road, lane, &wanted)?;

@@ -212,6 +212,13 @@ impl RoadNetwork {
         best.filter(|(score, _)| *score <= MAX_LOCATE_DISTANCE).map(|(_, p)| p)
     }
 
+    /// Whether a lane ends while another lane of its edge goes on (a dropped
+    /// lane, an acceleration lane): its end is not the network's.
+    pub fn is_dropped(&self, lane: LaneIndex) -> bool {
+        let l = &self.lanes[lane];
+        l.successors.is_empty() && self.edges[l.edge].lanes.iter().any(|&o| !self.lanes[o].successors.is_empty())
+    }
+
     /// Every lane that carries the pose within `within` metres (how well:
     /// `fit_score`), best first: where lanes overlap (a diverge, a merge)
     /// there are several.
