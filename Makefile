@@ -80,6 +80,7 @@ nets:
 	cd sumo_nets/synthetic && netconvert -c synthetic.netccfg
 	cd sumo_nets/us101_like && netconvert -c us101_like.netccfg
 	cd sumo_nets/highway_cases && for n in merge_end offramp cloverleaf lane_drop; do netconvert -c $$n.netccfg; done
+	cd sumo_nets/urban_grid && netgenerate -c urban_grid.netgcfg
 
 clean:
 	$(CARGO) clean

@@ -1,4 +1,5 @@
-//! IDM + MOBIL on the committed highway test networks (sumo_nets/highway_cases):
+//! IDM + MOBIL on the committed highway test networks (sumo_nets/highway_cases),
+//! and on a grid with traffic lights (sumo_nets/urban_grid):
 //! an acceleration lane that ends, an off-ramp two lane changes away, a
 //! cloverleaf loop of 55 m radius with a 33 m/s limit, and a lane drop. A
 //! third of the cars and then all of them are controlled, from the 0.1 s
@@ -102,6 +103,7 @@ fn check(name: &str, exit_edge: Option<&str>, exit_flows: &[&str], dead_end: Opt
             assert!(o.lane_less.is_empty(), "{what}: SUMO placed no lane under {:?}", o.lane_less);
             assert!(o.stranded.is_empty(), "{what}: never left the lane that ends: {:?}", o.stranded);
             assert_eq!(m.stranded, 0, "{what}: none needed SUMO's help at a lane's end");
+            assert_eq!(m.junction_handovers, 0, "{what}: highway merges and diverges stay under the controller");
             if exit_edge.is_some() {
                 assert!(!o.exiting.is_empty(), "{what}");
                 let missed: Vec<&String> = o.exiting.difference(&o.exited).collect();
@@ -166,4 +168,36 @@ fn a_car_stranded_at_a_lane_end_goes_back_to_sumo_and_is_merged() {
     assert!(metrics.stranded > 0 && metrics.stranded == stranded.len(), "{metrics:?}");
     assert_eq!(merged, stranded, "SUMO merged every car it was given");
     assert_eq!(metrics.collisions, 0, "{metrics:?}");
+}
+
+/// Not a highway: a grid with traffic lights. The controlled cars go to SUMO
+/// before each junction and come back after it, so nothing goes off road.
+#[test]
+fn urban_junctions_are_handed_to_sumo_and_the_cars_taken_back_after() {
+    let _g = sumo_lock();
+    for fraction in [0.3, 1.0] {
+        let mut c = EnvConfig::new(repo().join("sumo_nets/urban_grid/urban_grid.sumocfg"));
+        c.seed = 1;
+        c.selection = Selection::Fraction(fraction);
+        c.driving_context = true;
+        c.quiet_sumo = true;
+        let (mut env, first) = Environment::open(c).unwrap();
+        let mut controller = IdmMobilController::new(DriverParams::default().idm, DriverParams::default().mobil);
+        let mut m = RunMetrics::default();
+        m.record(&first);
+        let mut last = first;
+        while !env.is_finished().unwrap() {
+            let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
+            let actions = controller.act(&acting).unwrap();
+            last = env.step(&actions).unwrap();
+            m.record(&last);
+            for a in last.agents.iter().filter(|a| a.left_because.as_deref().is_some_and(|r| r.starts_with(sumo_gail::env::JUNCTION))) {
+                assert!(a.done && !a.events().left_network, "handed over, not removed: {a:?}");
+            }
+        }
+        assert!(m.controlled_vehicles > 20, "{m:?}");
+        assert!(m.junction_handovers >= m.controlled_vehicles, "every route crosses a junction: {m:?}");
+        assert!(m.junction_returns > m.controlled_vehicles / 3, "taken back after: {m:?}");
+        assert_eq!((m.collisions, m.off_road_steps, m.placed_on_no_lane), (0, 0, 0), "{m:?}");
+    }
 }

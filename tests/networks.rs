@@ -21,10 +21,12 @@ fn committed_nets_regenerate_identically() {
         ("highway_cases", "offramp.netccfg", "offramp.net.xml"),
         ("highway_cases", "cloverleaf.netccfg", "cloverleaf.net.xml"),
         ("highway_cases", "lane_drop.netccfg", "lane_drop.net.xml"),
+        ("urban_grid", "urban_grid.netgcfg", "urban_grid.net.xml"),
     ] {
         let src = repo().join("sumo_nets").join(folder);
         let out = scratch_dir(&format!("net_{folder}_{cfg}")).join(net);
-        let status = Command::new("netconvert")
+        let tool = if cfg.ends_with(".netgcfg") { "netgenerate" } else { "netconvert" };
+        let status = Command::new(tool)
             .current_dir(&src)
             .env("SUMO_HOME", "/usr/share/sumo")
             .args(["-c", cfg, "--output-file"])

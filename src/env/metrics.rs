@@ -32,6 +32,9 @@ pub struct RunMetrics {
     pub placed_on_no_lane: usize,
     /// Vehicles that stood at the end of a lane that ends and went back to SUMO.
     pub stranded: usize,
+    /// Hand-overs to SUMO before an urban junction, and take-backs after it.
+    pub junction_handovers: usize,
+    pub junction_returns: usize,
     /// Vehicles handed back to SUMO because the controller gave them a
     /// non-finite action (`NonFiniteActions::HandBack`).
     pub non_finite_actions: usize,
@@ -66,6 +69,7 @@ impl RunMetrics {
         for a in &result.agents {
             let e = a.events();
             if a.new {
+                self.junction_returns += self.vehicles.contains(&a.key) as usize;
                 self.vehicles.insert(a.key);
                 // Whatever state a vehicle was in when taken over is not the controller's doing.
                 self.previous.insert(a.key, e);
@@ -89,6 +93,7 @@ impl RunMetrics {
                 self.hard_brakes += (e.hard_brake && !before.hard_brake) as usize;
             }
             self.stranded += a.left_because.as_deref().is_some_and(|r| r.starts_with(super::STRANDED)) as usize;
+            self.junction_handovers += a.left_because.as_deref().is_some_and(|r| r.starts_with(super::JUNCTION)) as usize;
             if a.done {
                 self.previous.remove(&a.key);
             } else {

@@ -22,7 +22,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::dynamics::{Action, ActionBox, UnicycleState, POLICY_STEP, SUBSTEPS_PER_POLICY_STEP};
 use crate::features::context::{driving_context, DrivingContext, RouteLane};
 use crate::features::{self, Events, Kinematics, MotionTracker, Observation, FEATURE_COUNT};
-use crate::road::{LaneSpec, RoadError, RoadNetwork};
+use crate::road::{LaneIndex, LaneSpec, RoadError, RoadNetwork};
 use crate::scene::{Scene, VehicleKey, VehicleState};
 use crate::sumo::{ControlCommand, LaunchOptions, Simulation, SumoError, SumoReport, VehicleHandle, VehicleRecord};
 
@@ -104,6 +104,15 @@ pub const NO_LANE: &str = "SUMO placed it on no lane";
 /// at the end of a lane that ends for `STRANDED_STEPS`: it goes back to SUMO,
 /// whose drivers let SUMO's vehicles in.
 pub const STRANDED: &str = "stranded at the end of lane";
+
+/// How `AgentStep::left_because` begins for a controlled vehicle handed to
+/// SUMO before an urban junction (a traffic light, crossing traffic): the
+/// drivers here are highway drivers. It is taken back after the junction.
+pub const JUNCTION: &str = "handed to SUMO before the junction at the end of lane";
+/// How far before an urban junction the hand-over happens: at least this, m,
+/// and at least `JUNCTION_LEAD_TIME` s at the vehicle's speed.
+const JUNCTION_LEAD: f64 = 30.0;
+const JUNCTION_LEAD_TIME: f64 = 3.0;
 const STRANDED_STEPS: u32 = 30;
 
 /// Which vehicles the controller drives.
@@ -136,6 +145,9 @@ pub struct EnvConfig {
     /// Give every agent step a `DrivingContext` (neighbouring lanes, route,
     /// curvature ahead) for rule-based controllers; costs a little per step.
     pub driving_context: bool,
+    /// Hand controlled vehicles to SUMO before urban junctions (traffic
+    /// lights, crossing traffic) and take them back after.
+    pub junction_handover: bool,
     pub action_box: ActionBox,
     /// Extra SUMO command-line options.
     pub sumo_args: Vec<String>,
@@ -170,6 +182,7 @@ impl EnvConfig {
             end_on_off_road: false,
             non_finite_actions: NonFiniteActions::Fail,
             driving_context: false,
+            junction_handover: true,
             action_box: ActionBox::default(),
             sumo_args: Vec::new(),
             quiet_sumo: false,
@@ -281,6 +294,9 @@ pub struct Environment {
     timings: StepTimings,
     /// SUMO's account of the simulations closed so far (one per reset).
     report: SumoReport,
+    /// Vehicles handed to SUMO before an urban junction, with the lane they
+    /// were on: taken back once past it.
+    at_junction: HashMap<VehicleKey, LaneIndex>,
 }
 
 impl Environment {
@@ -327,6 +343,7 @@ impl Environment {
             placements: Vec::new(),
             timings: StepTimings::default(),
             report: SumoReport::default(),
+            at_junction: HashMap::new(),
         };
         let first = env.start_episode()?;
         Ok((env, first))
@@ -355,6 +372,7 @@ impl Environment {
         self.controlled_once.clear();
         self.placed.clear();
         self.placements.clear();
+        self.at_junction.clear();
         self.start_episode()
     }
 
@@ -460,14 +478,18 @@ impl Environment {
             let (observation, done, left_because) = match slot {
                 Ok(i) => {
                     let o = observed.next().expect("one observation per present agent");
-                    let stranded = self.stranded(&mut agent, i);
-                    let done = stranded.is_some() || (self.config.end_on_collision && o.events.collision) || (self.config.end_on_off_road && o.events.off_road);
-                    (o, done, stranded)
+                    let handed = self.stranded(&mut agent, i).or_else(|| self.before_junction(i));
+                    let done = handed.is_some() || (self.config.end_on_collision && o.events.collision) || (self.config.end_on_off_road && o.events.off_road);
+                    (o, done, handed)
                 }
                 Err(reason) => (left_network_observation(), true, Some(reason)),
             };
             if done {
                 self.hand_back(&agent, observation.events.left_network)?;
+                if left_because.as_deref().is_some_and(|r| r.starts_with(JUNCTION)) {
+                    let lane = self.scene_index(agent.key).and_then(|i| self.scene.vehicles()[i].position).map(|p| p.lane);
+                    self.at_junction.insert(agent.key, lane.unwrap_or(usize::MAX));
+                }
             } else {
                 keep.push(agent.clone());
             }
@@ -475,6 +497,9 @@ impl Environment {
         }
         self.agents = keep;
 
+        let before = self.agents.len();
+        self.take_back_after_junctions()?;
+        steps.extend(self.observe_new(before)?);
         if self.config.takeover_departing {
             let fresh: Vec<usize> = (0..self.records.len()).filter(|&i| !self.seen.contains(&VehicleKey(self.records[i].handle.0))).collect();
             let chosen = self.select(&fresh, false)?;
@@ -797,6 +822,50 @@ impl Environment {
         Ok(())
     }
 
+    /// Why a controlled vehicle goes to SUMO now, if it is about to enter an
+    /// urban junction (on a normal lane whose end is one, close to it).
+    fn before_junction(&self, i: usize) -> Option<String> {
+        if !self.config.junction_handover {
+            return None;
+        }
+        let v = &self.scene.vehicles()[i];
+        let p = v.position?;
+        let lane = self.road.lane(p.lane);
+        let ahead = lane.centre.length() - p.frenet.s;
+        (lane.urban && !lane.internal && ahead < JUNCTION_LEAD.max(JUNCTION_LEAD_TIME * v.state.speed)).then(|| format!("{JUNCTION} '{}'", lane.id))
+    }
+
+    /// Takes back the vehicles handed to SUMO before a junction once SUMO has
+    /// them on a normal lane past it (not about to enter another). Those that
+    /// left the network meanwhile are forgotten.
+    fn take_back_after_junctions(&mut self) -> Result<()> {
+        if self.at_junction.is_empty() {
+            return Ok(());
+        }
+        let index_of: HashMap<VehicleKey, usize> = self.scene.vehicles().iter().enumerate().map(|(i, v)| (v.state.key, i)).collect();
+        let mut back = Vec::new();
+        self.at_junction.retain(|key, handed_on| {
+            let Some(&i) = index_of.get(key) else { return false };
+            let Some(lane) = self.records[i].lane else { return true };
+            let l = self.road.lane(lane);
+            let v = &self.scene.vehicles()[i];
+            // past the junction, out of the turn: on the lane's centre and along it
+            let on = self.road.project_on(lane, v.state.x, v.state.y, v.state.heading).frenet;
+            let past = !l.internal && lane != *handed_on && on.s > 10.0 && on.offset.abs() < 0.5 && on.heading.abs() < 0.1;
+            let clear = !(l.urban && l.centre.length() - on.s < JUNCTION_LEAD.max(JUNCTION_LEAD_TIME * v.state.speed));
+            if past && clear && v.position.is_some() {
+                back.push(i);
+                false
+            } else {
+                true
+            }
+        });
+        for i in back {
+            self.take_over(i)?;
+        }
+        Ok(())
+    }
+
     /// Counts the steps a controlled vehicle stands at the end of a lane that
     /// ends; after `STRANDED_STEPS` it is stranded (the reason, for a hand-back).
     fn stranded(&self, agent: &mut Agent, i: usize) -> Option<String> {
@@ -1015,6 +1084,7 @@ fn road_from_sim(sim: &mut Simulation, config: &EnvConfig) -> Result<RoadNetwork
             length: l.length,
             max_speed: l.max_speed,
             internal: l.internal,
+            urban: l.urban,
             shape: l.shape,
             successors: l.successors,
         })

@@ -256,7 +256,7 @@ mod tests {
                 [200.0 + 50.0 * a.cos(), -50.0 + 50.0 * a.sin()]
             })
             .collect();
-        let ramp = LaneSpec { id: "ramp_0".into(), edge: "ramp".into(), index_in_edge: 0, width: 3.5, length: 100.0, max_speed: 20.0, internal: false, shape: arc, successors: vec![] };
+        let ramp = LaneSpec { id: "ramp_0".into(), edge: "ramp".into(), index_in_edge: 0, width: 3.5, length: 100.0, max_speed: 20.0, internal: false, urban: false, shape: arc, successors: vec![] };
         RoadNetwork::new(&[straight("a_0", "a", 0, 0.0, 0.0, 200.0, vec![2]), straight("a_1", "a", 1, 3.5, 0.0, 200.0, vec![3]), ramp, straight("b_1", "b", 0, 3.5, 200.0, 300.0, vec![])]).unwrap()
     }
 

@@ -22,6 +22,8 @@ struct Lane {
     int32_t index_in_edge = 0;
     double width = 0, length = 0, max_speed = 0;
     bool internal = false;
+    // its end is an urban junction: a traffic light, or crossing traffic's priority rules
+    bool urban = false;
     std::vector<double> shape;  // x0, y0, x1, y1, ...
     std::vector<int32_t> successors;
 };
@@ -121,8 +123,16 @@ void build_lane_table() {
         g.lane_index.emplace(lane_id, static_cast<int32_t>(g.lanes.size()));
         g.lanes.push_back(std::move(lane));
     }
+    std::unordered_set<std::string> signalised;
+    for (const std::string& tls : libsumo::TrafficLight::getIDList()) {
+        for (const std::string& l : libsumo::TrafficLight::getControlledLanes(tls)) signalised.insert(l);
+    }
     for (Lane& lane : g.lanes) {
+        lane.urban = signalised.count(lane.id) > 0;
         for (const libsumo::TraCIConnection& c : libsumo::Lane::getLinks(lane.id)) {
+            // right before left, all-way stop, stop sign: crossing traffic decides (a highway
+            // merge or diverge is a major / minor / zipper link)
+            if (!c.state.empty() && (c.state[0] == '=' || c.state[0] == 's' || c.state[0] == 'w')) lane.urban = true;
             const std::string& next = c.approachedInternal.empty() ? c.approachedLane : c.approachedInternal;
             auto it = g.lane_index.find(next);
             if (it != g.lane_index.end()) lane.successors.push_back(it->second);
@@ -424,7 +434,7 @@ sg_status sg_lane_index_of(const char* id, int32_t* out) {
 }
 
 sg_status sg_lane_info(int32_t lane, int32_t* edge, int32_t* index_in_edge, double* width, double* length,
-                       double* max_speed, int32_t* is_internal, int32_t* shape_points) {
+                       double* max_speed, int32_t* is_internal, int32_t* is_urban, int32_t* shape_points) {
     if (!valid_lane(lane)) return fail(SG_BAD_ARGUMENT, "unknown lane index " + std::to_string(lane));
     const Lane& l = g.lanes[lane];
     *edge = l.edge;
@@ -433,6 +443,7 @@ sg_status sg_lane_info(int32_t lane, int32_t* edge, int32_t* index_in_edge, doub
     *length = l.length;
     *max_speed = l.max_speed;
     *is_internal = l.internal ? 1 : 0;
+    *is_urban = l.urban ? 1 : 0;
     *shape_points = static_cast<int32_t>(l.shape.size() / 2);
     return SG_OK;
 }

@@ -152,10 +152,11 @@ int32_t sg_lane_count(void);
 sg_status sg_lane_id(int32_t lane, const char** out);
 sg_status sg_lane_index_of(const char* id, int32_t* out);
 /* Edge of a lane: edge table index and the lane's index within the edge
- * (0 = rightmost). */
+ * (0 = rightmost); is_urban: its end is an urban junction (a traffic light,
+ * right before left, a stop), not a highway merge or diverge. */
 sg_status sg_lane_info(int32_t lane, int32_t* edge, int32_t* index_in_edge,
                        double* width, double* length, double* max_speed,
-                       int32_t* is_internal, int32_t* shape_points);
+                       int32_t* is_internal, int32_t* is_urban, int32_t* shape_points);
 /* Writes shape_points (x, y) pairs into xy (2 * cap doubles). */
 sg_status sg_lane_shape(int32_t lane, double* xy, int32_t cap);
 /* Successor lanes (through the internal junction lane where there is one). */

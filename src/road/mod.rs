@@ -36,6 +36,9 @@ pub struct LaneSpec {
     pub max_speed: f64,
     /// A junction-internal lane.
     pub internal: bool,
+    /// Its end is an urban junction (a traffic light, right before left, a
+    /// stop), where a highway driver hands over.
+    pub urban: bool,
     pub shape: Vec<[f64; 2]>,
     /// Indices (into the spec list) of the lanes this one leads into.
     pub successors: Vec<LaneIndex>,
@@ -51,6 +54,8 @@ pub struct Lane {
     pub nominal_length: f64,
     pub max_speed: f64,
     pub internal: bool,
+    /// See `LaneSpec::urban`.
+    pub urban: bool,
     pub centre: Polyline,
     pub successors: Vec<LaneIndex>,
     pub predecessors: Vec<LaneIndex>,
@@ -131,6 +136,7 @@ impl RoadNetwork {
                 nominal_length: spec.length,
                 max_speed: spec.max_speed,
                 internal: spec.internal,
+                urban: spec.urban,
                 centre,
                 successors: spec.successors.clone(),
                 predecessors: Vec::new(),
@@ -364,6 +370,7 @@ pub(crate) mod tests {
             length: (x1 - x0).abs(),
             max_speed: 30.0,
             internal: false,
+            urban: false,
             shape: vec![[x0, y], [x1, y]],
             successors,
         }

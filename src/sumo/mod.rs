@@ -88,6 +88,8 @@ pub struct LaneRecord {
     pub length: f64,
     pub max_speed: f64,
     pub internal: bool,
+    /// Its end is an urban junction (a traffic light, right before left, a stop).
+    pub urban: bool,
     pub shape: Vec<[f64; 2]>,
     pub successors: Vec<LaneIndex>,
 }
@@ -648,11 +650,11 @@ impl Simulation {
             self.check("lane id", s)?;
             // SAFETY: the shim returned SG_OK and a pointer to its own string.
             let id = unsafe { copy_str(p) };
-            let (mut edge, mut index, mut internal, mut points) = (0, 0, 0, 0);
+            let (mut edge, mut index, mut internal, mut urban, mut points) = (0, 0, 0, 0, 0);
             let (mut width, mut length, mut max_speed) = (0.0, 0.0, 0.0);
             // SAFETY: every array holds n elements (or the lane-info out-pointers point to live locals); the shim catches every exception.
             let s = unsafe {
-                ffi::sg_lane_info(i, &mut edge, &mut index, &mut width, &mut length, &mut max_speed, &mut internal, &mut points)
+                ffi::sg_lane_info(i, &mut edge, &mut index, &mut width, &mut length, &mut max_speed, &mut internal, &mut urban, &mut points)
             };
             self.check("lane info", s)?;
             let mut xy = vec![0.0; 2 * points.max(0) as usize];
@@ -683,6 +685,7 @@ impl Simulation {
                 length,
                 max_speed,
                 internal: internal != 0,
+                urban: urban != 0,
                 shape: xy.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
                 successors: succ[..n as usize].iter().map(|&l| l as usize).collect(),
             });
