@@ -3,12 +3,15 @@
 //! Layers, each using only those above it in this list ([`seed`], [`angle`]
 //! and [`output`] are small helpers every layer may use):
 //! - [`ffi`]: the C shim over libsumo and its bindgen output;
-//! - [`sumo`]: the safe handle on one SUMO simulation (SUMO's frame is converted here);
-//! - [`road`], [`scene`], [`features`], [`dynamics`]: pure geometry, observation and motion
-//!   code working on a scene snapshot, with no SUMO calls;
+//! - [`sumo`]: the safe handle on one SUMO simulation (SUMO's frame is converted here;
+//!   SUMO's account of the demand and its messages come back at close);
+//! - [`road`], [`scene`], [`features`], [`dynamics`], [`ngsim`]: pure geometry, observation,
+//!   driving context, motion and NGSIM data code, with no SUMO calls;
 //! - [`env`]: the co-simulation environment (SUMO + controlled vehicles + features + events);
-//! - [`control`]: controllers (the rule-based IDM baseline; learned policies later);
-//! - [`cli`]: the `sumo-gail` command line (run, bench).
+//! - [`control`], [`policy`], [`scenario`], [`demonstrations`]: the rule-based drivers (IDM,
+//!   IDM + MOBIL), learned policies, NGSIM scenarios and demonstration extraction;
+//! - [`train`]: behavioural cloning and the adversarial trainer;
+//! - the `sumo-gail` binary's `cli` module: run, bench, train.
 pub mod angle;
 pub mod control;
 pub mod demonstrations;

@@ -305,7 +305,7 @@ impl Controller for IdmMobilController {
                 action
             })
             .collect();
-        // vehicles that are gone do not come back
+        // the state of cars no longer controlled goes (one taken back after a junction starts afresh)
         self.drivers = next;
         Ok(actions)
     }

@@ -58,7 +58,7 @@ impl Controller for PolicyController {
             self.policy.step(&obs, state.as_ref())
         });
         if let Some(next) = next {
-            // Vehicles that are gone do not come back: keep only the current ones.
+            // Keep only the current vehicles' states (one taken back after a junction starts afresh).
             self.states = agents.iter().enumerate().map(|(i, a)| (a.key, next.narrow(1, i as i64, 1).copy())).collect();
         }
         let units = if self.stochastic { &mean + self.policy.log_std().exp() * Tensor::randn_like(&mean) } else { mean };

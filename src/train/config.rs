@@ -174,7 +174,7 @@ pub struct GailConfig {
     pub rail: RailConfig,
     /// Normalised critic rewards are clipped to +-this.
     pub reward_clip: f64,
-    /// Iterations between checkpoints (policy-<iteration>.pt); 0: none.
+    /// Iterations between checkpoints (`policy-<iteration>.pt`); 0: none.
     pub checkpoint_every: usize,
 }
 
