@@ -39,28 +39,42 @@ fn with_step(name: &str, step: f64, dir: &Path) -> PathBuf {
     path
 }
 
-/// Runs a case to its end under IDM + MOBIL. `exit_edge` / `exit_flows`: where
-/// the cars of those flows must go; `dead_end`: the lane that ends.
-fn drive(config: &Path, fraction: f64, exit_edge: Option<&str>, exit_flows: &[&str], dead_end: Option<&str>) -> Outcome {
+/// Opens `config` with a `fraction` of its cars controlled (seed 1) and runs
+/// it to its end under `controller`, showing `each_step` every step result.
+fn run_case(config: &Path, fraction: f64, controller: &mut dyn Controller, mut each_step: impl FnMut(&Environment, &sumo_gail::env::StepResult)) -> RunMetrics {
     let mut c = EnvConfig::new(config);
     c.seed = 1;
     c.selection = Selection::Fraction(fraction);
     c.driving_context = true;
     c.quiet_sumo = true;
     let (mut env, first) = Environment::open(c).unwrap();
-    let mut controller = IdmMobilController::new(DriverParams::default().idm, DriverParams::default().mobil);
     controller.reset(1);
-    let mut out = Outcome::default();
-    out.metrics.record(&first);
+    let mut metrics = RunMetrics::default();
+    metrics.record(&first);
     let mut last = first;
-    let mut last_lane: HashMap<String, String> = HashMap::new();
     while !env.is_finished().unwrap() {
         let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
         let actions = controller.act(&acting).unwrap();
         last = env.step(&actions).unwrap();
-        out.metrics.record(&last);
+        metrics.record(&last);
+        each_step(&env, &last);
+    }
+    env.close().unwrap();
+    metrics
+}
+
+fn idm_mobil() -> IdmMobilController {
+    IdmMobilController::new(DriverParams::default().idm, DriverParams::default().mobil)
+}
+
+/// Runs a case to its end under IDM + MOBIL. `exit_edge` / `exit_flows`: where
+/// the cars of those flows must go; `dead_end`: the lane that ends.
+fn drive(config: &Path, fraction: f64, exit_edge: Option<&str>, exit_flows: &[&str], dead_end: Option<&str>) -> Outcome {
+    let mut out = Outcome::default();
+    let mut last_lane: HashMap<String, String> = HashMap::new();
+    out.metrics = run_case(config, fraction, &mut idm_mobil(), |env, _| {
         let index_of: HashMap<_, _> = env.scene().vehicles().iter().enumerate().map(|(i, v)| (v.state.key, i)).collect();
-        for agent in env.agents().to_vec() {
+        for agent in env.agents() {
             let Some(&i) = index_of.get(&agent.key) else { continue };
             let lane = env.record(i).lane.map(|l| env.road().lane(l).id.clone());
             let flow = agent.id.split('.').next().unwrap_or_default();
@@ -81,9 +95,8 @@ fn drive(config: &Path, fraction: f64, exit_edge: Option<&str>, exit_flows: &[&s
                 }
             }
         }
-    }
+    });
     out.stranded = last_lane.into_iter().filter(|(_, l)| Some(l.as_str()) == dead_end).map(|(id, _)| id).collect();
-    env.close().unwrap();
     out
 }
 
@@ -139,22 +152,10 @@ fn a_lane_drop_is_merged_away_from() {
 #[test]
 fn a_car_stranded_at_a_lane_end_goes_back_to_sumo_and_is_merged() {
     let _g = sumo_lock();
-    let mut c = EnvConfig::new(repo().join("sumo_nets/highway_cases/lane_drop.sumocfg"));
-    c.seed = 1;
-    c.driving_context = true;
-    c.quiet_sumo = true;
-    let (mut env, first) = Environment::open(c).unwrap();
     let mut idm = sumo_gail::control::IdmController::new(DriverParams::default().idm);
-    let mut metrics = RunMetrics::default();
-    metrics.record(&first);
-    let mut last = first;
     let mut stranded: HashSet<sumo_gail::scene::VehicleKey> = HashSet::new();
     let mut merged: HashSet<sumo_gail::scene::VehicleKey> = HashSet::new();
-    while !env.is_finished().unwrap() {
-        let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
-        let actions = idm.act(&acting).unwrap();
-        last = env.step(&actions).unwrap();
-        metrics.record(&last);
+    let metrics = run_case(&repo().join("sumo_nets/highway_cases/lane_drop.sumocfg"), 1.0, &mut idm, |env, last| {
         for a in last.agents.iter().filter(|a| a.left_because.as_deref().is_some_and(|r| r.starts_with(sumo_gail::env::STRANDED))) {
             assert!(a.done && !a.events().left_network, "handed back, not removed: {a:?}");
             stranded.insert(a.key);
@@ -164,7 +165,7 @@ fn a_car_stranded_at_a_lane_end_goes_back_to_sumo_and_is_merged() {
                 merged.insert(v.state.key);
             }
         }
-    }
+    });
     assert!(metrics.stranded > 0 && metrics.stranded == stranded.len(), "{metrics:?}");
     assert_eq!(merged, stranded, "SUMO merged every car it was given");
     assert_eq!(metrics.collisions, 0, "{metrics:?}");
@@ -176,25 +177,11 @@ fn a_car_stranded_at_a_lane_end_goes_back_to_sumo_and_is_merged() {
 fn urban_junctions_are_handed_to_sumo_and_the_cars_taken_back_after() {
     let _g = sumo_lock();
     for fraction in [0.3, 1.0] {
-        let mut c = EnvConfig::new(repo().join("sumo_nets/urban_grid/urban_grid.sumocfg"));
-        c.seed = 1;
-        c.selection = Selection::Fraction(fraction);
-        c.driving_context = true;
-        c.quiet_sumo = true;
-        let (mut env, first) = Environment::open(c).unwrap();
-        let mut controller = IdmMobilController::new(DriverParams::default().idm, DriverParams::default().mobil);
-        let mut m = RunMetrics::default();
-        m.record(&first);
-        let mut last = first;
-        while !env.is_finished().unwrap() {
-            let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
-            let actions = controller.act(&acting).unwrap();
-            last = env.step(&actions).unwrap();
-            m.record(&last);
+        let m = run_case(&repo().join("sumo_nets/urban_grid/urban_grid.sumocfg"), fraction, &mut idm_mobil(), |_, last| {
             for a in last.agents.iter().filter(|a| a.left_because.as_deref().is_some_and(|r| r.starts_with(sumo_gail::env::JUNCTION))) {
                 assert!(a.done && !a.events().left_network, "handed over, not removed: {a:?}");
             }
-        }
+        });
         assert!(m.controlled_vehicles > 20, "{m:?}");
         assert!(m.junction_handovers >= m.controlled_vehicles, "every route crosses a junction: {m:?}");
         assert!(m.junction_returns > m.controlled_vehicles / 3, "taken back after: {m:?}");
