@@ -188,3 +188,28 @@ fn urban_junctions_are_handed_to_sumo_and_the_cars_taken_back_after() {
         assert_eq!((m.collisions, m.off_road_steps, m.placed_on_no_lane), (0, 0, 0), "{m:?}");
     }
 }
+
+/// IDM does not change lanes, so the exiting cars that enter in the left lane
+/// miss the off-ramp: driving off the route is no error, it is counted, and
+/// SUMO's route follows the car to the network's end.
+#[test]
+fn a_car_that_misses_its_exit_is_off_route_not_lost() {
+    let _g = sumo_lock();
+    let mut idm = sumo_gail::control::IdmController::new(DriverParams::default().idm);
+    let mut off: HashSet<String> = HashSet::new();
+    let mut left_at_the_end: HashSet<String> = HashSet::new();
+    let m = run_case(&repo().join("sumo_nets/highway_cases/offramp.sumocfg"), 1.0, &mut idm, |_, last| {
+        for a in &last.agents {
+            if a.off_route {
+                assert!(a.id.starts_with("exit_"), "only exiting cars can leave their route here: {}", a.id);
+                assert!(off.insert(a.id.clone()), "counted once: {}", a.id);
+            }
+            if a.left_because.as_deref().is_some_and(|r| r.starts_with("reached the end of lane 'down_")) {
+                left_at_the_end.insert(a.id.clone());
+            }
+        }
+    });
+    assert!(m.off_route > 0 && m.off_route == off.len(), "{m:?}");
+    assert!(off.is_subset(&left_at_the_end), "they drive on to the network's end: {:?}", off.difference(&left_at_the_end).collect::<Vec<_>>());
+    assert_eq!(m.collisions, 0, "{m:?}");
+}

@@ -385,6 +385,9 @@ fn print_summary(m: &RunMetrics, report: &SumoReport, end: f64, wall: f64, contr
     println!("  off-road              {} ({:.4} of agent steps)", m.off_road, m.off_road_rate);
     println!("  hard brakes           {} ({:.4} of agent steps)", m.hard_brakes, m.hard_brake_rate);
     println!("  left the network      {}", m.left_network);
+    if m.off_route > 0 {
+        println!("  off route             {} drove off their routes (SUMO's routes follow them)", m.off_route);
+    }
     if m.junction_handovers > 0 {
         println!("  junctions             {} hand-overs to SUMO before an urban junction, {} taken back after", m.junction_handovers, m.junction_returns);
     }

@@ -32,6 +32,8 @@ pub struct RunMetrics {
     pub placed_on_no_lane: usize,
     /// Vehicles that stood at the end of a lane that ends and went back to SUMO.
     pub stranded: usize,
+    /// Vehicles that drove off their routes (not an error: SUMO's route follows them).
+    pub off_route: usize,
     /// Hand-overs to SUMO before an urban junction, and take-backs after it.
     pub junction_handovers: usize,
     pub junction_returns: usize,
@@ -92,6 +94,7 @@ impl RunMetrics {
                 self.off_road += (e.off_road && !before.off_road) as usize;
                 self.hard_brakes += (e.hard_brake && !before.hard_brake) as usize;
             }
+            self.off_route += a.off_route as usize;
             self.stranded += a.left_because.as_deref().is_some_and(|r| r.starts_with(super::STRANDED)) as usize;
             self.junction_handovers += a.left_because.as_deref().is_some_and(|r| r.starts_with(super::JUNCTION)) as usize;
             if a.done {

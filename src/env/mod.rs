@@ -206,6 +206,10 @@ pub struct Agent {
     pub route: Option<(usize, Vec<RouteLane>)>,
     /// Policy steps it has stood at the end of a lane that ends.
     pub standing_at_end: u32,
+    /// Its route's edges when taken over (empty: unknown), and whether it has
+    /// driven off them (SUMO then routes it along the edge it is on).
+    pub route_edges: Vec<String>,
+    pub off_route: bool,
 }
 
 /// Where the caller puts a vehicle it drives itself (a replayed log) for the
@@ -240,6 +244,21 @@ pub struct AgentStep {
     pub non_finite_action: Option<Action>,
     /// With `EnvConfig::driving_context`: what a rule-based driver decides from.
     pub context: Option<DrivingContext>,
+    /// It drove off its route in this step (onto an edge the route does not
+    /// take): not an error; SUMO's route follows the edge it drives.
+    pub off_route: bool,
+}
+
+impl Agent {
+    /// Whether SUMO has it on an edge its route did not take (see `Environment::leaves_route`).
+    fn off_route_now(&self, road: &RoadNetwork, records: &[VehicleRecord]) -> bool {
+        if self.route_edges.is_empty() {
+            return false;
+        }
+        let Some(lane) = records.iter().find(|r| r.handle.0 == self.key.0).and_then(|r| r.lane) else { return false };
+        let l = road.lane(lane);
+        !l.internal && !self.route_edges.contains(&road.edges()[l.edge].id)
+    }
 }
 
 impl AgentStep {
@@ -484,6 +503,7 @@ impl Environment {
                 }
                 Err(reason) => (left_network_observation(), true, Some(reason)),
             };
+            let off_route = self.leaves_route(&mut agent);
             if done {
                 self.hand_back(&agent, observation.events.left_network)?;
                 if left_because.as_deref().is_some_and(|r| r.starts_with(JUNCTION)) {
@@ -493,7 +513,7 @@ impl Environment {
             } else {
                 keep.push(agent.clone());
             }
-            steps.push(AgentStep { key: agent.key, id: agent.id, observation, done, new: false, left_because, non_finite_action: None, context });
+            steps.push(AgentStep { key: agent.key, id: agent.id, observation, done, new: false, left_because, non_finite_action: None, context, off_route });
         }
         self.agents = keep;
 
@@ -551,7 +571,7 @@ impl Environment {
                     Some(i) => self.observe(&[i]).pop().expect("one observation"),
                     None => left_network_observation(),
                 };
-                AgentStep { key: agent.key, id: agent.id, observation, done: true, new: false, left_because: None, non_finite_action: Some(action), context: None }
+                AgentStep { key: agent.key, id: agent.id, observation, done: true, new: false, left_because: None, non_finite_action: Some(action), context: None, off_route: false }
             })
             .collect()
     }
@@ -613,10 +633,12 @@ impl Environment {
             taken_over_at: self.scene.time,
             route: None,
             standing_at_end: 0,
+            route_edges: Vec::new(),
+            off_route: false,
         });
         let Some(i) = self.scene_index(key) else { return Ok(None) };
         let observation = self.observe(&[i]).pop().expect("one observation");
-        Ok(Some(AgentStep { key, id: p.id, observation, done: false, new: true, left_because: None, non_finite_action: None, context: None }))
+        Ok(Some(AgentStep { key, id: p.id, observation, done: false, new: true, left_because: None, non_finite_action: None, context: None, off_route: false }))
     }
 
     /// Gives a placed vehicle to SUMO's own driver models, on `route` (its
@@ -947,6 +969,7 @@ impl Environment {
         let r = self.records[i];
         let key = VehicleKey(r.handle.0);
         self.sim_mut().take_over(r.handle)?;
+        let route_edges = self.sim_mut().route(r.handle)?;
         let id = self.vehicle_id(key)?.to_string();
         self.controlled_once.insert(key);
         self.agents.push(Agent {
@@ -958,8 +981,25 @@ impl Environment {
             taken_over_at: self.scene.time,
             route: None,
             standing_at_end: 0,
+            route_edges,
+            off_route: false,
         });
         Ok(())
+    }
+
+    /// Whether the agent drove off its route in this step: on a normal edge
+    /// its route does not take (once per agent).
+    fn leaves_route(&self, agent: &mut Agent) -> bool {
+        if agent.off_route || agent.route_edges.is_empty() {
+            return false;
+        }
+        let Some(lane) = self.scene_index(agent.key).and_then(|i| self.records[i].lane) else { return false };
+        let l = self.road.lane(lane);
+        if l.internal || agent.route_edges.contains(&self.road.edges()[l.edge].id) {
+            return false;
+        }
+        agent.off_route = true;
+        true
     }
 
     /// Observations of the agents from index `from` on (just taken over).
@@ -972,7 +1012,7 @@ impl Environment {
             .iter()
             .zip(observed)
             .zip(contexts)
-            .map(|((a, observation), context)| AgentStep { key: a.key, id: a.id.clone(), observation, done: false, new: true, left_because: None, non_finite_action: None, context })
+            .map(|((a, observation), context)| AgentStep { key: a.key, id: a.id.clone(), observation, done: false, new: true, left_because: None, non_finite_action: None, context, off_route: false })
             .collect())
     }
 
@@ -1011,6 +1051,13 @@ impl Environment {
         let handle = VehicleHandle(agent.key.0);
         if !self.records.iter().any(|r| r.handle == handle) {
             return Ok(());
+        }
+        if !left_network && agent.off_route_now(&self.road, &self.records) {
+            // off its route, SUMO has it on a one-edge route: give it one to where it was going
+            // (a destination it cannot reach keeps the one edge, at whose end it arrives)
+            if let Some(target) = agent.route_edges.last() {
+                let _ = self.sim_mut().change_target(handle, target);
+            }
         }
         let sim = self.sim_mut();
         let result = if left_network { sim.remove(handle) } else { sim.release(handle) };

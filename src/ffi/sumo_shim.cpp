@@ -370,6 +370,20 @@ sg_status sg_best_lanes(int32_t handle, sg_best_lane* buf, int32_t cap, int32_t*
     })
 }
 
+sg_status sg_vehicle_route(int32_t handle, const char** out) {
+    if (!valid_handle(handle)) return fail(SG_BAD_ARGUMENT, "unknown vehicle handle " + std::to_string(handle));
+    GUARD({
+        static std::string r;
+        joined(libsumo::Vehicle::getRoute(g.vehicles[handle].id), r);
+        *out = r.c_str();
+    })
+}
+
+sg_status sg_change_target(int32_t handle, const char* target) {
+    if (!valid_handle(handle)) return fail(SG_BAD_ARGUMENT, "unknown vehicle handle " + std::to_string(handle));
+    GUARD({ libsumo::Vehicle::changeTarget(g.vehicles[handle].id, target); })
+}
+
 sg_status sg_set_route(int32_t handle, const char* const* edges, int32_t n_edges) {
     if (!valid_handle(handle)) return fail(SG_BAD_ARGUMENT, "unknown vehicle handle " + std::to_string(handle));
     GUARD({ libsumo::Vehicle::setRoute(g.vehicles[handle].id, std::vector<std::string>(edges, edges + n_edges)); })

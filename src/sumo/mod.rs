@@ -536,6 +536,26 @@ impl Simulation {
         Ok(VehicleHandle(h))
     }
 
+    /// The edges of a vehicle's route.
+    pub fn route(&mut self, handle: VehicleHandle) -> Result<Vec<String>> {
+        self.ensure_open()?;
+        let mut p = std::ptr::null();
+        // SAFETY: the shim writes only through the out-pointer, which points to a live local; it catches every exception.
+        let s = unsafe { ffi::sg_vehicle_route(handle.0, &mut p) };
+        self.check("getRoute", s)?;
+        // SAFETY: the shim returned SG_OK and a pointer to its own string.
+        Ok(unsafe { copy_str(p) }.lines().map(String::from).collect())
+    }
+
+    /// Routes a vehicle from where it is to edge `target` (SUMO's router).
+    pub fn change_target(&mut self, handle: VehicleHandle, target: &str) -> Result<()> {
+        self.ensure_open()?;
+        let c = CString::new(target).map_err(|_| SumoError::Call { call: "changeTarget", message: "NUL in an edge id".into() })?;
+        // SAFETY: the C string outlives the call; the shim catches every exception.
+        let s = unsafe { ffi::sg_change_target(handle.0, c.as_ptr()) };
+        self.check("changeTarget", s)
+    }
+
     /// The lanes of the vehicle's current edge as its route sees them.
     pub fn best_lanes(&mut self, handle: VehicleHandle) -> Result<Vec<BestLane>> {
         self.ensure_open()?;
