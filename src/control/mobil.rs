@@ -247,8 +247,10 @@ impl IdmMobilController {
             if let Some(t) = self.needed(c).and_then(|d| side(c, d)) {
                 let leader_blocks = t.leader.is_some_and(|l| l.gap < self.mobil.min_gap || self.follow(v, t.speed_limit, Some(l)) < -self.mobil.safe_decel);
                 let follower_blocks = !self.safe_with(t, v, self.needed_decel(c));
+                // a follower close behind is let by (IDM will not pull far ahead of it)
                 let pace = match (leader_blocks, follower_blocks, t.leader, t.follower) {
                     (true, _, Some(l), _) => Some(l.speed - 2.0),
+                    (false, true, _, Some(f)) if f.gap < 10.0 => Some(f.speed - 2.5),
                     (false, true, _, Some(f)) => Some(f.speed + 3.0),
                     _ => None,
                 };
