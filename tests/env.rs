@@ -5,7 +5,7 @@ mod common;
 use common::{scratch_dir, sumo_lock, synthetic_config, synthetic_config_with_step};
 use sumo_gail::control::{Controller, IdmController, IdmParams};
 use sumo_gail::dynamics::Action;
-use sumo_gail::env::{EnvConfig, Environment, Placement, RunMetrics, Selection, StepResult};
+use sumo_gail::env::{EndReason, EnvConfig, Environment, Placement, RunMetrics, Selection, StepResult};
 use sumo_gail::features::index;
 
 fn config(selection: Selection, seed: u64) -> EnvConfig {
@@ -37,8 +37,8 @@ fn idm_drivers_keep_their_lanes_without_collisions_in_free_flow() {
     for r in &results {
         metrics.record(r);
         for a in r.agents.iter().filter(|a| a.events().left_network) {
-            let why = a.left_because.as_deref().unwrap_or_default();
-            assert!(why.starts_with("reached the end of lane 'down_"), "{} left because {why}", a.id);
+            let ended_downstream = matches!(&a.end_reason, Some(EndReason::ReachedEnd { lane }) if lane.starts_with("down_"));
+            assert!(ended_downstream, "{} left because {:?}", a.id, a.end_reason);
         }
         for a in r.agents.iter().filter(|a| !a.events().left_network) {
             let f = &a.observation.features;
@@ -231,7 +231,7 @@ fn collisions_off_road_and_leaving_the_network_are_events_not_crashes() {
         let r = env.step(&actions).unwrap();
         metrics.record(&r);
         for a in r.agents.iter().filter(|a| a.events().left_network) {
-            assert!(a.done && a.left_because.is_some(), "{a:?}");
+            assert!(a.done && a.end_reason.as_ref().is_some_and(EndReason::left_network), "{a:?}");
         }
         if env.agents().is_empty() {
             break;

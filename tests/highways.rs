@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use common::{repo, scratch_dir, sumo_lock};
 use sumo_gail::control::{Controller, DriverParams, IdmMobilController};
-use sumo_gail::env::{EnvConfig, Environment, RunMetrics, Selection};
+use sumo_gail::env::{EndReason, EnvConfig, Environment, RunMetrics, Selection};
 
 /// What a run did, by the tests' measures.
 #[derive(Debug, Default)]
@@ -156,7 +156,7 @@ fn a_car_stranded_at_a_lane_end_goes_back_to_sumo_and_is_merged() {
     let mut stranded: HashSet<sumo_gail::scene::VehicleKey> = HashSet::new();
     let mut merged: HashSet<sumo_gail::scene::VehicleKey> = HashSet::new();
     let metrics = run_case(&repo().join("sumo_nets/highway_cases/lane_drop.sumocfg"), 1.0, &mut idm, |env, last| {
-        for a in last.agents.iter().filter(|a| a.left_because.as_deref().is_some_and(|r| r.starts_with(sumo_gail::env::STRANDED))) {
+        for a in last.agents.iter().filter(|a| matches!(a.end_reason, Some(EndReason::Stranded { .. }))) {
             assert!(a.done && !a.events().left_network, "handed back, not removed: {a:?}");
             stranded.insert(a.key);
         }
@@ -178,7 +178,7 @@ fn urban_junctions_are_handed_to_sumo_and_the_cars_taken_back_after() {
     let _g = sumo_lock();
     for fraction in [0.3, 1.0] {
         let m = run_case(&repo().join("sumo_nets/urban_grid/urban_grid.sumocfg"), fraction, &mut idm_mobil(), |_, last| {
-            for a in last.agents.iter().filter(|a| a.left_because.as_deref().is_some_and(|r| r.starts_with(sumo_gail::env::JUNCTION))) {
+            for a in last.agents.iter().filter(|a| matches!(a.end_reason, Some(EndReason::Junction { .. }))) {
                 assert!(a.done && !a.events().left_network, "handed over, not removed: {a:?}");
             }
         });
@@ -204,7 +204,7 @@ fn a_car_that_misses_its_exit_is_off_route_not_lost() {
                 assert!(a.id.starts_with("exit_"), "only exiting cars can leave their route here: {}", a.id);
                 assert!(off.insert(a.id.clone()), "counted once: {}", a.id);
             }
-            if a.left_because.as_deref().is_some_and(|r| r.starts_with("reached the end of lane 'down_")) {
+            if matches!(&a.end_reason, Some(EndReason::ReachedEnd { lane }) if lane.starts_with("down_")) {
                 left_at_the_end.insert(a.id.clone());
             }
         }

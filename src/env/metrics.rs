@@ -5,7 +5,7 @@ use std::collections::{HashMap, HashSet};
 
 use serde::Serialize;
 
-use super::StepResult;
+use super::{EndReason, StepResult};
 use crate::features::{index, Events};
 use crate::scene::VehicleKey;
 
@@ -83,7 +83,7 @@ impl RunMetrics {
                 self.non_finite_actions += 1;
             } else if e.left_network {
                 self.left_network += 1;
-                self.placed_on_no_lane += a.left_because.as_deref().is_some_and(|r| r.starts_with(super::NO_LANE)) as usize;
+                self.placed_on_no_lane += matches!(a.end_reason, Some(EndReason::PlacedOnNoLane)) as usize;
             } else {
                 self.agent_steps += 1;
                 self.speed_sum += a.observation.features[index::SPEED];
@@ -95,8 +95,8 @@ impl RunMetrics {
                 self.hard_brakes += (e.hard_brake && !before.hard_brake) as usize;
             }
             self.off_route += a.off_route as usize;
-            self.stranded += a.left_because.as_deref().is_some_and(|r| r.starts_with(super::STRANDED)) as usize;
-            self.junction_handovers += a.left_because.as_deref().is_some_and(|r| r.starts_with(super::JUNCTION)) as usize;
+            self.stranded += matches!(a.end_reason, Some(EndReason::Stranded { .. })) as usize;
+            self.junction_handovers += matches!(a.end_reason, Some(EndReason::Junction { .. })) as usize;
             if a.done {
                 self.previous.remove(&a.key);
             } else {

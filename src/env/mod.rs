@@ -95,20 +95,53 @@ pub enum NonFiniteActions {
 
 pub type Result<T> = std::result::Result<T, EnvError>;
 
-/// How `AgentStep::left_because` begins for a controlled vehicle that SUMO
-/// put on no lane after it was moved (it is removed: driving on would be
-/// driving where SUMO's own vehicles cannot see it).
-pub const NO_LANE: &str = "SUMO placed it on no lane";
+/// Why a controlled vehicle stopped being controlled (other than a collision
+/// or going off road with `end_on_collision` / `end_on_off_road`, which the
+/// events say, or a non-finite action).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum EndReason {
+    /// Its front reached the end of this lane, which leads nowhere: the network's end.
+    ReachedEnd { lane: String },
+    /// No lane within reach of its position carries it any more.
+    NoLaneInReach,
+    /// SUMO put it on no lane after it was moved. It is removed: driving on
+    /// would be driving where SUMO's own vehicles cannot see it.
+    PlacedOnNoLane,
+    /// SUMO refused to place it where the dynamics put it (SUMO's message).
+    Unplaceable(String),
+    /// SUMO removed it itself (it arrived or was teleported).
+    RemovedBySumo,
+    /// It stood at the end of this lane, which ends while others go on, for
+    /// `STRANDED_STEPS`: it goes back to SUMO, whose drivers let SUMO's vehicles in.
+    Stranded { lane: String },
+    /// It goes to SUMO before the urban junction at the end of this lane (a
+    /// traffic light, crossing traffic): the drivers here are highway
+    /// drivers. It is taken back after the junction.
+    Junction { lane: String },
+}
 
-/// How `AgentStep::left_because` begins for a controlled vehicle that stood
-/// at the end of a lane that ends for `STRANDED_STEPS`: it goes back to SUMO,
-/// whose drivers let SUMO's vehicles in.
-pub const STRANDED: &str = "stranded at the end of lane";
+impl EndReason {
+    /// Whether the vehicle left the network (it is removed from SUMO) rather
+    /// than being handed to SUMO's own drivers.
+    pub fn left_network(&self) -> bool {
+        !matches!(self, EndReason::Stranded { .. } | EndReason::Junction { .. })
+    }
+}
 
-/// How `AgentStep::left_because` begins for a controlled vehicle handed to
-/// SUMO before an urban junction (a traffic light, crossing traffic): the
-/// drivers here are highway drivers. It is taken back after the junction.
-pub const JUNCTION: &str = "handed to SUMO before the junction at the end of lane";
+impl std::fmt::Display for EndReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            EndReason::ReachedEnd { lane } => write!(f, "reached the end of lane '{lane}'"),
+            EndReason::NoLaneInReach => write!(f, "no lane within reach of its position"),
+            EndReason::PlacedOnNoLane => write!(f, "SUMO placed it on no lane (lane '', off every road), so SUMO's drivers cannot see it"),
+            EndReason::Unplaceable(message) => write!(f, "SUMO could not place it: {message}"),
+            EndReason::RemovedBySumo => write!(f, "SUMO removed it (it arrived or was teleported)"),
+            EndReason::Stranded { lane } => write!(f, "stranded at the end of lane '{lane}': handed to SUMO"),
+            EndReason::Junction { lane } => write!(f, "handed to SUMO before the junction at the end of lane '{lane}'"),
+        }
+    }
+}
+
 /// How far before an urban junction the hand-over happens: at least this, m,
 /// and at least `JUNCTION_LEAD_TIME` s at the vehicle's speed.
 const JUNCTION_LEAD: f64 = 30.0;
@@ -237,8 +270,9 @@ pub struct AgentStep {
     pub done: bool,
     /// Taken over in this step (it has not acted yet).
     pub new: bool,
-    /// Why a vehicle left the network, when it did.
-    pub left_because: Option<String>,
+    /// Why it is no longer controlled, when that is not told by the events
+    /// (a collision, off road) or by `non_finite_action`.
+    pub end_reason: Option<EndReason>,
     /// The non-finite action that made the environment hand the vehicle back
     /// to SUMO (with `NonFiniteActions::HandBack`).
     pub non_finite_action: Option<Action>,
@@ -247,18 +281,6 @@ pub struct AgentStep {
     /// It drove off its route in this step (onto an edge the route does not
     /// take): not an error; SUMO's route follows the edge it drives.
     pub off_route: bool,
-}
-
-impl Agent {
-    /// Whether SUMO has it on an edge its route did not take (see `Environment::leaves_route`).
-    fn off_route_now(&self, road: &RoadNetwork, records: &[VehicleRecord]) -> bool {
-        if self.route_edges.is_empty() {
-            return false;
-        }
-        let Some(lane) = records.iter().find(|r| r.handle.0 == self.key.0).and_then(|r| r.lane) else { return false };
-        let l = road.lane(lane);
-        !l.internal && !self.route_edges.contains(&road.edges()[l.edge].id)
-    }
 }
 
 impl AgentStep {
@@ -429,7 +451,7 @@ impl Environment {
             self.seen.insert(VehicleKey(r.handle.0));
         }
         let time = self.scene.time;
-        let agents = self.observe_new(self.agents.len() - initial.len())?;
+        let agents = self.observe_new(self.agents.len() - initial.len(), &self.index_by_key())?;
         Ok(StepResult { time, agents })
     }
 
@@ -473,14 +495,14 @@ impl Environment {
         let mut steps = self.observe_handed_back(handed_back);
 
         // Who is still on the network (scene index), and why the others left.
-        let index_of: HashMap<VehicleKey, usize> = self.scene.vehicles().iter().enumerate().map(|(i, v)| (v.state.key, i)).collect();
-        let presence: Vec<std::result::Result<usize, String>> = self
+        let index_of = self.index_by_key();
+        let presence: Vec<std::result::Result<usize, EndReason>> = self
             .agents
             .iter()
-            .map(|a| match (index_of.get(&a.key), lost.get(&a.key)) {
-                (_, Some(message)) => Err(format!("SUMO could not place it: {message}")),
-                (None, None) => Err("SUMO removed it (it arrived or was teleported)".to_string()),
-                (Some(&i), None) if self.records[i].lane.is_none() => Err(format!("{NO_LANE} (lane '', off every road), so SUMO's drivers cannot see it")),
+            .map(|a| match (index_of.get(&a.key), lost.remove(&a.key)) {
+                (_, Some(message)) => Err(EndReason::Unplaceable(message)),
+                (None, None) => Err(EndReason::RemovedBySumo),
+                (Some(&i), None) if self.records[i].lane.is_none() => Err(EndReason::PlacedOnNoLane),
                 (Some(&i), None) => self.network_exit(i).map_or(Ok(i), Err),
             })
             .collect();
@@ -494,7 +516,7 @@ impl Environment {
         let mut keep = Vec::with_capacity(self.agents.len());
         for (mut agent, slot) in std::mem::take(&mut self.agents).into_iter().zip(presence) {
             let context = contexts.next().expect("one context slot per agent");
-            let (observation, done, left_because) = match slot {
+            let (observation, done, end_reason) = match slot {
                 Ok(i) => {
                     let o = observed.next().expect("one observation per present agent");
                     let handed = self.stranded(&mut agent, i).or_else(|| self.before_junction(i));
@@ -503,23 +525,24 @@ impl Environment {
                 }
                 Err(reason) => (left_network_observation(), true, Some(reason)),
             };
-            let off_route = self.leaves_route(&mut agent);
+            let off_route = index_of.get(&agent.key).is_some_and(|&i| self.leaves_route(&mut agent, i));
             if done {
                 self.hand_back(&agent, observation.events.left_network)?;
-                if left_because.as_deref().is_some_and(|r| r.starts_with(JUNCTION)) {
-                    let lane = self.scene_index(agent.key).and_then(|i| self.scene.vehicles()[i].position).map(|p| p.lane);
-                    self.at_junction.insert(agent.key, lane.unwrap_or(usize::MAX));
+                if let (Some(EndReason::Junction { .. }), Some(&i)) = (&end_reason, index_of.get(&agent.key)) {
+                    let lane = self.scene.vehicles()[i].position.map_or(usize::MAX, |p| p.lane);
+                    self.at_junction.insert(agent.key, lane);
                 }
-            } else {
-                keep.push(agent.clone());
             }
-            steps.push(AgentStep { key: agent.key, id: agent.id, observation, done, new: false, left_because, non_finite_action: None, context, off_route });
+            steps.push(AgentStep { key: agent.key, id: agent.id.clone(), observation, done, new: false, end_reason, non_finite_action: None, context, off_route });
+            if !done {
+                keep.push(agent);
+            }
         }
         self.agents = keep;
 
         let before = self.agents.len();
-        self.take_back_after_junctions()?;
-        steps.extend(self.observe_new(before)?);
+        self.take_back_after_junctions(&index_of)?;
+        steps.extend(self.observe_new(before, &index_of)?);
         if self.config.takeover_departing {
             let fresh: Vec<usize> = (0..self.records.len()).filter(|&i| !self.seen.contains(&VehicleKey(self.records[i].handle.0))).collect();
             let chosen = self.select(&fresh, false)?;
@@ -527,7 +550,7 @@ impl Environment {
             for &i in &chosen {
                 self.take_over(i)?;
             }
-            steps.extend(self.observe_new(before)?);
+            steps.extend(self.observe_new(before, &index_of)?);
         }
         for r in &self.records {
             self.seen.insert(VehicleKey(r.handle.0));
@@ -571,7 +594,7 @@ impl Environment {
                     Some(i) => self.observe(&[i]).pop().expect("one observation"),
                     None => left_network_observation(),
                 };
-                AgentStep { key: agent.key, id: agent.id, observation, done: true, new: false, left_because: None, non_finite_action: Some(action), context: None, off_route: false }
+                AgentStep { key: agent.key, id: agent.id, observation, done: true, new: false, end_reason: None, non_finite_action: Some(action), context: None, off_route: false }
             })
             .collect()
     }
@@ -638,7 +661,7 @@ impl Environment {
         });
         let Some(i) = self.scene_index(key) else { return Ok(None) };
         let observation = self.observe(&[i]).pop().expect("one observation");
-        Ok(Some(AgentStep { key, id: p.id, observation, done: false, new: true, left_because: None, non_finite_action: None, context: None, off_route: false }))
+        Ok(Some(AgentStep { key, id: p.id, observation, done: false, new: true, end_reason: None, non_finite_action: None, context: None, off_route: false }))
     }
 
     /// Gives a placed vehicle to SUMO's own driver models, on `route` (its
@@ -672,6 +695,11 @@ impl Environment {
         self.controlled_once.insert(key);
         self.seen.insert(key);
         Ok(key)
+    }
+
+    /// Every scene vehicle's index, by key (for lookups of many vehicles).
+    fn index_by_key(&self) -> HashMap<VehicleKey, usize> {
+        self.scene.vehicles().iter().enumerate().map(|(i, v)| (v.state.key, i)).collect()
     }
 
     /// The scene index of a vehicle, by key.
@@ -846,7 +874,7 @@ impl Environment {
 
     /// Why a controlled vehicle goes to SUMO now, if it is about to enter an
     /// urban junction (on a normal lane whose end is one, close to it).
-    fn before_junction(&self, i: usize) -> Option<String> {
+    fn before_junction(&self, i: usize) -> Option<EndReason> {
         if !self.config.junction_handover {
             return None;
         }
@@ -854,17 +882,16 @@ impl Environment {
         let p = v.position?;
         let lane = self.road.lane(p.lane);
         let ahead = lane.centre.length() - p.frenet.s;
-        (lane.urban && !lane.internal && ahead < JUNCTION_LEAD.max(JUNCTION_LEAD_TIME * v.state.speed)).then(|| format!("{JUNCTION} '{}'", lane.id))
+        (lane.urban && !lane.internal && ahead < JUNCTION_LEAD.max(JUNCTION_LEAD_TIME * v.state.speed)).then(|| EndReason::Junction { lane: lane.id.clone() })
     }
 
     /// Takes back the vehicles handed to SUMO before a junction once SUMO has
     /// them on a normal lane past it (not about to enter another). Those that
     /// left the network meanwhile are forgotten.
-    fn take_back_after_junctions(&mut self) -> Result<()> {
+    fn take_back_after_junctions(&mut self, index_of: &HashMap<VehicleKey, usize>) -> Result<()> {
         if self.at_junction.is_empty() {
             return Ok(());
         }
-        let index_of: HashMap<VehicleKey, usize> = self.scene.vehicles().iter().enumerate().map(|(i, v)| (v.state.key, i)).collect();
         let mut back = Vec::new();
         self.at_junction.retain(|key, handed_on| {
             let Some(&i) = index_of.get(key) else { return false };
@@ -890,30 +917,30 @@ impl Environment {
 
     /// Counts the steps a controlled vehicle stands at the end of a lane that
     /// ends; after `STRANDED_STEPS` it is stranded (the reason, for a hand-back).
-    fn stranded(&self, agent: &mut Agent, i: usize) -> Option<String> {
+    fn stranded(&self, agent: &mut Agent, i: usize) -> Option<EndReason> {
         let v = &self.scene.vehicles()[i];
         let at_end = v.position.filter(|p| self.road.is_dropped(p.lane)).filter(|p| {
             let lane = self.road.lane(p.lane);
             lane.centre.length() - (p.frenet.s + 0.5 * v.state.length) < 8.0 && v.state.speed < 0.5
         });
         agent.standing_at_end = if at_end.is_some() { agent.standing_at_end + 1 } else { 0 };
-        (agent.standing_at_end >= STRANDED_STEPS).then(|| format!("{STRANDED} '{}': handed to SUMO", self.road.lane(at_end.expect("at the end").lane).id))
+        (agent.standing_at_end >= STRANDED_STEPS).then(|| EndReason::Stranded { lane: self.road.lane(at_end.expect("at the end").lane).id.clone() })
     }
 
     /// Why controlled scene vehicle `i` has left the network, if it has: its
     /// front would pass the end of a lane with no successor within the next
     /// step (removing it a step early keeps SUMO from braking it to a stop at
     /// the lane's end), or no lane carries it any more.
-    fn network_exit(&self, i: usize) -> Option<String> {
+    fn network_exit(&self, i: usize) -> Option<EndReason> {
         let v = &self.scene.vehicles()[i];
         match v.position {
-            None => Some("no lane within reach of its position".to_string()),
+            None => Some(EndReason::NoLaneInReach),
             Some(p) => {
                 let lane = self.road.lane(p.lane);
                 let front_next_step = p.frenet.s + 0.5 * v.state.length + v.state.speed * POLICY_STEP;
                 // the end of a lane that ends while others go on is not the network's
                 let exit = lane.successors.is_empty() && !self.road.is_dropped(p.lane);
-                (exit && front_next_step >= lane.centre.length()).then(|| format!("reached the end of lane '{}'", lane.id))
+                (exit && front_next_step >= lane.centre.length()).then(|| EndReason::ReachedEnd { lane: lane.id.clone() })
             }
         }
     }
@@ -987,13 +1014,13 @@ impl Environment {
         Ok(())
     }
 
-    /// Whether the agent drove off its route in this step: on a normal edge
-    /// its route does not take (once per agent).
-    fn leaves_route(&self, agent: &mut Agent) -> bool {
+    /// Whether the agent, at scene index `i`, drove off its route in this
+    /// step: onto a normal edge its route does not take (once per agent).
+    fn leaves_route(&self, agent: &mut Agent, i: usize) -> bool {
         if agent.off_route || agent.route_edges.is_empty() {
             return false;
         }
-        let Some(lane) = self.scene_index(agent.key).and_then(|i| self.records[i].lane) else { return false };
+        let Some(lane) = self.records[i].lane else { return false };
         let l = self.road.lane(lane);
         if l.internal || agent.route_edges.contains(&self.road.edges()[l.edge].id) {
             return false;
@@ -1002,9 +1029,12 @@ impl Environment {
         true
     }
 
-    /// Observations of the agents from index `from` on (just taken over).
-    fn observe_new(&mut self, from: usize) -> Result<Vec<AgentStep>> {
-        let index_of: HashMap<VehicleKey, usize> = self.scene.vehicles().iter().enumerate().map(|(i, v)| (v.state.key, i)).collect();
+    /// Observations of the agents from index `from` on (just taken over);
+    /// `index_of` is the current scene's `index_by_key`.
+    fn observe_new(&mut self, from: usize, index_of: &HashMap<VehicleKey, usize>) -> Result<Vec<AgentStep>> {
+        if from == self.agents.len() {
+            return Ok(Vec::new());
+        }
         let egos: Vec<usize> = self.agents[from..].iter().map(|a| index_of[&a.key]).collect();
         let observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos);
         let contexts = self.contexts(from, &egos.iter().map(|&i| Some(i)).collect::<Vec<_>>())?;
@@ -1012,7 +1042,7 @@ impl Environment {
             .iter()
             .zip(observed)
             .zip(contexts)
-            .map(|((a, observation), context)| AgentStep { key: a.key, id: a.id.clone(), observation, done: false, new: true, left_because: None, non_finite_action: None, context, off_route: false })
+            .map(|((a, observation), context)| AgentStep { key: a.key, id: a.id.clone(), observation, done: false, new: true, end_reason: None, non_finite_action: None, context, off_route: false })
             .collect())
     }
 
@@ -1052,7 +1082,7 @@ impl Environment {
         if !self.records.iter().any(|r| r.handle == handle) {
             return Ok(());
         }
-        if !left_network && agent.off_route_now(&self.road, &self.records) {
+        if !left_network && agent.off_route {
             // off its route, SUMO has it on a one-edge route: give it one to where it was going
             // (a destination it cannot reach keeps the one edge, at whose end it arrives)
             if let Some(target) = agent.route_edges.last() {
