@@ -316,6 +316,40 @@ fn what_sumo_dropped_is_in_the_summary_and_the_metrics() {
     assert_eq!(m["sumo"]["dropped"][0]["id"].as_str(), Some("b"), "{m}");
 }
 
+/// A config may ask SUMO for its duration statistics (the peers' benchmark
+/// scene does): the terminal shows them only with --verbose.
+#[test]
+fn sumo_statistics_stay_off_the_terminal_unless_verbose() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("cli_sumo_statistics");
+    let net = common::repo().join("sumo_nets/synthetic/synthetic.net.xml");
+    let routes = common::repo().join("sumo_nets/synthetic/synthetic.rou.xml");
+    let cfg = dir.join("stats.sumocfg");
+    std::fs::write(
+        &cfg,
+        format!(
+            "<configuration><input><net-file value=\"{}\"/><route-files value=\"{}\"/></input><time><step-length value=\"0.1\"/></time>\
+             <report><duration-log.statistics value=\"true\"/></report></configuration>",
+            net.display(),
+            routes.display()
+        ),
+    )
+    .unwrap();
+    let run = |verbose: bool| {
+        let mut c = sumo_gail();
+        if verbose {
+            c.arg("--verbose");
+        }
+        let out = c.args(["run", cfg.to_str().unwrap(), "--quiet", "--steps", "20"]).arg("--sumo-log").arg(dir.join("s.log")).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let plain = run(false);
+    assert!(plain.starts_with("sumo-gail run:") && !plain.contains("Performance"), "{plain}");
+    let verbose = run(true);
+    assert!(verbose.contains("Performance") && verbose.contains("sumo-gail run:"), "{verbose}");
+}
+
 #[test]
 fn any_u64_seed_runs_and_reproduces() {
     let _g = sumo_lock();

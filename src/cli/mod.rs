@@ -14,7 +14,7 @@ mod train;
 struct Cli {
     #[command(subcommand)]
     command: Command,
-    /// Show errors in full (libtorch's C++ stack frames included), and SUMO's warnings as they come.
+    /// Show errors in full (libtorch's C++ stack frames included), and SUMO's warnings and statistics as they come.
     #[arg(long, global = true)]
     verbose: bool,
 }

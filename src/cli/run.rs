@@ -187,6 +187,9 @@ pub enum Outcome {
 pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
     let mut config = args.env_config()?;
     config.live_sumo_warnings = verbose;
+    // SUMO's loading lines and duration statistics (which a config may ask for) would
+    // interleave with the progress bar; the summary says what they say
+    config.quiet_sumo = !verbose;
     let sumo_log = args.sumo_log();
     let mut controller = controller(&args)?;
     config.driving_context = controller.wants_context();
