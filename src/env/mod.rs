@@ -461,35 +461,7 @@ impl Environment {
             return Err(EnvError::ActionCount { expected: self.agents.len(), got: actions.len() });
         }
         let (actions, handed_back) = self.screen_actions(actions)?;
-        let mut lost: HashMap<VehicleKey, String> = HashMap::new();
-        for _ in 0..self.sumo_steps_per_policy_step {
-            let t0 = Instant::now();
-            let mut commands = Vec::with_capacity(self.agents.len());
-            for (agent, action) in self.agents.iter_mut().zip(&actions) {
-                if lost.contains_key(&agent.key) {
-                    continue;
-                }
-                agent.state = agent.state.advance(*action, self.sumo_dt, self.substeps_per_sumo_step);
-                commands.push(ControlCommand {
-                    handle: VehicleHandle(agent.key.0),
-                    x: agent.state.x,
-                    y: agent.state.y,
-                    heading: agent.state.heading,
-                    speed: agent.state.speed,
-                    length: agent.length,
-                });
-            }
-            for (key, p) in &self.placements {
-                commands.push(ControlCommand { handle: VehicleHandle(key.0), x: p.x, y: p.y, heading: p.heading, speed: p.speed, length: p.length });
-            }
-            for failure in self.sim_mut().control(&commands)? {
-                lost.insert(VehicleKey(failure.handle.0), failure.message);
-            }
-            let t1 = Instant::now();
-            self.sim_mut().step()?;
-            self.timings.control += t1 - t0;
-            self.timings.sumo_step += t1.elapsed();
-        }
+        let mut lost = self.drive(&actions)?;
         self.refresh_scene()?;
         let t_observe = Instant::now();
         let mut steps = self.observe_handed_back(handed_back);
@@ -558,6 +530,43 @@ impl Environment {
         self.timings.bookkeeping += t_book.elapsed();
         self.timings.steps += 1;
         Ok(StepResult { time: self.scene.time, agents: steps })
+    }
+
+    /// Phase 1 of a step: integrates every controlled vehicle over each SUMO
+    /// step of the policy step, pushes its pose, and lets SUMO step. Returns
+    /// the vehicles SUMO could not place, with SUMO's message (they stop
+    /// being moved).
+    fn drive(&mut self, actions: &[Action]) -> Result<HashMap<VehicleKey, String>> {
+        let mut lost: HashMap<VehicleKey, String> = HashMap::new();
+        for _ in 0..self.sumo_steps_per_policy_step {
+            let t0 = Instant::now();
+            let mut commands = Vec::with_capacity(self.agents.len());
+            for (agent, action) in self.agents.iter_mut().zip(actions) {
+                if lost.contains_key(&agent.key) {
+                    continue;
+                }
+                agent.state = agent.state.advance(*action, self.sumo_dt, self.substeps_per_sumo_step);
+                commands.push(ControlCommand {
+                    handle: VehicleHandle(agent.key.0),
+                    x: agent.state.x,
+                    y: agent.state.y,
+                    heading: agent.state.heading,
+                    speed: agent.state.speed,
+                    length: agent.length,
+                });
+            }
+            for (key, p) in &self.placements {
+                commands.push(ControlCommand { handle: VehicleHandle(key.0), x: p.x, y: p.y, heading: p.heading, speed: p.speed, length: p.length });
+            }
+            for failure in self.sim_mut().control(&commands)? {
+                lost.insert(VehicleKey(failure.handle.0), failure.message);
+            }
+            let t1 = Instant::now();
+            self.sim_mut().step()?;
+            self.timings.control += t1 - t0;
+            self.timings.sumo_step += t1.elapsed();
+        }
+        Ok(lost)
     }
 
     /// Clips the actions into the box. A non-finite one is an error or, with
