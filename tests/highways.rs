@@ -1,6 +1,6 @@
 //! IDM + MOBIL on the committed highway test networks (sumo_nets/highway_cases),
 //! and on a grid with traffic lights (sumo_nets/urban_grid):
-//! an acceleration lane that ends, an off-ramp two lane changes away, a
+//! an acceleration lane that ends, an off-ramp three lane changes away, a
 //! cloverleaf loop of 55 m radius with a 33 m/s limit, and a lane drop. A
 //! third of the cars and then all of them are controlled, from the 0.1 s
 //! configs and from copies at 0.2 s (which run at 0.1 s).
@@ -41,14 +41,19 @@ fn with_step(name: &str, step: f64, dir: &Path) -> PathBuf {
 
 /// Opens `config` with a `fraction` of its cars controlled (seed 1) and runs
 /// it to its end under `controller`, showing `each_step` every step result.
-fn run_case(config: &Path, fraction: f64, controller: &mut dyn Controller, mut each_step: impl FnMut(&Environment, &sumo_gail::env::StepResult)) -> RunMetrics {
+fn run_case(config: &Path, fraction: f64, controller: &mut dyn Controller, each_step: impl FnMut(&Environment, &sumo_gail::env::StepResult)) -> RunMetrics {
+    run_seeded(config, fraction, 1, controller, each_step)
+}
+
+/// `run_case` at another seed (which cars are controlled, SUMO's randomness).
+fn run_seeded(config: &Path, fraction: f64, seed: u64, controller: &mut dyn Controller, mut each_step: impl FnMut(&Environment, &sumo_gail::env::StepResult)) -> RunMetrics {
     let mut c = EnvConfig::new(config);
-    c.seed = 1;
+    c.seed = seed;
     c.selection = Selection::Fraction(fraction);
     c.driving_context = true;
     c.quiet_sumo = true;
     let (mut env, first) = Environment::open(c).unwrap();
-    controller.reset(1);
+    controller.reset(seed);
     let mut metrics = RunMetrics::default();
     metrics.record(&first);
     let mut last = first;
@@ -69,10 +74,10 @@ fn idm_mobil() -> IdmMobilController {
 
 /// Runs a case to its end under IDM + MOBIL. `exit_edge` / `exit_flows`: where
 /// the cars of those flows must go; `dead_end`: the lane that ends.
-fn drive(config: &Path, fraction: f64, exit_edge: Option<&str>, exit_flows: &[&str], dead_end: Option<&str>) -> Outcome {
+fn drive(config: &Path, fraction: f64, seed: u64, exit_edge: Option<&str>, exit_flows: &[&str], dead_end: Option<&str>) -> Outcome {
     let mut out = Outcome::default();
     let mut last_lane: HashMap<String, String> = HashMap::new();
-    out.metrics = run_case(config, fraction, &mut idm_mobil(), |env, _| {
+    out.metrics = run_seeded(config, fraction, seed, &mut idm_mobil(), |env, _| {
         let index_of: HashMap<_, _> = env.scene().vehicles().iter().enumerate().map(|(i, v)| (v.state.key, i)).collect();
         for agent in env.agents() {
             let Some(&i) = index_of.get(&agent.key) else { continue };
@@ -106,7 +111,7 @@ fn check(name: &str, exit_edge: Option<&str>, exit_flows: &[&str], dead_end: Opt
     for step in [0.1, 0.2] {
         let config = if step == 0.1 { repo().join(format!("sumo_nets/highway_cases/{name}.sumocfg")) } else { with_step(name, step, &dir) };
         for fraction in [0.3, 1.0] {
-            let o = drive(&config, fraction, exit_edge, exit_flows, dead_end);
+            let o = drive(&config, fraction, 1, exit_edge, exit_flows, dead_end);
             let m = &o.metrics;
             let what = format!("{name} at {step} s, {fraction} controlled: {m:?}");
             println!("{name} step {step} fraction {fraction}: {} cars, {} agent-steps, {} simulated s, exits {}/{}, hard brakes {}", m.controlled_vehicles, m.agent_steps, m.simulated_seconds, o.exited.len(), o.exiting.len(), m.hard_brakes);
@@ -132,7 +137,7 @@ fn an_acceleration_lane_that_ends_is_left_in_time() {
 }
 
 #[test]
-fn an_off_ramp_two_lane_changes_away_is_reached() {
+fn an_off_ramp_three_lane_changes_away_is_reached() {
     check("offramp", Some("exit"), &["exit_left", "exit_right"], None);
 }
 
@@ -144,6 +149,39 @@ fn the_cloverleaf_loop_is_driven_at_its_curve_speed() {
 #[test]
 fn a_lane_drop_is_merged_away_from() {
     check("lane_drop", None, &[], Some("up_0"));
+}
+
+/// Seed 1 above; here seeds 2-8 with a third of the cars controlled, where
+/// SUMO's drivers (who never yield to ours) are most of the traffic: still no
+/// collision, no off-road step, no car on no lane, every exit taken. A car
+/// that finds no gap before its lane ends may stand there and go back to
+/// SUMO (counted as stranded; 1 car in 2 of the 7 merge_end seeds today;
+/// that SUMO merges such cars is the next test).
+#[test]
+fn every_seed_is_clean_with_a_third_of_the_cars_controlled() {
+    let _g = sumo_lock();
+    let cases: [(&str, Option<&str>, &[&str], Option<&str>); 4] = [
+        ("merge_end", None, &[], Some("accel_0")),
+        ("offramp", Some("exit"), &["exit_left", "exit_right"], None),
+        ("cloverleaf", Some("loop"), &["loop"], None),
+        ("lane_drop", None, &[], Some("up_0")),
+    ];
+    for (name, exit_edge, exit_flows, dead_end) in cases {
+        let config = repo().join(format!("sumo_nets/highway_cases/{name}.sumocfg"));
+        for seed in 2..=8 {
+            let o = drive(&config, 0.3, seed, exit_edge, exit_flows, dead_end);
+            let m = &o.metrics;
+            let what = format!("{name}, seed {seed}: {m:?}");
+            assert!(m.controlled_vehicles > 20, "{what}");
+            assert_eq!((m.collisions, m.off_road_steps, m.placed_on_no_lane), (0, 0, 0), "{what}");
+            assert!(o.lane_less.is_empty(), "{what}: SUMO placed no lane under {:?}", o.lane_less);
+            assert_eq!(o.stranded.len(), m.stranded, "{what}: a car last seen on the lane that ends was handed to SUMO, counted: {:?}", o.stranded);
+            assert!(m.stranded <= 1, "{what}: at most one car per run needs SUMO's help at a lane's end");
+            let missed: Vec<&String> = o.exiting.difference(&o.exited).collect();
+            assert!(missed.is_empty(), "{what}: missed the exit: {missed:?}");
+            assert!(exit_edge.is_none() || !o.exiting.is_empty(), "{what}");
+        }
+    }
 }
 
 /// IDM does not change lanes: its cars stop at the end of the lane that ends,

@@ -74,12 +74,18 @@ impl IdmController {
 
     /// IDM acceleration for own speed v, desired speed v0, and the leader (gap, speed).
     pub fn accel(&self, v: f64, v0: f64, leader: Option<(f64, f64)>) -> f64 {
+        self.accel_with_headway(v, v0, leader, self.params.time_headway)
+    }
+
+    /// `accel` with another desired time gap (how a driver reacts to a car that
+    /// must merge in front of it: it accepts a shorter gap for a while).
+    pub fn accel_with_headway(&self, v: f64, v0: f64, leader: Option<(f64, f64)>, time_headway: f64) -> f64 {
         let p = &self.params;
         let free = 1.0 - (v / v0.max(0.1)).powf(p.exponent);
         let interaction = match leader {
             Some((gap, vl)) => {
                 let dv = v - vl;
-                let s_star = p.min_gap + (v * p.time_headway + v * dv / (2.0 * (p.max_accel * p.comfort_decel).sqrt())).max(0.0);
+                let s_star = p.min_gap + (v * time_headway + v * dv / (2.0 * (p.max_accel * p.comfort_decel).sqrt())).max(0.0);
                 (s_star / gap.max(0.1)).powi(2)
             }
             None => 0.0,

@@ -43,6 +43,10 @@ pub struct MobilParams {
     /// The braking a change that must be made now may ask of the new follower, m/s^2 (how
     /// drivers force in at a lane's end; SUMO's drivers brake up to 4.5 by default).
     pub forced_decel: f64,
+    /// The time gap a change that must be made now may leave the new follower, s: a driver
+    /// lets a merging car in closer than it would follow (SUMO's followers close up to their
+    /// own `tau`, 1 s by default, by braking gently).
+    pub forced_headway: f64,
 }
 
 impl Default for MobilParams {
@@ -57,6 +61,7 @@ impl Default for MobilParams {
             lateral_gain: 0.7,
             urgency_distance: 250.0,
             forced_decel: 4.5,
+            forced_headway: 0.6,
         }
     }
 }
@@ -106,23 +111,33 @@ impl IdmMobilController {
         self.idm.accel(v, self.idm.desired_speed(limit), leader.map(|l| (l.gap, l.speed)))
     }
 
+    /// How a change may press the new follower at urgency `u` (0: MOBIL's
+    /// discretionary bound, 1: a change that must be made now): the braking it
+    /// may ask (m/s^2) and the time gap it may leave (s).
+    fn insistence(&self, u: f64) -> (f64, f64) {
+        let m = &self.mobil;
+        let headway = self.idm.params().time_headway;
+        (m.safe_decel + u * (m.forced_decel - m.safe_decel).max(0.0), headway + u * (m.forced_headway - headway).min(0.0))
+    }
+
     /// Whether a change to `lane` is safe: gaps to the new leader and follower,
     /// and the follower's braking for the ego. In a standstill (a queue at a
     /// lane's end, zipper-wise) half a metre to a stopped follower is enough:
     /// nobody has to brake.
     fn safe(&self, lane: &LaneView, v: f64) -> bool {
-        self.safe_with(lane, v, self.mobil.safe_decel)
+        self.safe_with(lane, v, 0.0)
     }
 
-    /// `safe` with another bound on the new follower's braking.
-    fn safe_with(&self, lane: &LaneView, v: f64, decel: f64) -> bool {
+    /// `safe` at urgency `u` (see `insistence`).
+    fn safe_with(&self, lane: &LaneView, v: f64, u: f64) -> bool {
+        let (decel, headway) = self.insistence(u);
         let crawling = v < 2.0 && lane.follower.map_or(true, |f| f.speed < 1.0);
         let min_gap = if crawling { 0.5 } else { self.mobil.min_gap };
         let gaps_ok = lane.leader.map_or(true, |l| l.gap > min_gap) && lane.follower.map_or(true, |f| f.gap > min_gap);
         if crawling {
             return gaps_ok;
         }
-        let follower_ok = lane.follower.map_or(true, |f| self.follow(f.speed, lane.speed_limit, Some(Neighbour { key: VehicleKey(-1), gap: f.gap, speed: v })) >= -decel);
+        let follower_ok = lane.follower.map_or(true, |f| self.idm.accel_with_headway(f.speed, self.idm.desired_speed(lane.speed_limit), Some((f.gap, v)), headway) >= -decel);
         gaps_ok && follower_ok
     }
 
@@ -158,13 +173,11 @@ impl IdmMobilController {
         }
     }
 
-    /// The braking a needed change may ask of the new follower: MOBIL's
-    /// `safe_decel` far from where it must be done, rising to `forced_decel`
-    /// over the last `urgency_distance` metres.
-    fn needed_decel(&self, c: &DrivingContext) -> f64 {
+    /// How urgent a needed change is: 0 far from where it must be done,
+    /// rising to 1 over the last `urgency_distance` metres.
+    fn urgency(&self, c: &DrivingContext) -> f64 {
         let remaining = c.own.route_remaining.min(c.own.lane_end.unwrap_or(f64::INFINITY));
-        let urgency = (1.0 - remaining / self.mobil.urgency_distance).clamp(0.0, 1.0);
-        self.mobil.safe_decel + urgency * (self.mobil.forced_decel - self.mobil.safe_decel).max(0.0)
+        (1.0 - remaining / self.mobil.urgency_distance).clamp(0.0, 1.0)
     }
 
     /// The lane change the ego should start now, if any: a needed change when
@@ -172,7 +185,7 @@ impl IdmMobilController {
     fn decide(&self, c: &DrivingContext, v: f64, own_accel: f64) -> Option<i32> {
         if let Some(needed) = self.needed(c) {
             let target = side(c, needed)?;
-            return self.safe_with(target, v, self.needed_decel(c)).then_some(needed);
+            return self.safe_with(target, v, self.urgency(c)).then_some(needed);
         }
         let mut best: Option<(f64, i32)> = None;
         for direction in [1, -1] {
@@ -201,7 +214,7 @@ impl IdmMobilController {
         let target = side(c, self.needed(c)?)?;
         let follower = target.follower?;
         let v = a.observation.features[index::SPEED];
-        (!self.safe_with(target, v, self.needed_decel(c))).then_some((follower.key, Neighbour { key: a.key, gap: follower.gap, speed: v }))
+        (!self.safe_with(target, v, self.urgency(c))).then_some((follower.key, Neighbour { key: a.key, gap: follower.gap, speed: v }))
     }
 
     /// The ego's action and its next state. `yield_to`: a controlled car in
@@ -229,7 +242,7 @@ impl IdmMobilController {
                     state.change = None;
                     state.since_change = 0;
                 }
-            } else if c.own.lane != change.from || side(c, change.direction).map_or(true, |t| t.lane != change.target || !self.safe_with(t, v, self.needed_decel(c).max(self.mobil.safe_decel))) {
+            } else if c.own.lane != change.from || side(c, change.direction).map_or(true, |t| t.lane != change.target || !self.safe_with(t, v, self.urgency(c))) {
                 state.change = None;
             }
         }
@@ -246,7 +259,7 @@ impl IdmMobilController {
         if state.change.is_none() {
             if let Some(t) = self.needed(c).and_then(|d| side(c, d)) {
                 let leader_blocks = t.leader.is_some_and(|l| l.gap < self.mobil.min_gap || self.follow(v, t.speed_limit, Some(l)) < -self.mobil.safe_decel);
-                let follower_blocks = !self.safe_with(t, v, self.needed_decel(c));
+                let follower_blocks = !self.safe_with(t, v, self.urgency(c));
                 // a follower close behind is let by (IDM will not pull far ahead of it)
                 let pace = match (leader_blocks, follower_blocks, t.leader, t.follower) {
                     (true, _, Some(l), _) => Some(l.speed - 2.0),
@@ -354,6 +367,23 @@ mod tests {
         // without the car on the right, the right lane takes the change instead
         let cars = vec![car(0, 100.0, 0.0, 0.0, 25.0), car(1, 134.0, 0.0, 0.0, 15.0), car(3, 88.0, 3.5, 0.0, 32.0)];
         assert_eq!(decide(cars), Some(-1));
+    }
+
+    #[test]
+    fn a_change_that_must_be_made_now_accepts_a_shorter_gap_behind() {
+        let road = three_lanes();
+        // the ego (middle lane, 26 m/s); on the right a car 24 m behind at the same speed
+        let scene = Scene::new(0.0, vec![car(0, 100.0, 0.0, 0.0, 26.0), car(1, 76.0, -3.5, 0.0, 26.0)], &road);
+        let c = driving_context(&scene, &road, 0, &[]).unwrap();
+        let right = c.right.as_ref().unwrap();
+        let m = IdmMobilController::new(IdmParams::default(), MobilParams::default());
+        // discretionary: the follower would have to brake beyond 2.5 m/s^2 to keep 1.5 s
+        assert!(!m.safe_with(right, 26.0, 0.0));
+        // urgent: 0.6 s and up to 4.5 m/s^2 are allowed, and the follower hardly brakes
+        assert!(m.safe_with(right, 26.0, 1.0));
+        // half-way: braking and time gap half-way between the two bounds
+        let (decel, headway) = m.insistence(0.5);
+        assert!((decel - 3.5).abs() < 1e-12 && (headway - 1.05).abs() < 1e-12, "{decel} {headway}");
     }
 
     #[test]

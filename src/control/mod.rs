@@ -57,6 +57,7 @@ impl DriverParams {
             ("mobil.lateral_gain", m.lateral_gain),
             ("mobil.urgency_distance", m.urgency_distance),
             ("mobil.forced_decel", m.forced_decel),
+            ("mobil.forced_headway", m.forced_headway),
         ];
         let at_least_zero = [("idm.min_gap", i.min_gap), ("mobil.politeness", m.politeness), ("mobil.threshold", m.threshold), ("mobil.min_gap", m.min_gap), ("mobil.cooldown", m.cooldown)];
         for (key, v) in positive {
