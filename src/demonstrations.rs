@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::dynamics::{Action, ActionBox};
 use crate::env::{EnvConfig, EnvError, Environment, Placement, Selection};
 use crate::features::{FEATURE_COUNT, FEATURE_LAYOUT_VERSION, FEATURE_NAMES};
 use crate::ngsim::expert::StoreReader;
@@ -52,6 +53,9 @@ pub struct DemoMetadata {
     pub skipped_history: usize,
     pub not_placed: usize,
     pub frames: usize,
+    /// Expert actions outside the action box, clipped into it here (and only here).
+    #[serde(default)]
+    pub actions_clipped: usize,
 }
 
 /// One demonstration sample.
@@ -93,6 +97,7 @@ impl DemoWriter {
                 skipped_history: 0,
                 not_placed: 0,
                 frames: 0,
+                actions_clipped: 0,
             },
             index_of: std::collections::HashMap::new(),
         })
@@ -132,6 +137,7 @@ pub fn extract(store: &Path, network_config: &Path, out: &Path) -> Result<DemoMe
     let (mut env, _) = Environment::open(config)?;
     let mut writer = DemoWriter::create(out, store)?;
     let mut frames_seen: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+    let action_box = ActionBox::default();
     for frame in StoreReader::open(store)? {
         let (time, rows) = frame?;
         writer.meta.frames += 1;
@@ -154,7 +160,10 @@ pub fn extract(store: &Path, network_config: &Path, out: &Path) -> Result<DemoMe
         }
         let observed = env.observe(&wanted.iter().map(|w| w.0).collect::<Vec<_>>());
         for ((_, r), o) in wanted.iter().zip(observed) {
-            writer.push(&r.vehicle, time as f32, o.features.map(|f| f as f32), [r.accel as f32, r.turn_rate as f32])?;
+            let expert = Action { accel: r.accel, turn_rate: r.turn_rate };
+            let action = action_box.clip(expert);
+            writer.meta.actions_clipped += (action != expert) as usize;
+            writer.push(&r.vehicle, time as f32, o.features.map(|f| f as f32), [action.accel as f32, action.turn_rate as f32])?;
         }
     }
     writer.finish()

@@ -176,7 +176,7 @@ fn damaged_ngsim_files_never_panic_and_accepted_ones_give_finite_outputs() {
             let rows: Vec<Vec<String>> = (0..vehicles).flat_map(|v| valid_rows(v + 1, 10 + 3 * v, frames, lane)).collect();
             let path = dir.join(if csv { "f.csv" } else { "f.txt" });
             std::fs::write(&path, file_bytes(&rows, csv, &damages)).unwrap();
-            match convert(&[path.clone()], road) {
+            match convert(&[path.clone()], road, &Default::default()) {
                 Err(e) => {
                     // a refusal names the file
                     prop_assert!(e.to_string().contains(path.file_name().unwrap().to_str().unwrap()), "{e}");

@@ -9,6 +9,8 @@ use sumo_gail::env::road_of_network;
 use sumo_gail::ngsim::convert::{convert, ExpertTrack, Summary};
 use sumo_gail::ngsim::demand::write_demand;
 use sumo_gail::ngsim::expert::write_store;
+use sumo_gail::ngsim::rts::RtsParams;
+use sumo_gail::ngsim::smoothing::Smoother;
 use sumo_gail::ngsim::us101::PERIODS;
 
 #[derive(Args, Debug)]
@@ -22,12 +24,46 @@ pub struct ConvertArgs {
     /// Output folder.
     #[arg(long)]
     pub out: PathBuf,
+    /// How positions are smoothed: `rts` (the model-based smoother) or `sema`
+    /// (the symmetric moving average of published pipelines, for comparison).
+    #[arg(long, value_enum, default_value_t = SmootherChoice::Rts)]
+    pub smoother: SmootherChoice,
+    /// The RTS smoother's measurement noise: standard deviation of a position, m.
+    #[arg(long, default_value_t = RtsParams::default().position_sigma)]
+    pub position_sigma: f64,
+    /// The RTS smoother's jerk spectral density, m^2/s^5 (higher: accelerations change faster).
+    #[arg(long, default_value_t = RtsParams::default().jerk_density)]
+    pub jerk_density: f64,
+    /// The RTS smoother's turn-rate change spectral density, rad^2/s^3 (higher: turns start and end faster).
+    #[arg(long, default_value_t = RtsParams::default().turn_density)]
+    pub turn_density: f64,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq)]
+pub enum SmootherChoice {
+    Rts,
+    Sema,
+}
+
+impl ConvertArgs {
+    /// The smoother asked for, its numbers validated.
+    fn smoother(&self) -> Result<Smoother> {
+        Ok(match self.smoother {
+            SmootherChoice::Sema => Smoother::Sema,
+            SmootherChoice::Rts => {
+                let params = RtsParams { position_sigma: self.position_sigma, jerk_density: self.jerk_density, turn_density: self.turn_density, ..RtsParams::default() };
+                params.validate().map_err(anyhow::Error::msg)?;
+                Smoother::Rts(params)
+            }
+        })
+    }
 }
 
 pub fn run(args: ConvertArgs) -> Result<()> {
     let started = Instant::now();
     let road = road_of_network(&args.net).with_context(|| format!("reading the network {}", args.net.display()))?;
-    let (tracks, summary) = convert(&args.files, &road)?;
+    let smoother = args.smoother()?;
+    let (tracks, summary) = convert(&args.files, &road, &smoother)?;
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     // The .sumocfg names the network relative to itself where it can, so the
     // output folder can move with the network (as in a repository).
@@ -87,6 +123,17 @@ fn print_summary(s: &Summary, seconds: f64) {
         s.positions_not_finite, s.speeds_implausible, s.sizes_implausible, s.size_disagreements, s.times_inconsistent
     );
     println!("  lane agreement with NGSIM's Lane_ID: {:.2} % of {} samples", 100.0 * s.lane_agreement(), s.lane_compared);
+    let method = match s.smoother {
+        Smoother::Rts(_) => "model-based (RTS)",
+        Smoother::Sema => "sEMA",
+    };
+    println!("  smoothing: {method}, {} measurements rejected as outliers", s.outliers_rejected);
+    let a = &s.expert_actions;
+    println!(
+        "  expert actions ({} car samples): accel p1 / p10 / p50 / p90 / p99 {:.2} / {:.2} / {:.2} / {:.2} / {:.2} m/s², |turn rate| p50 / p90 / p99 {:.3} / {:.3} / {:.3} rad/s; outside the action box {} ({:.2} %)",
+        a.samples, a.accel_quantiles[0], a.accel_quantiles[1], a.accel_quantiles[2], a.accel_quantiles[3], a.accel_quantiles[4],
+        a.turn_rate_abs_quantiles[0], a.turn_rate_abs_quantiles[1], a.turn_rate_abs_quantiles[2], a.outside_box, 100.0 * a.outside_box_share
+    );
     for note in &s.notes {
         println!("  note: {note}");
     }

@@ -71,19 +71,30 @@ impl GenerateArgs {
 
 /// Vehicle types: four kinds of car driver plus trucks and motorcycles, each
 /// with its own spread of desired speed, headway, acceleration and gaps.
+/// Krauss's dawdling (`sigma`) is drawn once a second (`sigmaStep`), as in the
+/// model's original 1 s step: drawn every 0.1 s it is white noise in the
+/// acceleration, a 10 Hz jitter no driver has and no position data resolves.
 const VTYPES: &str = r#"    <vTypeDistribution id="drivers">
-        <vType id="calm" vClass="passenger" length="4.6" width="1.8" minGap="3.0" accel="1.8" decel="3.5" sigma="0.3" tau="1.6" speedFactor="normc(0.92,0.08,0.7,1.2)" lcCooperative="1.0" lcSpeedGain="0.5" probability="0.3"/>
-        <vType id="normal" vClass="passenger" length="4.8" width="1.85" minGap="2.5" accel="2.6" decel="4.5" sigma="0.5" tau="1.2" speedFactor="normc(1.0,0.1,0.7,1.3)" probability="0.4"/>
-        <vType id="brisk" vClass="passenger" length="4.5" width="1.8" minGap="1.8" accel="3.2" decel="5.0" sigma="0.6" tau="0.9" speedFactor="normc(1.08,0.1,0.8,1.4)" lcSpeedGain="2.0" lcAssertive="1.5" probability="0.2"/>
-        <vType id="suv" vClass="passenger" length="5.3" width="2.0" minGap="2.5" accel="2.2" decel="4.5" sigma="0.5" tau="1.3" speedFactor="normc(1.0,0.08,0.7,1.3)" probability="0.04"/>
-        <vType id="truck" vClass="truck" length="12.0" width="2.5" minGap="3.0" accel="1.1" decel="4.0" sigma="0.4" tau="1.8" maxSpeed="27" speedFactor="normc(0.9,0.05,0.7,1.0)" probability="0.05"/>
-        <vType id="motorcycle" vClass="motorcycle" length="2.2" width="0.9" minGap="1.5" accel="4.0" decel="6.0" sigma="0.5" tau="0.8" speedFactor="normc(1.1,0.1,0.8,1.4)" probability="0.01"/>
+        <vType id="calm" vClass="passenger" length="4.6" width="1.8" minGap="3.0" accel="1.8" decel="3.5" sigma="0.3" actionStepLength="0.5" tau="1.6" speedFactor="normc(0.92,0.08,0.7,1.2)" lcCooperative="1.0" lcSpeedGain="0.5" probability="0.3"/>
+        <vType id="normal" vClass="passenger" length="4.8" width="1.85" minGap="2.5" accel="2.6" decel="4.5" sigma="0.5" actionStepLength="0.5" tau="1.2" speedFactor="normc(1.0,0.1,0.7,1.3)" probability="0.4"/>
+        <vType id="brisk" vClass="passenger" length="4.5" width="1.8" minGap="1.8" accel="3.2" decel="5.0" sigma="0.6" actionStepLength="0.5" tau="0.9" speedFactor="normc(1.08,0.1,0.8,1.4)" lcSpeedGain="2.0" lcAssertive="1.5" probability="0.2"/>
+        <vType id="suv" vClass="passenger" length="5.3" width="2.0" minGap="2.5" accel="2.2" decel="4.5" sigma="0.5" actionStepLength="0.5" tau="1.3" speedFactor="normc(1.0,0.08,0.7,1.3)" probability="0.04"/>
+        <vType id="truck" vClass="truck" length="12.0" width="2.5" minGap="3.0" accel="1.1" decel="4.0" sigma="0.4" actionStepLength="0.5" tau="1.8" maxSpeed="27" speedFactor="normc(0.9,0.05,0.7,1.0)" probability="0.05"/>
+        <vType id="motorcycle" vClass="motorcycle" length="2.2" width="0.9" minGap="1.5" accel="4.0" decel="6.0" sigma="0.5" actionStepLength="0.5" tau="0.8" speedFactor="normc(1.1,0.1,0.8,1.4)" probability="0.01"/>
     </vTypeDistribution>
 "#;
 
+/// How long SUMO's drivers take to change lanes, s. Without it SUMO moves a car
+/// to the next lane in one step: a 3.5 m sideways jump no car makes (and the
+/// ground truth would hold it with an unchanged heading). Real lane changes
+/// take 5 to 6 s on average (Toledo and Zohar 2007, "Modeling duration of
+/// lane changes", from video trajectories of naturalistic driving).
+const LANE_CHANGE_SECONDS: f64 = 5.0;
+
 fn write_scenario(dir: &Path, args: &GenerateArgs) -> Result<PathBuf> {
     let net = args.network.join("us101.net.xml").canonicalize().with_context(|| format!("{}/us101.net.xml", args.network.display()))?;
-    let end = args.warmup + args.duration;
+    // SUMO runs on past the recorded window so that tracks cut by its end are smoothed as they go on
+    let end = args.warmup + args.duration + MARGIN_STEPS as f64 * 0.1;
     let mut routes = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<routes>\n");
     routes.push_str(VTYPES);
     routes.push_str(
@@ -145,6 +156,8 @@ fn write_scenario(dir: &Path, args: &GenerateArgs) -> Result<PathBuf> {
     <processing>
         <time-to-teleport value="-1"/>
         <max-depart-delay value="30"/>
+        <lanechange.duration value="{LANE_CHANGE_SECONDS}"/>
+        <step-method.ballistic value="true"/>
     </processing>
 </configuration>
 "#,
@@ -154,9 +167,232 @@ fn write_scenario(dir: &Path, args: &GenerateArgs) -> Result<PathBuf> {
     Ok(cfg)
 }
 
-/// A vehicle's rows, buffered until it leaves (Total_Frames is known then).
-struct Pending {
-    rows: Vec<NgsimRow>,
+/// One vehicle at one frame, as SUMO has it (positions are its centre, m).
+#[derive(Debug, Clone)]
+struct TrueSample {
+    frame: u32,
+    global_time: i64,
+    x: f64,
+    y: f64,
+    heading: f64,
+    speed: f64,
+    length: f64,
+    width: f64,
+    class: u8,
+    /// NGSIM lane number (0: none known) and the SUMO lane id and width.
+    ngsim_lane: u8,
+    lane_id: String,
+    lane_width: f64,
+    preceding: u32,
+    following: u32,
+    /// Front to front, feet, as NGSIM gives it.
+    space_headway_ft: f64,
+}
+
+/// The measurement model: white noise and rare spikes on every position.
+struct Measurement<'a> {
+    rng: ChaCha8Rng,
+    noise: Normal<f64>,
+    spike_rate: f64,
+    lane1: &'a Polyline,
+    lane3: &'a Polyline,
+}
+
+/// Rounds SUMO's lateral motion into a car's. SUMO moves a changing car
+/// sideways at a constant rate that starts and stops within one step, so
+/// the direction it moves in jumps (by 0.04-0.09 rad at 14 m/s, measured),
+/// and its reported angle is a drawn one, not the direction of motion. The
+/// track is smoothed with a Gaussian of `CAR_LIKE_SIGMA` (beyond its ends
+/// the track is continued by point reflection, which keeps a straight drive
+/// straight) and heading and speed are taken from it, so
+/// that the truth is a path a car can drive: its heading is where it goes.
+/// It stays within about 0.1 m of SUMO's positions.
+fn car_like(samples: &mut [TrueSample]) {
+    let n = samples.len();
+    let reach = (3.0 * CAR_LIKE_SIGMA / 0.1).round() as usize;
+    let weights: Vec<f64> = (0..=reach).map(|k| (-0.5 * (k as f64 * 0.1 / CAR_LIKE_SIGMA).powi(2)).exp()).collect();
+    let smooth = |value: &dyn Fn(&TrueSample) -> f64| -> Vec<f64> {
+        let raw: Vec<f64> = samples.iter().map(value).collect();
+        // the value at index k of the track continued past its ends
+        let at = |k: isize| -> f64 {
+            let last = n as isize - 1;
+            let reflect = |k: isize| k.clamp(0, last) as usize;
+            if k < 0 {
+                2.0 * raw[0] - raw[reflect(-k)]
+            } else if k > last {
+                2.0 * raw[n - 1] - raw[reflect(2 * last - k)]
+            } else {
+                raw[k as usize]
+            }
+        };
+        (0..n as isize)
+            .map(|i| {
+                let (mut num, mut den) = (0.0, 0.0);
+                for k in i - reach as isize..=i + reach as isize {
+                    let w = weights[k.abs_diff(i)];
+                    num += w * at(k);
+                    den += w;
+                }
+                num / den
+            })
+            .collect()
+    };
+    let (xs, ys) = (smooth(&|s| s.x), smooth(&|s| s.y));
+    let mut heading = samples.first().map_or(0.0, |s| s.heading);
+    for i in 0..n {
+        let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+        let (dx, dy) = (xs[b] - xs[a], ys[b] - ys[a]);
+        let dist = dx.hypot(dy);
+        // standing (under 1 cm per step): the heading is held
+        if dist > 0.01 * (b - a) as f64 {
+            heading = dy.atan2(dx);
+        }
+        let s = &mut samples[i];
+        s.speed = if b > a { dist / ((b - a) as f64 * 0.1) } else { s.speed };
+        (s.x, s.y, s.heading) = (xs[i], ys[i], heading);
+    }
+}
+
+/// Width of the Gaussian that makes SUMO's tracks car-like, s.
+const CAR_LIKE_SIGMA: f64 = 0.5;
+/// Steps observed before and after the recorded window (3 sigmas), so that a
+/// track the window cuts is made car-like from what SUMO did beyond the cut,
+/// not from a guess.
+const MARGIN_STEPS: usize = 15;
+
+impl Measurement<'_> {
+    /// The NGSIM rows of one vehicle's (car-like) track: front-centre
+    /// positions in feet, with noise.
+    fn rows(&mut self, id: u32, samples: &[TrueSample]) -> Vec<NgsimRow> {
+        samples
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let (fx, fy) = (s.x + 0.5 * s.length * s.heading.cos(), s.y + 0.5 * s.length * s.heading.sin());
+                let (gx, gy) = from_network(fx, fy);
+                let spike = if self.rng.gen_bool(self.spike_rate.clamp(0.0, 1.0)) {
+                    let a: f64 = self.rng.gen_range(0.0..std::f64::consts::TAU);
+                    let r: f64 = self.rng.gen_range(15.0..25.0);
+                    (r * a.cos(), r * a.sin())
+                } else {
+                    (0.0, 0.0)
+                };
+                let (nx, ny) = (self.noise.sample(&mut self.rng) + spike.0, self.noise.sample(&mut self.rng) + spike.1);
+                let (f1, f3) = (self.lane1.project(fx, fy, s.heading), self.lane3.project(fx, fy, s.heading));
+                let accel = samples.get(i + 1).map_or(0.0, |next| (next.speed - s.speed) / 0.1);
+                let time_headway = if s.preceding == 0 { 0.0 } else if s.speed < 0.01 { 9999.99 } else { s.space_headway_ft * FOOT / s.speed };
+                NgsimRow {
+                    vehicle_id: id,
+                    frame: s.frame,
+                    total_frames: samples.len() as u32,
+                    global_time: s.global_time,
+                    local_x: Some((0.5 * s.lane_width - f1.offset) / FOOT + 0.5 * nx),
+                    local_y: Some(f3.s / FOOT + 0.5 * ny),
+                    global_x: Some(gx + nx),
+                    global_y: Some(gy + ny),
+                    length: s.length / FOOT,
+                    width: s.width / FOOT,
+                    class: s.class,
+                    velocity: Some(s.speed / FOOT),
+                    acceleration: Some(accel / FOOT),
+                    lane: (s.ngsim_lane > 0).then_some(s.ngsim_lane),
+                    preceding: s.preceding,
+                    following: s.following,
+                    space_headway: Some(s.space_headway_ft),
+                    time_headway: Some(time_headway),
+                    location: Some("us-101".into()),
+                }
+            })
+            .collect()
+    }
+}
+
+/// Makes a vehicle's track car-like, keeps what lies in the recorded window
+/// (`window`: first and last Global_Time), writes its truth lines, and
+/// returns its rows (none when it was only seen in the margins).
+fn finish_vehicle(id: u32, mut samples: Vec<TrueSample>, window: (i64, i64), measure: &mut Measurement, truth: &mut impl std::io::Write) -> Result<Vec<NgsimRow>> {
+    car_like(&mut samples);
+    samples.retain(|s| (window.0..=window.1).contains(&s.global_time));
+    for s in &mut samples {
+        s.frame = ((s.global_time - window.0) / 100) as u32 + 1;
+    }
+    for s in &samples {
+        writeln!(truth, "{id},{},{:.4},{:.4},{:.5},{:.4},{}", s.global_time, s.x, s.y, s.heading, s.speed, s.lane_id)?;
+    }
+    Ok(measure.rows(id, &samples))
+}
+
+/// Every vehicle in the scene now, as SUMO has it, with NGSIM's numbering
+/// (`numbers`) and lane (`last_lane` fills junction lanes).
+fn observe(env: &mut Environment, global_time: i64, numbers: &mut HashMap<i32, u32>, last_lane: &mut HashMap<u32, u8>) -> Result<Vec<(u32, TrueSample)>> {
+    let mut classes = Vec::with_capacity(env.scene().len());
+    for i in 0..env.scene().len() {
+        let vtype = env.record(i).vtype;
+        classes.push(match env.vehicle_type(vtype)? {
+            "truck" => 3,
+            "motorcycle" => 1,
+            _ => 2,
+        });
+    }
+    let (scene, road) = (env.scene(), env.road());
+    // leaders and followers
+    let mut leader_of = vec![None; scene.len()];
+    let mut follower_of = vec![None; scene.len()];
+    for i in 0..scene.len() {
+        if let Some(l) = scene.leader(road, i, 150.0) {
+            leader_of[i] = Some(l);
+            if follower_of[l.index].map_or(true, |(_, d)| l.distance < d) {
+                follower_of[l.index] = Some((i, l.distance));
+            }
+        }
+    }
+    let present: Vec<u32> = scene
+        .vehicles()
+        .iter()
+        .map(|v| {
+            let next = numbers.len() as u32 + 1;
+            *numbers.entry(v.state.key.0).or_insert(next)
+        })
+        .collect();
+    let mut out = Vec::with_capacity(scene.len());
+    for (i, v) in scene.vehicles().iter().enumerate() {
+        let s = &v.state;
+        let id = present[i];
+        let record = *env.record(i);
+        // On a junction lane: the lane it leads into.
+        let lane = record
+            .lane
+            .and_then(|l| ngsim_lane_of(&road.lane(l).id).or_else(|| road.lane(l).successors.iter().find_map(|&n| ngsim_lane_of(&road.lane(n).id))))
+            .unwrap_or_else(|| *last_lane.get(&id).unwrap_or(&0));
+        if lane > 0 {
+            last_lane.insert(id, lane);
+        }
+        let class = classes[i];
+        let (preceding, space_headway_ft) =
+            leader_of[i].map_or((0, 0.0), |l| (present[l.index], (l.distance + 0.5 * (scene.vehicles()[l.index].state.length - s.length)) / FOOT));
+        let road_lane = road.lane(record.lane.unwrap_or(0));
+        out.push((
+            id,
+            TrueSample {
+                frame: 0,
+                global_time,
+                x: s.x,
+                y: s.y,
+                heading: s.heading,
+                speed: s.speed,
+                length: s.length,
+                width: s.width,
+                class,
+                ngsim_lane: lane,
+                lane_id: road_lane.id.clone(),
+                lane_width: road_lane.width,
+                preceding,
+                following: follower_of[i].map_or(0, |(f, _)| present[f]),
+                space_headway_ft,
+            },
+        ));
+    }
+    Ok(out)
 }
 
 pub fn generate(args: GenerateArgs) -> Result<()> {
@@ -174,111 +410,48 @@ pub fn generate(args: GenerateArgs) -> Result<()> {
     let mut config = EnvConfig::new(&cfg);
     config.seed = args.seed;
     config.selection = Selection::Ids(Vec::new());
-    config.warmup = args.warmup;
+    // the margin before the window comes out of the warm-up
+    let lead = MARGIN_STEPS.min((args.warmup / 0.1).round() as usize);
+    config.warmup = args.warmup - lead as f64 * 0.1;
     config.quiet_sumo = true;
     let (mut env, _) = Environment::open(config).context("starting SUMO on the US-101 network")?;
 
-    let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
-    let noise = Normal::new(0.0, args.noise_ft.max(1e-9))?;
+    let mut measure = Measurement { rng: ChaCha8Rng::seed_from_u64(args.seed), noise: Normal::new(0.0, args.noise_ft.max(1e-9))?, spike_rate: args.spike_rate, lane1: &lane1, lane3: &lane3 };
     let mut numbers: HashMap<i32, u32> = HashMap::new();
-    let mut pending: BTreeMap<u32, Pending> = BTreeMap::new();
+    let mut pending: BTreeMap<u32, Vec<TrueSample>> = BTreeMap::new();
     let mut finished: Vec<Vec<NgsimRow>> = Vec::new();
     let mut truth = sumo_gail::output::AtomicFile::create(&args.out.join("truth.csv"))?;
     writeln!(truth, "vehicle,global_time,x,y,heading,speed,lane")?;
     let mut last_lane: HashMap<u32, u8> = HashMap::new();
     let steps = (args.duration / 0.1).round() as usize;
     let start_ms = PERIODS[0].1;
+    let window = (start_ms, start_ms + (steps as i64 - 1) * 100);
     let mut max_present = 0usize;
-    for step in 0..steps {
+    for step in 0..lead + steps + MARGIN_STEPS {
         if step > 0 {
             env.step(&[])?;
         }
-        let frame = step as u32 + 1;
-        let global_time = start_ms + step as i64 * 100;
-        let scene = env.scene().clone();
-        max_present = max_present.max(scene.len());
-        // leaders and followers
-        let mut leader_of = vec![None; scene.len()];
-        let mut follower_of = vec![None; scene.len()];
-        for i in 0..scene.len() {
-            if let Some(l) = scene.leader(env.road(), i, 150.0) {
-                leader_of[i] = Some(l);
-                if follower_of[l.index].map_or(true, |(_, d)| l.distance < d) {
-                    follower_of[l.index] = Some((i, l.distance));
-                }
-            }
+        let global_time = start_ms + (step as i64 - lead as i64) * 100;
+        let seen = observe(&mut env, global_time, &mut numbers, &mut last_lane)?;
+        if (window.0..=window.1).contains(&global_time) {
+            max_present = max_present.max(seen.len());
         }
-        let mut present = Vec::with_capacity(scene.len());
-        for v in scene.vehicles() {
-            let next = numbers.len() as u32 + 1;
-            let id = *numbers.entry(v.state.key.0).or_insert(next);
-            present.push(id);
-        }
-        for (i, v) in scene.vehicles().iter().enumerate() {
-            let s = &v.state;
-            let id = present[i];
-            let record = *env.record(i);
-            // On a junction lane: the lane it leads into.
-            let road = env.road();
-            let lane = record
-                .lane
-                .and_then(|l| ngsim_lane_of(&road.lane(l).id).or_else(|| road.lane(l).successors.iter().find_map(|&n| ngsim_lane_of(&road.lane(n).id))))
-                .unwrap_or_else(|| *last_lane.get(&id).unwrap_or(&0));
-            if lane > 0 {
-                last_lane.insert(id, lane);
-            }
-            let (fx, fy) = (s.x + 0.5 * s.length * s.heading.cos(), s.y + 0.5 * s.length * s.heading.sin());
-            let (gx, gy) = from_network(fx, fy);
-            let spike = if rng.gen_bool(args.spike_rate.clamp(0.0, 1.0)) {
-                let a: f64 = rng.gen_range(0.0..std::f64::consts::TAU);
-                let r: f64 = rng.gen_range(15.0..25.0);
-                (r * a.cos(), r * a.sin())
-            } else {
-                (0.0, 0.0)
-            };
-            let (nx, ny) = (noise.sample(&mut rng) + spike.0, noise.sample(&mut rng) + spike.1);
-            let f1 = lane1.project(fx, fy, s.heading);
-            let f3 = lane3.project(fx, fy, s.heading);
-            let class = match env.vehicle_type(record.vtype)? {
-                "truck" => 3,
-                "motorcycle" => 1,
-                _ => 2,
-            };
-            let (preceding, space_headway) =
-                leader_of[i].map_or((0, 0.0), |l| (present[l.index], (l.distance + 0.5 * (scene.vehicles()[l.index].state.length - s.length)) / FOOT));
-            let following = follower_of[i].map_or(0, |(f, _)| present[f]);
-            let time_headway = if preceding == 0 { 0.0 } else if s.speed < 0.01 { 9999.99 } else { space_headway * FOOT / s.speed };
-            pending.entry(id).or_insert_with(|| Pending { rows: Vec::new() }).rows.push(NgsimRow {
-                vehicle_id: id,
-                frame,
-                total_frames: 0,
-                global_time,
-                local_x: Some((0.5 * env.road().lane(record.lane.unwrap_or(0)).width - f1.offset) / FOOT + 0.5 * nx),
-                local_y: Some(f3.s / FOOT + 0.5 * ny),
-                global_x: Some(gx + nx),
-                global_y: Some(gy + ny),
-                length: s.length / FOOT,
-                width: s.width / FOOT,
-                class,
-                velocity: Some(s.speed / FOOT),
-                acceleration: Some(s.accel / FOOT),
-                lane: (lane > 0).then_some(lane),
-                preceding,
-                following,
-                space_headway: Some(space_headway),
-                time_headway: Some(time_headway),
-                location: Some("us-101".into()),
-            });
-            writeln!(truth, "{id},{global_time},{:.4},{:.4},{:.5},{:.4},{}", s.x, s.y, s.heading, s.speed, env.road().lane(record.lane.unwrap_or(0)).id)?;
+        let here: std::collections::HashSet<u32> = seen.iter().map(|(id, _)| *id).collect();
+        for (id, sample) in seen {
+            pending.entry(id).or_default().push(sample);
         }
         // vehicles that left
-        let here: std::collections::HashSet<u32> = present.iter().copied().collect();
         let gone: Vec<u32> = pending.keys().copied().filter(|id| !here.contains(id)).collect();
         for id in gone {
-            finished.push(pending.remove(&id).expect("pending vehicle").rows);
+            let samples = pending.remove(&id).expect("pending vehicle");
+            finished.push(finish_vehicle(id, samples, window, &mut measure, &mut truth)?);
         }
     }
-    finished.extend(pending.into_values().map(|p| p.rows));
+    for (id, samples) in std::mem::take(&mut pending) {
+        finished.push(finish_vehicle(id, samples, window, &mut measure, &mut truth)?);
+    }
+    finished.retain(|rows| !rows.is_empty());
+    let finished_vehicles = finished.len();
     truth.commit()?;
     drop(env);
 
@@ -294,11 +467,9 @@ pub fn generate(args: GenerateArgs) -> Result<()> {
     }
     let mut csv = NgsimWriter::create(&args.out.join("US101_generated.csv"), Layout::Csv)?;
     let mut rows_written = 0usize;
-    for mut rows in finished {
-        let total = rows.len() as u32;
+    for rows in finished {
         let writer = raw[period_of(&rows)].as_mut().expect("a writer for every period with data");
-        for r in &mut rows {
-            r.total_frames = total;
+        for r in &rows {
             writer.write(r)?;
             csv.write(r)?;
             rows_written += 1;
@@ -315,7 +486,7 @@ pub fn generate(args: GenerateArgs) -> Result<()> {
     println!(
         "generated {:.0} s of NGSIM-format data (not real NGSIM): {} vehicles, {} rows per layout, up to {} vehicles at once -> {} ({} and US101_generated.csv)",
         args.duration,
-        numbers.len(),
+        finished_vehicles,
         rows_written,
         max_present,
         args.out.display(),

@@ -63,7 +63,7 @@ fn run() -> Result<()> {
             let meta = sumo_gail::demonstrations::extract(&store, &network, &out)?;
             let seconds = started.elapsed().as_secs_f64();
             println!(
-                "{} demonstration samples of {} cars from {} frames in {seconds:.1} s ({:.1} ms per frame) -> {}.bin/.json; skipped {} samples without {} frames of history, {} placements no lane could carry",
+                "{} demonstration samples of {} cars from {} frames in {seconds:.1} s ({:.1} ms per frame) -> {}.bin/.json; skipped {} samples without {} frames of history, {} placements no lane could carry; {} expert actions outside the action box clipped into it",
                 meta.records,
                 meta.vehicles.len(),
                 meta.frames,
@@ -71,7 +71,8 @@ fn run() -> Result<()> {
                 out.display(),
                 meta.skipped_history,
                 sumo_gail::demonstrations::HISTORY_FRAMES,
-                meta.not_placed
+                meta.not_placed,
+                meta.actions_clipped
             );
             Ok(())
         }

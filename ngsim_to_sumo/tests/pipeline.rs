@@ -98,6 +98,109 @@ fn generated_data_round_trips_to_sumos_ground_truth() {
     assert_eq!(report.vehicles_departed, vehicles, "{report:?}");
 }
 
+/// Quantiles p50 / p90 / p99 (nearest rank) of values.
+fn quantiles(values: &mut [f64]) -> [f64; 3] {
+    values.sort_by(f64::total_cmp);
+    [0.5, 0.9, 0.99].map(|q| values[((values.len() - 1) as f64 * q).round() as usize])
+}
+
+/// The expert actions against the generator's truth, per speed band: the
+/// lateral channel (turn rate, heading) as well as the longitudinal one, and
+/// the actions integrated with the project's own dynamics. Five minutes of
+/// data: in a shorter window most tracks are cut by its ends, where any
+/// smoother sees one side only.
+#[test]
+fn expert_actions_match_the_truth_in_every_speed_band() {
+    let gen = scratch("actions_gen");
+    let conv = scratch("actions_conv");
+    ok(&tool(&["generate", "--out", gen.to_str().unwrap(), "--duration", "300", "--warmup", "60", "--seed", "3"]));
+    let text = ok(&tool(&["convert", gen.join("trajectories-0750am-0805am.txt").to_str().unwrap(), "--out", conv.to_str().unwrap()]));
+    assert!(text.contains("expert actions") && text.contains("outside the action box"), "{text}");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(conv.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["smoother"]["method"], "rts", "{summary}");
+
+    // truth: (vehicle, tenth of a second) -> (x, y, heading, speed)
+    let mut truth: HashMap<(String, i64), [f64; 4]> = HashMap::new();
+    for row in read_csv(&gen.join("truth.csv")) {
+        let tenth = (row["global_time"].parse::<i64>().unwrap() - 1_118_847_000_000) / 100;
+        let v = |k: &str| row[k].parse::<f64>().unwrap();
+        truth.insert((format!("p1_{}", row["vehicle"]), tenth), [v("x"), v("y"), v("heading"), v("speed")]);
+    }
+    let wrap = sumo_gail::angle::wrap_angle;
+    let store = read_csv(&conv.join("expert-0750am-0805am.csv"));
+    // per band (2-5, 5-10, 10+ m/s by the true speed): |turn rate| of store and truth,
+    // |accel| of store and truth, heading error
+    let bands = [(2.0, 5.0), (5.0, 10.0), (10.0, 50.0)];
+    let mut channel: Vec<[Vec<f64>; 5]> = (0..3).map(|_| Default::default()).collect();
+    let (mut sq, mut outside_store, mut outside_truth, mut n) = (0.0, 0usize, 0usize, 0usize);
+    let action_box = sumo_gail::dynamics::ActionBox::default();
+    let outside = |a: f64, w: f64| a < action_box.accel.0 || a > action_box.accel.1 || w < action_box.turn_rate.0 || w > action_box.turn_rate.1;
+    for row in &store {
+        let tenth = (row["time"].parse::<f64>().unwrap() * 10.0).round() as i64;
+        let key = (row["vehicle"].clone(), tenth);
+        let (Some(now), Some(next)) = (truth.get(&key), truth.get(&(key.0.clone(), tenth + 1))) else { continue };
+        let v = |k: &str| row[k].parse::<f64>().unwrap();
+        sq += (v("x") - now[0]).powi(2) + (v("y") - now[1]).powi(2);
+        n += 1;
+        let (true_turn, true_accel) = (wrap(next[2] - now[2]) / 0.1, (next[3] - now[3]) / 0.1);
+        outside_store += outside(v("accel"), v("turn_rate")) as usize;
+        outside_truth += outside(true_accel, true_turn) as usize;
+        let Some(b) = bands.iter().position(|&(lo, hi)| (lo..hi).contains(&now[3])) else { continue };
+        let c = &mut channel[b];
+        c[0].push(v("turn_rate").abs());
+        c[1].push(true_turn.abs());
+        c[2].push(v("accel").abs());
+        c[3].push(true_accel.abs());
+        c[4].push(wrap(v("heading") - now[2]).abs());
+    }
+    let rms = (sq / n as f64).sqrt();
+    println!("position error {rms:.3} m RMS over {n} samples; outside the box: store {outside_store}, truth {outside_truth}");
+    assert!(rms < 0.3, "position error {rms:.3} m RMS");
+    assert!(outside_store as f64 / n as f64 <= outside_truth as f64 / n as f64 + 0.001, "{outside_store} vs {outside_truth} of {n} outside the action box");
+    for (b, c) in channel.iter_mut().enumerate() {
+        let band = bands[b];
+        assert!(c[0].len() > 10_000, "{band:?}: {} samples", c[0].len());
+        let [turn, true_turn, accel, true_accel, heading] = c.each_mut().map(|v| quantiles(v));
+        println!("{band:?} m/s: turn rate {turn:.3?} (truth {true_turn:.3?}), |accel| {accel:.3?} (truth {true_accel:.3?}), heading error {heading:.4?}");
+        for k in 0..3 {
+            let (s, t) = (turn[k], true_turn[k]);
+            assert!((s - t).abs() <= 0.01 || (s <= 1.5 * t && t <= 1.5 * s), "{band:?}: turn-rate quantile {k}: {s:.4} against the truth's {t:.4}");
+            assert!((accel[k] - true_accel[k]).abs() <= 0.2 * true_accel[k], "{band:?}: |accel| quantile {k}: {:.3} against {:.3}", accel[k], true_accel[k]);
+        }
+        assert!(heading[0] <= 0.005 && heading[2] <= 0.02, "{band:?}: heading error median {:.4}, p99 {:.4}", heading[0], heading[2]);
+    }
+
+    // the actions drive the project's unicycle along the smoothed track
+    let mut tracks: HashMap<&str, Vec<&HashMap<String, String>>> = HashMap::new();
+    for row in &store {
+        tracks.entry(row["vehicle"].as_str()).or_default().push(row);
+    }
+    // from a track's first state, and from 10 s into it (the first is an edge of the
+    // smoothing, where its estimate is least sure)
+    for (start, bound_1s, bound_5s) in [(0, 0.3, 0.3), (100, 0.02, 0.05)] {
+        let mut drift: [Vec<f64>; 2] = Default::default();
+        for rows in tracks.values().filter(|r| r.len() > start + 50) {
+            let v = |r: &HashMap<String, String>, k: &str| r[k].parse::<f64>().unwrap();
+            let first = rows[start];
+            let mut state = sumo_gail::dynamics::UnicycleState { x: v(first, "x"), y: v(first, "y"), heading: v(first, "heading"), speed: v(first, "speed") };
+            for (i, r) in rows[start..start + 50].iter().enumerate() {
+                state = state.advance(sumo_gail::dynamics::Action { accel: v(r, "accel"), turn_rate: v(r, "turn_rate") }, 0.1, sumo_gail::dynamics::SUBSTEPS_PER_POLICY_STEP);
+                let target = rows[start + i + 1];
+                let error = (state.x - v(target, "x")).hypot(state.y - v(target, "y"));
+                match i + 1 {
+                    10 => drift[0].push(error),
+                    50 => drift[1].push(error),
+                    _ => {}
+                }
+            }
+        }
+        let [after_1s, after_5s] = drift.each_mut().map(|d| quantiles(d));
+        println!("integrating the expert actions from sample {start} of each track: position error after 1 s {after_1s:.3?} m, after 5 s {after_5s:.3?} m (p50 / p90 / p99)");
+        // within the data's own noise (0.24 m) from the edge, within centimetres inside
+        assert!(after_1s[2] < bound_1s && after_5s[2] < bound_5s, "from sample {start}: {after_1s:?} {after_5s:?}");
+    }
+}
+
 #[test]
 fn bad_inputs_are_clear_errors() {
     let dir = scratch("bad_inputs");
@@ -196,14 +299,26 @@ fn demonstrations_replay_the_log_and_extract_features_and_actions() {
         rows.iter().map(|r| ((r["vehicle"].clone(), format!("{:.1}", r["time"].parse::<f64>().unwrap())), r)).collect();
     let speed = sumo_gail::features::index::SPEED;
     let offset = sumo_gail::features::index::OFFSET;
+    let action_box = sumo_gail::dynamics::ActionBox::default();
+    let expert = |row: &HashMap<String, String>| sumo_gail::dynamics::Action { accel: row["accel"].parse().unwrap(), turn_rate: row["turn_rate"].parse().unwrap() };
+    // every action outside the box is clipped into it, and counted
+    let outside = records
+        .iter()
+        .filter(|rec| {
+            let e = expert(by_key[&(meta.vehicles[rec.vehicle as usize].clone(), format!("{:.1}", rec.time))]);
+            action_box.clip(e) != e
+        })
+        .count();
+    assert_eq!(meta.actions_clipped, outside);
     let mut checked = 0;
     for rec in records.iter().step_by(97) {
         let row = by_key[&(meta.vehicles[rec.vehicle as usize].clone(), format!("{:.1}", rec.time))];
         assert_eq!(row["class"], "2", "only cars are experts");
         assert!((rec.features[speed] - row["speed"].parse::<f32>().unwrap()).abs() < 1e-3);
         assert!((rec.features[offset] - row["offset"].parse::<f32>().unwrap()).abs() < 0.05, "{rec:?} {row:?}");
-        assert!((rec.action[0] - row["accel"].parse::<f32>().unwrap()).abs() < 1e-3);
-        assert!((rec.action[1] - row["turn_rate"].parse::<f32>().unwrap()).abs() < 1e-4);
+        let clipped = action_box.clip(expert(row));
+        assert!((rec.action[0] as f64 - clipped.accel).abs() < 1e-3);
+        assert!((rec.action[1] as f64 - clipped.turn_rate).abs() < 1e-4);
         // the lidar sees the other replayed vehicles
         assert!(rec.features[sumo_gail::features::index::LIDAR_RANGE..sumo_gail::features::index::LIDAR_RANGE + 20].iter().any(|r| *r < 50.0));
         checked += 1;

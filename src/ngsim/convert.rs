@@ -25,9 +25,10 @@ use serde::Serialize;
 
 use super::cad::{to_network, FOOT};
 use super::records::{NgsimReader, NgsimRow};
-use super::smoothing::smooth_trajectory;
+use super::smoothing::{smooth_track, Smoother};
 use super::us101::{in_area, ngsim_lane_of, period_of, PERIODS};
 use super::NgsimError;
+use crate::dynamics::{Action, ActionBox};
 use crate::road::{LaneIndex, RoadNetwork};
 
 /// Frames per second of NGSIM.
@@ -141,6 +142,52 @@ pub struct Summary {
     /// Samples with both an NGSIM Lane_ID and a network lane, and those where they agree.
     pub lane_compared: usize,
     pub lane_agreed: usize,
+    /// How positions were smoothed.
+    pub smoother: Smoother,
+    /// Measurements the smoother rejected as outliers (spikes the jump repair missed).
+    pub outliers_rejected: usize,
+    /// The expert actions (the cars'), for a quick look at the data's quality.
+    pub expert_actions: ActionStats,
+}
+
+/// The distribution of the expert actions over every car sample.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct ActionStats {
+    pub samples: usize,
+    /// Acceleration quantiles p1, p10, p50, p90, p99, m/s^2.
+    pub accel_quantiles: [f64; 5],
+    /// Quantiles p50, p90, p99 of the turn rate's magnitude, rad/s.
+    pub turn_rate_abs_quantiles: [f64; 3],
+    /// Samples whose action lies outside the action box, and their share.
+    pub outside_box: usize,
+    pub outside_box_share: f64,
+}
+
+impl ActionStats {
+    /// The statistics of the car samples of `tracks` against `action_box`.
+    pub fn of(tracks: &[ExpertTrack], action_box: &ActionBox) -> ActionStats {
+        let samples: Vec<&ExpertSample> = tracks.iter().filter(|t| t.is_expert()).flat_map(|t| &t.samples).collect();
+        if samples.is_empty() {
+            return ActionStats::default();
+        }
+        let mut accel: Vec<f64> = samples.iter().map(|s| s.accel).collect();
+        let mut turn: Vec<f64> = samples.iter().map(|s| s.turn_rate.abs()).collect();
+        accel.sort_by(f64::total_cmp);
+        turn.sort_by(f64::total_cmp);
+        let outside = samples.iter().filter(|s| action_box.clip(Action { accel: s.accel, turn_rate: s.turn_rate }) != Action { accel: s.accel, turn_rate: s.turn_rate }).count();
+        ActionStats {
+            samples: samples.len(),
+            accel_quantiles: [0.01, 0.1, 0.5, 0.9, 0.99].map(|q| quantile(&accel, q)),
+            turn_rate_abs_quantiles: [0.5, 0.9, 0.99].map(|q| quantile(&turn, q)),
+            outside_box: outside,
+            outside_box_share: outside as f64 / samples.len() as f64,
+        }
+    }
+}
+
+/// The `q` quantile of sorted values (nearest rank).
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
 }
 
 impl Summary {
@@ -195,8 +242,8 @@ fn median(mut values: Vec<f64>) -> Option<f64> {
 }
 
 /// Reads NGSIM files (either layout, any mix) and builds the expert tracks.
-pub fn convert(files: &[PathBuf], road: &RoadNetwork) -> Result<(Vec<ExpertTrack>, Summary), NgsimError> {
-    let mut summary = Summary { files: files.to_vec(), ..Summary::default() };
+pub fn convert(files: &[PathBuf], road: &RoadNetwork, smoother: &Smoother) -> Result<(Vec<ExpertTrack>, Summary), NgsimError> {
+    let mut summary = Summary { files: files.to_vec(), smoother: *smoother, ..Summary::default() };
     let mut vehicles: BTreeMap<(usize, u32), RawVehicle> = BTreeMap::new();
     let mut locations: BTreeMap<String, usize> = BTreeMap::new();
     for path in files {
@@ -260,7 +307,7 @@ pub fn convert(files: &[PathBuf], road: &RoadNetwork) -> Result<(Vec<ExpertTrack
     summary.vehicles_read = vehicles.len();
 
     let results: Vec<(Vec<ExpertTrack>, Counts)> =
-        vehicles.into_par_iter().map(|((period, id), raw)| build_tracks(period, id, raw, road)).collect::<Result<_, _>>()?;
+        vehicles.into_par_iter().map(|((period, id), raw)| build_tracks(period, id, raw, road, smoother)).collect::<Result<_, _>>()?;
     let mut tracks = Vec::new();
     for (t, c) in results {
         summary.size_disagreements += c.size_disagreements;
@@ -268,6 +315,7 @@ pub fn convert(files: &[PathBuf], road: &RoadNetwork) -> Result<(Vec<ExpertTrack
         summary.tracks_without_positions += c.without_positions;
         summary.duplicated_frames += c.duplicated;
         summary.jumps_repaired += c.jumps;
+        summary.outliers_rejected += c.outliers;
         summary.samples_interpolated += c.interpolated;
         summary.tracks_split += c.splits;
         summary.samples_off_network += c.off_network;
@@ -284,6 +332,7 @@ pub fn convert(files: &[PathBuf], road: &RoadNetwork) -> Result<(Vec<ExpertTrack
         summary.samples += t.iter().map(|t| t.samples.len()).sum::<usize>();
         tracks.extend(t);
     }
+    summary.expert_actions = ActionStats::of(&tracks, &ActionBox::default());
     Ok((tracks, summary))
 }
 
@@ -300,6 +349,7 @@ struct Counts {
     without_positions: usize,
     duplicated: usize,
     jumps: usize,
+    outliers: usize,
     interpolated: usize,
     splits: usize,
     off_network: usize,
@@ -341,7 +391,7 @@ fn frame_clock(samples: &[RawSample]) -> (i64, usize) {
 }
 
 /// One vehicle's rows -> its tracks (usually one).
-fn build_tracks(period: usize, vehicle_id: u32, mut raw: RawVehicle, road: &RoadNetwork) -> Result<(Vec<ExpertTrack>, Counts), NgsimError> {
+fn build_tracks(period: usize, vehicle_id: u32, mut raw: RawVehicle, road: &RoadNetwork, smoother: &Smoother) -> Result<(Vec<ExpertTrack>, Counts), NgsimError> {
     let mut c = Counts::default();
     let (length_ft, width_ft, disagreements) = vehicle_size(vehicle_id, &raw)?;
     c.size_disagreements = disagreements;
@@ -392,7 +442,9 @@ fn build_tracks(period: usize, vehicle_id: u32, mut raw: RawVehicle, road: &Road
             continue;
         };
         c.interpolated += repaired.iter().filter(|r| **r).count();
-        let states = smooth_trajectory(&xs, &ys, length, FRAME_DT);
+        let measured: Vec<bool> = repaired.iter().map(|r| !r).collect();
+        let (states, outliers) = smooth_track(&xs, &ys, &measured, length, FRAME_DT, smoother);
+        c.outliers += outliers;
         let mut hint = None;
         let samples: Vec<ExpertSample> = states
             .iter()

@@ -7,6 +7,7 @@ pub mod convert;
 pub mod demand;
 pub mod expert;
 pub mod records;
+pub mod rts;
 pub mod smoothing;
 pub mod us101;
 

@@ -1,13 +1,36 @@
 //! From noisy front-centre positions to a smooth vehicle state.
 //!
-//! Positions are smoothed with the symmetric exponential moving average of
+//! Two smoothers. The default, [`Smoother::Rts`], estimates position,
+//! heading, speed, acceleration and turn rate jointly with a car's motion
+//! model, forward and backward over the whole track (see `rts.rs`). The
+//! other, [`Smoother::Sema`], is the symmetric exponential moving average of
 //! Thiemann, Treiber and Kesting (2008), window 0.5 s, the method published
-//! pipelines use on NGSIM. Speed and heading then come from central
-//! differences of the smoothed path (NGSIM's own v_Vel is not used), the
-//! centre from the front by half a length along the heading, and the actions
-//! (acceleration, turn rate) from forward differences, so that applying the
-//! action at step t to the state at t gives the state at t + 1.
+//! pipelines use on NGSIM, with speed and heading from central differences
+//! of the smoothed path; it is kept for comparison (its headings, and so its
+//! turn rates, are mostly noise at low speed).
+//!
+//! Either way the centre is half a length behind the front along the
+//! heading, and the actions (acceleration, turn rate) are forward
+//! differences of speed and heading, so that applying the action at step t
+//! to the state at t gives the state at t + 1 under the project's dynamics.
+use super::rts::{self, RtsParams};
 use crate::angle::wrap_angle;
+
+/// How a track's positions are smoothed.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "method", rename_all = "snake_case")]
+pub enum Smoother {
+    /// The model-based Rauch-Tung-Striebel smoother.
+    Rts(RtsParams),
+    /// The symmetric exponential moving average (for comparison).
+    Sema,
+}
+
+impl Default for Smoother {
+    fn default() -> Self {
+        Smoother::Rts(RtsParams::default())
+    }
+}
 
 /// Smoothing window of the sEMA, seconds.
 pub const SMOOTHING_WINDOW: f64 = 0.5;
@@ -48,7 +71,34 @@ pub struct SmoothState {
     pub turn_rate: f64,
 }
 
-/// Smoothed states from front positions sampled every `dt` seconds.
+/// Smoothed states from front positions sampled every `dt` seconds;
+/// `measured[i]` false marks a position filled over a hole (the RTS smoother
+/// bridges it with the model instead of believing it). Also returns how many
+/// measurements the smoother rejected as outliers.
+pub fn smooth_track(front_x: &[f64], front_y: &[f64], measured: &[bool], length: f64, dt: f64, smoother: &Smoother) -> (Vec<SmoothState>, usize) {
+    match smoother {
+        Smoother::Sema => (smooth_trajectory(front_x, front_y, length, dt), 0),
+        Smoother::Rts(params) => {
+            let points: Vec<Option<(f64, f64)>> = (0..front_x.len()).map(|i| measured.get(i).copied().unwrap_or(true).then_some((front_x[i], front_y[i]))).collect();
+            let out = rts::smooth(&points, dt, 0.5 * length, params);
+            let states = out.states;
+            let n = states.len();
+            let track = (0..n)
+                .map(|i| {
+                    let s = states[i];
+                    let (accel, turn_rate) = match states.get(i + 1) {
+                        Some(next) => ((next.speed - s.speed) / dt, wrap_angle(next.heading - s.heading) / dt),
+                        None => (s.accel, s.turn_rate),
+                    };
+                    SmoothState { x: s.x, y: s.y, heading: s.heading, speed: s.speed, accel, turn_rate }
+                })
+                .collect();
+            (track, out.outliers)
+        }
+    }
+}
+
+/// Smoothed states from front positions sampled every `dt` seconds, by the sEMA.
 pub fn smooth_trajectory(front_x: &[f64], front_y: &[f64], length: f64, dt: f64) -> Vec<SmoothState> {
     let n = front_x.len();
     let delta = SMOOTHING_WINDOW / dt;
