@@ -8,7 +8,7 @@ use common::{scratch_dir, sumo_lock, synthetic_config};
 use rand::{Rng, SeedableRng};
 use sumo_gail::demonstrations::DemoWriter;
 use sumo_gail::dynamics::ActionBox;
-use sumo_gail::features::FEATURE_COUNT;
+use sumo_gail::features::{FeatureLayout, FEATURE_COUNT};
 use sumo_gail::policy::{Architecture, GaussianPolicy, Normalization};
 use sumo_gail::train::{bc, TrainConfig};
 use tch::Tensor;
@@ -54,16 +54,32 @@ fn a_policy_file_for_another_feature_layout_is_refused() {
     let policy = GaussianPolicy::new(Architecture::paper_mlp(), Normalization::identity(), ActionBox::default(), 1);
     let path = dir.join("p.pt");
     policy.save(&path).unwrap();
-    // rewrite the metadata as an older build would have written it
-    let mut tensors = Tensor::load_multi(&path).unwrap();
-    let meta = tensors.iter_mut().find(|(n, _)| n == "__metadata__").unwrap();
-    let mut json: serde_json::Value = serde_json::from_slice(&Vec::<u8>::from(&meta.1)).unwrap();
-    json["feature_layout_version"] = serde_json::Value::from(0);
-    meta.1 = Tensor::of_slice(&serde_json::to_vec(&json).unwrap());
-    let other = dir.join("old.pt");
-    Tensor::save_multi(&tensors.iter().map(|(n, t)| (n.as_str(), t)).collect::<Vec<_>>(), &other).unwrap();
-    let err = GaussianPolicy::load(&other).err().unwrap().to_string();
+    assert_eq!(GaussianPolicy::load(&path).unwrap().feature_layout(), FeatureLayout::V2, "new policies observe the reference's layout");
+    // rewrite the metadata as another build would have written it
+    let with_layout = |version: u32, name: &str| {
+        let mut tensors = Tensor::load_multi(&path).unwrap();
+        let meta = tensors.iter_mut().find(|(n, _)| n == "__metadata__").unwrap();
+        let mut json: serde_json::Value = serde_json::from_slice(&Vec::<u8>::from(&meta.1)).unwrap();
+        json["feature_layout_version"] = serde_json::Value::from(version);
+        meta.1 = Tensor::of_slice(&serde_json::to_vec(&json).unwrap());
+        let other = dir.join(name);
+        Tensor::save_multi(&tensors.iter().map(|(n, t)| (n.as_str(), t)).collect::<Vec<_>>(), &other).unwrap();
+        other
+    };
+    let err = GaussianPolicy::load(&with_layout(0, "old.pt")).err().unwrap().to_string();
     assert!(err.contains("old.pt") && err.contains("feature layout 0"), "{err}");
+    // layout 1 (the shipped policy's) still loads, and its controller asks the environment for layout 1
+    let v1 = with_layout(1, "v1.pt");
+    let loaded = GaussianPolicy::load(&v1).unwrap();
+    assert_eq!(loaded.feature_layout(), FeatureLayout::V1);
+    let controller = sumo_gail::policy::PolicyController::new(loaded, false, "v1".into());
+    assert_eq!(sumo_gail::control::Controller::feature_layout(&controller), FeatureLayout::V1);
+    // but training, which observes layout 2, does not continue it
+    let config_path = dir.join("bc.toml");
+    std::fs::write(&config_path, "method = \"bc\"\n[data]\ndemonstrations = \"demos\"\n").unwrap();
+    let config = TrainConfig::load(&config_path).unwrap();
+    let err = sumo_gail::train::resumable(&config, &v1).err().unwrap().to_string();
+    assert!(err.contains("feature layout 1") && err.contains("new policy"), "{err}");
     // and something that is not a policy file at all
     std::fs::write(dir.join("junk.pt"), b"not a policy").unwrap();
     let err = GaussianPolicy::load(&dir.join("junk.pt")).err().unwrap().to_string();

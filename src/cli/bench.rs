@@ -186,6 +186,7 @@ fn coupled(args: &BenchArgs, k: usize, mobil: bool) -> Result<(f64, f64, StepTim
         Box::new(PlainIdm(IdmController::new(IdmParams::default())))
     };
     config.driving_context = controller.wants_context();
+    config.feature_layout = controller.feature_layout();
     let (mut env, first) = Environment::open(config)?;
     let mut last = first;
     env.take_timings();

@@ -193,6 +193,7 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
     let sumo_log = args.sumo_log();
     let mut controller = controller(&args)?;
     config.driving_context = controller.wants_context();
+    config.feature_layout = controller.feature_layout();
     let interrupt = Interrupt::install()?;
     let started = Instant::now();
     let (mut env, first) = Environment::open(config).with_context(|| format!("starting '{}'", args.config.display()))?;

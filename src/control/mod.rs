@@ -93,6 +93,13 @@ pub trait Controller {
         false
     }
 
+    /// Which computation of the 66 features it reads (a policy file says
+    /// which it was trained on; the rule-based drivers read none of the
+    /// layout-dependent ones that matter and take the current one).
+    fn feature_layout(&self) -> crate::features::FeatureLayout {
+        crate::features::FeatureLayout::default()
+    }
+
     /// One action per agent, in the order given. `agents` are the vehicles that
     /// act next: the entries of the last step result that are not done.
     fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError>;

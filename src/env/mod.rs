@@ -21,6 +21,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::dynamics::{Action, ActionBox, UnicycleState, POLICY_STEP, SUBSTEPS_PER_POLICY_STEP};
 use crate::features::context::{driving_context, DrivingContext, RouteLane};
+use crate::features::FeatureLayout;
 use crate::features::{self, Events, Kinematics, MotionTracker, Observation, FEATURE_COUNT};
 use crate::road::{LaneIndex, LaneSpec, RoadError, RoadNetwork};
 use crate::scene::{Scene, VehicleKey, VehicleState};
@@ -178,6 +179,9 @@ pub struct EnvConfig {
     /// Give every agent step a `DrivingContext` (neighbouring lanes, route,
     /// curvature ahead) for rule-based controllers; costs a little per step.
     pub driving_context: bool,
+    /// Which computation of the 66 features the observations use (a policy's
+    /// file says which it was trained on).
+    pub feature_layout: FeatureLayout,
     /// Hand controlled vehicles to SUMO before urban junctions (traffic
     /// lights, crossing traffic) and take them back after.
     pub junction_handover: bool,
@@ -215,6 +219,7 @@ impl EnvConfig {
             end_on_off_road: false,
             non_finite_actions: NonFiniteActions::Fail,
             driving_context: false,
+            feature_layout: FeatureLayout::default(),
             junction_handover: true,
             action_box: ActionBox::default(),
             sumo_args: Vec::new(),
@@ -479,7 +484,7 @@ impl Environment {
             })
             .collect();
         let egos: Vec<usize> = presence.iter().filter_map(|p| p.as_ref().ok().copied()).collect();
-        let observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos);
+        let observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos, self.config.feature_layout);
         let mut observed = observed.into_iter();
         let at: Vec<Option<usize>> = presence.iter().map(|p| p.as_ref().ok().copied()).collect();
         let mut contexts = self.contexts(0, &at)?.into_iter();
@@ -724,7 +729,7 @@ impl Environment {
     /// Observations of any vehicles of the current scene (by scene index), with
     /// the same code that observes controlled vehicles.
     pub fn observe(&self, scene_indices: &[usize]) -> Vec<Observation> {
-        features::observe_all(&self.scene, &self.road, &self.kinematics, scene_indices)
+        features::observe_all(&self.scene, &self.road, &self.kinematics, scene_indices, self.config.feature_layout)
     }
 
     /// Accumulated step timings since the last `take_timings`.
@@ -1045,7 +1050,7 @@ impl Environment {
             return Ok(Vec::new());
         }
         let egos: Vec<usize> = self.agents[from..].iter().map(|a| index_of[&a.key]).collect();
-        let observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos);
+        let observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos, self.config.feature_layout);
         let contexts = self.contexts(from, &egos.iter().map(|&i| Some(i)).collect::<Vec<_>>())?;
         Ok(self.agents[from..]
             .iter()

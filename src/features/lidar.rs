@@ -4,13 +4,16 @@
 //! it moves away).
 use std::f64::consts::PI;
 
+use super::FeatureLayout;
 use crate::scene::{Footprint, Scene};
 
 pub const BEAMS: usize = 20;
 pub const MAX_RANGE: f64 = 50.0;
 
-/// Ranges and range rates of one ego vehicle's beams. Beam k (k = 1..=20) points
-/// 2*pi*k/20 counter-clockwise from the heading, so the last beam looks straight ahead.
+/// Ranges and range rates of one ego vehicle's beams. Beam k (k = 1..=20)
+/// points -pi + 2*pi*k/20 counter-clockwise from the heading (layout 2, the
+/// reference's: beam 10 ahead, 20 behind, 5 right, 15 left); in layout 1 it
+/// points 2*pi*k/20 (beam 20 ahead, 10 behind, 5 left, 15 right).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LidarReading {
     pub range: [f64; BEAMS],
@@ -21,13 +24,37 @@ pub struct LidarReading {
 }
 
 /// Angle of beam `b` (0-based: b = k - 1) relative to the heading.
-pub fn beam_angle(b: usize) -> f64 {
-    2.0 * PI * (b + 1) as f64 / BEAMS as f64
+pub fn beam_angle(b: usize, layout: FeatureLayout) -> f64 {
+    beam_offset(layout) + 2.0 * PI * (b + 1) as f64 / BEAMS as f64
+}
+
+/// The layouts' beams differ by a turn of this much.
+fn beam_offset(layout: FeatureLayout) -> f64 {
+    match layout {
+        FeatureLayout::V1 => 0.0,
+        FeatureLayout::V2 => -PI,
+    }
 }
 
 /// Distance along the ray (origin, unit direction) to the box `f`, or None if
-/// the ray misses it. A ray starting inside the box hits at 0.
+/// the ray misses it. A ray starting inside the box: 0 in layout 1, the
+/// distance to where it leaves the box in layout 2 (the reference's).
+pub fn ray_box_distance_in(ox: f64, oy: f64, dx: f64, dy: f64, f: &Footprint, layout: FeatureLayout) -> Option<f64> {
+    let (entry, exit) = ray_box_span(ox, oy, dx, dy, f)?;
+    Some(match layout {
+        FeatureLayout::V2 if entry <= 0.0 => exit,
+        _ => entry,
+    })
+}
+
+/// `ray_box_distance_in` layout 1: a ray starting inside hits at 0.
 pub fn ray_box_distance(ox: f64, oy: f64, dx: f64, dy: f64, f: &Footprint) -> Option<f64> {
+    ray_box_distance_in(ox, oy, dx, dy, f, FeatureLayout::V1)
+}
+
+/// Where the ray enters and leaves the box (distances along it, the entry
+/// clamped at 0), or None if it misses.
+fn ray_box_span(ox: f64, oy: f64, dx: f64, dy: f64, f: &Footprint) -> Option<(f64, f64)> {
     // Ray in the box frame (box axis-aligned, centred at the origin).
     let (rx, ry) = (ox - f.x, oy - f.y);
     let (px, py) = (rx * f.cos + ry * f.sin, -rx * f.sin + ry * f.cos);
@@ -50,11 +77,11 @@ pub fn ray_box_distance(ox: f64, oy: f64, dx: f64, dy: f64, f: &Footprint) -> Op
             }
         }
     }
-    Some(t0)
+    Some((t0, t1))
 }
 
 /// Scans around vehicle `ego` of the scene. `scratch` is reused between calls.
-pub fn scan(scene: &Scene, ego: usize, scratch: &mut Vec<usize>) -> LidarReading {
+pub fn scan(scene: &Scene, ego: usize, scratch: &mut Vec<usize>, layout: FeatureLayout) -> LidarReading {
     let mut reading = LidarReading { range: [MAX_RANGE; BEAMS], range_rate: [0.0; BEAMS], overlap: false };
     let footprints = scene.footprints();
     let e = &footprints[ego];
@@ -62,7 +89,7 @@ pub fn scan(scene: &Scene, ego: usize, scratch: &mut Vec<usize>) -> LidarReading
     let step = 2.0 * PI / BEAMS as f64;
     // Beam directions in the world frame, by rotating the fixed beam angles.
     let beams: [(f64, f64); BEAMS] = std::array::from_fn(|b| {
-        let (s, c) = beam_angle(b).sin_cos();
+        let (s, c) = beam_angle(b, layout).sin_cos();
         (e.cos * c - e.sin * s, e.sin * c + e.cos * s)
     });
     for &i in scratch.iter() {
@@ -85,15 +112,15 @@ pub fn scan(scene: &Scene, ego: usize, scratch: &mut Vec<usize>) -> LidarReading
             (0, BEAMS as i64 - 1)
         } else {
             let (lx, ly) = (rx * e.cos + ry * e.sin, -rx * e.sin + ry * e.cos);
-            let centre = fast_atan2(ly, lx);
+            // beam b has angle offset + (b + 1) * step
+            let centre = fast_atan2(ly, lx) - beam_offset(layout);
             let half = (o.radius / dist) * (0.5 * PI) + 0.01;
-            // beam b has angle (b + 1) * step
             (((centre - half) / step).ceil() as i64 - 1, ((centre + half) / step).floor() as i64 - 1)
         };
         for b in first..=last {
             let b = b.rem_euclid(BEAMS as i64) as usize;
             let (dx, dy) = beams[b];
-            if let Some(t) = ray_box_distance(e.x, e.y, dx, dy, o) {
+            if let Some(t) = ray_box_distance_in(e.x, e.y, dx, dy, o, layout) {
                 if t < reading.range[b] {
                     reading.range[b] = t;
                     reading.range_rate[b] = (o.vx - e.vx) * dx + (o.vy - e.vy) * dy;
@@ -194,7 +221,7 @@ mod tests {
             vec![car(0, 20.0, 0.0, 0.0, 10.0), car(1, 35.0, 0.0, 0.0, 6.0), car(2, 10.0, 0.0, 0.0, 12.0), car(3, 20.0, 3.5, 0.0, 10.0)],
             &road,
         );
-        let r = scan(&scene, 0, &mut Vec::new());
+        let r = scan(&scene, 0, &mut Vec::new(), FeatureLayout::V1);
         // beam 20 (index 19) straight ahead: 15 m minus the leader's half length
         assert_abs_diff_eq!(r.range[19], 13.0, epsilon = 1e-9);
         assert_abs_diff_eq!(r.range_rate[19], -4.0, epsilon = 1e-9);
@@ -225,13 +252,77 @@ mod tests {
         }
         states.retain(|s| s.key.0 == 0 || (s.x - 50.0).hypot(s.y - 1.0) > 3.0);
         let scene = Scene::new(0.0, states.clone(), &road);
-        let r = scan(&scene, 0, &mut Vec::new());
+        let r = scan(&scene, 0, &mut Vec::new(), FeatureLayout::V1);
         let e = states[0];
         for b in 0..BEAMS {
-            let a = e.heading + beam_angle(b);
+            let a = e.heading + beam_angle(b, FeatureLayout::V1);
             let best = states[1..]
                 .iter()
                 .filter_map(|o| ray_box_distance(e.x, e.y, a.cos(), a.sin(), &Footprint::of(o)))
+                .fold(MAX_RANGE, f64::min);
+            assert_abs_diff_eq!(r.range[b], best, epsilon = 1e-9);
+        }
+    }
+
+    #[test]
+    fn layout_2_beams_are_the_references() {
+        let road = road();
+        // the scene of `beams_see_hand_placed_vehicles`: ahead, behind, left
+        let scene = Scene::new(
+            0.0,
+            vec![car(0, 20.0, 0.0, 0.0, 10.0), car(1, 35.0, 0.0, 0.0, 6.0), car(2, 10.0, 0.0, 0.0, 12.0), car(3, 20.0, 3.5, 0.0, 10.0)],
+            &road,
+        );
+        let r = scan(&scene, 0, &mut Vec::new(), FeatureLayout::V2);
+        // beam 10 (index 9) straight ahead, beam 20 (index 19) straight behind
+        assert_abs_diff_eq!(r.range[9], 13.0, epsilon = 1e-9);
+        assert_abs_diff_eq!(r.range_rate[9], -4.0, epsilon = 1e-9);
+        assert_abs_diff_eq!(r.range[19], 8.0, epsilon = 1e-9);
+        // beam 15 (index 14) to the left, beam 5 (index 4) to the right (nothing there)
+        assert_abs_diff_eq!(r.range[14], 2.5, epsilon = 1e-9);
+        assert_abs_diff_eq!(r.range[4], MAX_RANGE, epsilon = 1e-12);
+        assert_abs_diff_eq!(r.range_rate[4], 0.0, epsilon = 1e-12);
+        // the layouts differ by half a turn: beam b of one is beam b + 10 of the other
+        let v1 = scan(&scene, 0, &mut Vec::new(), FeatureLayout::V1);
+        for b in 0..BEAMS {
+            assert_abs_diff_eq!(r.range[b], v1.range[(b + 10) % BEAMS], epsilon = 1e-9);
+        }
+    }
+
+    #[test]
+    fn layout_2_a_ray_from_inside_a_box_measures_to_where_it_leaves() {
+        let v = Footprint::of(&car(1, 10.0, 0.0, 0.0, 0.0)); // 4 x 2 box centred at (10, 0)
+        // from (10.5, 0.2) upwards: leaves the box at y = 1
+        assert_abs_diff_eq!(ray_box_distance_in(10.5, 0.2, 0.0, 1.0, &v, FeatureLayout::V2).unwrap(), 0.8, epsilon = 1e-12);
+        assert_abs_diff_eq!(ray_box_distance_in(10.5, 0.2, 0.0, 1.0, &v, FeatureLayout::V1).unwrap(), 0.0, epsilon = 1e-12);
+        // from outside both layouts agree
+        assert_abs_diff_eq!(ray_box_distance_in(0.0, 0.0, 1.0, 0.0, &v, FeatureLayout::V2).unwrap(), 8.0, epsilon = 1e-12);
+        // in a scene: two overlapping cars read each other's far side
+        let road = road();
+        let scene = Scene::new(0.0, vec![car(0, 20.0, 0.0, 0.0, 10.0), car(1, 22.0, 0.0, 0.0, 10.0)], &road);
+        let r = scan(&scene, 0, &mut Vec::new(), FeatureLayout::V2);
+        assert!(r.overlap);
+        // ahead (beam 10): the other's rear is at 20 m, inside the ego's box: it leaves at 24
+        assert_abs_diff_eq!(r.range[9], 4.0, epsilon = 1e-9);
+    }
+
+    #[test]
+    fn layout_2_lidar_matches_a_brute_force_scan() {
+        let road = road();
+        let mut states = vec![car(0, 50.0, 1.0, 0.1, 10.0)];
+        for i in 1..40 {
+            let x = 5.0 * i as f64;
+            let y = if i % 3 == 0 { 3.5 } else { -0.3 * (i % 2) as f64 };
+            states.push(car(i, x + 0.7, y, 0.05 * (i % 5) as f64 - 0.1, 8.0 + (i % 4) as f64));
+        }
+        let scene = Scene::new(0.0, states.clone(), &road);
+        let r = scan(&scene, 0, &mut Vec::new(), FeatureLayout::V2);
+        let e = states[0];
+        for b in 0..BEAMS {
+            let a = e.heading + beam_angle(b, FeatureLayout::V2);
+            let best = states[1..]
+                .iter()
+                .filter_map(|o| ray_box_distance_in(e.x, e.y, a.cos(), a.sin(), &Footprint::of(o), FeatureLayout::V2))
                 .fold(MAX_RANGE, f64::min);
             assert_abs_diff_eq!(r.range[b], best, epsilon = 1e-9);
         }

@@ -9,10 +9,22 @@
 //! | 19-23 | is colliding, out of lane (a marker distance below -1 m), negative velocity, distance to the left / right road edge |
 //! | 24-43 | lidar range of beams 1..20 (50 m max) |
 //! | 44-63 | lidar range rate of beams 1..20 |
-//! | 64-66 | gap, relative speed and acceleration of the vehicle two ahead (censored at 100 m) |
+//! | 64-66 | distance, relative speed and acceleration of the vehicle two ahead |
 //!
-//! Missing flags are 1 when the value is missing; time gap and TTC are then
-//! set to their 30 s censor value.
+//! Two layouts ([`FeatureLayout`]). Layout 2, the current one, computes every
+//! feature as the reference really does (AutoRisk.jl v0.7fixes,
+//! AutomotiveDrivingModels.jl b85a196): lidar beam k at -pi + 2 pi k / 20 from
+//! the heading (beam 10 ahead, 20 behind, 5 right, 15 left), a ray starting
+//! inside a box measuring to where it leaves it; leaders searched up to 250 m
+//! (front to rear); time gap = gap / speed (0 for a gap at or below 0, 30
+//! without a leader or speed) with its flag always 0; TTC = gap / closing
+//! speed capped at 30, 30 for a leader that is not closing, 0.1 for
+//! overlapping boxes, its flag 1 only without a leader; the vehicle two ahead
+//! measured from the ego's front to its front, not capped (100 only when
+//! there is none), its acceleration that of v cos(lane heading). Layout 1 is
+//! what this project computed before (beams turned half a circle, flags 1
+//! when a value is missing, leaders within 100 m, the vehicle two ahead as a
+//! bumper gap censored at 100 m); policy files that declare it get it.
 use rayon::prelude::*;
 
 pub mod context;
@@ -27,9 +39,38 @@ use crate::scene::{Leader, Scene, VehicleState};
 
 pub const FEATURE_COUNT: usize = 66;
 
-/// Bumped whenever the order or meaning of any feature changes; policy files
-/// record it and refuse to load under another layout.
-pub const FEATURE_LAYOUT_VERSION: u32 = 1;
+/// The layout new datasets and policies are made with. Bumped whenever the
+/// order or meaning of any feature changes; policy files and datasets record
+/// theirs.
+pub const FEATURE_LAYOUT_VERSION: u32 = 2;
+
+/// Which computation of the 66 features (see the module's documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum FeatureLayout {
+    /// This project's first computation (the shipped policy's).
+    V1,
+    /// The reference extractor's, exactly.
+    #[default]
+    V2,
+}
+
+impl FeatureLayout {
+    /// The layout of a recorded version number, if this build computes it.
+    pub fn from_version(version: u32) -> Option<FeatureLayout> {
+        match version {
+            1 => Some(FeatureLayout::V1),
+            2 => Some(FeatureLayout::V2),
+            _ => None,
+        }
+    }
+
+    pub fn version(self) -> u32 {
+        match self {
+            FeatureLayout::V1 => 1,
+            FeatureLayout::V2 => 2,
+        }
+    }
+}
 
 pub const FEATURE_NAMES: [&str; FEATURE_COUNT] = [
     "relative_offset",
@@ -128,8 +169,12 @@ pub mod index {
 /// Censor values of the reference extractor.
 pub const TIME_CENSOR: f64 = 30.0;
 pub const FORE_FORE_CENSOR: f64 = 100.0;
-/// How far ahead along the lanes the leader is searched.
+/// The TTC of a leader whose box overlaps the ego's (layout 2).
+pub const OVERLAP_TTC: f64 = 0.1;
+/// How far ahead along the lanes the leader is searched: layout 1 centre to
+/// centre, layout 2 (the reference) from the ego's front to the leader's rear.
 pub const LEADER_RANGE: f64 = 100.0;
+pub const REFERENCE_LEADER_RANGE: f64 = 250.0;
 /// A lane-marker distance below this is "out of lane" (feature 20).
 pub const OUT_OF_LANE_MARKER: f64 = -1.0;
 /// Event thresholds (the paper's RAIL definitions).
@@ -163,14 +208,14 @@ pub struct Observation {
 }
 
 /// Observations of the vehicles at `egos` (scene indices), in parallel.
-pub fn observe_all(scene: &Scene, road: &RoadNetwork, kinematics: &[Kinematics], egos: &[usize]) -> Vec<Observation> {
+pub fn observe_all(scene: &Scene, road: &RoadNetwork, kinematics: &[Kinematics], egos: &[usize], layout: FeatureLayout) -> Vec<Observation> {
     egos.par_iter()
-        .map_init(Vec::new, |scratch, &ego| observe(scene, road, kinematics, ego, scratch))
+        .map_init(Vec::new, |scratch, &ego| observe(scene, road, kinematics, ego, scratch, layout))
         .collect()
 }
 
 /// The observation of scene vehicle `ego`. `scratch` is reused between calls.
-pub fn observe(scene: &Scene, road: &RoadNetwork, kinematics: &[Kinematics], ego: usize, scratch: &mut Vec<usize>) -> Observation {
+pub fn observe(scene: &Scene, road: &RoadNetwork, kinematics: &[Kinematics], ego: usize, scratch: &mut Vec<usize>, layout: FeatureLayout) -> Observation {
     let me = &scene.vehicles()[ego];
     let s = &me.state;
     let kin = kinematics[ego];
@@ -204,16 +249,34 @@ pub fn observe(scene: &Scene, road: &RoadNetwork, kinematics: &[Kinematics], ego
     f[13] = kin.frenet_angular_rate;
 
     // 15-18: time gap and time to collision with the leader
-    let leader = scene.leader(road, ego, LEADER_RANGE);
-    let (timegap, ttc) = match leader {
-        Some(l) => time_gap_and_ttc(s, &scene.vehicles()[l.index].state, &l),
-        None => (None, None),
-    };
-    set_censored(&mut f, index::TIMEGAP, timegap, TIME_CENSOR);
-    set_censored(&mut f, index::TTC, ttc, TIME_CENSOR);
+    let leader = leader_of(scene, road, ego, layout);
+    let times = leader.map(|l| time_gap_and_ttc(s, &scene.vehicles()[l.index].state, &l));
+    match layout {
+        FeatureLayout::V1 => {
+            set_censored(&mut f, index::TIMEGAP, times.and_then(|t| t.0), TIME_CENSOR);
+            set_censored(&mut f, index::TTC, times.and_then(|t| t.1), TIME_CENSOR);
+        }
+        FeatureLayout::V2 => {
+            // the reference's flags: the time gap is never "missing" (a censored 30), the
+            // TTC only without a leader; a leader not closing in gives 30 with flag 0
+            let gap = leader.map(|l| l.gap);
+            f[index::TIMEGAP] = match (times.and_then(|t| t.0), gap) {
+                (Some(_), Some(g)) if g <= 0.0 => 0.0,
+                (Some(t), _) => t.min(TIME_CENSOR),
+                _ => TIME_CENSOR,
+            };
+            f[index::TIMEGAP_MISSING] = 0.0;
+            f[index::TTC] = match (times, gap) {
+                (Some(_), Some(g)) if g <= 0.0 => OVERLAP_TTC,
+                (Some((_, Some(t))), _) => t.min(TIME_CENSOR),
+                _ => TIME_CENSOR,
+            };
+            f[index::TTC_MISSING] = flag(leader.is_none());
+        }
+    }
 
     // 24-63: lidar; the same pass finds overlapping boxes
-    let reading = lidar::scan(scene, ego, scratch);
+    let reading = lidar::scan(scene, ego, scratch, layout);
     f[index::LIDAR_RANGE..index::LIDAR_RANGE + BEAMS].copy_from_slice(&reading.range);
     f[index::LIDAR_RANGE_RATE..index::LIDAR_RANGE_RATE + BEAMS].copy_from_slice(&reading.range_rate);
 
@@ -226,19 +289,22 @@ pub fn observe(scene: &Scene, road: &RoadNetwork, kinematics: &[Kinematics], ego
     f[index::ROAD_EDGE_RIGHT] = rr;
 
     // 64-66: the vehicle two ahead
-    let fore_fore = leader.and_then(|l| {
-        let rest = LEADER_RANGE.max(FORE_FORE_CENSOR) - l.distance;
-        scene.leader(road, l.index, rest).map(|ll| (l, ll))
-    });
-    match fore_fore {
-        Some((l, ll)) => {
+    match (layout, leader.and_then(|l| fore_fore_of(scene, road, &l, layout).map(|ll| (l, ll)))) {
+        (FeatureLayout::V1, Some((l, ll))) => {
             let other = &scene.vehicles()[ll.index].state;
             let gap = l.distance + ll.distance - 0.5 * (s.length + other.length);
             f[index::FORE_FORE] = gap.min(FORE_FORE_CENSOR);
             f[index::FORE_FORE + 1] = other.speed - s.speed;
             f[index::FORE_FORE + 2] = kinematics[ll.index].accel;
         }
-        None => f[index::FORE_FORE] = FORE_FORE_CENSOR,
+        (FeatureLayout::V2, Some((l, ll))) => {
+            // from the ego's front to the other's front
+            let other = &scene.vehicles()[ll.index].state;
+            f[index::FORE_FORE] = l.distance + ll.distance - 0.5 * s.length + 0.5 * other.length;
+            f[index::FORE_FORE + 1] = other.speed - s.speed;
+            f[index::FORE_FORE + 2] = kinematics[ll.index].frenet_accel;
+        }
+        (_, None) => f[index::FORE_FORE] = FORE_FORE_CENSOR,
     }
 
     let events = Events {
@@ -269,6 +335,31 @@ fn set_censored(f: &mut [f64; FEATURE_COUNT], i: usize, value: Option<f64>, cens
         None => {
             f[i] = censor;
             f[i + 1] = 1.0;
+        }
+    }
+}
+
+/// The leader as the layout searches it: layout 1 within 100 m centre to
+/// centre, layout 2 within 250 m from the ego's front to the leader's rear.
+fn leader_of(scene: &Scene, road: &RoadNetwork, ego: usize, layout: FeatureLayout) -> Option<Leader> {
+    match layout {
+        FeatureLayout::V1 => scene.leader(road, ego, LEADER_RANGE),
+        FeatureLayout::V2 => {
+            let reach = REFERENCE_LEADER_RANGE + 0.5 * scene.vehicles()[ego].state.length + scene.max_radius();
+            scene.leader(road, ego, reach).filter(|l| l.gap <= REFERENCE_LEADER_RANGE)
+        }
+    }
+}
+
+/// The vehicle ahead of the leader `l`: layout 1 within what is left of
+/// 100 m, layout 2 within 250 m from the leader's rear to the other's front
+/// (so that the two searches add up to the ego's front to the other's front).
+fn fore_fore_of(scene: &Scene, road: &RoadNetwork, l: &Leader, layout: FeatureLayout) -> Option<Leader> {
+    match layout {
+        FeatureLayout::V1 => scene.leader(road, l.index, LEADER_RANGE.max(FORE_FORE_CENSOR) - l.distance),
+        FeatureLayout::V2 => {
+            let half = 0.5 * scene.vehicles()[l.index].state.length;
+            scene.leader(road, l.index, REFERENCE_LEADER_RANGE).filter(|ll| ll.distance + half + 0.5 * scene.vehicles()[ll.index].state.length <= REFERENCE_LEADER_RANGE)
         }
     }
 }
@@ -311,7 +402,7 @@ mod tests {
         let states = vec![ego, car(1, 40.0, 0.0, 0.0, 6.0), car(2, 70.0, 0.0, 0.0, 7.0)];
         let scene = Scene::new(0.0, states, &road);
         let kin = MotionTracker::new(0.1).update(&scene);
-        let o = observe(&scene, &road, &kin, 0, &mut Vec::new());
+        let o = observe(&scene, &road, &kin, 0, &mut Vec::new(), FeatureLayout::V1);
         let f = o.features;
         assert_abs_diff_eq!(f[index::OFFSET], 0.3, epsilon = 1e-12);
         assert_abs_diff_eq!(f[index::HEADING], 0.02, epsilon = 1e-12);
@@ -334,13 +425,13 @@ mod tests {
         assert_eq!(o.leader, Some((16.0, 6.0)));
 
         // the last car: nobody ahead within 100 m, so both times are missing and censored
-        let o = observe(&scene, &road, &kin, 2, &mut Vec::new());
+        let o = observe(&scene, &road, &kin, 2, &mut Vec::new(), FeatureLayout::V1);
         assert_eq!(o.features[index::TIMEGAP], TIME_CENSOR);
         assert_eq!(o.features[index::TIMEGAP_MISSING], 1.0);
         assert_eq!(o.features[index::TTC_MISSING], 1.0);
         assert_eq!(o.features[index::FORE_FORE], FORE_FORE_CENSOR);
         // the leader drives faster than its follower (car 1 -> car 2): no TTC
-        let o = observe(&scene, &road, &kin, 1, &mut Vec::new());
+        let o = observe(&scene, &road, &kin, 1, &mut Vec::new(), FeatureLayout::V1);
         assert_eq!(o.features[index::TTC_MISSING], 1.0);
         assert_eq!(o.features[index::TIMEGAP_MISSING], 0.0);
     }
@@ -353,7 +444,7 @@ mod tests {
         let states = vec![braking, car(1, 23.0, 0.5, 0.0, 10.0), car(2, 60.0, -2.0, 0.0, 10.0)];
         let scene = Scene::new(0.0, states, &road);
         let kin = MotionTracker::new(0.1).update(&scene);
-        let all = observe_all(&scene, &road, &kin, &[0, 1, 2]);
+        let all = observe_all(&scene, &road, &kin, &[0, 1, 2], FeatureLayout::V2);
         assert!(all[0].events.collision && all[1].events.collision && !all[2].events.collision);
         assert!(all[0].events.hard_brake && !all[1].events.hard_brake);
         assert_eq!(all[0].features[index::IS_COLLIDING], 1.0);
@@ -361,7 +452,87 @@ mod tests {
         assert!(all[2].events.off_road && !all[0].events.off_road);
         assert_abs_diff_eq!(all[2].features[index::ROAD_EDGE_RIGHT], -0.25, epsilon = 1e-12);
         // parallel results equal serial ones
-        let serial: Vec<Observation> = (0..3).map(|i| observe(&scene, &road, &kin, i, &mut Vec::new())).collect();
+        let serial: Vec<Observation> = (0..3).map(|i| observe(&scene, &road, &kin, i, &mut Vec::new(), FeatureLayout::V2)).collect();
         assert_eq!(all, serial);
+    }
+
+    /// One straight lane 600 m long (for the reference's 250 m searches).
+    fn long_lane() -> RoadNetwork {
+        RoadNetwork::new(&[crate::road::tests::straight("c_0", "c", 0, 0.0, 0.0, 600.0, vec![])]).unwrap()
+    }
+
+    fn observe_v2(states: Vec<VehicleState>, road: &RoadNetwork, ego: usize) -> [f64; FEATURE_COUNT] {
+        let scene = Scene::new(0.0, states, road);
+        let kin = MotionTracker::new(0.1).update(&scene);
+        observe(&scene, road, &kin, ego, &mut Vec::new(), FeatureLayout::V2).features
+    }
+
+    #[test]
+    fn layout_2_time_gap_flag_is_never_set_and_a_touching_leader_gives_zero() {
+        let road = long_lane();
+        // no leader: a censored 30 with flag 0 (layout 1: flag 1)
+        let f = observe_v2(vec![car(0, 20.0, 0.0, 0.0, 10.0)], &road, 0);
+        assert_eq!((f[index::TIMEGAP], f[index::TIMEGAP_MISSING]), (TIME_CENSOR, 0.0));
+        // standing: 30, flag 0
+        let f = observe_v2(vec![car(0, 20.0, 0.0, 0.0, 0.0), car(1, 40.0, 0.0, 0.0, 0.0)], &road, 0);
+        assert_eq!((f[index::TIMEGAP], f[index::TIMEGAP_MISSING]), (TIME_CENSOR, 0.0));
+        // boxes touching along the lane (gap 0): time gap 0
+        let f = observe_v2(vec![car(0, 20.0, 0.0, 0.0, 10.0), car(1, 24.0, 0.0, 0.0, 5.0)], &road, 0);
+        assert_eq!(f[index::TIMEGAP], 0.0);
+    }
+
+    #[test]
+    fn layout_2_ttc_flag_means_no_leader_and_overlap_gives_a_tenth() {
+        let road = long_lane();
+        // a leader pulling away: 30 with flag 0 (layout 1 said "missing")
+        let f = observe_v2(vec![car(0, 20.0, 0.0, 0.0, 10.0), car(1, 40.0, 0.0, 0.0, 12.0)], &road, 0);
+        assert_eq!((f[index::TTC], f[index::TTC_MISSING]), (TIME_CENSOR, 0.0));
+        // no leader: 30 with flag 1
+        let f = observe_v2(vec![car(0, 20.0, 0.0, 0.0, 10.0)], &road, 0);
+        assert_eq!((f[index::TTC], f[index::TTC_MISSING]), (TIME_CENSOR, 1.0));
+        // closing in: gap / closing speed, capped at 30
+        let f = observe_v2(vec![car(0, 20.0, 0.0, 0.0, 10.0), car(1, 40.0, 0.0, 0.0, 6.0)], &road, 0);
+        assert_abs_diff_eq!(f[index::TTC], 4.0, epsilon = 1e-9);
+        let f = observe_v2(vec![car(0, 20.0, 0.0, 0.0, 10.0), car(1, 200.0, 0.0, 0.0, 9.9)], &road, 0);
+        assert_eq!(f[index::TTC], TIME_CENSOR);
+        // overlapping boxes: 0.1
+        let f = observe_v2(vec![car(0, 20.0, 0.0, 0.0, 10.0), car(1, 23.0, 0.0, 0.0, 5.0)], &road, 0);
+        assert_eq!(f[index::TTC], OVERLAP_TTC);
+    }
+
+    #[test]
+    fn layout_2_leaders_are_searched_250_m_and_the_one_two_ahead_front_to_front() {
+        let road = long_lane();
+        // the leader 200 m ahead (gap 196 m): found (layout 1 stopped at 100 m)
+        let states = vec![car(0, 20.0, 0.0, 0.0, 10.0), car(1, 220.0, 0.0, 0.0, 6.0), car(2, 400.0, 0.0, 0.0, 7.0)];
+        let f = observe_v2(states.clone(), &road, 0);
+        assert_abs_diff_eq!(f[index::TIMEGAP], 19.6, epsilon = 1e-9);
+        // two ahead: ego front (22) to its front (402), not capped at 100
+        assert_abs_diff_eq!(f[index::FORE_FORE], 380.0, epsilon = 1e-9);
+        assert_abs_diff_eq!(f[index::FORE_FORE + 1], -3.0, epsilon = 1e-9);
+        let scene = Scene::new(0.0, states, &road);
+        let kin = MotionTracker::new(0.1).update(&scene);
+        let v1 = observe(&scene, &road, &kin, 0, &mut Vec::new(), FeatureLayout::V1).features;
+        assert_eq!((v1[index::TIMEGAP_MISSING], v1[index::FORE_FORE]), (1.0, FORE_FORE_CENSOR));
+        // a leader 300 m ahead is beyond the reference's reach: none, two ahead 100
+        let f = observe_v2(vec![car(0, 20.0, 0.0, 0.0, 10.0), car(1, 330.0, 0.0, 0.0, 6.0)], &road, 0);
+        assert_eq!((f[index::TTC_MISSING], f[index::FORE_FORE]), (1.0, FORE_FORE_CENSOR));
+    }
+
+    #[test]
+    fn layout_2_acceleration_two_ahead_is_that_of_its_speed_along_the_lane() {
+        let road = long_lane();
+        let mut tracker = MotionTracker::new(0.1);
+        // the car two ahead keeps 10 m/s but turns 0.3 rad off the lane: along the lane
+        // it slows from 10 to 10 cos(0.3) in one step
+        let before = vec![car(0, 20.0, 0.0, 0.0, 10.0), car(1, 40.0, 0.0, 0.0, 10.0), car(2, 60.0, 0.0, 0.0, 10.0)];
+        tracker.update(&Scene::new(0.0, before, &road));
+        let after = vec![car(0, 21.0, 0.0, 0.0, 10.0), car(1, 41.0, 0.0, 0.0, 10.0), car(2, 61.0, 0.0, 0.3, 10.0)];
+        let scene = Scene::new(0.1, after, &road);
+        let kin = tracker.update(&scene);
+        let f = observe(&scene, &road, &kin, 0, &mut Vec::new(), FeatureLayout::V2).features;
+        assert_abs_diff_eq!(f[index::FORE_FORE + 2], (10.0 * 0.3f64.cos() - 10.0) / 0.1, epsilon = 1e-9);
+        let f = observe(&scene, &road, &kin, 0, &mut Vec::new(), FeatureLayout::V1).features;
+        assert_abs_diff_eq!(f[index::FORE_FORE + 2], 0.0, epsilon = 1e-9);
     }
 }

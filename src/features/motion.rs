@@ -14,6 +14,9 @@ pub struct Kinematics {
     pub angular_rate: f64,
     pub frenet_turn_rate: f64,
     pub frenet_angular_rate: f64,
+    /// Rate of change of the speed along the lane, v cos(lane-relative heading)
+    /// (the reference's acceleration of the vehicle two ahead).
+    pub frenet_accel: f64,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -21,6 +24,8 @@ struct Track {
     speed: f64,
     heading: f64,
     lane_heading: Option<f64>,
+    /// v cos(lane heading), or v off the lanes.
+    along_lane: f64,
     kin: Kinematics,
     /// Whether the turn rates above come from a difference (not the first sight).
     has_rates: bool,
@@ -53,8 +58,9 @@ impl MotionTracker {
             .map(|v| {
                 let s = &v.state;
                 let lane_heading = v.position.map(|p| p.frenet.heading);
+                let along_lane = s.speed * lane_heading.map_or(1.0, f64::cos);
                 let kin = match self.tracks.get(&s.key) {
-                    None => Kinematics { accel: s.accel, ..Kinematics::default() },
+                    None => Kinematics { accel: s.accel, frenet_accel: s.accel, ..Kinematics::default() },
                     Some(prev) => {
                         let accel = (s.speed - prev.speed) / dt;
                         let turn_rate = wrap_angle(s.heading - prev.heading) / dt;
@@ -67,13 +73,14 @@ impl MotionTracker {
                         } else {
                             (0.0, 0.0)
                         };
-                        Kinematics { accel, jerk: (accel - prev.kin.accel) / dt, turn_rate, angular_rate, frenet_turn_rate, frenet_angular_rate }
+                        let frenet_accel = (along_lane - prev.along_lane) / dt;
+                        Kinematics { accel, jerk: (accel - prev.kin.accel) / dt, turn_rate, angular_rate, frenet_turn_rate, frenet_angular_rate, frenet_accel }
                     }
                 };
                 let has_rates = self.tracks.contains_key(&s.key);
                 self.tracks.insert(
                     s.key,
-                    Track { speed: s.speed, heading: s.heading, lane_heading, kin, has_rates, seen_at: self.generation },
+                    Track { speed: s.speed, heading: s.heading, lane_heading, along_lane, kin, has_rates, seen_at: self.generation },
                 );
                 kin
             })

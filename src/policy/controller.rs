@@ -8,7 +8,7 @@ use super::GaussianPolicy;
 use crate::control::{ControlError, Controller};
 use crate::dynamics::Action;
 use crate::env::AgentStep;
-use crate::features::FEATURE_COUNT;
+use crate::features::{FeatureLayout, FEATURE_COUNT};
 use crate::scene::VehicleKey;
 
 pub struct PolicyController {
@@ -32,6 +32,10 @@ impl PolicyController {
 impl Controller for PolicyController {
     fn name(&self) -> &str {
         &self.name
+    }
+
+    fn feature_layout(&self) -> FeatureLayout {
+        self.policy.feature_layout()
     }
 
     fn reset(&mut self, seed: u64) {

@@ -13,7 +13,7 @@ use sha2::{Digest, Sha256};
 use tch::{Kind, Tensor};
 
 use super::{GaussianPolicy, PolicyError, PolicyMeta};
-use crate::features::{FEATURE_LAYOUT_VERSION, FEATURE_NAMES};
+use crate::features::{FeatureLayout, FEATURE_NAMES};
 
 /// v2 added the weights' checksum.
 pub const FORMAT: &str = "sumo-gail policy v2";
@@ -83,9 +83,10 @@ impl GaussianPolicy {
             return Err(bad("its weights do not match the checksum written with them: the file was changed or damaged after it was saved".into()));
         }
         let meta = stored.meta;
-        if meta.feature_layout_version != FEATURE_LAYOUT_VERSION || meta.feature_names.len() != FEATURE_NAMES.len() || meta.feature_names.iter().zip(FEATURE_NAMES).any(|(a, b)| a != b) {
+        // every layout this build computes has the same 66 names in the same order
+        if FeatureLayout::from_version(meta.feature_layout_version).is_none() || meta.feature_names.len() != FEATURE_NAMES.len() || meta.feature_names.iter().zip(FEATURE_NAMES).any(|(a, b)| a != b) {
             return Err(bad(format!(
-                "made for feature layout {} ({} features), this build observes layout {FEATURE_LAYOUT_VERSION} ({} features): retrain it, or use the sumo-gail version it was made with",
+                "made for feature layout {} ({} features), this build observes layouts 1 and 2 ({} features): retrain it, or use the sumo-gail version it was made with",
                 meta.feature_layout_version,
                 meta.feature_names.len(),
                 FEATURE_NAMES.len()

@@ -202,6 +202,11 @@ impl GaussianPolicy {
         GaussianPolicy { vs, layers, gru, head, log_std, mean, std, meta }
     }
 
+    /// The feature layout it was trained on (checked when the file was read).
+    pub fn feature_layout(&self) -> crate::features::FeatureLayout {
+        crate::features::FeatureLayout::from_version(self.meta.feature_layout_version).unwrap_or_default()
+    }
+
     pub fn meta(&self) -> &PolicyMeta {
         &self.meta
     }

@@ -6,8 +6,9 @@
 //!   features in `FEATURE_NAMES` order (any normalisation happens inside the
 //!   module); the result is float32 [N, 2], the action (acceleration m/s^2,
 //!   turn rate rad/s), which sumo-gail clips to the action box;
-//! * `feature_layout_version() -> int`, which must equal this build's
-//!   `FEATURE_LAYOUT_VERSION`.
+//! * `feature_layout_version() -> int`: 2 for the reference's features
+//!   (this build's `FEATURE_LAYOUT_VERSION`), 1 for this project's first
+//!   layout; the environment computes the layout the module declares.
 //! Stateless: a recurrent policy would carry its state across calls itself.
 use std::path::Path;
 
@@ -17,23 +18,26 @@ use super::PolicyError;
 use crate::control::{ControlError, Controller};
 use crate::dynamics::Action;
 use crate::env::AgentStep;
-use crate::features::{FEATURE_COUNT, FEATURE_LAYOUT_VERSION};
+use crate::features::{FeatureLayout, FEATURE_COUNT};
 
 pub struct TorchScriptController {
     module: CModule,
     name: String,
+    layout: FeatureLayout,
 }
 
 impl TorchScriptController {
     pub fn load(path: &Path) -> Result<TorchScriptController, PolicyError> {
         let bad = |message: String| PolicyError::File { file: path.into(), message };
         let module = CModule::load(path).map_err(|e| bad(format!("not a TorchScript module ({e})")))?;
-        match module.method_is::<IValue>("feature_layout_version", &[]) {
-            Ok(IValue::Int(v)) if v == FEATURE_LAYOUT_VERSION as i64 => {}
-            Ok(IValue::Int(v)) => return Err(bad(format!("made for feature layout {v}, this build observes layout {FEATURE_LAYOUT_VERSION}"))),
+        let layout = match module.method_is::<IValue>("feature_layout_version", &[]) {
+            Ok(IValue::Int(v)) => u32::try_from(v)
+                .ok()
+                .and_then(FeatureLayout::from_version)
+                .ok_or_else(|| bad(format!("made for feature layout {v}, this build observes layouts 1 and 2 (2: the reference's)")))?,
             _ => return Err(bad("a TorchScript policy must define feature_layout_version() -> int (see src/policy/torchscript.rs)".into())),
-        }
-        Ok(TorchScriptController { module, name: path.display().to_string() })
+        };
+        Ok(TorchScriptController { module, name: path.display().to_string(), layout })
     }
 
     /// Actions for a batch of observations [N, 66].
@@ -51,6 +55,10 @@ impl TorchScriptController {
 impl Controller for TorchScriptController {
     fn name(&self) -> &str {
         &self.name
+    }
+
+    fn feature_layout(&self) -> FeatureLayout {
+        self.layout
     }
 
     fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {

@@ -31,6 +31,17 @@ pub enum TrainError {
 /// architecture must be the config's `[policy]` when the config has one.
 pub fn resumable(config: &TrainConfig, path: &Path) -> Result<GaussianPolicy, TrainError> {
     let p = GaussianPolicy::load(path)?;
+    // training observes (and its demonstrations hold) the current layout only
+    if p.feature_layout().version() != crate::features::FEATURE_LAYOUT_VERSION {
+        return Err(TrainError::Config {
+            file: path.to_path_buf(),
+            message: format!(
+                "was trained on feature layout {}; training observes layout {} (the reference's features): start from a new policy (BC) instead of resuming this one",
+                p.feature_layout().version(),
+                crate::features::FEATURE_LAYOUT_VERSION
+            ),
+        });
+    }
     if let Some(w) = config.policy.as_ref().map(PolicyConfig::architecture).filter(|w| *w != p.meta().architecture) {
         return Err(TrainError::Config {
             file: config.source.clone().unwrap_or_default(),
