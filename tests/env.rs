@@ -246,6 +246,7 @@ fn collisions_off_road_and_leaving_the_network_are_events_not_crashes() {
     let c = config(Selection::Ids(vec!["main_1.2".into(), "main_1.3".into()]), 4);
     let (mut env, _) = Environment::open(c).unwrap();
     let mut collided = false;
+    let mut pair = RunMetrics::default();
     for _ in 0..600 {
         // the leader stops, its follower floors it
         let actions: Vec<Action> = env
@@ -254,6 +255,7 @@ fn collisions_off_road_and_leaving_the_network_are_events_not_crashes() {
             .map(|a| Action { accel: if a.id == "main_1.3" { 4.0 } else { -4.0 }, turn_rate: 0.0 })
             .collect();
         let r = env.step(&actions).unwrap();
+        pair.record(&r);
         if let Some(a) = r.agents.iter().find(|a| a.id == "main_1.3" && a.events().collision) {
             assert_eq!(a.observation.features[index::IS_COLLIDING], 1.0);
             let leader = r.agents.iter().find(|a| a.id == "main_1.2").expect("both are controlled");
@@ -263,6 +265,11 @@ fn collisions_off_road_and_leaving_the_network_are_events_not_crashes() {
         }
     }
     assert!(collided, "driving into stopped traffic is a collision");
+    assert_eq!(pair.colliding_vehicles, 2, "{pair:?}");
+    // straight on: no lateral wobble
+    assert!(pair.lateral_speed_sd < 0.05, "{pair:?}");
+    // everyone steering left in the first run wobbled
+    assert!(metrics.lateral_speed_sd > 0.5, "{metrics:?}");
 }
 
 #[test]

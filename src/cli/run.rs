@@ -385,7 +385,7 @@ fn print_summary(m: &RunMetrics, report: &SumoReport, end: f64, wall: f64, contr
     println!("  controller            {}", controller.name());
     println!("  vehicles controlled   {}", m.controlled_vehicles);
     println!("  agent steps           {}", m.agent_steps);
-    println!("  collisions            {} ({:.4} of agent steps)", m.collisions, m.collision_rate);
+    println!("  collisions            {} ({:.4} of agent steps; {} of the cars collided)", m.collisions, m.collision_rate, m.colliding_vehicles);
     println!("  off-road              {} ({:.4} of agent steps)", m.off_road, m.off_road_rate);
     println!("  hard brakes           {} ({:.4} of agent steps)", m.hard_brakes, m.hard_brake_rate);
     println!("  left the network      {}", m.left_network);
@@ -404,7 +404,7 @@ fn print_summary(m: &RunMetrics, report: &SumoReport, end: f64, wall: f64, contr
     if m.non_finite_actions > 0 {
         println!("  non-finite actions    {} vehicles handed back to SUMO", m.non_finite_actions);
     }
-    println!("  mean speed            {:.2} m/s", m.mean_speed);
+    println!("  mean speed            {:.2} m/s (lateral wobble: lane-offset rate sd {:.3} m/s)", m.mean_speed, m.lateral_speed_sd);
     print_sumo_report(report, sumo_log);
 }
 

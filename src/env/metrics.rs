@@ -42,12 +42,26 @@ pub struct RunMetrics {
     pub non_finite_actions: usize,
     /// Mean speed over the agent steps, m/s.
     pub mean_speed: f64,
+    /// Distinct controlled vehicles that collided at least once.
+    #[serde(default)]
+    pub colliding_vehicles: usize,
+    /// Lateral wobble: the standard deviation over the agent steps of the
+    /// lane-offset rate, v sin(lane-relative heading), m/s (a lane change
+    /// counts too; a weaving driver scores high).
+    #[serde(default)]
+    pub lateral_speed_sd: f64,
     /// Per-(vehicle, step) fractions, as the paper reports them.
     pub collision_rate: f64,
     pub off_road_rate: f64,
     pub hard_brake_rate: f64,
     #[serde(skip)]
     speed_sum: f64,
+    #[serde(skip)]
+    lateral_sum: f64,
+    #[serde(skip)]
+    lateral_sq_sum: f64,
+    #[serde(skip)]
+    collided: HashSet<VehicleKey>,
     #[serde(skip)]
     start_time: Option<f64>,
     /// The first result recorded is the reset's; every later one is a step.
@@ -86,7 +100,14 @@ impl RunMetrics {
                 self.placed_on_no_lane += matches!(a.end_reason, Some(EndReason::PlacedOnNoLane)) as usize;
             } else {
                 self.agent_steps += 1;
-                self.speed_sum += a.observation.features[index::SPEED];
+                let f = &a.observation.features;
+                self.speed_sum += f[index::SPEED];
+                let lateral = f[index::SPEED] * f[index::HEADING].sin();
+                self.lateral_sum += lateral;
+                self.lateral_sq_sum += lateral * lateral;
+                if e.collision {
+                    self.collided.insert(a.key);
+                }
                 self.collision_steps += e.collision as usize;
                 self.off_road_steps += e.off_road as usize;
                 self.hard_brake_steps += e.hard_brake as usize;
@@ -109,5 +130,8 @@ impl RunMetrics {
         self.collision_rate = self.collision_steps as f64 / n;
         self.off_road_rate = self.off_road_steps as f64 / n;
         self.hard_brake_rate = self.hard_brake_steps as f64 / n;
+        self.colliding_vehicles = self.collided.len();
+        let mean = self.lateral_sum / n;
+        self.lateral_speed_sd = (self.lateral_sq_sum / n - mean * mean).max(0.0).sqrt();
     }
 }

@@ -142,17 +142,27 @@ fn predict(m: &Vector6<f64>, dt: f64, p: &RtsParams, turn_scale: f64) -> (Vector
 }
 
 /// The first state: heading and speed from the first 3 m of movement, no
-/// acceleration or curvature, all of it uncertain.
+/// acceleration or curvature, all of it uncertain. It starts from the first
+/// measurement that lies on the line of the two after it (within 3 m): a
+/// track's very first sample has no earlier neighbour for the jump repair to
+/// judge it by, and a spike there would turn the start round.
 fn initial(points: &[Option<(f64, f64)>], dt: f64, front: f64, p: &RtsParams) -> Gaussian {
     let measured: Vec<(usize, (f64, f64))> = points.iter().enumerate().filter_map(|(i, q)| q.map(|q| (i, q))).collect();
-    let (i0, (x0, y0)) = measured.first().copied().unwrap_or((0, (0.0, 0.0)));
+    let on_line = |k: usize| match (measured.get(k), measured.get(k + 1), measured.get(k + 2)) {
+        (Some(&(_, a)), Some(&(_, b)), Some(&(_, c))) => (a.0 - (2.0 * b.0 - c.0)).hypot(a.1 - (2.0 * b.1 - c.1)) <= 3.0,
+        _ => true,
+    };
+    let start = (0..measured.len()).find(|&k| on_line(k)).unwrap_or(0);
+    let (i0, (x0, y0)) = measured.get(start).copied().unwrap_or((0, (0.0, 0.0)));
     // 3 m is ten times the noise: a heading good to about 0.1 rad
-    let far = measured.iter().find(|(_, (x, y))| (x - x0).hypot(y - y0) > 3.0).or(measured.last()).copied();
+    let far = measured[start.min(measured.len().saturating_sub(1))..].iter().find(|(_, (x, y))| (x - x0).hypot(y - y0) > 3.0).or(measured.last()).copied();
     let (heading, speed) = match far {
         Some((i, (x, y))) if i > i0 => ((y - y0).atan2(x - x0), (x - x0).hypot(y - y0) / ((i - i0) as f64 * dt)),
         _ => (0.0, 0.0),
     };
-    let mean = Vector6::new(x0 - front * heading.cos(), y0 - front * heading.sin(), heading, speed, 0.0, 0.0);
+    // back from the sample it starts at to the track's first
+    let back = i0 as f64 * dt * speed + front;
+    let mean = Vector6::new(x0 - back * heading.cos(), y0 - back * heading.sin(), heading, speed, 0.0, 0.0);
     let sd = Vector6::new(p.position_sigma.max(0.1) * 4.0, p.position_sigma.max(0.1) * 4.0, 0.3, 3.0, 1.5, 0.01);
     (mean, Matrix6::from_diagonal(&sd.component_mul(&sd)))
 }
@@ -205,12 +215,15 @@ pub fn smooth(points: &[Option<(f64, f64)>], dt: f64, front: f64, p: &RtsParams)
 }
 
 /// Where the first pass did not follow the positions sideways (a lane change
-/// sharper than the turn density expects leaves residuals on one side for a
-/// second or more, where noise alternates), the turn density is raised
-/// `MANOEUVRE_BOOST` times for the second pass: straight driving keeps the
-/// smooth heading, a manoeuvre gets the freedom to turn.
+/// sharper than the turn density expects leaves the residuals on one side for
+/// a second or more, where noise alternates), the turn density is raised
+/// `MANOEUVRE_BOOST` times for the second pass: straight driving keeps its
+/// smooth heading, a manoeuvre gets the freedom to turn. (Raising the jerk
+/// density alike where residuals lie along the track was tried: more
+/// actions outside the box, no better headings.)
 fn manoeuvres(points: &[Option<(f64, f64)>], states: &[PointState], front: f64, p: &RtsParams) -> Vec<f64> {
     let n = points.len();
+    // sideways residuals of the front
     let lateral: Vec<Option<f64>> = points
         .iter()
         .zip(states)
@@ -243,6 +256,27 @@ const MANOEUVRE_WINDOW: usize = 10;
 const MANOEUVRE_BIAS: f64 = 2.0;
 const MANOEUVRE_BOOST: f64 = 10.0;
 
+/// Whether each measurement lies farther from the midpoint of its measured
+/// neighbours than noise puts it (`gate` times the midpoint's spread); an
+/// end has one neighbour and is judged against it.
+fn off_its_neighbours(points: &[Option<(f64, f64)>], p: &RtsParams) -> Vec<bool> {
+    let n = points.len();
+    // the distance of a point from the midpoint of two others, in noise: sqrt(1.5) sigma per axis
+    let limit = p.gate * p.position_sigma * 1.5f64.sqrt();
+    (0..n)
+        .map(|i| {
+            let Some((x, y)) = points[i] else { return false };
+            let before = (0..i).rev().find_map(|k| points[k]);
+            let after = (i + 1..n).find_map(|k| points[k]);
+            match (before, after) {
+                (Some(a), Some(b)) => (x - 0.5 * (a.0 + b.0)).hypot(y - 0.5 * (a.1 + b.1)) > limit,
+                (Some(c), None) | (None, Some(c)) => (x - c.0).hypot(y - c.1) > 2.0 * limit,
+                (None, None) => false,
+            }
+        })
+        .collect()
+}
+
 /// One forward-backward pass with the turn density scaled per sample.
 fn pass(points: &[Option<(f64, f64)>], dt: f64, front: f64, p: &RtsParams, turn_scale: &[f64]) -> Smoothed {
     let n = points.len();
@@ -252,6 +286,7 @@ fn pass(points: &[Option<(f64, f64)>], dt: f64, front: f64, p: &RtsParams, turn_
     let mut predicted: Vec<Gaussian> = Vec::with_capacity(n);
     let mut jacobians: Vec<Matrix6<f64>> = Vec::with_capacity(n);
     let (mut outliers, mut rejected_in_a_row) = (0, 0);
+    let spiky = off_its_neighbours(points, p);
     let (mut m, mut cov) = initial(points, dt, front, p);
     for (i, point) in points.iter().enumerate() {
         if i > 0 {
@@ -268,10 +303,11 @@ fn pass(points: &[Option<(f64, f64)>], dt: f64, front: f64, p: &RtsParams, turn_
             let innovation = Vector2::new(x - m[X] - front * cos, y - m[Y] - front * sin);
             let s = hm * cov * hm.transpose() + r;
             let s_inv = s.try_inverse().unwrap_or_else(Matrix2::zeros);
-            // an isolated far measurement is a spike; a run of them means the
-            // estimate is off, and the measurements must pull it back
+            // a far measurement is a spike only when it is off its neighbours
+            // too: a manoeuvre sharper than the model moves them all, and they
+            // must pull the estimate along (and a run of spikes is no spike)
             let far = (innovation.transpose() * s_inv * innovation)[0] > p.gate * p.gate;
-            if !far || rejected_in_a_row >= MAX_REJECTED_IN_A_ROW {
+            if !(far && spiky[i]) || rejected_in_a_row >= MAX_REJECTED_IN_A_ROW {
                 rejected_in_a_row = 0;
                 let gain = cov * hm.transpose() * s_inv;
                 m += gain * innovation;
