@@ -211,16 +211,16 @@ mod tests {
         assert_abs_diff_eq!(ray_box_distance(0.0, 1.9, 1.0, 0.0, &v).unwrap(), 9.0, epsilon = 1e-12);
     }
 
+    /// The ego at (20, 0) heading +x at 10 m/s; one car 15 m ahead at 6 m/s,
+    /// one 10 m behind at 12 m/s, one directly to the left (3.5 m) at 10 m/s.
+    fn ego_with_three_around() -> Scene {
+        let cars = vec![car(0, 20.0, 0.0, 0.0, 10.0), car(1, 35.0, 0.0, 0.0, 6.0), car(2, 10.0, 0.0, 0.0, 12.0), car(3, 20.0, 3.5, 0.0, 10.0)];
+        Scene::new(0.0, cars, &road())
+    }
+
     #[test]
     fn beams_see_hand_placed_vehicles() {
-        let road = road();
-        // ego at (20, 0) heading +x at 10 m/s; one car 15 m ahead at 6 m/s,
-        // one 10 m behind at 12 m/s, one directly to the left (3.5 m) at 10 m/s
-        let scene = Scene::new(
-            0.0,
-            vec![car(0, 20.0, 0.0, 0.0, 10.0), car(1, 35.0, 0.0, 0.0, 6.0), car(2, 10.0, 0.0, 0.0, 12.0), car(3, 20.0, 3.5, 0.0, 10.0)],
-            &road,
-        );
+        let scene = ego_with_three_around();
         let r = scan(&scene, 0, &mut Vec::new(), FeatureLayout::V1);
         // beam 20 (index 19) straight ahead: 15 m minus the leader's half length
         assert_abs_diff_eq!(r.range[19], 13.0, epsilon = 1e-9);
@@ -241,6 +241,7 @@ mod tests {
         assert_abs_diff_eq!(r.range[0], MAX_RANGE, epsilon = 1e-12);
     }
 
+    /// In both layouts, with and without a car overlapping the ego (a ray from inside).
     #[test]
     fn lidar_matches_a_brute_force_scan_of_every_vehicle() {
         let road = road();
@@ -250,29 +251,25 @@ mod tests {
             let y = if i % 3 == 0 { 3.5 } else { -0.3 * (i % 2) as f64 };
             states.push(car(i, x + 0.7, y, 0.05 * (i % 5) as f64 - 0.1, 8.0 + (i % 4) as f64));
         }
-        states.retain(|s| s.key.0 == 0 || (s.x - 50.0).hypot(s.y - 1.0) > 3.0);
-        let scene = Scene::new(0.0, states.clone(), &road);
-        let r = scan(&scene, 0, &mut Vec::new(), FeatureLayout::V1);
-        let e = states[0];
-        for b in 0..BEAMS {
-            let a = e.heading + beam_angle(b, FeatureLayout::V1);
-            let best = states[1..]
-                .iter()
-                .filter_map(|o| ray_box_distance(e.x, e.y, a.cos(), a.sin(), &Footprint::of(o)))
-                .fold(MAX_RANGE, f64::min);
-            assert_abs_diff_eq!(r.range[b], best, epsilon = 1e-9);
+        let apart: Vec<_> = states.iter().copied().filter(|s| s.key.0 == 0 || (s.x - 50.0).hypot(s.y - 1.0) > 3.0).collect();
+        for (states, layout) in [(apart, FeatureLayout::V1), (states.clone(), FeatureLayout::V1), (states, FeatureLayout::V2)] {
+            let scene = Scene::new(0.0, states.clone(), &road);
+            let r = scan(&scene, 0, &mut Vec::new(), layout);
+            let e = states[0];
+            for b in 0..BEAMS {
+                let a = e.heading + beam_angle(b, layout);
+                let best = states[1..]
+                    .iter()
+                    .filter_map(|o| ray_box_distance_in(e.x, e.y, a.cos(), a.sin(), &Footprint::of(o), layout))
+                    .fold(MAX_RANGE, f64::min);
+                assert_abs_diff_eq!(r.range[b], best, epsilon = 1e-9);
+            }
         }
     }
 
     #[test]
     fn layout_2_beams_are_the_references() {
-        let road = road();
-        // the scene of `beams_see_hand_placed_vehicles`: ahead, behind, left
-        let scene = Scene::new(
-            0.0,
-            vec![car(0, 20.0, 0.0, 0.0, 10.0), car(1, 35.0, 0.0, 0.0, 6.0), car(2, 10.0, 0.0, 0.0, 12.0), car(3, 20.0, 3.5, 0.0, 10.0)],
-            &road,
-        );
+        let scene = ego_with_three_around();
         let r = scan(&scene, 0, &mut Vec::new(), FeatureLayout::V2);
         // beam 10 (index 9) straight ahead, beam 20 (index 19) straight behind
         assert_abs_diff_eq!(r.range[9], 13.0, epsilon = 1e-9);
@@ -306,25 +303,4 @@ mod tests {
         assert_abs_diff_eq!(r.range[9], 4.0, epsilon = 1e-9);
     }
 
-    #[test]
-    fn layout_2_lidar_matches_a_brute_force_scan() {
-        let road = road();
-        let mut states = vec![car(0, 50.0, 1.0, 0.1, 10.0)];
-        for i in 1..40 {
-            let x = 5.0 * i as f64;
-            let y = if i % 3 == 0 { 3.5 } else { -0.3 * (i % 2) as f64 };
-            states.push(car(i, x + 0.7, y, 0.05 * (i % 5) as f64 - 0.1, 8.0 + (i % 4) as f64));
-        }
-        let scene = Scene::new(0.0, states.clone(), &road);
-        let r = scan(&scene, 0, &mut Vec::new(), FeatureLayout::V2);
-        let e = states[0];
-        for b in 0..BEAMS {
-            let a = e.heading + beam_angle(b, FeatureLayout::V2);
-            let best = states[1..]
-                .iter()
-                .filter_map(|o| ray_box_distance_in(e.x, e.y, a.cos(), a.sin(), &Footprint::of(o), FeatureLayout::V2))
-                .fold(MAX_RANGE, f64::min);
-            assert_abs_diff_eq!(r.range[b], best, epsilon = 1e-9);
-        }
-    }
 }

@@ -27,6 +27,7 @@
 //! there (`manoeuvres`).
 use nalgebra::{Matrix2, Matrix2x6, Matrix6, Vector2, Vector6};
 
+use super::smoothing::SmoothState;
 use crate::angle::wrap_angle;
 
 /// The smoother's noise model.
@@ -86,25 +87,11 @@ const MAX_REJECTED_IN_A_ROW: usize = 2;
 /// Euler substeps per sample, as the project's own dynamics integrates.
 const SUBSTEPS: usize = 4;
 
-/// The smoothed state of the vehicle's centre at one sample.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PointState {
-    pub x: f64,
-    pub y: f64,
-    /// Radians counter-clockwise from +x, in (-pi, pi].
-    pub heading: f64,
-    /// m/s, never negative.
-    pub speed: f64,
-    /// m/s^2
-    pub accel: f64,
-    /// rad/s (speed times curvature).
-    pub turn_rate: f64,
-}
-
-/// The smoothed track and what the filter made of its measurements.
+/// The smoothed track (the centre's states; `accel` and `turn_rate` the
+/// model's own, a and v k) and what the filter made of its measurements.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Smoothed {
-    pub states: Vec<PointState>,
+    pub states: Vec<SmoothState>,
     /// Measurements rejected by the gate.
     pub outliers: usize,
 }
@@ -221,7 +208,7 @@ pub fn smooth(points: &[Option<(f64, f64)>], dt: f64, front: f64, p: &RtsParams)
 /// smooth heading, a manoeuvre gets the freedom to turn. (Raising the jerk
 /// density alike where residuals lie along the track was tried: more
 /// actions outside the box, no better headings.)
-fn manoeuvres(points: &[Option<(f64, f64)>], states: &[PointState], front: f64, p: &RtsParams) -> Vec<f64> {
+fn manoeuvres(points: &[Option<(f64, f64)>], states: &[SmoothState], front: f64, p: &RtsParams) -> Vec<f64> {
     let n = points.len();
     // sideways residuals of the front
     let lateral: Vec<Option<f64>> = points
@@ -334,7 +321,7 @@ fn pass(points: &[Option<(f64, f64)>], dt: f64, front: f64, p: &RtsParams, turn_
     }
     let states = smoothed
         .iter()
-        .map(|(m, _)| PointState { x: m[X], y: m[Y], heading: wrap_angle(m[TH]), speed: m[V].max(0.0), accel: m[A], turn_rate: m[V].max(0.0) * m[K] })
+        .map(|(m, _)| SmoothState { x: m[X], y: m[Y], heading: wrap_angle(m[TH]), speed: m[V].max(0.0), accel: m[A], turn_rate: m[V].max(0.0) * m[K] })
         .collect();
     Smoothed { states, outliers }
 }

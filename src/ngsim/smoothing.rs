@@ -90,7 +90,7 @@ pub fn smooth_track(front_x: &[f64], front_y: &[f64], measured: &[bool], length:
                         Some(next) => ((next.speed - s.speed) / dt, wrap_angle(next.heading - s.heading) / dt),
                         None => (s.accel, s.turn_rate),
                     };
-                    SmoothState { x: s.x, y: s.y, heading: s.heading, speed: s.speed, accel, turn_rate }
+                    SmoothState { accel, turn_rate, ..s }
                 })
                 .collect();
             (track, out.outliers)
