@@ -494,3 +494,58 @@ pub fn generate(args: GenerateArgs) -> Result<()> {
     );
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(t: usize, x: f64, y: f64) -> TrueSample {
+        TrueSample {
+            frame: 0,
+            global_time: t as i64 * 100,
+            x,
+            y,
+            heading: 0.0,
+            speed: 0.0,
+            length: 4.5,
+            width: 1.8,
+            class: 2,
+            ngsim_lane: 1,
+            lane_id: "l_0".into(),
+            lane_width: 3.6,
+            preceding: 0,
+            following: 0,
+            space_headway_ft: 0.0,
+        }
+    }
+
+    #[test]
+    fn a_straight_drive_stays_as_it_is() {
+        let mut track: Vec<TrueSample> = (0..40).map(|t| sample(t, 1.5 * t as f64, 0.5 * t as f64)).collect();
+        let before = track.clone();
+        car_like(&mut track);
+        for (a, b) in track.iter().zip(&before) {
+            assert!((a.x - b.x).abs() < 1e-9 && (a.y - b.y).abs() < 1e-9, "{} {}", a.x, b.x);
+            assert!((a.heading - (0.5f64).atan2(1.5)).abs() < 1e-9);
+            assert!((a.speed - 1.5f64.hypot(0.5) / 0.1).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn sumos_sideways_step_becomes_a_turn_a_car_can_drive() {
+        // 10 m/s along x; from t = 2 s to 7 s SUMO moves the car 3.6 m sideways at a
+        // constant rate, which starts and stops within one step
+        let y = |t: f64| (3.6 * (t - 2.0) / 5.0).clamp(0.0, 3.6);
+        let mut track: Vec<TrueSample> = (0..100).map(|k| sample(k, k as f64, y(k as f64 * 0.1))).collect();
+        let raw_turn = (3.6f64 / 5.0 / 10.0).atan() / 0.1;
+        car_like(&mut track);
+        let turn: Vec<f64> = track.windows(2).map(|w| (w[1].heading - w[0].heading) / 0.1).collect();
+        let worst = turn.iter().fold(0.0f64, |m, t| m.max(t.abs()));
+        // SUMO's step turns 0.072 rad in one sample (0.72 rad/s); rounded over 0.5 s it is
+        // within the action box's 0.15 rad/s, and the path stays within 0.2 m of SUMO's
+        assert!(raw_turn > 0.7 && worst < 0.15, "{raw_turn} {worst}");
+        for (k, s) in track.iter().enumerate() {
+            assert!((s.y - y(k as f64 * 0.1)).abs() < 0.2, "{k}: {} {}", s.y, y(k as f64 * 0.1));
+        }
+    }
+}
