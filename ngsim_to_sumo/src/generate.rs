@@ -455,17 +455,32 @@ pub fn generate(args: GenerateArgs) -> Result<()> {
     truth.commit()?;
     drop(env);
 
-    // Both layouts: one raw file per period that has data (its vehicles by
-    // entry time), one CSV export of everything.
+    let (rows_written, periods) = write_layouts(&args.out, finished)?;
+    println!(
+        "generated {:.0} s of NGSIM-format data (not real NGSIM): {} vehicles, {} rows per layout, up to {} vehicles at once -> {} ({} and US101_generated.csv)",
+        args.duration,
+        finished_vehicles,
+        rows_written,
+        max_present,
+        args.out.display(),
+        periods.join(", ")
+    );
+    Ok(())
+}
+
+/// Writes both layouts into `out`: one raw file per period that has data
+/// (its vehicles by entry time), one CSV export of everything. Returns the
+/// rows written per layout and the raw files' names.
+fn write_layouts(out: &Path, mut finished: Vec<Vec<NgsimRow>>) -> Result<(usize, Vec<String>)> {
     finished.sort_by_key(|rows| rows[0].vehicle_id);
     let period_of = |rows: &[NgsimRow]| sumo_gail::ngsim::us101::period_of(rows[0].global_time).unwrap_or(0);
     let mut raw: Vec<Option<NgsimWriter>> = (0..PERIODS.len()).map(|_| None).collect();
     for p in finished.iter().map(|rows| period_of(rows)) {
         if raw[p].is_none() {
-            raw[p] = Some(NgsimWriter::create(&args.out.join(format!("trajectories-{}.txt", PERIODS[p].0)), Layout::Raw)?);
+            raw[p] = Some(NgsimWriter::create(&out.join(format!("trajectories-{}.txt", PERIODS[p].0)), Layout::Raw)?);
         }
     }
-    let mut csv = NgsimWriter::create(&args.out.join("US101_generated.csv"), Layout::Csv)?;
+    let mut csv = NgsimWriter::create(&out.join("US101_generated.csv"), Layout::Csv)?;
     let mut rows_written = 0usize;
     for rows in finished {
         let writer = raw[period_of(&rows)].as_mut().expect("a writer for every period with data");
@@ -483,16 +498,7 @@ pub fn generate(args: GenerateArgs) -> Result<()> {
         }
     }
     csv.finish()?;
-    println!(
-        "generated {:.0} s of NGSIM-format data (not real NGSIM): {} vehicles, {} rows per layout, up to {} vehicles at once -> {} ({} and US101_generated.csv)",
-        args.duration,
-        finished_vehicles,
-        rows_written,
-        max_present,
-        args.out.display(),
-        periods.join(", ")
-    );
-    Ok(())
+    Ok((rows_written, periods))
 }
 
 #[cfg(test)]

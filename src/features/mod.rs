@@ -250,30 +250,7 @@ pub fn observe(scene: &Scene, road: &RoadNetwork, kinematics: &[Kinematics], ego
 
     // 15-18: time gap and time to collision with the leader
     let leader = leader_of(scene, road, ego, layout);
-    let times = leader.map(|l| time_gap_and_ttc(s, &scene.vehicles()[l.index].state, &l));
-    match layout {
-        FeatureLayout::V1 => {
-            set_censored(&mut f, index::TIMEGAP, times.and_then(|t| t.0), TIME_CENSOR);
-            set_censored(&mut f, index::TTC, times.and_then(|t| t.1), TIME_CENSOR);
-        }
-        FeatureLayout::V2 => {
-            // the reference's flags: the time gap is never "missing" (a censored 30), the
-            // TTC only without a leader; a leader not closing in gives 30 with flag 0
-            let gap = leader.map(|l| l.gap);
-            f[index::TIMEGAP] = match (times.and_then(|t| t.0), gap) {
-                (Some(_), Some(g)) if g <= 0.0 => 0.0,
-                (Some(t), _) => t.min(TIME_CENSOR),
-                _ => TIME_CENSOR,
-            };
-            f[index::TIMEGAP_MISSING] = 0.0;
-            f[index::TTC] = match (times, gap) {
-                (Some(_), Some(g)) if g <= 0.0 => OVERLAP_TTC,
-                (Some((_, Some(t))), _) => t.min(TIME_CENSOR),
-                _ => TIME_CENSOR,
-            };
-            f[index::TTC_MISSING] = flag(leader.is_none());
-        }
-    }
+    set_times(&mut f, layout, leader.map(|l| (l.gap, time_gap_and_ttc(s, &scene.vehicles()[l.index].state, &l))));
 
     // 24-63: lidar; the same pass finds overlapping boxes
     let reading = lidar::scan(scene, ego, scratch, layout);
@@ -322,6 +299,32 @@ fn flag(b: bool) -> f64 {
         1.0
     } else {
         0.0
+    }
+}
+
+/// Features 15-18 from the leader's (gap, (time gap, TTC)), if there is one.
+fn set_times(f: &mut [f64; FEATURE_COUNT], layout: FeatureLayout, leader: Option<(f64, (Option<f64>, Option<f64>))>) {
+    match layout {
+        FeatureLayout::V1 => {
+            set_censored(f, index::TIMEGAP, leader.and_then(|l| l.1 .0), TIME_CENSOR);
+            set_censored(f, index::TTC, leader.and_then(|l| l.1 .1), TIME_CENSOR);
+        }
+        FeatureLayout::V2 => {
+            // the reference's flags: the time gap is never "missing" (a censored 30), the
+            // TTC only without a leader; a leader not closing in gives 30 with flag 0
+            f[index::TIMEGAP] = match leader {
+                Some((gap, (Some(_), _))) if gap <= 0.0 => 0.0,
+                Some((_, (Some(t), _))) => t.min(TIME_CENSOR),
+                _ => TIME_CENSOR,
+            };
+            f[index::TIMEGAP_MISSING] = 0.0;
+            f[index::TTC] = match leader {
+                Some((gap, _)) if gap <= 0.0 => OVERLAP_TTC,
+                Some((_, (_, Some(t)))) => t.min(TIME_CENSOR),
+                _ => TIME_CENSOR,
+            };
+            f[index::TTC_MISSING] = flag(leader.is_none());
+        }
     }
 }
 
