@@ -42,6 +42,14 @@ pub struct GenerateArgs {
     /// Probability per sample of a tracking spike (a jump of 15-25 ft).
     #[arg(long, default_value_t = 0.0005)]
     pub spike_rate: f64,
+    /// Standard deviation of a slowly wandering sideways tracking error, feet (0: none).
+    /// Published analyses of NGSIM find errors correlated over time, not only white
+    /// noise; this is an experiment's knob, off by default.
+    #[arg(long, default_value_t = 0.0)]
+    pub jitter_ft: f64,
+    /// Correlation time of that sideways error, s (a first-order autoregressive process).
+    #[arg(long, default_value_t = 1.0)]
+    pub jitter_seconds: f64,
     /// Demand multiplier (1.0: about 7,500 veh/h on the mainline, 900 on the on-ramp).
     #[arg(long, default_value_t = 1.0)]
     pub demand: f64,
@@ -58,6 +66,8 @@ impl GenerateArgs {
             ("--warmup", self.warmup, self.warmup >= 0.0 && self.warmup <= 3600.0, "from 0 to 3600"),
             ("--noise-ft", self.noise_ft, self.noise_ft >= 0.0 && self.noise_ft <= 100.0, "from 0 to 100"),
             ("--spike-rate", self.spike_rate, (0.0..=1.0).contains(&self.spike_rate), "from 0 to 1"),
+            ("--jitter-ft", self.jitter_ft, (0.0..=100.0).contains(&self.jitter_ft), "from 0 to 100"),
+            ("--jitter-seconds", self.jitter_seconds, self.jitter_seconds > 0.0 && self.jitter_seconds <= 600.0, "above 0 and at most 600"),
             ("--demand", self.demand, self.demand > 0.0 && self.demand <= 10.0, "above 0 and at most 10"),
         ];
         for (flag, value, ok, range) in checks {
@@ -194,6 +204,10 @@ struct Measurement<'a> {
     rng: ChaCha8Rng,
     noise: Normal<f64>,
     spike_rate: f64,
+    /// The wandering sideways error: its standard deviation (ft) and its
+    /// correlation from one sample to the next.
+    jitter_ft: f64,
+    jitter_rho: f64,
     lane1: &'a Polyline,
     lane3: &'a Polyline,
 }
@@ -264,10 +278,16 @@ impl Measurement<'_> {
     /// The NGSIM rows of one vehicle's (car-like) track: front-centre
     /// positions in feet, with noise.
     fn rows(&mut self, id: u32, samples: &[TrueSample]) -> Vec<NgsimRow> {
+        let mut jitter = 0.0;
         samples
             .iter()
             .enumerate()
             .map(|(i, s)| {
+                // drawn only when asked for, so that the default data stay as they were
+                if self.jitter_ft > 0.0 {
+                    let fresh = self.jitter_ft * self.noise.sample(&mut self.rng) / self.noise.std_dev().max(1e-12);
+                    jitter = if i == 0 { fresh } else { self.jitter_rho * jitter + (1.0 - self.jitter_rho * self.jitter_rho).sqrt() * fresh };
+                }
                 let (fx, fy) = (s.x + 0.5 * s.length * s.heading.cos(), s.y + 0.5 * s.length * s.heading.sin());
                 let (gx, gy) = from_network(fx, fy);
                 let spike = if self.rng.gen_bool(self.spike_rate.clamp(0.0, 1.0)) {
@@ -277,7 +297,9 @@ impl Measurement<'_> {
                 } else {
                     (0.0, 0.0)
                 };
-                let (nx, ny) = (self.noise.sample(&mut self.rng) + spike.0, self.noise.sample(&mut self.rng) + spike.1);
+                // sideways of the heading (the CAD frame has the network's axes, in feet)
+                let (side_x, side_y) = (-jitter * s.heading.sin(), jitter * s.heading.cos());
+                let (nx, ny) = (self.noise.sample(&mut self.rng) + spike.0 + side_x, self.noise.sample(&mut self.rng) + spike.1 + side_y);
                 let (f1, f3) = (self.lane1.project(fx, fy, s.heading), self.lane3.project(fx, fy, s.heading));
                 let accel = samples.get(i + 1).map_or(0.0, |next| (next.speed - s.speed) / 0.1);
                 let time_headway = if s.preceding == 0 { 0.0 } else if s.speed < 0.01 { 9999.99 } else { s.space_headway_ft * FOOT / s.speed };
@@ -416,7 +438,15 @@ pub fn generate(args: GenerateArgs) -> Result<()> {
     config.quiet_sumo = true;
     let (mut env, _) = Environment::open(config).context("starting SUMO on the US-101 network")?;
 
-    let mut measure = Measurement { rng: ChaCha8Rng::seed_from_u64(args.seed), noise: Normal::new(0.0, args.noise_ft.max(1e-9))?, spike_rate: args.spike_rate, lane1: &lane1, lane3: &lane3 };
+    let mut measure = Measurement {
+        rng: ChaCha8Rng::seed_from_u64(args.seed),
+        noise: Normal::new(0.0, args.noise_ft.max(1e-9))?,
+        spike_rate: args.spike_rate,
+        jitter_ft: args.jitter_ft,
+        jitter_rho: (-0.1 / args.jitter_seconds).exp(),
+        lane1: &lane1,
+        lane3: &lane3,
+    };
     let mut numbers: HashMap<i32, u32> = HashMap::new();
     let mut pending: BTreeMap<u32, Vec<TrueSample>> = BTreeMap::new();
     let mut finished: Vec<Vec<NgsimRow>> = Vec::new();

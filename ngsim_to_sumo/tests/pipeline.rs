@@ -201,6 +201,33 @@ fn expert_actions_match_the_truth_in_every_speed_band() {
     }
 }
 
+/// The generator's wandering sideways error (off by default) leaves the truth
+/// alone and moves the measured positions; bad numbers are named.
+#[test]
+fn the_generators_sideways_jitter_moves_only_the_measurements() {
+    let plain = scratch("jitter_off");
+    let jittered = scratch("jitter_on");
+    let args = |dir: &Path, jitter: &str| -> Vec<String> {
+        // without the white noise and the spikes, the difference is the jitter alone
+        ["generate", "--out", dir.to_str().unwrap(), "--duration", "20", "--warmup", "30", "--seed", "4", "--noise-ft", "0", "--spike-rate", "0", "--jitter-ft", jitter]
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
+    };
+    ok(&tool(&args(&plain, "0").iter().map(String::as_str).collect::<Vec<_>>()));
+    ok(&tool(&args(&jittered, "2.0").iter().map(String::as_str).collect::<Vec<_>>()));
+    assert_eq!(std::fs::read(plain.join("truth.csv")).unwrap(), std::fs::read(jittered.join("truth.csv")).unwrap());
+    let xy = |dir: &Path| -> Vec<(f64, f64)> {
+        read_csv(&dir.join("US101_generated.csv")).iter().map(|r| (r["Global_X"].parse().unwrap(), r["Global_Y"].parse().unwrap())).collect()
+    };
+    let (a, b) = (xy(&plain), xy(&jittered));
+    assert_eq!(a.len(), b.len());
+    let rms = (a.iter().zip(&b).map(|(p, q)| (p.0 - q.0).powi(2) + (p.1 - q.1).powi(2)).sum::<f64>() / a.len() as f64).sqrt();
+    assert!(rms > 1.5 && rms < 2.5, "the jitter's 2 ft: {rms}");
+    let out = tool(&["generate", "--out", plain.to_str().unwrap(), "--jitter-seconds", "0"]);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--jitter-seconds"), "{out:?}");
+}
+
 #[test]
 fn bad_inputs_are_clear_errors() {
     let dir = scratch("bad_inputs");
