@@ -193,12 +193,13 @@ pub fn smooth(points: &[Option<(f64, f64)>], dt: f64, front: f64, p: &RtsParams)
     if points.iter().all(Option::is_none) {
         return Smoothed::default();
     }
-    let first = pass(points, dt, front, p, &vec![1.0; points.len()]);
+    let spiky = off_its_neighbours(points, p);
+    let first = pass(points, &spiky, dt, front, p, &vec![1.0; points.len()]);
     let boost = manoeuvres(points, &first.states, front, p);
     if boost.iter().all(|&b| b == 1.0) {
         return first;
     }
-    pass(points, dt, front, p, &boost)
+    pass(points, &spiky, dt, front, p, &boost)
 }
 
 /// Where the first pass did not follow the positions sideways (a lane change
@@ -265,7 +266,8 @@ fn off_its_neighbours(points: &[Option<(f64, f64)>], p: &RtsParams) -> Vec<bool>
 }
 
 /// One forward-backward pass with the turn density scaled per sample.
-fn pass(points: &[Option<(f64, f64)>], dt: f64, front: f64, p: &RtsParams, turn_scale: &[f64]) -> Smoothed {
+/// `spiky`: which measurements are off their neighbours (`off_its_neighbours`).
+fn pass(points: &[Option<(f64, f64)>], spiky: &[bool], dt: f64, front: f64, p: &RtsParams, turn_scale: &[f64]) -> Smoothed {
     let n = points.len();
     let r = Matrix2::identity() * p.position_sigma * p.position_sigma;
     // forward: filtered states, and each step's prediction and Jacobian
@@ -273,7 +275,6 @@ fn pass(points: &[Option<(f64, f64)>], dt: f64, front: f64, p: &RtsParams, turn_
     let mut predicted: Vec<Gaussian> = Vec::with_capacity(n);
     let mut jacobians: Vec<Matrix6<f64>> = Vec::with_capacity(n);
     let (mut outliers, mut rejected_in_a_row) = (0, 0);
-    let spiky = off_its_neighbours(points, p);
     let (mut m, mut cov) = initial(points, dt, front, p);
     for (i, point) in points.iter().enumerate() {
         if i > 0 {
