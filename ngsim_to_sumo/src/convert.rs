@@ -37,6 +37,13 @@ pub struct ConvertArgs {
     /// The RTS smoother's turn-rate change spectral density, rad^2/s^3 (higher: turns start and end faster).
     #[arg(long, default_value_t = RtsParams::default().turn_density)]
     pub turn_density: f64,
+    /// The RTS smoother's model of the tracker's wandering sideways error: its
+    /// standard deviation, m (0: position errors are white).
+    #[arg(long, default_value_t = RtsParams::default().sideways_sigma)]
+    pub sideways_sigma: f64,
+    /// The correlation time of that error, s.
+    #[arg(long, default_value_t = RtsParams::default().sideways_seconds)]
+    pub sideways_seconds: f64,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq)]
@@ -51,7 +58,14 @@ impl ConvertArgs {
         Ok(match self.smoother {
             SmootherChoice::Sema => Smoother::Sema,
             SmootherChoice::Rts => {
-                let params = RtsParams { position_sigma: self.position_sigma, jerk_density: self.jerk_density, turn_density: self.turn_density, ..RtsParams::default() };
+                let params = RtsParams {
+                    position_sigma: self.position_sigma,
+                    jerk_density: self.jerk_density,
+                    turn_density: self.turn_density,
+                    sideways_sigma: self.sideways_sigma,
+                    sideways_seconds: self.sideways_seconds,
+                    ..RtsParams::default()
+                };
                 params.validate().map_err(anyhow::Error::msg)?;
                 Smoother::Rts(params)
             }

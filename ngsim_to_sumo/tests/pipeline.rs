@@ -104,6 +104,66 @@ fn quantiles(values: &mut [f64]) -> [f64; 3] {
     [0.5, 0.9, 0.99].map(|q| values[((values.len() - 1) as f64 * q).round() as usize])
 }
 
+/// The generator's truth of the first period: (store vehicle id, tenth of a
+/// second) -> (x, y, heading, speed).
+fn read_truth(gen: &Path) -> HashMap<(String, i64), [f64; 4]> {
+    let mut truth = HashMap::new();
+    for row in read_csv(&gen.join("truth.csv")) {
+        let tenth = (row["global_time"].parse::<i64>().unwrap() - 1_118_847_000_000) / 100;
+        let v = |k: &str| row[k].parse::<f64>().unwrap();
+        truth.insert((format!("p1_{}", row["vehicle"]), tenth), [v("x"), v("y"), v("heading"), v("speed")]);
+    }
+    truth
+}
+
+/// The lateral channel of an expert store against the truth, for cars at 2-10
+/// m/s: heading errors, |turn rate| of the store and of the truth.
+fn lateral_channel(store: &Path, truth: &HashMap<(String, i64), [f64; 4]>) -> [Vec<f64>; 3] {
+    let wrap = sumo_gail::angle::wrap_angle;
+    let mut out: [Vec<f64>; 3] = Default::default();
+    for row in read_csv(store) {
+        let tenth = (row["time"].parse::<f64>().unwrap() * 10.0).round() as i64;
+        let key = (row["vehicle"].clone(), tenth);
+        let (Some(now), Some(next)) = (truth.get(&key), truth.get(&(key.0.clone(), tenth + 1))) else { continue };
+        if !(2.0..10.0).contains(&now[3]) {
+            continue;
+        }
+        let v = |k: &str| row[k].parse::<f64>().unwrap();
+        out[0].push(wrap(v("heading") - now[2]).abs());
+        out[1].push(v("turn_rate").abs());
+        out[2].push((wrap(next[2] - now[2]) / 0.1).abs());
+    }
+    out
+}
+
+/// Tracking errors that wander sideways for a second or so (the generator's
+/// jitter) look like a car turning to a smoother that takes errors as white;
+/// the smoother's sideways-error state (`--sideways-sigma`) reads them as the
+/// tracker's and keeps the headings and turn rates near the truth.
+#[test]
+fn the_smoothers_sideways_error_state_sees_through_a_wandering_tracker() {
+    let gen = scratch("sideways_gen");
+    ok(&tool(&["generate", "--out", gen.to_str().unwrap(), "--duration", "150", "--warmup", "60", "--seed", "4", "--jitter-ft", "0.5", "--jitter-seconds", "1"]));
+    let truth = read_truth(&gen);
+    let channel = |name: &str, sideways: &str| {
+        let conv = scratch(name);
+        let file = gen.join("trajectories-0750am-0805am.txt");
+        ok(&tool(&["convert", file.to_str().unwrap(), "--out", conv.to_str().unwrap(), "--sideways-sigma", sideways]));
+        let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(conv.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(summary["smoother"]["sideways_sigma"].as_f64(), Some(sideways.parse().unwrap()), "{summary}");
+        lateral_channel(&conv.join("expert-0750am-0805am.csv"), &truth).map(|mut v| quantiles(&mut v))
+    };
+    let [white_heading, white_turn, true_turn] = channel("sideways_white", "0");
+    let [heading, turn, _] = channel("sideways_modelled", "0.15");
+    println!("2-10 m/s, p50 / p90 / p99: heading error white {white_heading:.4?}, modelled {heading:.4?}; |turn rate| white {white_turn:.4?}, modelled {turn:.4?}, truth {true_turn:.4?}");
+    assert!(heading[1] <= 0.7 * white_heading[1] && heading[2] <= 0.035, "heading error {heading:?} against {white_heading:?}");
+    // the white model's turn rates are noise at twice the truth's; modelled, they are the truth's
+    assert!(white_turn[1] > 2.0 * true_turn[1], "{white_turn:?} {true_turn:?}");
+    assert!((turn[1] - true_turn[1]).abs() <= 0.005, "turn rate p90 {:.4} against the truth's {:.4}", turn[1], true_turn[1]);
+    let bad = tool(&["convert", gen.join("trajectories-0750am-0805am.txt").to_str().unwrap(), "--out", scratch("sideways_bad").to_str().unwrap(), "--sideways-sigma=-1"]);
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("sideways"), "{bad:?}");
+}
+
 /// The expert actions against the generator's truth, per speed band: the
 /// lateral channel (turn rate, heading) as well as the longitudinal one, and
 /// the actions integrated with the project's own dynamics. Five minutes of
@@ -119,13 +179,7 @@ fn expert_actions_match_the_truth_in_every_speed_band() {
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(conv.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["smoother"]["method"], "rts", "{summary}");
 
-    // truth: (vehicle, tenth of a second) -> (x, y, heading, speed)
-    let mut truth: HashMap<(String, i64), [f64; 4]> = HashMap::new();
-    for row in read_csv(&gen.join("truth.csv")) {
-        let tenth = (row["global_time"].parse::<i64>().unwrap() - 1_118_847_000_000) / 100;
-        let v = |k: &str| row[k].parse::<f64>().unwrap();
-        truth.insert((format!("p1_{}", row["vehicle"]), tenth), [v("x"), v("y"), v("heading"), v("speed")]);
-    }
+    let truth = read_truth(&gen);
     let wrap = sumo_gail::angle::wrap_angle;
     let store = read_csv(&conv.join("expert-0750am-0805am.csv"));
     // per band (2-5, 5-10, 10+ m/s by the true speed): |turn rate| of store and truth,

@@ -13,7 +13,9 @@
 //!
 //! The measurement model: what is measured is the front bumper, `front` m
 //! ahead of the centre along the heading (NGSIM's positions are front
-//! centres), plus independent Gaussian noise of `position_sigma` per axis.
+//! centres), plus independent Gaussian noise of `position_sigma` per axis,
+//! plus (when `sideways_sigma` is above 0) a sideways error of the tracker
+//! that wanders with correlation time `sideways_seconds`, a state of its own.
 //! Modelling the offset matters in a turn: the front swings out, so its path
 //! leads the centre's by front x turn rate / speed, 0.045 rad in a lane
 //! change at 5 m/s. A position that the jump repair filled in (a hole) is no
@@ -25,7 +27,7 @@
 //! first pass leaves the positions on one side of the track for a second (a
 //! bias noise does not make), the second pass lets the path bend faster
 //! there (`manoeuvres`).
-use nalgebra::{Matrix2, Matrix2x6, Matrix6, Vector2, Vector6};
+use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
 use super::smoothing::SmoothState;
 use crate::angle::wrap_angle;
@@ -45,12 +47,19 @@ pub struct RtsParams {
     pub turn_density: f64,
     /// Innovations beyond this many standard deviations are outliers, not measurements.
     pub gate: f64,
+    /// Standard deviation of the tracker's slowly wandering sideways error, m
+    /// (0: the errors are white). Video tracking places a car's box a little
+    /// to one side for a while; modelled as a state of its own, that error is
+    /// not read as the car turning.
+    pub sideways_sigma: f64,
+    /// Correlation time of that error, s (a first-order Gauss-Markov process).
+    pub sideways_seconds: f64,
 }
 
 impl Default for RtsParams {
     /// Tuned on generated data (seed 3) and validated on another seed (see the README).
     fn default() -> Self {
-        RtsParams { position_sigma: 0.25, jerk_density: 0.3, turn_density: 0.00025, gate: 5.0 }
+        RtsParams { position_sigma: 0.25, jerk_density: 0.3, turn_density: 0.00025, gate: 5.0, sideways_sigma: 0.0, sideways_seconds: 1.0 }
     }
 }
 
@@ -62,11 +71,15 @@ impl RtsParams {
             ("jerk density", self.jerk_density, "m^2/s^5"),
             ("turn density", self.turn_density, "rad^2/s^3"),
             ("gate", self.gate, "standard deviations"),
+            ("sideways error's correlation time", self.sideways_seconds, "s"),
         ];
         for (name, v, unit) in checks {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("the smoother's {name} is {v} {unit}: it must be a finite number above 0"));
             }
+        }
+        if !(self.sideways_sigma.is_finite() && self.sideways_sigma >= 0.0) {
+            return Err(format!("the smoother's sideways error is {} m: it must be a finite number, 0 or more", self.sideways_sigma));
         }
         Ok(())
     }
@@ -79,6 +92,17 @@ const TH: usize = 2;
 const V: usize = 3;
 const A: usize = 4;
 const K: usize = 5;
+/// The measurement's sideways error (to the left of the heading), m.
+const B: usize = 6;
+/// State size.
+const N: usize = 7;
+type Vector7 = SVector<f64, N>;
+type Matrix7 = SMatrix<f64, N, N>;
+type Matrix2x7 = SMatrix<f64, 2, N>;
+/// The sideways error's spread when the measurements are taken as white
+/// (`sideways_sigma` 0): small enough to change nothing, large enough that
+/// the covariances stay invertible.
+const WHITE: f64 = 1e-3;
 /// Below this speed (m/s) the curvature's drift stops growing: a crawling
 /// car's path may bend, but not without bound.
 const SLOW: f64 = 2.0;
@@ -94,23 +118,30 @@ pub struct Smoothed {
     pub states: Vec<SmoothState>,
     /// Measurements rejected by the gate.
     pub outliers: usize,
+    /// The tracker's sideways error as estimated at each sample, m (left of the heading).
+    pub sideways: Vec<f64>,
 }
 
 /// One sample's mean and covariance.
-type Gaussian = (Vector6<f64>, Matrix6<f64>);
+type Gaussian = (Vector7, Matrix7);
 
 /// The motion model over `dt`: the predicted mean, the transition's Jacobian
 /// and the process noise accumulated over the substeps.
-fn predict(m: &Vector6<f64>, dt: f64, p: &RtsParams, turn_scale: f64) -> (Vector6<f64>, Matrix6<f64>, Matrix6<f64>) {
+fn predict(m: &Vector7, dt: f64, p: &RtsParams, turn_scale: f64) -> (Vector7, Matrix7, Matrix7) {
     let h = dt / SUBSTEPS as f64;
-    let mut noise_step = Matrix6::zeros();
+    let mut noise_step = Matrix7::zeros();
     noise_step[(A, A)] = p.jerk_density * h;
-    let (mut s, mut phi, mut q) = (*m, Matrix6::identity(), Matrix6::zeros());
+    // the sideways error decays towards 0 and is renewed, keeping its spread
+    let decay = (-h / p.sideways_seconds).exp();
+    // where a manoeuvre moves the car sideways (`turn_scale` above 1), the
+    // tracker's error is not renewed: the motion is the car's
+    noise_step[(B, B)] = sideways_sigma(p).powi(2) * (1.0 - decay * decay) / turn_scale;
+    let (mut s, mut phi, mut q) = (*m, Matrix7::identity(), Matrix7::zeros());
     for _ in 0..SUBSTEPS {
         let (th, v, a, k) = (s[TH], s[V], s[A], s[K]);
         noise_step[(K, K)] = turn_scale * p.turn_density / v.abs().max(SLOW).powi(2) * h;
         let (sin, cos) = th.sin_cos();
-        let mut f = Matrix6::identity();
+        let mut f = Matrix7::identity();
         f[(X, TH)] = -v * sin * h;
         f[(X, V)] = cos * h;
         f[(Y, TH)] = v * cos * h;
@@ -118,6 +149,8 @@ fn predict(m: &Vector6<f64>, dt: f64, p: &RtsParams, turn_scale: f64) -> (Vector
         f[(TH, V)] = k * h;
         f[(TH, K)] = v * h;
         f[(V, A)] = h;
+        f[(B, B)] = decay;
+        s[B] *= decay;
         s[X] += v * cos * h;
         s[Y] += v * sin * h;
         s[TH] += v * k * h;
@@ -149,9 +182,29 @@ fn initial(points: &[Option<(f64, f64)>], dt: f64, front: f64, p: &RtsParams) ->
     };
     // back from the sample it starts at to the track's first
     let back = i0 as f64 * dt * speed + front;
-    let mean = Vector6::new(x0 - back * heading.cos(), y0 - back * heading.sin(), heading, speed, 0.0, 0.0);
-    let sd = Vector6::new(p.position_sigma.max(0.1) * 4.0, p.position_sigma.max(0.1) * 4.0, 0.3, 3.0, 1.5, 0.01);
-    (mean, Matrix6::from_diagonal(&sd.component_mul(&sd)))
+    let mean = Vector7::from([x0 - back * heading.cos(), y0 - back * heading.sin(), heading, speed, 0.0, 0.0, 0.0]);
+    let sd = Vector7::from([p.position_sigma.max(0.1) * 4.0, p.position_sigma.max(0.1) * 4.0, 0.3, 3.0, 1.5, 0.01, sideways_sigma(p)]);
+    (mean, Matrix7::from_diagonal(&sd.component_mul(&sd)))
+}
+
+/// The sideways error's spread as the model uses it (see `WHITE`).
+fn sideways_sigma(p: &RtsParams) -> f64 {
+    p.sideways_sigma.max(WHITE)
+}
+
+/// Where the state puts the measured point: the front, shifted sideways by
+/// the tracker's error, and the Jacobian of that.
+fn measured_point(m: &Vector7, front: f64) -> (Vector2<f64>, Matrix2x7) {
+    let (sin, cos) = m[TH].sin_cos();
+    let point = Vector2::new(m[X] + front * cos - m[B] * sin, m[Y] + front * sin + m[B] * cos);
+    let mut jacobian = Matrix2x7::zeros();
+    jacobian[(0, X)] = 1.0;
+    jacobian[(1, Y)] = 1.0;
+    jacobian[(0, TH)] = -front * sin - m[B] * cos;
+    jacobian[(1, TH)] = front * cos - m[B] * sin;
+    jacobian[(0, B)] = -sin;
+    jacobian[(1, B)] = cos;
+    (point, jacobian)
 }
 
 /// Cars on a freeway do not reverse. A clearly negative speed means the
@@ -162,7 +215,7 @@ fn initial(points: &[Option<(f64, f64)>], dt: f64, front: f64, p: &RtsParams) ->
 /// measurement of the speed, so that position and acceleration follow
 /// through their correlations (setting the mean to zero alone would leave
 /// the position where the overshoot put it).
-fn keep_forward(m: &mut Vector6<f64>, cov: &mut Matrix6<f64>) {
+fn keep_forward(m: &mut Vector7, cov: &mut Matrix7) {
     if m[V] >= 0.0 {
         return;
     }
@@ -175,7 +228,8 @@ fn keep_forward(m: &mut Vector6<f64>, cov: &mut Matrix6<f64>) {
         *cov = 0.5 * (*cov + cov.transpose());
         return;
     }
-    let flip = Matrix6::from_diagonal(&Vector6::new(1.0, 1.0, 1.0, -1.0, -1.0, -1.0));
+    // turned round, the left is the right: the sideways error changes sign too
+    let flip = Matrix7::from_diagonal(&Vector7::from([1.0, 1.0, 1.0, -1.0, -1.0, -1.0, -1.0]));
     *m = flip * *m;
     m[TH] += std::f64::consts::PI;
     *cov = flip * *cov * flip;
@@ -195,7 +249,7 @@ pub fn smooth(points: &[Option<(f64, f64)>], dt: f64, front: f64, p: &RtsParams)
     }
     let spiky = off_its_neighbours(points, p);
     let first = pass(points, &spiky, dt, front, p, &vec![1.0; points.len()]);
-    let boost = manoeuvres(points, &first.states, front, p);
+    let boost = manoeuvres(points, &first, front, p);
     if boost.iter().all(|&b| b == 1.0) {
         return first;
     }
@@ -209,15 +263,15 @@ pub fn smooth(points: &[Option<(f64, f64)>], dt: f64, front: f64, p: &RtsParams)
 /// smooth heading, a manoeuvre gets the freedom to turn. (Raising the jerk
 /// density alike where residuals lie along the track was tried: more
 /// actions outside the box, no better headings.)
-fn manoeuvres(points: &[Option<(f64, f64)>], states: &[SmoothState], front: f64, p: &RtsParams) -> Vec<f64> {
+fn manoeuvres(points: &[Option<(f64, f64)>], first: &Smoothed, front: f64, p: &RtsParams) -> Vec<f64> {
     let n = points.len();
-    // sideways residuals of the front
+    // sideways residuals of the front, beyond the tracker's estimated error
     let lateral: Vec<Option<f64>> = points
         .iter()
-        .zip(states)
-        .map(|(q, s)| {
+        .zip(first.states.iter().zip(&first.sideways))
+        .map(|(q, (s, error))| {
             let (sin, cos) = s.heading.sin_cos();
-            q.map(|(x, y)| -(x - s.x - front * cos) * sin + (y - s.y - front * sin) * cos)
+            q.map(|(x, y)| -(x - s.x - front * cos) * sin + (y - s.y - front * sin) * cos - error)
         })
         .collect();
     let reach = MANOEUVRE_WINDOW;
@@ -273,7 +327,7 @@ fn pass(points: &[Option<(f64, f64)>], spiky: &[bool], dt: f64, front: f64, p: &
     // forward: filtered states, and each step's prediction and Jacobian
     let mut filtered: Vec<Gaussian> = Vec::with_capacity(n);
     let mut predicted: Vec<Gaussian> = Vec::with_capacity(n);
-    let mut jacobians: Vec<Matrix6<f64>> = Vec::with_capacity(n);
+    let mut jacobians: Vec<Matrix7> = Vec::with_capacity(n);
     let (mut outliers, mut rejected_in_a_row) = (0, 0);
     let (mut m, mut cov) = initial(points, dt, front, p);
     for (i, point) in points.iter().enumerate() {
@@ -285,10 +339,8 @@ fn pass(points: &[Option<(f64, f64)>], spiky: &[bool], dt: f64, front: f64, p: &
         }
         predicted.push((m, cov));
         if let Some((x, y)) = *point {
-            // the front, and its Jacobian
-            let (sin, cos) = m[TH].sin_cos();
-            let hm = Matrix2x6::new(1.0, 0.0, -front * sin, 0.0, 0.0, 0.0, 0.0, 1.0, front * cos, 0.0, 0.0, 0.0);
-            let innovation = Vector2::new(x - m[X] - front * cos, y - m[Y] - front * sin);
+            let (expected, hm) = measured_point(&m, front);
+            let innovation = Vector2::new(x, y) - expected;
             let s = hm * cov * hm.transpose() + r;
             let s_inv = s.try_inverse().unwrap_or_else(Matrix2::zeros);
             // a far measurement is a spike only when it is off its neighbours
@@ -300,7 +352,7 @@ fn pass(points: &[Option<(f64, f64)>], spiky: &[bool], dt: f64, front: f64, p: &
                 let gain = cov * hm.transpose() * s_inv;
                 m += gain * innovation;
                 // Joseph form: stays symmetric and positive
-                let i_kh = Matrix6::identity() - gain * hm;
+                let i_kh = Matrix7::identity() - gain * hm;
                 cov = i_kh * cov * i_kh.transpose() + gain * r * gain.transpose();
             } else {
                 outliers += 1;
@@ -324,7 +376,7 @@ fn pass(points: &[Option<(f64, f64)>], spiky: &[bool], dt: f64, front: f64, p: &
         .iter()
         .map(|(m, _)| SmoothState { x: m[X], y: m[Y], heading: wrap_angle(m[TH]), speed: m[V].max(0.0), accel: m[A], turn_rate: m[V].max(0.0) * m[K] })
         .collect();
-    Smoothed { states, outliers }
+    Smoothed { states, outliers, sideways: smoothed.iter().map(|(m, _)| m[B]).collect() }
 }
 
 #[cfg(test)]
@@ -345,14 +397,29 @@ pub(crate) mod tests {
     #[test]
     fn the_prediction_jacobian_matches_finite_differences() {
         let p = RtsParams::default();
-        let m = Vector6::new(3.0, -2.0, 0.7, 12.0, 0.8, 0.004);
+        let p = RtsParams { sideways_sigma: 0.2, ..p };
+        let m = Vector7::from([3.0, -2.0, 0.7, 12.0, 0.8, 0.004, 0.1]);
         let (_, phi, _) = predict(&m, 0.1, &p, 1.0);
-        for j in 0..6 {
-            let mut d = Vector6::zeros();
+        for j in 0..N {
+            let mut d = Vector7::zeros();
             d[j] = 1e-6;
             let numeric = (predict(&(m + d), 0.1, &p, 1.0).0 - predict(&(m - d), 0.1, &p, 1.0).0) / 2e-6;
-            for i in 0..6 {
+            for i in 0..N {
                 assert_abs_diff_eq!(phi[(i, j)], numeric[i], epsilon = 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn the_measurement_jacobian_matches_finite_differences() {
+        let m = Vector7::from([3.0, -2.0, 0.7, 12.0, 0.8, 0.004, 0.3]);
+        let (_, hm) = measured_point(&m, 2.4);
+        for j in 0..N {
+            let mut d = Vector7::zeros();
+            d[j] = 1e-6;
+            let numeric = (measured_point(&(m + d), 2.4).0 - measured_point(&(m - d), 2.4).0) / 2e-6;
+            for i in 0..2 {
+                assert_abs_diff_eq!(hm[(i, j)], numeric[i], epsilon = 1e-6);
             }
         }
     }

@@ -444,7 +444,7 @@
     <vType id="p2_2006" vClass="passenger" length="4.79" width="1.86" minGap="1.5" maxSpeed="40"/>
     <vehicle id="p2_2006" type="p2_2006" depart="131.6" departLane="3" departPos="4.73" departSpeed="1.27"><route edges="main_in weave main_out"/></vehicle>
     <vType id="p2_2007" vClass="truck" length="12.01" width="2.50" minGap="1.5" maxSpeed="40"/>
-    <vehicle id="p2_2007" type="p2_2007" depart="131.6" departLane="0" departPos="12.24" departSpeed="1.72"><route edges="on_ramp weave off_ramp main_out weave main_out off_ramp weave off_ramp weave main_out weave off_ramp main_out weave off_ramp weave main_out off_ramp weave main_out off_ramp main_out off_ramp main_out off_ramp main_out"/></vehicle>
+    <vehicle id="p2_2007" type="p2_2007" depart="131.6" departLane="0" departPos="12.24" departSpeed="1.72"><route edges="on_ramp weave off_ramp weave off_ramp main_out off_ramp main_out off_ramp main_out off_ramp main_out off_ramp main_out off_ramp main_out off_ramp main_out off_ramp main_out off_ramp main_out off_ramp main_out off_ramp main_out off_ramp main_out off_ramp main_out"/></vehicle>
     <vType id="p2_2008" vClass="passenger" length="4.79" width="1.86" minGap="1.5" maxSpeed="40"/>
     <vehicle id="p2_2008" type="p2_2008" depart="131.7" departLane="2" departPos="4.90" departSpeed="0.69"><route edges="main_in weave main_out"/></vehicle>
     <vType id="p2_2009" vClass="passenger" length="4.51" width="1.80" minGap="1.5" maxSpeed="40"/>
