@@ -1,12 +1,14 @@
 # sumo-gail: everything a fresh Debian bookworm machine (as root) needs, then the jobs.
 #   make demo    the shipped learned policy driving in SUMO (installs the Debian packages first)
+#   make demo-gif   the README's animation of that run (docs/demo.gif)
 #   make test    the whole test suite, against the real SUMO
 #   make bench   coupled agent-steps/s vs SUMO alone on the congested US-101-like scene
 #   make bench-peers   the same, then the peer programs of ../shared/peers on the same scene
 #   make nets    regenerate the committed networks with netconvert
 #   make ngsim-demo   the NGSIM pipeline on generated NGSIM-format data (45 min of traffic)
 
-DEBIAN_PACKAGES := sumo sumo-tools libclang-dev libtorch-dev libopenblas0-pthread build-essential pkg-config
+# xvfb + xauth: the GUI tests' virtual display; fonts-dejavu-core: render's time stamp
+DEBIAN_PACKAGES := sumo sumo-tools libclang-dev libtorch-dev libopenblas0-pthread build-essential pkg-config xvfb xauth fonts-dejavu-core
 export SUMO_HOME ?= /usr/share/sumo
 CARGO ?= cargo
 OUT ?= out
@@ -14,7 +16,7 @@ OUT ?= out
 PEERS ?= ../shared/peers
 PEERS_RUN ?= /tmp/sumo-gail-peers
 
-.PHONY: deps build demo us101-demo-demand test bench bench-peers nets ngsim-demo clean
+.PHONY: deps build demo demo-gif us101-demo-demand test bench bench-peers nets ngsim-demo clean
 
 # Installs only what is missing, so the second run costs nothing.
 deps:
@@ -36,6 +38,11 @@ demo: build
 	./target/release/sumo-gail run sumo_nets/us101/demo/us101-0805am-0820am.sumocfg --policy configs/policies/us101_rail.pt \
 		--control-fraction 0.33 --end-on-collision --seed 42 --fcd-out $(OUT)/us101_fcd.csv --metrics-out $(OUT)/us101_metrics.json
 	@echo "trajectories: $(OUT)/us101_fcd.csv   metrics: $(OUT)/us101_metrics.json"
+
+# The README's picture (docs/demo.gif): 30 s of `make demo`'s scene, the road shown level.
+demo-gif: demo
+	./target/release/sumo-gail render $(OUT)/us101_fcd.csv --net sumo_nets/us101/us101.net.xml --out docs/demo.gif \
+		--from 40 --to 70 --fps 5 --centre 300,260 --view-width 260 --size 800x260 --rotate 41
 
 # The demo's demand: the first 5 minutes of the second period (08:05-08:20; the shipped
 # policy trained on the first) from the generator, through the NGSIM pipeline, with the

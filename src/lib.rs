@@ -11,7 +11,8 @@
 //! - [`control`], [`policy`], [`scenario`], [`demonstrations`]: the rule-based drivers (IDM,
 //!   IDM + MOBIL), learned policies, NGSIM scenarios and demonstration extraction;
 //! - [`train`]: behavioural cloning and the adversarial trainer;
-//! - the `sumo-gail` binary's `cli` module: run, bench, train.
+//! - [`render`]: top-down animations of a run's FCD output on the network's lanes;
+//! - the `sumo-gail` binary's `cli` module: run, render, bench, train.
 pub mod angle;
 pub mod control;
 pub mod demonstrations;
@@ -25,6 +26,7 @@ pub mod road;
 pub mod scenario;
 pub mod scene;
 pub mod policy;
+pub mod render;
 pub mod seed;
 pub mod sumo;
 pub mod train;

@@ -175,7 +175,7 @@ fn an_interrupted_run_writes_whole_outputs_a_summary_and_exits_130_or_143() {
         // every line of the FCD is whole, and the last step is complete
         let fcd = std::fs::read_to_string(dir.join("fcd.csv")).unwrap();
         assert!(fcd.ends_with('\n'));
-        assert!(fcd.lines().all(|l| l.split(';').count() == 11), "a cut line in the FCD");
+        assert!(fcd.lines().all(|l| l.split(';').count() == 14), "a cut line in the FCD");
         let last_time: f64 = fcd.lines().last().unwrap().split(';').next().unwrap().parse().unwrap();
         assert!((last_time - steps as f64 * 0.1).abs() < 1e-6, "FCD ends at {last_time}, the metrics at step {steps}");
         assert!(dir.join("metrics.sumo.log").is_file(), "SUMO's log lies beside the metrics");

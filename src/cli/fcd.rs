@@ -1,11 +1,13 @@
 //! Trajectories as CSV with the columns of SUMO's FCD output converted by
 //! SUMO's xml2csv (`;`-separated, SUMO's own frame: front-bumper x/y and
-//! degrees clockwise from north), plus a `vehicle_controlled` flag. The file
-//! appears at its path when the run ends (written whole, see `output`).
+//! degrees clockwise from north), plus a `vehicle_controlled` flag, the
+//! vehicle's size and a controlled vehicle's event of the step (`collision`,
+//! `off_road`, or empty), which `sumo-gail render` draws. The file appears at
+//! its path when the run ends (written whole, see `output`).
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use sumo_gail::env::Environment;
+use sumo_gail::env::{Environment, StepResult};
 use sumo_gail::output::AtomicFile;
 use sumo_gail::sumo::{front_from_centre, sumo_angle_from_heading};
 
@@ -29,13 +31,18 @@ impl FcdWriter {
             "vehicle_x",
             "vehicle_y",
             "vehicle_controlled",
+            "vehicle_length",
+            "vehicle_width",
+            "vehicle_event",
         ])?;
         Ok(FcdWriter { out })
     }
 
-    /// Writes one row per vehicle in the environment's current scene.
-    pub fn write_scene(&mut self, env: &mut Environment) -> Result<()> {
+    /// Writes one row per vehicle in the environment's current scene, with
+    /// the events of `step` (the step that led to it).
+    pub fn write_scene(&mut self, env: &mut Environment, step: &StepResult) -> Result<()> {
         let time = format!("{:.2}", env.time());
+        let events: std::collections::HashMap<_, _> = step.agents.iter().map(|a| (a.key, a.events())).collect();
         let controlled: std::collections::HashSet<_> = env.agents().iter().map(|a| a.key).collect();
         for i in 0..env.scene().len() {
             let s = env.scene().vehicles()[i].state;
@@ -57,6 +64,14 @@ impl FcdWriter {
                 format!("{:.2}", fx),
                 format!("{:.2}", fy),
                 (controlled as u8).to_string(),
+                format!("{:.2}", s.length),
+                format!("{:.2}", s.width),
+                match events.get(&s.key) {
+                    Some(e) if e.collision => "collision",
+                    Some(e) if e.off_road => "off_road",
+                    _ => "",
+                }
+                .to_string(),
             ])?;
         }
         Ok(())

@@ -5,7 +5,9 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod fcd;
+mod gui;
 mod interrupt;
+mod render;
 mod run;
 mod train;
 
@@ -23,6 +25,8 @@ struct Cli {
 enum Command {
     /// Run a SUMO scenario closed-loop with some or all vehicles driven by a controller.
     Run(run::RunArgs),
+    /// Draw a run's trajectories (--fcd-out) as a top-down animated GIF.
+    Render(render::RenderArgs),
     /// Measure coupled agent-steps per second against SUMO stepping alone, in one run.
     Bench(bench::BenchArgs),
     /// Train a driving policy from demonstrations (see configs/).
@@ -37,20 +41,27 @@ enum Command {
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    let gui = matches!(&cli.command, Command::Run(args) if args.gui);
     let result = match cli.command {
         Command::Run(args) => run::run(args, cli.verbose).map(|o| match o {
-            run::Outcome::Finished => ExitCode::SUCCESS,
-            run::Outcome::Interrupted(signal) => ExitCode::from(signal.exit_code()),
+            run::Outcome::Finished => 0,
+            run::Outcome::Interrupted(signal) => signal.exit_code(),
         }),
-        Command::Bench(args) => bench::bench(args).map(|_| ExitCode::SUCCESS),
+        Command::Render(args) => render::render(args).map(|_| 0),
+        Command::Bench(args) => bench::bench(args).map(|_| 0),
         Command::Train(args) => train::train(args),
-        Command::RolloutWorker { config } => train::rollout_worker(config).map(|_| ExitCode::SUCCESS),
+        Command::RolloutWorker { config } => train::rollout_worker(config).map(|_| 0),
     };
-    result.unwrap_or_else(|e| {
+    let code = result.unwrap_or_else(|e| {
         let text = format!("{e:#}");
         eprintln!("error: {}", if cli.verbose { text } else { without_libtorch_frames(&text) });
-        ExitCode::FAILURE
-    })
+        1
+    });
+    if gui {
+        // every output is written by now; closing sumo-gui could abort or hang
+        sumo_gail::sumo::gui::exit_without_closing(code.into());
+    }
+    ExitCode::from(code)
 }
 
 /// libtorch's exceptions carry its C++ stack: "Exception raised from ..." and

@@ -12,6 +12,7 @@ use sumo_gail::policy::{GaussianPolicy, PolicyController, TorchScriptController}
 use sumo_gail::sumo::SumoReport;
 
 use super::fcd::FcdWriter;
+use super::gui;
 use super::interrupt::{Interrupt, Signal};
 
 #[derive(Args, Debug)]
@@ -109,6 +110,24 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+
+    /// Run inside sumo-gui (needs a display; `xvfb-run -a` gives one): controlled cars coloured
+    /// by their controller, events flashing, the legend on the terminal. Metrics, FCD and
+    /// determinism are as without it.
+    #[arg(long)]
+    pub gui: bool,
+
+    /// With --gui: the view follows this vehicle (from when it enters the network).
+    #[arg(long, requires = "gui")]
+    pub gui_track: Option<String>,
+
+    /// With --gui: at least this many milliseconds per 0.1 s step (100: real time).
+    #[arg(long, requires = "gui", default_value_t = 0)]
+    pub gui_delay: u64,
+
+    /// With --gui: a PNG of the view after the last step.
+    #[arg(long, requires = "gui")]
+    pub gui_screenshot: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -166,17 +185,23 @@ impl RunArgs {
             OnNonFinite::HandBack => NonFiniteActions::HandBack,
         };
         config.sumo_args = self.sumo_args.clone();
+        if self.gui {
+            config.gui = Some(sumo_gail::sumo::gui::launch(GUI_WINDOW)?);
+        }
         Ok(config)
     }
 
     /// The outputs, each with its flag.
     fn outputs(&self, sumo_log: &Path) -> Vec<(&'static str, PathBuf)> {
-        let mut out: Vec<(&'static str, PathBuf)> =
-            [("--fcd-out", &self.fcd_out), ("--metrics-out", &self.metrics_out)].into_iter().filter_map(|(flag, p)| p.clone().map(|p| (flag, p))).collect();
+        let mut out: Vec<(&'static str, PathBuf)> = [("--fcd-out", &self.fcd_out), ("--metrics-out", &self.metrics_out), ("--gui-screenshot", &self.gui_screenshot)]
+            .into_iter().filter_map(|(flag, p)| p.clone().map(|p| (flag, p))).collect();
         out.push(("--sumo-log", sumo_log.to_path_buf()));
         out
     }
 }
+
+/// The sumo-gui window, pixels.
+const GUI_WINDOW: (u32, u32) = (1280, 800);
 
 /// How a run ended.
 pub enum Outcome {
@@ -205,10 +230,14 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
     let mut fcd = args.fcd_out.as_deref().map(FcdWriter::create).transpose()?;
     let metrics_file = args.metrics_out.as_deref().map(|p| AtomicFile::create(p).with_context(|| format!("--metrics-out '{}' cannot be written", p.display()))).transpose()?;
     controller.reset(args.seed);
+    let mut gui = args.gui.then(|| {
+        eprintln!("{}", gui::legend(&args.policy));
+        gui::GuiView::new(&args.policy, args.gui_track.clone(), args.gui_delay)
+    });
     let mut metrics = RunMetrics::default();
     metrics.record(&first);
     if let Some(f) = fcd.as_mut() {
-        f.write_scene(&mut env)?;
+        f.write_scene(&mut env, &first)?;
     }
 
     let total = match args.steps {
@@ -235,7 +264,10 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
             .with_context(|| format!("controller '{}', step {} (t = {:.1} s)", controller.name(), step + 1, env.time()))?;
         metrics.record(&last);
         if let Some(f) = fcd.as_mut() {
-            f.write_scene(&mut env)?;
+            f.write_scene(&mut env, &last)?;
+        }
+        if let Some(view) = gui.as_mut() {
+            view.show(&mut env, &last)?;
         }
         step += 1;
         bar.inc(1);
@@ -255,8 +287,15 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
     if let Some(t) = &unmatched_type {
         eprintln!("warning: --control-type '{t}' matched no vehicle");
     }
+    for note in gui.iter().flat_map(gui::GuiView::finish_notes) {
+        eprintln!("{note}");
+    }
     let end_time = env.time();
     let steps = (env.sumo_step_length(), env.config_step_length());
+    let shot = match &args.gui_screenshot {
+        Some(file) => Some(gui::screenshot(&mut env, file)?),
+        None => None,
+    };
     let report = env.close().context("closing SUMO")?;
     output::write(&sumo_log, report.log.as_bytes()).with_context(|| format!("writing SUMO's log to '{}'", sumo_log.display()))?;
     if let Some(file) = metrics_file {
@@ -264,6 +303,9 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
         write_metrics(file, &summary)?;
     }
     print_summary(&metrics, &report, end_time, started.elapsed().as_secs_f64(), controller.as_ref(), &sumo_log);
+    if let Some(shot) = shot {
+        println!("  screenshot            {}", shot.display());
+    }
     Ok(match interrupted {
         Some(signal) => Outcome::Interrupted(signal),
         None => Outcome::Finished,

@@ -1,7 +1,6 @@
 //! `sumo-gail train`: a policy from demonstrations.
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
@@ -48,7 +47,7 @@ pub fn rollout_worker(config: PathBuf) -> Result<()> {
     Ok(())
 }
 
-pub fn train(args: TrainArgs) -> Result<ExitCode> {
+pub fn train(args: TrainArgs) -> Result<u8> {
     let config = TrainConfig::load(&args.config)?;
     check_args(&args, &config)?;
     let created = !args.out.exists();
@@ -73,7 +72,7 @@ fn forget_failed_start(out: &Path, created: bool) {
     }
 }
 
-fn run_training(args: &TrainArgs, config: &TrainConfig) -> Result<ExitCode> {
+fn run_training(args: &TrainArgs, config: &TrainConfig) -> Result<u8> {
     let interrupt = Interrupt::install()?;
     let started = Instant::now();
     let limit = args.max_wall_time.map(Duration::from_secs_f64);
@@ -129,7 +128,7 @@ fn run_training(args: &TrainArgs, config: &TrainConfig) -> Result<ExitCode> {
         eprintln!("{}: stopped after the last finished {}", signal.name(), if config.method == Method::Bc { "epoch" } else { "iteration" });
     }
     println!("sumo-gail train ({}): {summary}; policy {}", config.method.name(), path.display());
-    Ok(interrupted.map_or(ExitCode::SUCCESS, |s| ExitCode::from(s.exit_code())))
+    Ok(interrupted.map_or(0, |s| s.exit_code()))
 }
 
 fn bar(quiet: bool, len: usize, template: &str) -> ProgressBar {

@@ -25,7 +25,7 @@ use crate::features::FeatureLayout;
 use crate::features::{self, Events, Kinematics, MotionTracker, Observation, FEATURE_COUNT};
 use crate::road::{LaneIndex, LaneSpec, RoadError, RoadNetwork};
 use crate::scene::{Scene, VehicleKey, VehicleState};
-use crate::sumo::{ControlCommand, LaunchOptions, Simulation, SumoError, SumoReport, VehicleHandle, VehicleRecord};
+use crate::sumo::{ControlCommand, GuiLaunch, LaunchOptions, Simulation, SumoError, SumoReport, VehicleHandle, VehicleRecord};
 
 pub mod metrics;
 pub use metrics::RunMetrics;
@@ -192,6 +192,8 @@ pub struct EnvConfig {
     pub quiet_sumo: bool,
     /// Show SUMO's warnings on the terminal as they come (they go to the log either way).
     pub live_sumo_warnings: bool,
+    /// Run inside sumo-gui (see `crate::sumo::gui`).
+    pub gui: Option<GuiLaunch>,
 }
 
 impl EnvConfig {
@@ -225,6 +227,7 @@ impl EnvConfig {
             sumo_args: Vec::new(),
             quiet_sumo: false,
             live_sumo_warnings: false,
+            gui: None,
         }
     }
 }
@@ -351,19 +354,25 @@ impl Environment {
     /// 0.1 s (SUMO's command-line override); `config_step_length` says so.
     pub fn open(mut config: EnvConfig) -> Result<(Environment, StepResult)> {
         config.validate()?;
-        let mut sim = Simulation::open(&launch_options(&config, config.seed))?;
+        // the scenario is checked headless: sumo-gui, never closed, opens once, when it is right
+        let mut sim = Simulation::open(&launch_options(&config, config.seed, false))?;
         let mut config_step_length = None;
-        let (sumo_dt, k) = match check_scenario(&mut sim, &config) {
+        let (mut sumo_dt, mut k) = match check_scenario(&mut sim, &config) {
             Err(EnvError::StepLength { step, .. }) => {
                 // libsumo holds one simulation per process: the first one goes before the second loads
                 drop(sim);
                 config.sumo_args.extend(["--step-length".to_string(), format!("{POLICY_STEP}")]);
                 config_step_length = Some(step);
-                sim = Simulation::open(&launch_options(&config, config.seed))?;
+                sim = Simulation::open(&launch_options(&config, config.seed, false))?;
                 check_scenario(&mut sim, &config)?
             }
             other => other?,
         };
+        if config.gui.is_some() {
+            drop(sim);
+            sim = Simulation::open(&launch_options(&config, config.seed, true))?;
+            (sumo_dt, k) = check_scenario(&mut sim, &config)?;
+        }
         let road = road_from_sim(&mut sim, &config)?;
         let mut env = Environment {
             config_step_length,
@@ -405,7 +414,7 @@ impl Environment {
         // libsumo holds one simulation per process: the old one must be gone first.
         self.close_simulation()?;
         self.config.seed = seed;
-        let mut sim = Simulation::open(&launch_options(&self.config, seed))?;
+        let mut sim = Simulation::open(&launch_options(&self.config, seed, true))?;
         check_scenario(&mut sim, &self.config)?;
         self.sim = Some(sim);
         self.rng = ChaCha8Rng::seed_from_u64(seed);
@@ -1122,10 +1131,11 @@ fn left_network_observation() -> Observation {
     }
 }
 
-fn launch_options(config: &EnvConfig, seed: u64) -> LaunchOptions {
+fn launch_options(config: &EnvConfig, seed: u64, gui: bool) -> LaunchOptions {
     let mut o = LaunchOptions::new(&config.sumo_config).seed(seed).quiet(config.quiet_sumo);
     o.extra_args = config.sumo_args.clone();
     o.live_warnings = config.live_sumo_warnings;
+    o.gui = if gui { config.gui.clone() } else { None };
     o
 }
 

@@ -6,6 +6,9 @@
 
 #include "sumo_shim.h"
 
+// Debian's libsumocpp is built with the GUI; its header declares the GUI
+// functions (libsumo::GUI::screenshot, trackVehicle, ...) only under this.
+#define HAVE_LIBSUMOGUI 1
 #include <libsumo/libsumo.h>
 
 #include <exception>
@@ -46,8 +49,16 @@ struct State {
     std::unordered_map<std::string, int32_t> vclass_index, vtype_index;
     std::vector<std::string> control_errors;
     std::unordered_set<std::string> routes;
+    // In sumo-gui, libsumo's loaded / departed lists stay empty (its vehicle
+    // listener is set up by Simulation::load, which the GUI does not call):
+    // they are found by difference from the ids seen so far.
+    bool gui = false;
+    std::unordered_set<std::string> seen_loaded, seen_departed;
 
     void reset() {
+        gui = false;
+        seen_loaded.clear();
+        seen_departed.clear();
         routes.clear();
         lanes.clear();
         lane_index.clear();
@@ -173,6 +184,50 @@ sg_status sg_load(const char* const* args, int32_t n_args) {
     })
 }
 
+sg_status sg_start_gui(const char* gui_binary, const char* const* args, int32_t n_args) {
+    GUARD({
+        g.reset();
+        // libsumo opens sumo-gui in process when the command's program is sumo-gui
+        std::vector<std::string> cmd{gui_binary};
+        for (int32_t i = 0; i < n_args; ++i) cmd.emplace_back(args[i]);
+        // libsumo's GUI::start copies the command into new char*[argc], and
+        // FOX's FXApp::init then writes a NULL terminator at argv[argc], one
+        // pointer past the end. With an even argc glibc's 16-byte chunks leave
+        // those 8 bytes as slack; with an odd one they overwrite the next
+        // chunk's header (seen here as "corrupted size vs. prev_size" and
+        // "free(): invalid pointer"). So the GUI's own --start switch (run
+        // at once) is given as one token or two, whichever makes argc even.
+        if (cmd.size() % 2 == 1) {
+            cmd.emplace_back("--start");
+        } else {
+            cmd.emplace_back("--start");
+            cmd.emplace_back("true");
+        }
+        libsumo::Simulation::start(cmd);
+        if (!libsumo::Simulation::isLoaded()) {
+            return fail(SG_OTHER_ERROR, "sumo-gui did not load a simulation (see SUMO's messages above)");
+        }
+        g.gui = true;
+        build_lane_table();
+    })
+}
+
+sg_status sg_set_color(int32_t handle, uint8_t r, uint8_t g_, uint8_t b, uint8_t a) {
+    if (!valid_handle(handle)) return fail(SG_BAD_ARGUMENT, "unknown vehicle handle " + std::to_string(handle));
+    GUARD({ libsumo::Vehicle::setColor(g.vehicles[handle].id, libsumo::TraCIColor(r, g_, b, a)); })
+}
+
+sg_status sg_gui_track(int32_t handle) {
+    if (!valid_handle(handle)) return fail(SG_BAD_ARGUMENT, "unknown vehicle handle " + std::to_string(handle));
+    GUARD({ libsumo::GUI::trackVehicle(DEFAULT_VIEW, g.vehicles[handle].id); })
+}
+
+sg_status sg_gui_zoom(double zoom) { GUARD({ libsumo::GUI::setZoom(DEFAULT_VIEW, zoom); }) }
+
+sg_status sg_gui_screenshot(const char* file, int32_t width, int32_t height) {
+    GUARD({ libsumo::GUI::screenshot(DEFAULT_VIEW, file, width, height); })
+}
+
 sg_status sg_close(void) {
     GUARD({
         libsumo::Simulation::close();
@@ -210,8 +265,23 @@ sg_status sg_departures(const char** loaded, const char** departed) {
     GUARD({
         static std::string l;
         static std::string d;
-        joined(libsumo::Simulation::getLoadedIDList(), l);
-        joined(libsumo::Simulation::getDepartedIDList(), d);
+        if (g.gui) {
+            // a vehicle that enters and leaves within one step is not seen
+            std::vector<std::string> new_loaded;
+            std::vector<std::string> new_departed;  // (one per line: GUARD is a macro)
+            for (const std::string& id : libsumo::Vehicle::getIDList()) {
+                if (g.seen_departed.insert(id).second) new_departed.push_back(id);
+                if (g.seen_loaded.insert(id).second) new_loaded.push_back(id);
+            }
+            for (const std::string& id : libsumo::Simulation::getPendingVehicles()) {
+                if (g.seen_loaded.insert(id).second) new_loaded.push_back(id);
+            }
+            joined(new_loaded, l);
+            joined(new_departed, d);
+        } else {
+            joined(libsumo::Simulation::getLoadedIDList(), l);
+            joined(libsumo::Simulation::getDepartedIDList(), d);
+        }
         *loaded = l.c_str();
         *departed = d.c_str();
     })

@@ -80,7 +80,21 @@ const char* sg_last_error(void);
 /* Loads a simulation from command-line style arguments (without the program
  * name), e.g. {"-c", "x.sumocfg", "--seed", "1"}. Builds the lane table. */
 sg_status sg_load(const char* const* args, int32_t n_args);
+/* The same, in sumo-gui (in process; `gui_binary` is the sumo-gui program,
+ * which libsumo only uses to tell that the GUI is wanted), started at once
+ * (the shim adds --start). Needs a display. */
+sg_status sg_start_gui(const char* gui_binary, const char* const* args, int32_t n_args);
 sg_status sg_close(void);
+
+/* A vehicle's colour in the GUI (and in SUMO's outputs that carry colour). */
+sg_status sg_set_color(int32_t handle, uint8_t r, uint8_t g, uint8_t b, uint8_t a);
+/* The GUI's main view follows this vehicle. */
+sg_status sg_gui_track(int32_t handle);
+/* The GUI's main view zoom, in percent. */
+sg_status sg_gui_zoom(double zoom);
+/* Asks for a screenshot of the GUI's main view; sumo-gui writes it at the
+ * end of the next simulation step. width / height -1: the view's size. */
+sg_status sg_gui_screenshot(const char* file, int32_t width, int32_t height);
 /* 1 if a simulation is loaded (libsumo's own view). */
 int32_t sg_is_loaded(void);
 

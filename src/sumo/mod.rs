@@ -19,6 +19,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use crate::ffi;
 
 mod frame;
+pub mod gui;
 mod report;
 mod stderr_capture;
 pub use report::{parse_log, DroppedVehicle, SumoReport};
@@ -138,11 +139,23 @@ pub struct LaunchOptions {
     pub quiet: bool,
     /// Show SUMO's warnings on the terminal as they come, besides the log.
     pub live_warnings: bool,
+    /// Run inside sumo-gui (in process) instead of headless.
+    pub gui: Option<GuiLaunch>,
+}
+
+/// How to open sumo-gui.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GuiLaunch {
+    /// The sumo-gui program (see `find_sumo_gui`).
+    pub binary: PathBuf,
+    /// Window size, pixels. Always given: sumo-gui 1.15 started in process
+    /// without one corrupted its heap ("corrupted size vs. prev_size").
+    pub window: (u32, u32),
 }
 
 impl LaunchOptions {
     pub fn new(config: impl Into<PathBuf>) -> Self {
-        LaunchOptions { config: config.into(), seed: None, extra_args: Vec::new(), quiet: false, live_warnings: false }
+        LaunchOptions { config: config.into(), seed: None, extra_args: Vec::new(), quiet: false, live_warnings: false, gui: None }
     }
     pub fn seed(mut self, seed: u64) -> Self {
         self.seed = Some(seed);
@@ -192,6 +205,11 @@ impl LaunchOptions {
             a.push("--seed".into());
             a.push(crate::seed::sumo(seed).to_string());
         }
+        if let Some(gui) = &self.gui {
+            // (the shim adds --start: how depends on the count of all arguments)
+            a.push("--window-size".into());
+            a.push(format!("{},{}", gui.window.0, gui.window.1));
+        }
         a.extend(self.extra_args.iter().cloned());
         Ok(a)
     }
@@ -214,6 +232,8 @@ static LOGS: AtomicUsize = AtomicUsize::new(0);
 /// ```
 pub struct Simulation {
     config: PathBuf,
+    /// Running inside sumo-gui: never closed (see `close_inner`).
+    gui: bool,
     /// Set when SUMO failed fatally: every later call returns `Closed`.
     broken: bool,
     /// Set once closed: closing again (Drop after `close`) does nothing.
@@ -267,10 +287,18 @@ impl Simulation {
             .map(|a| CString::new(a).map_err(|_| SumoError::Load { path: config.clone(), message: "an argument contains a NUL byte".into() }))
             .collect::<Result<_>>()?;
         let ptrs: Vec<*const std::os::raw::c_char> = args.iter().map(|a| a.as_ptr()).collect();
-        // SAFETY: ptrs holds ptrs.len() valid C strings that outlive the call.
         // SUMO prints why a load failed on stderr and throws a generic message
         // ("Process Error"); capturing stderr lets the error carry the reason.
-        let (status, logged) = stderr_capture::run(|| unsafe { ffi::sg_load(ptrs.as_ptr(), ptrs.len() as i32) });
+        let gui_binary = match &options.gui {
+            Some(gui) => Some(CString::new(gui.binary.as_os_str().as_encoded_bytes()).map_err(|_| SumoError::Load { path: config.clone(), message: "the sumo-gui path contains a NUL byte".into() })?),
+            None => None,
+        };
+        let (status, logged) = stderr_capture::run(|| match &gui_binary {
+            // SAFETY: both the program name and ptrs (ptrs.len() valid C strings) outlive the call.
+            Some(binary) => unsafe { ffi::sg_start_gui(binary.as_ptr(), ptrs.as_ptr(), ptrs.len() as i32) },
+            // SAFETY: as above.
+            None => unsafe { ffi::sg_load(ptrs.as_ptr(), ptrs.len() as i32) },
+        });
         if status != ffi::sg_status::SG_OK {
             let reasons = report::error_messages(&logged);
             let mut message = last_error();
@@ -288,6 +316,7 @@ impl Simulation {
         }
         let mut sim = Simulation {
             config,
+            gui: options.gui.is_some(),
             broken: false,
             closed: false,
             buffer: Vec::new(),
@@ -356,6 +385,13 @@ impl Simulation {
         if self.closed {
             return Ok(());
         }
+        if self.gui {
+            // libsumo's close in GUI mode aborted or hung in 5 of 6 tries: the
+            // simulation is left loaded (so no other opens in this process),
+            // and the process ends without closing it (`exit_without_closing`)
+            self.closed = true;
+            return Ok(());
+        }
         // SAFETY: plain call into the shim; it catches every exception.
         let status = unsafe { ffi::sg_close() };
         if status != ffi::sg_status::SG_OK && !self.broken {
@@ -420,6 +456,55 @@ impl Simulation {
         let s = unsafe { f(&mut v) };
         self.check(call, s)?;
         Ok(v)
+    }
+
+    /// A vehicle's colour (RGBA) in the GUI.
+    pub fn set_color(&mut self, handle: VehicleHandle, rgba: [u8; 4]) -> Result<()> {
+        self.ensure_open()?;
+        // SAFETY: plain call into the shim; it checks the handle and catches every exception.
+        let s = unsafe { ffi::sg_set_color(handle.0, rgba[0], rgba[1], rgba[2], rgba[3]) };
+        self.check("setColor", s)
+    }
+
+    /// The GUI's view follows this vehicle (GUI mode only).
+    pub fn gui_track(&mut self, handle: VehicleHandle) -> Result<()> {
+        self.ensure_gui("trackVehicle")?;
+        // SAFETY: plain call into the shim; it checks the handle and catches every exception.
+        let s = unsafe { ffi::sg_gui_track(handle.0) };
+        self.check("trackVehicle", s)
+    }
+
+    /// The GUI's zoom, percent (GUI mode only).
+    pub fn gui_zoom(&mut self, zoom: f64) -> Result<()> {
+        self.ensure_gui("setZoom")?;
+        // SAFETY: plain call into the shim; it catches every exception.
+        let s = unsafe { ffi::sg_gui_zoom(zoom) };
+        self.check("setZoom", s)
+    }
+
+    /// Asks sumo-gui for a PNG of its view, written at the end of the next step
+    /// (GUI mode only); `size` None: the view's own.
+    pub fn gui_screenshot(&mut self, file: &Path, size: Option<(u32, u32)>) -> Result<()> {
+        self.ensure_gui("screenshot")?;
+        let c = CString::new(file.as_os_str().as_encoded_bytes()).map_err(|_| SumoError::Call { call: "screenshot", message: "NUL in the file name".into() })?;
+        let (w, h) = size.map_or((-1, -1), |(w, h)| (w as i32, h as i32));
+        // SAFETY: the C string outlives the call; the shim catches every exception.
+        let s = unsafe { ffi::sg_gui_screenshot(c.as_ptr(), w, h) };
+        self.check("screenshot", s)
+    }
+
+    /// Whether this simulation runs inside sumo-gui.
+    pub fn is_gui(&self) -> bool {
+        self.gui
+    }
+
+    fn ensure_gui(&self, call: &'static str) -> Result<()> {
+        self.ensure_open()?;
+        if self.gui {
+            Ok(())
+        } else {
+            Err(SumoError::Call { call, message: "SUMO runs without its GUI".into() })
+        }
     }
 
     /// Simulated time, seconds.
