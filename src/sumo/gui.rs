@@ -40,10 +40,19 @@ pub fn check_display(display: Option<&str>) -> Result<(), GuiError> {
         return Ok(());
     };
     let socket = PathBuf::from(format!("/tmp/.X11-unix/X{number}"));
-    match std::os::unix::net::UnixStream::connect(&socket) {
-        Ok(_) => Ok(()),
-        Err(_) => Err(GuiError::DisplayDown(display.to_string(), socket)),
+    if std::os::unix::net::UnixStream::connect(&socket).is_ok() || listens_abstract(&socket) {
+        Ok(())
+    } else {
+        Err(GuiError::DisplayDown(display.to_string(), socket))
     }
+}
+
+/// Whether an X server listens on the abstract-namespace twin of `socket`
+/// (Linux X servers may offer only that one).
+fn listens_abstract(socket: &Path) -> bool {
+    use std::os::linux::net::SocketAddrExt;
+    let name = socket.as_os_str().as_encoded_bytes();
+    std::os::unix::net::SocketAddr::from_abstract_name(name).and_then(|addr| std::os::unix::net::UnixStream::connect_addr(&addr)).is_ok()
 }
 
 /// Ends the process with `code` after flushing the terminal, without
