@@ -10,6 +10,7 @@
 //! - [`env`]: the co-simulation environment (SUMO + controlled vehicles + features + events);
 //! - [`control`], [`policy`], [`scenario`], [`demonstrations`]: the rule-based drivers (IDM,
 //!   IDM + MOBIL), learned policies, NGSIM scenarios and demonstration extraction;
+//! - [`episode`]: the one episode loop, which hands every step to observers;
 //! - [`train`]: behavioural cloning and the adversarial trainer;
 //! - [`render`]: top-down animations of a run's FCD output on the network's lanes;
 //! - the `sumo-gail` binary's `cli` module: run, render, bench, train.
@@ -18,6 +19,7 @@ pub mod control;
 pub mod demonstrations;
 pub mod dynamics;
 pub mod env;
+pub mod episode;
 pub mod features;
 pub mod ffi;
 pub mod ngsim;

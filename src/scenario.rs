@@ -14,8 +14,8 @@ use std::path::Path;
 use rand::seq::SliceRandom;
 use rand::Rng;
 
-use crate::control::{ControlError, Controller};
-use crate::env::{EnvError, Environment, Placement, RunMetrics, StepResult};
+use crate::control::ControlError;
+use crate::env::{EnvError, Environment, Placement, StepResult};
 use crate::ngsim::demand::vclass;
 use crate::ngsim::expert::{ExpertRow, StoreReader};
 use crate::ngsim::NgsimError;
@@ -129,30 +129,6 @@ pub struct Window {
     pub controlled: Vec<String>,
 }
 
-/// A controlled car's error against its log after `step` steps of control.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TruthError {
-    pub vehicle: String,
-    pub step: usize,
-    /// Euclidean distance between simulated and logged centre, m.
-    pub position: f64,
-    pub speed: f64,
-}
-
-pub struct Outcome {
-    pub results: Vec<StepResult>,
-    pub errors: Vec<TruthError>,
-    pub metrics: RunMetrics,
-}
-
-impl Outcome {
-    /// True RMSE of the position over every (car, step).
-    pub fn position_rmse(&self) -> f64 {
-        let n = self.errors.len().max(1) as f64;
-        (self.errors.iter().map(|e| e.position * e.position).sum::<f64>() / n).sqrt()
-    }
-}
-
 /// Where a logged vehicle is at its row, for `Environment::place`.
 pub fn placement(r: &ExpertRow) -> Placement {
     Placement { id: r.vehicle.clone(), x: r.x, y: r.y, heading: r.heading, speed: r.speed, length: r.length, width: r.width, vclass: vclass(r.class) }
@@ -204,47 +180,6 @@ pub fn advance(env: &mut Environment, log: &ExpertLog, window: &Window, config: 
         }
     }
     Ok(Some(env.step(actions)?))
-}
-
-/// Runs one scenario in `env` (an environment on the network alone, reset with `seed`).
-pub fn run(
-    env: &mut Environment,
-    log: &ExpertLog,
-    window: &Window,
-    config: &ScenarioConfig,
-    controller: &mut dyn Controller,
-    seed: u64,
-) -> Result<Outcome, ScenarioError> {
-    controller.reset(seed);
-    let mut last = start(env, log, window, config, seed)?;
-    let horizon = (config.horizon / 0.1).round() as usize;
-    let mut metrics = RunMetrics::default();
-    let mut results = Vec::new();
-    let mut errors = Vec::new();
-    metrics.record(&last);
-    for step in 0..horizon {
-        let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
-        let actions = controller.act(&acting)?;
-        let Some(next) = advance(env, log, window, config, step, &actions)? else { break };
-        last = next;
-        metrics.record(&last);
-        let f = frame_of(window, config, step);
-        for a in env.agents() {
-            if let Some(truth) = log.row(f, &a.id) {
-                errors.push(TruthError {
-                    vehicle: a.id.clone(),
-                    step,
-                    position: (a.state.x - truth.x).hypot(a.state.y - truth.y),
-                    speed: (a.state.speed - truth.speed).abs(),
-                });
-            }
-        }
-        results.push(last.clone());
-        if env.agents().is_empty() {
-            break;
-        }
-    }
-    Ok(Outcome { results, errors, metrics })
 }
 
 /// A vehicle entering in the log during a reactive scenario: SUMO inserts it

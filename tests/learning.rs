@@ -381,7 +381,7 @@ fn a_policy_that_outputs_nan_is_an_error_naming_it_or_a_counted_hand_back() {
     let out = run(&[]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "a NaN action must not pass silently");
-    assert!(err.contains("nan.pt") && err.contains("non-finite action") && err.contains("vehicle '") && err.contains(", step "), "{err}");
+    assert!(err.contains("nan.pt") && err.contains("non-finite action") && err.contains("vehicle '") && err.contains(": step "), "{err}");
     let out = run(&["--on-non-finite-action", "hand-back"]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

@@ -412,7 +412,8 @@ fn scenarios_prime_on_the_log_then_control_with_either_background() {
     use rand::SeedableRng;
     use sumo_gail::control::{IdmController, IdmParams};
     use sumo_gail::env::{EnvConfig, Environment, Selection};
-    use sumo_gail::scenario::{run, Background, ExpertLog, ScenarioConfig};
+    use sumo_gail::episode::run_scenario as run;
+    use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig};
 
     let gen = scratch("scenario_gen");
     let conv = scratch("scenario_conv");
@@ -430,7 +431,7 @@ fn scenarios_prime_on_the_log_then_control_with_either_background() {
     let mut idm = IdmController::new(IdmParams::default());
 
     let replay = run(&mut env, &log, &window, &config, &mut idm, 4).unwrap();
-    assert_eq!(replay.results.len(), 100, "10 s of control");
+    assert_eq!(replay.steps, 100, "10 s of control");
     assert_eq!(replay.metrics.controlled_vehicles, 3);
     // the cars start where the log has them: one step of IDM moves them little
     assert!(replay.errors.iter().filter(|e| e.step == 0).all(|e| e.position < 0.5), "{:?}", &replay.errors[..3]);
@@ -454,7 +455,7 @@ fn scenarios_prime_on_the_log_then_control_with_either_background() {
 
     config.background = Background::Reactive;
     let reactive = run(&mut env, &log, &window, &config, &mut idm, 4).unwrap();
-    assert_eq!(reactive.results.len(), 100);
+    assert_eq!(reactive.steps, 100);
     let mut drifted = 0;
     let mut background = 0;
     for v in env.scene().vehicles().to_vec() {

@@ -8,6 +8,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use sumo_gail::env::{Environment, StepResult};
+use sumo_gail::episode::{EpisodeError, Observer, Step};
 use sumo_gail::output::AtomicFile;
 use sumo_gail::sumo::{front_from_centre, sumo_angle_from_heading};
 
@@ -81,5 +82,15 @@ impl FcdWriter {
         let file = self.out.into_inner().map_err(|e| anyhow::anyhow!("writing the FCD output: {}", e.error()))?;
         let path = file.path().to_path_buf();
         file.commit().with_context(|| format!("writing FCD output '{}'", path.display()))
+    }
+}
+
+/// Every scene of the episode, the first one included.
+impl Observer for FcdWriter {
+    fn start(&mut self, env: &mut Environment, first: &StepResult) -> Result<(), EpisodeError> {
+        self.write_scene(env, first).map_err(|e| EpisodeError::Observer(format!("{e:#}")))
+    }
+    fn step(&mut self, env: &mut Environment, step: &Step) -> Result<(), EpisodeError> {
+        self.write_scene(env, step.result).map_err(|e| EpisodeError::Observer(format!("{e:#}")))
     }
 }

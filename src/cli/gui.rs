@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 use sumo_gail::env::{Environment, StepResult};
+use sumo_gail::episode::{EpisodeError, Observer, Step};
 use sumo_gail::sumo::VehicleHandle;
 
 /// Colours (RGBA).
@@ -141,4 +142,10 @@ pub fn screenshot(env: &mut Environment, file: &Path) -> Result<PathBuf> {
         std::thread::sleep(Duration::from_millis(50));
     }
     anyhow::bail!("--gui-screenshot '{}': sumo-gui did not write it within 20 s", file.display())
+}
+
+impl Observer for GuiView {
+    fn step(&mut self, env: &mut Environment, step: &Step) -> Result<(), EpisodeError> {
+        self.show(env, step.result).map_err(|e| EpisodeError::Observer(format!("{e:#}")))
+    }
 }

@@ -7,6 +7,7 @@ use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use sumo_gail::control::{self, Controller};
 use sumo_gail::env::{EnvConfig, Environment, NonFiniteActions, RunMetrics, Selection};
+use sumo_gail::episode::{self, Background, Ended, EpisodeError, Limits, Observer, Step};
 use sumo_gail::output::{self, AtomicFile};
 use sumo_gail::policy::{GaussianPolicy, PolicyController, TorchScriptController};
 use sumo_gail::sumo::SumoReport;
@@ -235,47 +236,28 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
         gui::GuiView::new(&args.policy, args.gui_track.clone(), args.gui_delay)
     });
     let mut metrics = RunMetrics::default();
-    metrics.record(&first);
-    if let Some(f) = fcd.as_mut() {
-        f.write_scene(&mut env, &first)?;
-    }
 
     let total = match args.steps {
         Some(n) => Some(n as u64),
         None => env.end_time()?.map(|end| ((end - env.time()) / 0.1).round().max(0.0) as u64),
     };
-    let bar = progress_bar(total, args.quiet);
-    let mut last = first;
-    let mut step = 0usize;
-    let mut interrupted = None;
-    loop {
-        if args.steps.is_some_and(|n| step >= n) || (args.steps.is_none() && env.is_finished()?) {
-            break;
-        }
-        if let Some(signal) = interrupt.requested() {
-            bar.suspend(|| eprintln!("{}: stopping after step {step}; the outputs and the summary follow (a second signal stops at once)", signal.name()));
-            interrupted = Some(signal);
-            break;
-        }
-        let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
-        let actions = controller.act(&acting).with_context(|| format!("controller '{}'", controller.name()))?;
-        last = env
-            .step(&actions)
-            .with_context(|| format!("controller '{}', step {} (t = {:.1} s)", controller.name(), step + 1, env.time()))?;
-        metrics.record(&last);
-        if let Some(f) = fcd.as_mut() {
-            f.write_scene(&mut env, &last)?;
-        }
-        if let Some(view) = gui.as_mut() {
-            view.show(&mut env, &last)?;
-        }
-        step += 1;
-        bar.inc(1);
-        if step % 50 == 0 {
-            bar.set_message(format!("{} controlled, {} collisions", env.agents().len(), metrics.collisions));
-        }
+    let mut progress = Progress(progress_bar(total, args.quiet));
+    let stop = || interrupt.requested().is_some();
+    let limits = Limits { steps: args.steps, without_agents: false, stop: Some(&stop) };
+    let mut observers: Vec<&mut dyn Observer> = vec![&mut metrics];
+    if let Some(f) = fcd.as_mut() {
+        observers.push(f);
     }
-    bar.finish_and_clear();
+    if let Some(view) = gui.as_mut() {
+        observers.push(view);
+    }
+    observers.push(&mut progress);
+    let (ended, _) = episode::drive(&mut env, Background::Sumo, controller.as_mut(), first, &limits, &mut observers).with_context(|| format!("controller '{}'", controller.name()))?;
+    progress.0.finish_and_clear();
+    let interrupted = (ended == Ended::Stopped).then(|| interrupt.requested()).flatten();
+    if let Some(signal) = interrupted {
+        eprintln!("{}: stopped after step {}; the outputs and the summary follow (a second signal stops at once)", signal.name(), metrics.steps);
+    }
     if let Some(f) = fcd {
         f.finish()?;
     }
@@ -372,6 +354,19 @@ fn controller(args: &RunArgs) -> Result<Box<dyn Controller>> {
         None => control::DriverParams::default(),
     };
     control::builtin_with(&args.policy, params).context("choosing the controller (--policy)")
+}
+
+/// The progress bar as an observer.
+struct Progress(ProgressBar);
+
+impl Observer for Progress {
+    fn step(&mut self, env: &mut Environment, step: &Step) -> Result<(), EpisodeError> {
+        self.0.inc(1);
+        if (step.index + 1) % 50 == 0 {
+            self.0.set_message(format!("{} controlled, t = {:.0} s", env.agents().len(), env.time()));
+        }
+        Ok(())
+    }
 }
 
 fn progress_bar(total: Option<u64>, quiet: bool) -> ProgressBar {

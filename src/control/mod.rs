@@ -103,6 +103,13 @@ pub trait Controller {
     /// One action per agent, in the order given. `agents` are the vehicles that
     /// act next: the entries of the last step result that are not done.
     fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError>;
+
+    /// The raw outputs behind the last `act`'s actions, one per agent, when
+    /// the controller has them (a policy's Gaussian sample before the action
+    /// box: what a training rollout records).
+    fn raw_actions(&self) -> Option<&[[f32; 2]]> {
+        None
+    }
 }
 
 /// A built-in controller by name.

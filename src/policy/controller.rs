@@ -1,5 +1,6 @@
 //! A policy as a `Controller`: one shared policy drives every controlled
 //! vehicle (parameter sharing); recurrent policies keep a hidden state per vehicle.
+use std::borrow::Borrow;
 use std::collections::HashMap;
 
 use tch::Tensor;
@@ -11,31 +12,34 @@ use crate::env::AgentStep;
 use crate::features::{FeatureLayout, FEATURE_COUNT};
 use crate::scene::VehicleKey;
 
-pub struct PolicyController {
-    policy: GaussianPolicy,
+/// `P` is the policy, owned (`run`) or borrowed (a training rollout).
+pub struct PolicyController<P: Borrow<GaussianPolicy> = GaussianPolicy> {
+    policy: P,
     /// Sample from the Gaussian (true) or act with its mean.
     stochastic: bool,
     states: HashMap<VehicleKey, Tensor>,
     name: String,
+    /// The last act's unit-box outputs (sampled, or the mean).
+    units: Vec<[f32; 2]>,
 }
 
-impl PolicyController {
-    pub fn new(policy: GaussianPolicy, stochastic: bool, name: String) -> PolicyController {
-        PolicyController { policy, stochastic, states: HashMap::new(), name }
+impl<P: Borrow<GaussianPolicy>> PolicyController<P> {
+    pub fn new(policy: P, stochastic: bool, name: String) -> PolicyController<P> {
+        PolicyController { policy, stochastic, states: HashMap::new(), name, units: Vec::new() }
     }
 
     pub fn policy(&self) -> &GaussianPolicy {
-        &self.policy
+        self.policy.borrow()
     }
 }
 
-impl Controller for PolicyController {
+impl<P: Borrow<GaussianPolicy>> Controller for PolicyController<P> {
     fn name(&self) -> &str {
         &self.name
     }
 
     fn feature_layout(&self) -> FeatureLayout {
-        self.policy.feature_layout()
+        self.policy().feature_layout()
     }
 
     fn reset(&mut self, seed: u64) {
@@ -44,29 +48,35 @@ impl Controller for PolicyController {
     }
 
     fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
+        self.units.clear();
         if agents.is_empty() {
             return Ok(Vec::new());
         }
         let features: Vec<f32> = agents.iter().flat_map(|a| a.observation.features.map(|f| f as f32)).collect();
         let obs = Tensor::of_slice(&features).view([agents.len() as i64, FEATURE_COUNT as i64]);
         let (mean, next) = tch::no_grad(|| {
-            let state = if self.policy.is_recurrent() {
+            let state = if self.policy().is_recurrent() {
                 let rows: Vec<Tensor> = agents
                     .iter()
-                    .map(|a| self.states.get(&a.key).map(|s| s.shallow_clone()).unwrap_or_else(|| self.policy.zero_state(1)))
+                    .map(|a| self.states.get(&a.key).map(|s| s.shallow_clone()).unwrap_or_else(|| self.policy().zero_state(1)))
                     .collect();
                 Some(Tensor::cat(&rows, 1))
             } else {
                 None
             };
-            self.policy.step(&obs, state.as_ref())
+            self.policy().step(&obs, state.as_ref())
         });
         if let Some(next) = next {
             // Keep only the current vehicles' states (one taken back after a junction starts afresh).
             self.states = agents.iter().enumerate().map(|(i, a)| (a.key, next.narrow(1, i as i64, 1).copy())).collect();
         }
-        let units = if self.stochastic { &mean + self.policy.log_std().exp() * Tensor::randn_like(&mean) } else { mean };
+        let units = if self.stochastic { &mean + self.policy().log_std().exp() * Tensor::randn_like(&mean) } else { mean };
         let values: Vec<f32> = Vec::<f32>::from(&units.flatten(0, -1));
-        Ok(values.chunks_exact(2).map(|u| self.policy.from_unit([u[0] as f64, u[1] as f64])).collect())
+        self.units = values.chunks_exact(2).map(|u| [u[0], u[1]]).collect();
+        Ok(self.units.iter().map(|u| self.policy().from_unit([u[0] as f64, u[1] as f64])).collect())
+    }
+
+    fn raw_actions(&self) -> Option<&[[f32; 2]]> {
+        Some(&self.units)
     }
 }

@@ -17,12 +17,13 @@ use std::time::Duration;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use tch::Tensor;
 
 use super::{SceneConfig, TrainConfig, TrainError};
+use crate::control::Controller;
 use crate::env::{EnvConfig, Environment, Selection, StepResult};
-use crate::features::{Events, FEATURE_COUNT};
-use crate::policy::GaussianPolicy;
+use crate::episode::{self, Background, Ended, EpisodeError, Limits, LogErrors, Observer, Step};
+use crate::features::Events;
+use crate::policy::{GaussianPolicy, PolicyController};
 use crate::scenario::{self, ExpertLog, ScenarioConfig};
 use crate::scene::VehicleKey;
 
@@ -116,102 +117,81 @@ fn env_error(e: impl std::fmt::Display) -> TrainError {
 /// (window, cars, action noise) comes from `job.seed` alone.
 pub fn episode(env: &mut Environment, scenes: &Scenes, policy: &GaussianPolicy, job: Job, horizon: usize) -> Result<Episode, TrainError> {
     let mut rng = ChaCha8Rng::seed_from_u64(job.seed);
-    let mut open: HashMap<VehicleKey, Trajectory> = HashMap::new();
-    let mut done = Vec::new();
+    let mut controller = PolicyController::new(policy, true, "rollout".into());
+    let mut recorder = Recorder::default();
+    let limits = Limits { steps: Some(horizon), without_agents: true, stop: None };
     let (mut error_sum, mut error_count) = (0.0, 0usize);
-    let window = match scenes {
+    match scenes {
         Scenes::Ngsim { log, config } => {
             let config = ScenarioConfig { agents: job.agents, ..*config };
             let Some(window) = log.sample(&config, &mut rng) else { return Ok(Episode { trajectories: Vec::new(), error_sum, error_count }) };
-            Some((window, config))
+            let first = scenario::start(env, log, &window, &config, job.seed).map_err(env_error)?;
+            controller.reset(job.seed);
+            let mut errors = LogErrors::new(log, &window, &config);
+            episode::drive(env, Background::Log { log, window: &window, config: &config }, &mut controller, first, &limits, &mut [&mut recorder, &mut errors]).map_err(env_error)?;
+            error_sum = errors.errors.iter().map(|e| e.position).sum();
+            error_count = errors.errors.len();
         }
-        Scenes::Sumo => None,
-    };
-    let mut last: StepResult = match (&window, scenes) {
-        (Some((w, c)), Scenes::Ngsim { log, .. }) => scenario::start(env, log, w, c, job.seed).map_err(env_error)?,
-        _ => {
+        Scenes::Sumo => {
             env.set_selection(Selection::Count(job.agents));
-            env.reset(job.seed).map_err(env_error)?
+            let first = env.reset(job.seed).map_err(env_error)?;
+            controller.reset(job.seed);
+            episode::drive(env, Background::Sumo, &mut controller, first, &limits, &mut [&mut recorder]).map_err(env_error)?;
         }
-    };
-    tch::manual_seed(job.seed as i64);
-    // recurrent policies: one hidden state per controlled car, from zeros at its takeover
-    let mut states: HashMap<VehicleKey, Tensor> = HashMap::new();
-    for step in 0..horizon {
-        let acting: Vec<_> = last.agents.iter().filter(|a| !a.done).collect();
-        if acting.is_empty() {
-            break;
+    }
+    Ok(Episode { trajectories: recorder.trajectories, error_sum, error_count })
+}
+
+/// Records each controlled car's transitions: what it saw, the policy's raw
+/// sample, and the events and penalty inputs of the state the action led to.
+#[derive(Default)]
+struct Recorder {
+    open: HashMap<VehicleKey, Trajectory>,
+    done: Vec<(VehicleKey, Trajectory)>,
+    /// Filled by `finish`, in a deterministic order.
+    trajectories: Vec<Trajectory>,
+}
+
+impl Observer for Recorder {
+    fn step(&mut self, _env: &mut Environment, step: &Step) -> Result<(), EpisodeError> {
+        let units = step.raw_actions.ok_or_else(|| EpisodeError::Observer("a rollout needs a policy's raw actions".into()))?;
+        for (a, unit) in step.acted_on.agents.iter().filter(|a| !a.done).zip(units) {
+            let obs = a.observation.features.map(|f| f as f32).to_vec();
+            let transition = Transition { obs, unit: *unit, events: Events::default(), accel: 0.0, road_edge: 1.0 };
+            self.open.entry(a.key).or_insert_with(|| Trajectory { steps: Vec::new(), tail: None }).steps.push(transition);
         }
-        let features: Vec<f32> = acting.iter().flat_map(|a| a.observation.features.map(|f| f as f32)).collect();
-        let obs = Tensor::of_slice(&features).view([acting.len() as i64, FEATURE_COUNT as i64]);
-        let units = tch::no_grad(|| {
-            let mean = if policy.is_recurrent() {
-                let rows: Vec<Tensor> = acting.iter().map(|a| states.get(&a.key).map(|s| s.shallow_clone()).unwrap_or_else(|| policy.zero_state(1))).collect();
-                let (mean, next) = policy.step(&obs, Some(&Tensor::cat(&rows, 1)));
-                let next = next.expect("a recurrent policy returns its state");
-                for (i, a) in acting.iter().enumerate() {
-                    states.insert(a.key, next.narrow(1, i as i64, 1).copy());
-                }
-                mean
-            } else {
-                policy.mean(&obs)
-            };
-            &mean + policy.log_std().exp() * Tensor::randn_like(&mean)
-        });
-        let u = Vec::<f32>::from(&units.flatten(0, -1));
-        let mut actions = Vec::with_capacity(acting.len());
-        for (i, a) in acting.iter().enumerate() {
-            let unit = [u[2 * i], u[2 * i + 1]];
-            actions.push(policy.from_unit([unit[0] as f64, unit[1] as f64]));
-            open.entry(a.key).or_insert_with(|| Trajectory { steps: Vec::new(), tail: None }).steps.push(Transition {
-                obs: features[i * FEATURE_COUNT..(i + 1) * FEATURE_COUNT].to_vec(),
-                unit,
-                events: Events::default(),
-                accel: 0.0,
-                road_edge: 1.0,
-            });
-        }
-        let next = match (&window, scenes) {
-            (Some((w, c)), Scenes::Ngsim { log, .. }) => scenario::advance(env, log, w, c, step, &actions).map_err(env_error)?,
-            _ => Some(env.step(&actions).map_err(env_error)?),
-        };
-        let Some(next) = next else { break };
-        for a in next.agents.iter().filter(|a| !a.new) {
-            if let Some(last) = open.get_mut(&a.key).and_then(|t| t.steps.last_mut()) {
+        for a in step.result.agents.iter().filter(|a| !a.new) {
+            if let Some(last) = self.open.get_mut(&a.key).and_then(|t| t.steps.last_mut()) {
                 let f = &a.observation.features;
                 last.events = a.observation.events;
                 last.accel = f[crate::features::index::ACCEL];
                 last.road_edge = f[crate::features::index::ROAD_EDGE_LEFT].min(f[crate::features::index::ROAD_EDGE_RIGHT]);
             }
             if a.done {
-                if let Some(t) = open.remove(&a.key) {
-                    done.push((a.key, t));
+                if let Some(t) = self.open.remove(&a.key) {
+                    self.done.push((a.key, t));
                 }
             }
         }
-        if let (Some((w, c)), Scenes::Ngsim { log, .. }) = (&window, scenes) {
-            let f = scenario::frame_of(w, c, step);
-            for a in env.agents() {
-                if let Some(truth) = log.row(f, &a.id) {
-                    error_sum += (a.state.x - truth.x).hypot(a.state.y - truth.y);
-                    error_count += 1;
-                }
+        Ok(())
+    }
+
+    fn finish(&mut self, _env: &mut Environment, last: &StepResult, _ended: Ended) -> Result<(), EpisodeError> {
+        // cut by the horizon: bootstrap from the last observation
+        for a in last.agents.iter().filter(|a| !a.done) {
+            if let Some(mut t) = self.open.remove(&a.key) {
+                t.tail = Some(a.observation.features.map(|f| f as f32).to_vec());
+                self.done.push((a.key, t));
             }
         }
-        last = next;
+        let mut done: Vec<(VehicleKey, Trajectory)> = std::mem::take(&mut self.done);
+        done.extend(self.open.drain());
+        done.retain(|(_, t)| !t.steps.is_empty());
+        // a deterministic order (HashMap iteration is not)
+        done.sort_by_key(|(k, _)| *k);
+        self.trajectories = done.into_iter().map(|(_, t)| t).collect();
+        Ok(())
     }
-    // cut by the horizon: bootstrap from the last observation
-    for a in last.agents.iter().filter(|a| !a.done) {
-        if let Some(mut t) = open.remove(&a.key) {
-            t.tail = Some(a.observation.features.map(|f| f as f32).to_vec());
-            done.push((a.key, t));
-        }
-    }
-    done.extend(open);
-    done.retain(|(_, t)| !t.steps.is_empty());
-    // a deterministic order (HashMap iteration is not)
-    done.sort_by_key(|(k, _)| *k);
-    Ok(Episode { trajectories: done.into_iter().map(|(_, t)| t).collect(), error_sum, error_count })
 }
 
 /// Where episodes run.
