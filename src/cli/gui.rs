@@ -15,6 +15,7 @@ use sumo_gail::sumo::VehicleHandle;
 const LEARNED: [u8; 4] = [30, 144, 255, 255];
 const IDM_MOBIL: [u8; 4] = [50, 205, 50, 255];
 const IDM: [u8; 4] = [255, 140, 0, 255];
+const CONSTANT_VELOCITY: [u8; 4] = [160, 32, 240, 255];
 const COLLISION: [u8; 4] = [255, 0, 0, 255];
 const OFF_ROAD: [u8; 4] = [255, 0, 255, 255];
 const HANDED_BACK: [u8; 4] = [150, 150, 150, 255];
@@ -28,6 +29,7 @@ pub fn controller_colour(policy: &str) -> [u8; 4] {
     match policy {
         "idm-mobil" => IDM_MOBIL,
         "idm" => IDM,
+        "constant-velocity" => CONSTANT_VELOCITY,
         _ => LEARNED,
     }
 }
@@ -37,6 +39,7 @@ pub fn legend(policy: &str) -> String {
     let name = |c: [u8; 4]| match c {
         LEARNED => "blue",
         IDM_MOBIL => "green",
+        CONSTANT_VELOCITY => "purple",
         _ => "orange",
     };
     format!(

@@ -5,11 +5,11 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
-use sumo_gail::control::{self, Controller};
+use sumo_gail::control::Controller;
 use sumo_gail::env::{EnvConfig, Environment, NonFiniteActions, RunMetrics, Selection};
 use sumo_gail::episode::{self, Background, Ended, EpisodeError, Limits, Observer, Step};
 use sumo_gail::output::{self, AtomicFile};
-use sumo_gail::policy::{GaussianPolicy, PolicyController, TorchScriptController};
+use sumo_gail::policy::{load_controller, ControllerOptions};
 use sumo_gail::sumo::SumoReport;
 
 use super::fcd::FcdWriter;
@@ -336,24 +336,10 @@ fn warn_unknown_type(args: &RunArgs, env: &mut Environment) -> Result<()> {
     Ok(())
 }
 
-/// `--policy`: a policy file if there is one at that path, else a built-in controller.
+/// `--policy`, resolved as evaluation and sweeps resolve it.
 fn controller(args: &RunArgs) -> Result<Box<dyn Controller>> {
-    let path = std::path::Path::new(&args.policy);
-    if path.is_file() || args.policy.ends_with(".pt") {
-        // A sumo-gail policy file, or else a TorchScript module (see src/policy/torchscript.rs).
-        return match GaussianPolicy::load(path) {
-            Ok(policy) => Ok(Box::new(PolicyController::new(policy, args.stochastic, args.policy.clone()))),
-            Err(own) => match TorchScriptController::load(path) {
-                Ok(module) => Ok(Box::new(module)),
-                Err(ts) => Err(anyhow::anyhow!("loading --policy: {own}; as TorchScript: {ts}")),
-            },
-        };
-    }
-    let params = match &args.driver_params {
-        Some(path) => control::DriverParams::load(path)?,
-        None => control::DriverParams::default(),
-    };
-    control::builtin_with(&args.policy, params).context("choosing the controller (--policy)")
+    let options = ControllerOptions { stochastic: args.stochastic, driver_params: args.driver_params.clone() };
+    load_controller(&args.policy, &options).context("choosing the controller (--policy)")
 }
 
 /// The progress bar as an observer.

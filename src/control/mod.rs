@@ -11,7 +11,7 @@ pub use mobil::{IdmMobilController, MobilParams};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ControlError {
-    #[error("unknown controller '{0}' (built in: idm-mobil, idm; or the path of a policy file)")]
+    #[error("unknown controller '{0}' (built in: idm-mobil, idm)")]
     Unknown(String),
     #[error("controller failed: {0}")]
     Failed(String),
@@ -109,6 +109,19 @@ pub trait Controller {
     /// box: what a training rollout records).
     fn raw_actions(&self) -> Option<&[[f32; 2]]> {
         None
+    }
+}
+
+/// The constant-velocity baseline: every car keeps its speed and heading
+/// (no acceleration, no turning), as the paper's simplest reference.
+pub struct ConstantVelocity;
+
+impl Controller for ConstantVelocity {
+    fn name(&self) -> &str {
+        "constant-velocity"
+    }
+    fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
+        Ok(vec![Action { accel: 0.0, turn_rate: 0.0 }; agents.len()])
     }
 }
 

@@ -13,10 +13,12 @@ use crate::features::{FEATURE_COUNT, FEATURE_LAYOUT_VERSION, FEATURE_NAMES};
 
 mod controller;
 mod file;
+mod spec;
 mod torchscript;
 pub use file::weights_checksum;
 pub use torchscript::TorchScriptController;
 pub use controller::PolicyController;
+pub use spec::{load_controller, ControllerOptions, SpecError, BUILTIN};
 
 pub const ACTIONS: i64 = 2;
 /// z-scored observations are clipped to this many standard deviations.

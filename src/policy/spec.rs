@@ -1,0 +1,53 @@
+//! What `--policy` names, resolved into a `Controller` the same way for
+//! `run`, evaluation and sweeps: a built-in driver by name, a sumo-gail policy
+//! file, or a TorchScript module.
+use std::path::{Path, PathBuf};
+
+use super::{GaussianPolicy, PolicyController, TorchScriptController};
+use crate::control::{self, ConstantVelocity, ControlError, Controller, DriverParams};
+
+/// The built-in drivers' names.
+pub const BUILTIN: [&str; 3] = ["idm-mobil", "idm", "constant-velocity"];
+
+#[derive(Debug, thiserror::Error)]
+pub enum SpecError {
+    #[error("unknown controller '{0}' (built in: {list}; or the path of a policy file)", list = BUILTIN.join(", "))]
+    Unknown(String),
+    #[error("loading the policy '{path}': {own}; as TorchScript: {torchscript}")]
+    Policy { path: PathBuf, own: String, torchscript: String },
+    #[error(transparent)]
+    Control(#[from] ControlError),
+}
+
+/// How a spec's controller acts.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ControllerOptions {
+    /// Sample a learned policy's actions (seeded by the episode) instead of taking its mean.
+    pub stochastic: bool,
+    /// The rule-based drivers' parameters file (TOML, see `DriverParams`).
+    pub driver_params: Option<PathBuf>,
+}
+
+/// The controller a spec names: a file path (or a name ending in `.pt`) is a
+/// policy file, else TorchScript; anything else is a built-in name.
+pub fn load_controller(spec: &str, options: &ControllerOptions) -> Result<Box<dyn Controller>, SpecError> {
+    let path = Path::new(spec);
+    if path.is_file() || spec.ends_with(".pt") {
+        return match GaussianPolicy::load(path) {
+            Ok(policy) => Ok(Box::new(PolicyController::new(policy, options.stochastic, spec.to_string()))),
+            Err(own) => match TorchScriptController::load(path) {
+                Ok(module) => Ok(Box::new(module)),
+                Err(ts) => Err(SpecError::Policy { path: path.to_path_buf(), own: own.to_string(), torchscript: ts.to_string() }),
+            },
+        };
+    }
+    let params = match &options.driver_params {
+        Some(file) => DriverParams::load(file)?,
+        None => DriverParams::default(),
+    };
+    match spec {
+        "constant-velocity" => Ok(Box::new(ConstantVelocity)),
+        "idm" | "idm-mobil" => Ok(control::builtin_with(spec, params)?),
+        other => Err(SpecError::Unknown(other.to_string())),
+    }
+}
