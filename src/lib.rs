@@ -11,7 +11,8 @@
 //! - [`control`], [`policy`], [`scenario`], [`demonstrations`]: the rule-based drivers (IDM,
 //!   IDM + MOBIL), learned policies, NGSIM scenarios and demonstration extraction;
 //! - [`episode`]: the one episode loop, which hands every step to observers;
-//! - [`train`]: behavioural cloning and the adversarial trainer;
+//! - [`train`]: behavioural cloning and the adversarial trainer; [`evaluation`]: models
+//!   against the log (RMSE by horizon, emergent metrics) and against each other;
 //! - [`render`]: top-down animations of a run's FCD output on the network's lanes;
 //! - the `sumo-gail` binary's `cli` module: run, render, bench, train.
 pub mod angle;
@@ -20,6 +21,7 @@ pub mod demonstrations;
 pub mod dynamics;
 pub mod env;
 pub mod episode;
+pub mod evaluation;
 pub mod features;
 pub mod ffi;
 pub mod ngsim;

@@ -20,14 +20,14 @@ use crate::ngsim::demand::vclass;
 use crate::ngsim::expert::{ExpertRow, StoreReader};
 use crate::ngsim::NgsimError;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Background {
     Replay,
     Reactive,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ScenarioConfig {
     /// Seconds of log replay before the controller takes over.
     pub prime: f64,
@@ -146,7 +146,7 @@ pub fn start(env: &mut Environment, log: &ExpertLog, window: &Window, config: &S
     }
     let mut acting = Vec::new();
     for id in &window.controlled {
-        acting.extend(env.take_over_placed(id)?);
+        acting.extend(env.take_over_placed(id, log.routes.get(id).map_or(&[][..], |r| r.as_slice()))?);
     }
     if config.background == Background::Reactive {
         let others: Vec<String> = log.frames[window.start + prime - 1].iter().map(|r| r.vehicle.clone()).filter(|v| !window.controlled.contains(v)).collect();

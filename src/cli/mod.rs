@@ -4,6 +4,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod bench;
+mod eval;
 mod fcd;
 mod gui;
 mod interrupt;
@@ -25,6 +26,8 @@ struct Cli {
 enum Command {
     /// Run a SUMO scenario closed-loop with some or all vehicles driven by a controller.
     Run(run::RunArgs),
+    /// Evaluate models against the log (RMSE by horizon, emergent metrics) on the same scenes.
+    Eval(eval::EvalArgs),
     /// Draw a run's trajectories (--fcd-out) as a top-down animated GIF.
     Render(render::RenderArgs),
     /// Measure coupled agent-steps per second against SUMO stepping alone, in one run.
@@ -48,6 +51,7 @@ pub fn main() -> ExitCode {
             run::Outcome::Interrupted(signal) => signal.exit_code(),
         }),
         Command::Render(args) => render::render(args).map(|_| 0),
+        Command::Eval(args) => eval::eval(args).map(|_| 0),
         Command::Bench(args) => bench::bench(args).map(|_| 0),
         Command::Train(args) => train::train(args),
         Command::RolloutWorker { config } => train::rollout_worker(config).map(|_| 0),

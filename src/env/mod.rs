@@ -404,6 +404,14 @@ impl Environment {
         Ok((env, first))
     }
 
+    /// How the next steps observe: the feature layout a controller reads, and
+    /// whether it needs a `DrivingContext` (evaluation switches controllers
+    /// in one environment).
+    pub fn set_observation(&mut self, layout: FeatureLayout, driving_context: bool) {
+        self.config.feature_layout = layout;
+        self.config.driving_context = driving_context;
+    }
+
     /// The selection the next `reset` applies.
     pub fn set_selection(&mut self, selection: Selection) {
         self.config.selection = selection;
@@ -664,10 +672,15 @@ impl Environment {
     }
 
     /// Hands a placed vehicle to the controller: from the next step on it acts
-    /// like any controlled vehicle, starting from its last placement. Returns
-    /// its observation in the current scene (`new`: it has not acted yet).
-    pub fn take_over_placed(&mut self, id: &str) -> Result<Option<AgentStep>> {
-        let Some(key) = self.placed.remove(id) else { return Ok(None) };
+    /// like any controlled vehicle, starting from its last placement, on
+    /// `route` (as for `release_placed`: a placed vehicle's SUMO route is the
+    /// edge it was first placed on, and a driver that reads its route would
+    /// brake for that edge's end). Returns its observation in the current
+    /// scene (`new`: it has not acted yet).
+    pub fn take_over_placed(&mut self, id: &str, route: &[String]) -> Result<Option<AgentStep>> {
+        let Some(&key) = self.placed.get(id) else { return Ok(None) };
+        let route_edges = self.route_from_here(key, route);
+        self.placed.remove(id);
         let Some(at) = self.placements.iter().position(|(k, _)| *k == key) else { return Ok(None) };
         let (_, p) = self.placements.remove(at);
         self.agents.push(Agent {
@@ -679,7 +692,7 @@ impl Environment {
             taken_over_at: self.scene.time,
             route: None,
             standing_at_end: 0,
-            route_edges: Vec::new(),
+            route_edges,
             off_route: false,
         });
         let Some(i) = self.scene_index(key) else { return Ok(None) };
@@ -693,19 +706,26 @@ impl Environment {
     pub fn release_placed(&mut self, id: &str, route: &[String]) -> Result<()> {
         let Some(key) = self.placed.remove(id) else { return Ok(()) };
         self.placements.retain(|(k, _)| *k != key);
-        let handle = VehicleHandle(key.0);
-        let current = self.scene_index(key).and_then(|i| self.records[i].lane).map(|l| self.road.edges()[self.road.lane(l).edge].id.clone());
-        if let Some(edge) = current.filter(|e| !e.starts_with(':')) {
-            let rest: Vec<String> = match route.iter().position(|e| *e == edge) {
-                Some(k) => route[k..].to_vec(),
-                None => vec![edge],
-            };
-            // A refused route leaves the vehicle on the one it has.
-            let _ = self.sim_mut().set_route(handle, &rest);
-        }
-        match self.sim_mut().release(handle) {
+        self.route_from_here(key, route);
+        match self.sim_mut().release(VehicleHandle(key.0)) {
             Ok(()) | Err(SumoError::Call { .. }) => Ok(()),
             Err(e) => Err(e.into()),
+        }
+    }
+
+    /// Gives a vehicle the part of `route` from its current edge on (just that
+    /// edge if the route does not pass it) and returns what it got (empty
+    /// when it is on a junction or no lane, or SUMO refused: it keeps its own).
+    fn route_from_here(&mut self, key: VehicleKey, route: &[String]) -> Vec<String> {
+        let current = self.scene_index(key).and_then(|i| self.records[i].lane).map(|l| self.road.edges()[self.road.lane(l).edge].id.clone());
+        let Some(edge) = current.filter(|e| !e.starts_with(':')) else { return Vec::new() };
+        let rest: Vec<String> = match route.iter().position(|e| *e == edge) {
+            Some(k) => route[k..].to_vec(),
+            None => vec![edge],
+        };
+        match self.sim_mut().set_route(VehicleHandle(key.0), &rest) {
+            Ok(()) => rest,
+            Err(_) => Vec::new(),
         }
     }
 

@@ -1,0 +1,124 @@
+//! `sumo-gail eval` and the evaluation library on generated data, with
+//! answers known in advance: the log replayed against itself, the
+//! constant-velocity model against a direct computation from the store.
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use sumo_gail::env::{EnvConfig, Environment, Selection};
+use sumo_gail::evaluation::{self, EvalConfig, ModelReport};
+use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig};
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = repo().join("target/test-scratch").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn ok(out: Output) -> String {
+    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "{text}");
+    text
+}
+
+/// A store of 90 s of generated traffic (seed 9).
+fn store(name: &str) -> PathBuf {
+    let (gen, conv) = (scratch(&format!("{name}_gen")), scratch(&format!("{name}_conv")));
+    let tool = |args: &[&str]| ok(Command::new(env!("CARGO_BIN_EXE_ngsim_to_sumo")).current_dir(repo()).args(args).output().unwrap());
+    tool(&["generate", "--out", gen.to_str().unwrap(), "--duration", "90", "--warmup", "60", "--seed", "9"]);
+    tool(&["convert", gen.join("trajectories-0750am-0805am.txt").to_str().unwrap(), "--out", conv.to_str().unwrap()]);
+    conv.join("expert-0750am-0805am.csv")
+}
+
+fn environment() -> Environment {
+    let mut c = EnvConfig::new(repo().join("sumo_nets/us101/us101.sumocfg"));
+    c.selection = Selection::Ids(Vec::new());
+    c.quiet_sumo = true;
+    Environment::open(c).unwrap().0
+}
+
+fn report(env: &mut Environment, log: &ExpertLog, config: &EvalConfig, model: &str) -> (ModelReport, Vec<sumo_gail::scenario::Window>) {
+    let windows = evaluation::scenes(log, config);
+    let mut controller = (model != evaluation::LOG_MODEL).then(|| sumo_gail::policy::load_controller(model, &Default::default()).unwrap());
+    (evaluation::evaluate(env, log, &windows, config, model, controller.as_deref_mut(), &mut || {}).unwrap(), windows)
+}
+
+#[test]
+fn the_log_scores_zero_and_constant_velocity_scores_what_the_store_says() {
+    let path = store("eval_known");
+    let log = ExpertLog::load(&path).unwrap();
+    let config = EvalConfig { scenario: ScenarioConfig { prime: 5.0, horizon: 10.0, agents: 2, background: Background::Replay }, scenes: 6, rollouts: 2, seed: 3, bootstrap: 200 };
+    let mut env = environment();
+
+    // the expert actions drive each car along its own log: centimetres at most
+    let (replayed, windows) = report(&mut env, &log, &config, evaluation::LOG_MODEL);
+    assert_eq!((replayed.scenes, replayed.rollouts, replayed.horizons.len()), (windows.len(), 2 * windows.len(), 100));
+    assert!(windows.len() >= 4, "{} scenes", windows.len());
+    for h in &replayed.horizons {
+        assert!(h.position_rmse.value < 0.1 && h.speed_rmse.value < 0.05, "{h:?}");
+    }
+    assert_eq!(replayed.emergent.collision_rate, 0.0, "the log does not collide with itself: {:?}", replayed.emergent);
+
+    // constant velocity: a straight line at the takeover's speed, against the log
+    let (cv, _) = report(&mut env, &log, &config, "constant-velocity");
+    for (k, h) in cv.horizons.iter().enumerate() {
+        let t = (k + 1) as f64 * 0.1;
+        let scene_mse: Vec<f64> = windows
+            .iter()
+            .filter_map(|w| {
+                let start = w.start + 49;
+                let squares: Vec<f64> = w
+                    .controlled
+                    .iter()
+                    .filter_map(|id| {
+                        let (a, b) = (log.row(start, id)?, log.row(start + 1 + k, id)?);
+                        let (x, y) = (a.x + a.speed * t * a.heading.cos(), a.y + a.speed * t * a.heading.sin());
+                        Some((x - b.x).powi(2) + (y - b.y).powi(2))
+                    })
+                    .collect();
+                (!squares.is_empty()).then(|| squares.iter().sum::<f64>() / squares.len() as f64)
+            })
+            .collect();
+        let direct = (scene_mse.iter().sum::<f64>() / scene_mse.len() as f64).sqrt();
+        assert!((h.position_rmse.value - direct).abs() < 1e-3 + 1e-3 * direct, "at {t:.1} s: eval {} against {direct}", h.position_rmse.value);
+        assert!(h.position_rmse.low <= h.position_rmse.value && h.position_rmse.value <= h.position_rmse.high, "{h:?}");
+    }
+    // every model starts on the log
+    assert!(cv.horizons[0].position_rmse.value < 0.05, "{:?}", cv.horizons[0]);
+    assert!(cv.horizons[99].position_rmse.value > 10.0 * replayed.horizons[99].position_rmse.value);
+}
+
+#[test]
+fn eval_writes_its_tables_the_same_for_the_same_seed_and_names_bad_models() {
+    let path = store("eval_cli");
+    let sumo_gail = Path::new(env!("CARGO_BIN_EXE_ngsim_to_sumo")).with_file_name("sumo-gail");
+    assert!(sumo_gail.is_file(), "the workspace builds sumo-gail beside ngsim_to_sumo: {}", sumo_gail.display());
+    let run = |out: &Path, models: &str| {
+        Command::new(&sumo_gail)
+            .current_dir(repo())
+            .args(["eval", "--models", models, "--store", path.to_str().unwrap(), "--scenes", "3", "--rollouts", "2", "--horizon", "5", "--agents", "2", "--quiet", "--seed", "8", "--out", out.to_str().unwrap()])
+            .output()
+            .unwrap()
+    };
+    let (a, b) = (scratch("eval_cli_a"), scratch("eval_cli_b"));
+    let said = ok(run(&a, "log,constant-velocity,idm-mobil"));
+    for model in ["log", "constant-velocity", "idm-mobil"] {
+        assert!(said.lines().any(|l| l.trim_start().starts_with(model)), "{said}");
+    }
+    ok(run(&b, "log,constant-velocity,idm-mobil"));
+    let csv = std::fs::read_to_string(a.join("eval.csv")).unwrap();
+    assert_eq!(csv, std::fs::read_to_string(b.join("eval.csv")).unwrap(), "same seed, same numbers");
+    // 3 models x (50 horizons x 4 error rows + 9 emergent rows) + the header
+    assert_eq!(csv.lines().count(), 1 + 3 * (50 * 4 + 9), "{}", &csv[..300]);
+    assert!(csv.contains("constant-velocity,position_rmse,5.0,"), "{}", &csv[..300]);
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.join("eval.json")).unwrap()).unwrap();
+    assert_eq!(json["models"].as_array().unwrap().len(), 3);
+    assert_eq!(json["config"]["rollouts"], 2);
+    let bad = run(&scratch("eval_cli_bad"), "log,nonsense");
+    let text = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success() && text.contains("'nonsense'") && text.contains("constant-velocity"), "{text}");
+}

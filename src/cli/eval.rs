@@ -1,0 +1,190 @@
+//! `sumo-gail eval`: models against the log and against each other, on the
+//! same scenes of an expert-trajectory store.
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use sumo_gail::env::{EnvConfig, Environment, Selection};
+use sumo_gail::evaluation::{self, EvalConfig, ModelReport, LOG_MODEL};
+use sumo_gail::output::AtomicFile;
+use sumo_gail::policy::{load_controller, ControllerOptions};
+use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig};
+
+#[derive(Args, Debug)]
+#[command(after_help = "Models: built-in names (idm-mobil, idm, constant-velocity), policy files, TorchScript modules, \
+and `log` (the store's own expert actions replayed: the data's reference row). Every model drives the same scenes \
+(windows of the store, drawn by --seed); rollout r of scene s is seeded from --seed, s and r alone.\n\n\
+Writes OUT/eval.json (the config and every metric) and OUT/eval.csv (one row per model, metric and horizon, with its \
+95 % bootstrap interval over scenes).")]
+pub struct EvalArgs {
+    /// The models, comma separated.
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub models: Vec<String>,
+    /// The expert-trajectory store of a period (`ngsim_to_sumo convert` writes expert-*.csv).
+    #[arg(long)]
+    pub store: PathBuf,
+    /// The network's SUMO config (the network alone, e.g. sumo_nets/us101/us101.sumocfg).
+    #[arg(long, default_value = "sumo_nets/us101/us101.sumocfg")]
+    pub network: PathBuf,
+    /// The vehicles around the controlled ones: `replay` (the log) or `reactive` (SUMO's drivers).
+    #[arg(long, value_enum, default_value_t = BackgroundChoice::Replay)]
+    pub background: BackgroundChoice,
+    /// Controlled cars per scene.
+    #[arg(long, default_value_t = 1)]
+    pub agents: usize,
+    #[arg(long, default_value_t = 20)]
+    pub scenes: usize,
+    #[arg(long, default_value_t = 3)]
+    pub rollouts: usize,
+    /// Seconds of control after the takeover.
+    #[arg(long, default_value_t = 20.0)]
+    pub horizon: f64,
+    /// Seconds of log replayed before the takeover.
+    #[arg(long, default_value_t = 5.0)]
+    pub prime: f64,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Bootstrap resamples for the intervals.
+    #[arg(long, default_value_t = 1000)]
+    pub bootstrap: usize,
+    /// Sample the learned policies' actions instead of taking their means.
+    #[arg(long)]
+    pub stochastic: bool,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq)]
+pub enum BackgroundChoice {
+    Replay,
+    Reactive,
+}
+
+pub fn eval(args: EvalArgs) -> Result<()> {
+    let started = Instant::now();
+    let background = match args.background {
+        BackgroundChoice::Replay => Background::Replay,
+        BackgroundChoice::Reactive => Background::Reactive,
+    };
+    let config = EvalConfig {
+        scenario: ScenarioConfig { prime: args.prime, horizon: args.horizon, agents: args.agents, background },
+        scenes: args.scenes,
+        rollouts: args.rollouts,
+        seed: args.seed,
+        bootstrap: args.bootstrap,
+    };
+    config.validate().map_err(anyhow::Error::msg)?;
+    // every model loads before anything runs: a bad name fails at once
+    let options = ControllerOptions { stochastic: args.stochastic, driver_params: None };
+    let mut models = Vec::new();
+    for name in &args.models {
+        let controller = if name == LOG_MODEL { None } else { Some(load_controller(name, &options).with_context(|| format!("--models: '{name}'"))?) };
+        models.push((name.clone(), controller));
+    }
+    let log = ExpertLog::load(&args.store).with_context(|| format!("--store '{}'", args.store.display()))?;
+    let windows = evaluation::scenes(&log, &config);
+    anyhow::ensure!(!windows.is_empty(), "--store '{}': no window of {} s with a car present throughout", args.store.display(), args.prime + args.horizon);
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating '{}'", args.out.display()))?;
+    let mut env_config = EnvConfig::new(&args.network);
+    env_config.selection = Selection::Ids(Vec::new());
+    env_config.quiet_sumo = true;
+    let (mut env, _) = Environment::open(env_config).with_context(|| format!("--network '{}'", args.network.display()))?;
+    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new((models.len() * windows.len() * args.rollouts) as u64) };
+    bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} rollouts  eta {eta}  {msg}").expect("a valid template"));
+    let mut reports = Vec::new();
+    for (name, controller) in models.iter_mut() {
+        bar.set_message(name.clone());
+        // a policy's feature layout decides how the environment computes the observations
+        let layout = controller.as_ref().map(|c| c.feature_layout()).unwrap_or_default();
+        let context = controller.as_ref().is_some_and(|c| c.wants_context());
+        env.set_observation(layout, context);
+        let report = evaluation::evaluate(&mut env, &log, &windows, &config, name, controller.as_deref_mut(), &mut || bar.inc(1)).with_context(|| format!("evaluating '{name}'"))?;
+        reports.push(report);
+    }
+    bar.finish_and_clear();
+    write_json(&args, &config, &windows, &reports)?;
+    write_csv(&args, &reports)?;
+    print_summary(&reports, &windows, &config, started.elapsed().as_secs_f64(), &args);
+    Ok(())
+}
+
+fn write_json(args: &EvalArgs, config: &EvalConfig, windows: &[sumo_gail::scenario::Window], reports: &[ModelReport]) -> Result<()> {
+    let path = args.out.join("eval.json");
+    let json = serde_json::json!({
+        "store": args.store.display().to_string(),
+        "network": args.network.display().to_string(),
+        "config": config,
+        "scenes": windows.iter().map(|w| serde_json::json!({"start_frame": w.start, "controlled": w.controlled})).collect::<Vec<_>>(),
+        "models": reports,
+    });
+    let mut file = AtomicFile::create(&path).with_context(|| format!("creating '{}'", path.display()))?;
+    let text = serde_json::to_string_pretty(&json)? + "\n";
+    file.write_all(text.as_bytes()).and_then(|_| file.commit()).with_context(|| format!("writing '{}'", path.display()))
+}
+
+fn write_csv(args: &EvalArgs, reports: &[ModelReport]) -> Result<()> {
+    let path = args.out.join("eval.csv");
+    let file = AtomicFile::create(&path).with_context(|| format!("creating '{}'", path.display()))?;
+    let mut out = csv::Writer::from_writer(file);
+    out.write_record(["model", "metric", "horizon_s", "value", "low", "high"])?;
+    let number = |v: f64| if v.is_finite() { format!("{v:.6}") } else { String::new() };
+    for r in reports {
+        for h in &r.horizons {
+            for (metric, e) in [("position_rmse", h.position_rmse), ("speed_rmse", h.speed_rmse), ("lane_offset_rmse", h.lane_offset_rmse)] {
+                out.write_record([r.model.clone(), metric.into(), format!("{:.1}", h.horizon), number(e.value), number(e.low), number(e.high)])?;
+            }
+            out.write_record([r.model.clone(), "position_mean_abs_legacy".into(), format!("{:.1}", h.horizon), number(h.position_mean_abs_legacy), String::new(), String::new()])?;
+        }
+        let e = &r.emergent;
+        for (metric, v) in [
+            ("collision_rate", e.collision_rate),
+            ("off_road_rate", e.off_road_rate),
+            ("hard_brake_rate", e.hard_brake_rate),
+            ("collided_share", e.collided_share),
+            ("off_road_share", e.off_road_share),
+            ("hard_brake_share", e.hard_brake_share),
+            ("collisions_per_km", e.collisions_per_km),
+            ("off_road_per_km", e.off_road_per_km),
+            ("hard_brakes_per_km", e.hard_brakes_per_km),
+        ] {
+            out.write_record([r.model.clone(), metric.into(), String::new(), number(v), String::new(), String::new()])?;
+        }
+    }
+    let file = out.into_inner().map_err(|e| anyhow::anyhow!("writing '{}': {}", path.display(), e.error()))?;
+    file.commit().with_context(|| format!("writing '{}'", path.display()))
+}
+
+fn print_summary(reports: &[ModelReport], windows: &[sumo_gail::scenario::Window], config: &EvalConfig, wall: f64, args: &EvalArgs) {
+    println!(
+        "sumo-gail eval: {} models x {} scenes x {} rollouts ({} cars, {:?} background) in {:.1} s -> {}",
+        reports.len(),
+        windows.len(),
+        config.rollouts,
+        evaluation::controlled_cars(windows),
+        config.scenario.background,
+        wall,
+        args.out.display()
+    );
+    println!("  {:<28} {:>22} {:>22} {:>10} {:>10} {:>10} {:>9}", "model", "position RMSE 5 s [m]", "position RMSE 20 s [m]", "collision", "off-road", "hard brake", "collided");
+    for r in reports {
+        let at = |t: f64| r.horizons.iter().find(|h| (h.horizon - t).abs() < 1e-6).or(r.horizons.last()).map(|h| h.position_rmse);
+        let show = |e: Option<evaluation::Estimate>| e.map_or("-".to_string(), |e| format!("{:.2} [{:.2}, {:.2}]", e.value, e.low, e.high));
+        let e = &r.emergent;
+        println!(
+            "  {:<28} {:>22} {:>22} {:>10.4} {:>10.4} {:>10.4} {:>8.1}%",
+            r.model,
+            show(at(5.0)),
+            show(at(config.scenario.horizon)),
+            e.collision_rate,
+            e.off_road_rate,
+            e.hard_brake_rate,
+            100.0 * e.collided_share
+        );
+    }
+}

@@ -1,0 +1,305 @@
+//! Evaluation against the log, as the paper measures its drivers: scenes of
+//! an expert-trajectory store (5 s of log, then up to 20 s of control), every
+//! model on the same scenes, several rollouts per scene; per horizon the RMSE
+//! of position, speed and lane offset against each car's logged twin, with
+//! bootstrap confidence intervals over scenes; and the emergent metrics
+//! (collision, off-road, hard-brake) per (vehicle, step), per vehicle and per
+//! vehicle-km. The `log` model replays the expert actions: the data's own row.
+pub mod stats;
+
+use std::collections::{HashMap, HashSet};
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+use crate::control::{ControlError, Controller};
+use crate::dynamics::Action;
+use crate::env::{AgentStep, Environment, RunMetrics};
+use crate::episode::{self, Background, EpisodeError, Limits, LogErrors, Observer, Step, TruthError};
+use crate::scenario::{self, ExpertLog, ScenarioConfig, Window};
+use crate::scene::VehicleKey;
+pub use stats::{bootstrap_rmse, Interval};
+
+/// The name of the model that replays the log's own expert actions.
+pub const LOG_MODEL: &str = "log";
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EvalConfig {
+    pub scenario: ScenarioConfig,
+    /// Scenes (windows of the log), the same for every model.
+    pub scenes: usize,
+    /// Rollouts per scene (each with its own seed).
+    pub rollouts: usize,
+    pub seed: u64,
+    /// Bootstrap resamples for the confidence intervals.
+    pub bootstrap: usize,
+}
+
+impl EvalConfig {
+    /// Every value in its range; the message names the option.
+    pub fn validate(&self) -> Result<(), String> {
+        let s = &self.scenario;
+        if !(s.horizon.is_finite() && s.horizon >= 0.1 && s.horizon <= 600.0) {
+            return Err(format!("--horizon {}: must be 0.1 to 600 s", s.horizon));
+        }
+        if !(s.prime.is_finite() && s.prime >= 0.1 && s.prime <= 60.0) {
+            return Err(format!("--prime {}: must be 0.1 to 60 s", s.prime));
+        }
+        for (flag, v, max) in [("--agents", s.agents, 10_000), ("--scenes", self.scenes, 100_000), ("--rollouts", self.rollouts, 1000), ("--bootstrap", self.bootstrap, 100_000)] {
+            if v == 0 || v > max {
+                return Err(format!("{flag} {v}: must be 1 to {max}"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The seed of rollout `r` of scene `s`.
+    pub fn rollout_seed(&self, scene: usize, rollout: usize) -> u64 {
+        crate::seed::derive(crate::seed::derive(self.seed, scene as u64), rollout as u64)
+    }
+}
+
+/// The scenes: windows drawn from the log by the config's seed.
+pub fn scenes(log: &ExpertLog, config: &EvalConfig) -> Vec<Window> {
+    let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive(config.seed, u64::MAX));
+    (0..config.scenes).filter_map(|_| log.sample(&config.scenario, &mut rng)).collect()
+}
+
+/// One metric with its confidence interval.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Estimate {
+    pub value: f64,
+    pub low: f64,
+    pub high: f64,
+}
+
+impl From<Interval> for Estimate {
+    fn from(i: Interval) -> Estimate {
+        Estimate { value: i.value, low: i.low, high: i.high }
+    }
+}
+
+/// The errors at one horizon.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct HorizonRow {
+    /// Seconds after the takeover.
+    pub horizon: f64,
+    pub position_rmse: Estimate,
+    pub speed_rmse: Estimate,
+    pub lane_offset_rmse: Estimate,
+    /// The mean absolute position error: what the paper's code plotted under "RMSE".
+    pub position_mean_abs_legacy: f64,
+    /// (car, rollout) samples at this horizon.
+    pub samples: usize,
+}
+
+/// The emergent metrics.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Emergent {
+    /// Per (vehicle, step), as the paper reports them.
+    pub collision_rate: f64,
+    pub off_road_rate: f64,
+    pub hard_brake_rate: f64,
+    /// Share of controlled cars that ever collide / leave the road / brake hard in the window.
+    pub collided_share: f64,
+    pub off_road_share: f64,
+    pub hard_brake_share: f64,
+    /// Onsets per vehicle-km driven under control.
+    pub collisions_per_km: f64,
+    pub off_road_per_km: f64,
+    pub hard_brakes_per_km: f64,
+    pub agent_steps: usize,
+    pub vehicles: usize,
+    pub km: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModelReport {
+    pub model: String,
+    pub horizons: Vec<HorizonRow>,
+    pub emergent: Emergent,
+    /// Scenes run and rollouts in all.
+    pub scenes: usize,
+    pub rollouts: usize,
+}
+
+/// Counts each controlled car's events, steps and distance.
+#[derive(Default)]
+struct EmergentCounter {
+    metrics: RunMetrics,
+    ever: HashMap<VehicleKey, [bool; 3]>,
+    metres: f64,
+}
+
+impl Observer for EmergentCounter {
+    fn start(&mut self, env: &mut Environment, first: &crate::env::StepResult) -> Result<(), EpisodeError> {
+        self.metrics.start(env, first)
+    }
+    fn step(&mut self, env: &mut Environment, step: &Step) -> Result<(), EpisodeError> {
+        self.metrics.step(env, step)?;
+        for a in step.result.agents.iter().filter(|a| !a.new && !a.events().left_network) {
+            let e = a.events();
+            let ever = self.ever.entry(a.key).or_default();
+            *ever = [ever[0] || e.collision, ever[1] || e.off_road, ever[2] || e.hard_brake];
+            self.metres += a.observation.features[crate::features::index::SPEED] * 0.1;
+        }
+        Ok(())
+    }
+}
+
+/// Adds up episodes' emergent counts.
+#[derive(Default)]
+struct EmergentTotals {
+    agent_steps: usize,
+    steps: [usize; 3],
+    onsets: [usize; 3],
+    vehicles: usize,
+    ever: [usize; 3],
+    metres: f64,
+}
+
+impl EmergentTotals {
+    fn add(&mut self, c: &EmergentCounter) {
+        let m = &c.metrics;
+        self.agent_steps += m.agent_steps;
+        self.steps = [self.steps[0] + m.collision_steps, self.steps[1] + m.off_road_steps, self.steps[2] + m.hard_brake_steps];
+        self.onsets = [self.onsets[0] + m.collisions, self.onsets[1] + m.off_road, self.onsets[2] + m.hard_brakes];
+        self.vehicles += c.ever.len();
+        for flags in c.ever.values() {
+            for k in 0..3 {
+                self.ever[k] += flags[k] as usize;
+            }
+        }
+        self.metres += c.metres;
+    }
+
+    fn report(&self) -> Emergent {
+        let per = |n: usize, d: f64| if d > 0.0 { n as f64 / d } else { 0.0 };
+        let km = self.metres / 1000.0;
+        Emergent {
+            collision_rate: per(self.steps[0], self.agent_steps as f64),
+            off_road_rate: per(self.steps[1], self.agent_steps as f64),
+            hard_brake_rate: per(self.steps[2], self.agent_steps as f64),
+            collided_share: per(self.ever[0], self.vehicles as f64),
+            off_road_share: per(self.ever[1], self.vehicles as f64),
+            hard_brake_share: per(self.ever[2], self.vehicles as f64),
+            collisions_per_km: per(self.onsets[0], km),
+            off_road_per_km: per(self.onsets[1], km),
+            hard_brakes_per_km: per(self.onsets[2], km),
+            agent_steps: self.agent_steps,
+            vehicles: self.vehicles,
+            km,
+        }
+    }
+}
+
+/// Replays the log's expert actions (the store's acceleration and turn rate
+/// at the frame each step starts from): the data's own reference row, run
+/// through the same environment and metrics as every model.
+pub struct LogReplay<'a> {
+    log: &'a ExpertLog,
+    window: Window,
+    config: ScenarioConfig,
+    step: usize,
+}
+
+impl<'a> LogReplay<'a> {
+    pub fn new(log: &'a ExpertLog, window: &Window, config: &ScenarioConfig) -> LogReplay<'a> {
+        LogReplay { log, window: window.clone(), config: *config, step: 0 }
+    }
+}
+
+impl Controller for LogReplay<'_> {
+    fn name(&self) -> &str {
+        LOG_MODEL
+    }
+    fn reset(&mut self, _seed: u64) {
+        self.step = 0;
+    }
+    fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
+        // the action of step k takes the car from the frame before the one step k ends on
+        let frame = scenario::frame_of(&self.window, &self.config, self.step).saturating_sub(1);
+        self.step += 1;
+        Ok(agents.iter().map(|a| self.log.row(frame, &a.id).map_or(Action { accel: 0.0, turn_rate: 0.0 }, |r| Action { accel: r.accel, turn_rate: r.turn_rate })).collect())
+    }
+}
+
+/// Evaluates one model on `windows`: `controller` for a model, None for the
+/// log's own replay.
+pub fn evaluate<'c>(
+    env: &mut Environment,
+    log: &ExpertLog,
+    windows: &[Window],
+    config: &EvalConfig,
+    name: &str,
+    mut controller: Option<&mut (dyn Controller + 'c)>,
+    progress: &mut dyn FnMut(),
+) -> Result<ModelReport, EpisodeError> {
+    let horizon = (config.scenario.horizon / 0.1).round() as usize;
+    let mut per_scene: Vec<Vec<TruthError>> = Vec::with_capacity(windows.len());
+    let mut totals = EmergentTotals::default();
+    for (s, window) in windows.iter().enumerate() {
+        let mut scene_errors = Vec::new();
+        for r in 0..config.rollouts {
+            let seed = config.rollout_seed(s, r);
+            let mut replay = LogReplay::new(log, window, &config.scenario);
+            let model: &mut (dyn Controller + '_) = match controller.as_deref_mut() {
+                Some(c) => c,
+                None => &mut replay,
+            };
+            model.reset(seed);
+            let first = scenario::start(env, log, window, &config.scenario, seed)?;
+            let (mut errors, mut counter) = (LogErrors::new(log, window, &config.scenario), EmergentCounter::default());
+            let limits = Limits { steps: Some(horizon), without_agents: true, stop: None };
+            episode::drive(env, Background::Log { log, window, config: &config.scenario }, model, first, &limits, &mut [&mut errors, &mut counter])?;
+            scene_errors.extend(errors.errors);
+            totals.add(&counter);
+            progress();
+        }
+        per_scene.push(scene_errors);
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive(config.seed, 0xb007));
+    let horizons = horizon_rows(&per_scene, horizon, config.bootstrap, &mut rng);
+    Ok(ModelReport { model: name.to_string(), horizons, emergent: totals.report(), scenes: windows.len(), rollouts: windows.len() * config.rollouts })
+}
+
+/// Per horizon step: RMSEs over scenes (each scene's mean square over its
+/// cars and rollouts) with bootstrap intervals, and the legacy mean absolute error.
+fn horizon_rows(per_scene: &[Vec<TruthError>], horizon: usize, bootstrap: usize, rng: &mut ChaCha8Rng) -> Vec<HorizonRow> {
+    // scene -> step -> (sum of squares per channel, count per channel, sum of |position|)
+    let channels = |e: &TruthError| [Some(e.position), Some(e.speed), e.lane_offset];
+    let mut rows = Vec::with_capacity(horizon);
+    let by_step: Vec<Vec<Vec<&TruthError>>> = per_scene
+        .iter()
+        .map(|errors| {
+            let mut steps: Vec<Vec<&TruthError>> = vec![Vec::new(); horizon];
+            for e in errors.iter().filter(|e| e.step < horizon) {
+                steps[e.step].push(e);
+            }
+            steps
+        })
+        .collect();
+    for step in 0..horizon {
+        let mut estimates = [Estimate { value: f64::NAN, low: f64::NAN, high: f64::NAN }; 3];
+        for (k, estimate) in estimates.iter_mut().enumerate() {
+            let scene_means: Vec<f64> = by_step
+                .iter()
+                .filter_map(|steps| {
+                    let values: Vec<f64> = steps[step].iter().filter_map(|e| channels(e)[k]).collect();
+                    (!values.is_empty()).then(|| values.iter().map(|v| v * v).sum::<f64>() / values.len() as f64)
+                })
+                .collect();
+            *estimate = bootstrap_rmse(&scene_means, bootstrap, rng).into();
+        }
+        let all: Vec<f64> = by_step.iter().flat_map(|steps| steps[step].iter().map(|e| e.position)).collect();
+        let legacy = if all.is_empty() { f64::NAN } else { all.iter().sum::<f64>() / all.len() as f64 };
+        rows.push(HorizonRow { horizon: (step + 1) as f64 * 0.1, position_rmse: estimates[0], speed_rmse: estimates[1], lane_offset_rmse: estimates[2], position_mean_abs_legacy: legacy, samples: all.len() });
+    }
+    rows
+}
+
+/// The distinct cars of some windows (for reports).
+pub fn controlled_cars(windows: &[Window]) -> usize {
+    windows.iter().flat_map(|w| w.controlled.iter()).collect::<HashSet<_>>().len()
+}
