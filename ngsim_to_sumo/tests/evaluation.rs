@@ -118,6 +118,14 @@ fn eval_writes_its_tables_the_same_for_the_same_seed_and_names_bad_models() {
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.join("eval.json")).unwrap()).unwrap();
     assert_eq!(json["models"].as_array().unwrap().len(), 3);
     assert_eq!(json["config"]["rollouts"], 2);
+    // the figures: every model named in each
+    for figure in ["rmse_position.svg", "rmse_speed.svg", "rmse_lane_offset.svg", "emergent.svg"] {
+        let svg = std::fs::read_to_string(a.join(figure)).unwrap();
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"), "{figure}");
+        for model in ["log", "constant-velocity", "idm-mobil"] {
+            assert!(svg.contains(&format!(">\n{model}\n</text>")) || svg.contains(&format!(">{model}</text>")), "{figure} lacks {model}");
+        }
+    }
     let bad = run(&scratch("eval_cli_bad"), "log,nonsense");
     let text = String::from_utf8_lossy(&bad.stderr);
     assert!(!bad.status.success() && text.contains("'nonsense'") && text.contains("constant-velocity"), "{text}");

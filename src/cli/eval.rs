@@ -17,8 +17,9 @@ use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig};
 #[command(after_help = "Models: built-in names (idm-mobil, idm, constant-velocity), policy files, TorchScript modules, \
 and `log` (the store's own expert actions replayed: the data's reference row). Every model drives the same scenes \
 (windows of the store, drawn by --seed); rollout r of scene s is seeded from --seed, s and r alone.\n\n\
-Writes OUT/eval.json (the config and every metric) and OUT/eval.csv (one row per model, metric and horizon, with its \
-95 % bootstrap interval over scenes).")]
+Writes OUT/eval.json (the config and every metric), OUT/eval.csv (one row per model, metric and horizon, with its \
+95 % bootstrap interval over scenes), and the figures OUT/rmse_position.svg, rmse_speed.svg, rmse_lane_offset.svg \
+(every model against horizon, with its band) and OUT/emergent.svg.")]
 pub struct EvalArgs {
     /// The models, comma separated.
     #[arg(long, value_delimiter = ',', required = true)]
@@ -110,6 +111,12 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     bar.finish_and_clear();
     write_json(&args, &config, &windows, &reports)?;
     write_csv(&args, &reports)?;
+    for channel in evaluation::figures::Channel::ALL {
+        let path = args.out.join(format!("{}.svg", channel.file_stem()));
+        evaluation::figures::rmse_chart(&reports, channel, &path).with_context(|| format!("drawing '{}'", path.display()))?;
+    }
+    let path = args.out.join("emergent.svg");
+    evaluation::figures::emergent_chart(&reports, &path).with_context(|| format!("drawing '{}'", path.display()))?;
     print_summary(&reports, &windows, &config, started.elapsed().as_secs_f64(), &args);
     Ok(())
 }

@@ -5,6 +5,7 @@
 //! bootstrap confidence intervals over scenes; and the emergent metrics
 //! (collision, off-road, hard-brake) per (vehicle, step), per vehicle and per
 //! vehicle-km. The `log` model replays the expert actions: the data's own row.
+pub mod figures;
 pub mod stats;
 
 use std::collections::{HashMap, HashSet};

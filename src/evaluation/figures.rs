@@ -1,0 +1,148 @@
+//! The evaluation's figures, as SVG (plotters): RMSE against horizon with
+//! every model on one chart and its 95 % band, and the emergent metrics as
+//! bars beside the log's own row.
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use super::{Estimate, HorizonRow, ModelReport};
+use crate::output;
+
+/// Which error a chart shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Channel {
+    Position,
+    Speed,
+    LaneOffset,
+}
+
+impl Channel {
+    pub const ALL: [Channel; 3] = [Channel::Position, Channel::Speed, Channel::LaneOffset];
+
+    pub fn file_stem(self) -> &'static str {
+        match self {
+            Channel::Position => "rmse_position",
+            Channel::Speed => "rmse_speed",
+            Channel::LaneOffset => "rmse_lane_offset",
+        }
+    }
+
+    fn title(self) -> &'static str {
+        match self {
+            Channel::Position => "position RMSE against the log [m]",
+            Channel::Speed => "speed RMSE against the log [m/s]",
+            Channel::LaneOffset => "lane-offset RMSE against the log [m]",
+        }
+    }
+
+    fn of(self, h: &HorizonRow) -> Estimate {
+        match self {
+            Channel::Position => h.position_rmse,
+            Channel::Speed => h.speed_rmse,
+            Channel::LaneOffset => h.lane_offset_rmse,
+        }
+    }
+}
+
+/// Distinct colours for up to ten models (then they repeat).
+const COLOURS: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+fn draw_err(e: impl std::fmt::Display) -> std::io::Error {
+    std::io::Error::other(e.to_string())
+}
+
+/// RMSE against horizon, every model on one chart with its band; written whole.
+pub fn rmse_chart(reports: &[ModelReport], channel: Channel, path: &Path) -> std::io::Result<()> {
+    let horizon = reports.iter().flat_map(|r| r.horizons.last()).map(|h| h.horizon).fold(0.1, f64::max);
+    let top = reports.iter().flat_map(|r| r.horizons.iter().map(|h| channel.of(h))).flat_map(|e| [e.value, e.high]).filter(|v| v.is_finite()).fold(0.0, f64::max).max(1e-3) * 1.05;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 560)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(channel.title(), ("sans-serif", 22))
+            .margin(16)
+            .x_label_area_size(44)
+            .y_label_area_size(64)
+            .build_cartesian_2d(0.0..horizon, 0.0..top)
+            .map_err(draw_err)?;
+        chart.configure_mesh().x_desc("seconds after the takeover").y_desc(channel.title()).draw().map_err(draw_err)?;
+        for (i, r) in reports.iter().enumerate() {
+            let colour = COLOURS[i % COLOURS.len()];
+            let rows: Vec<(f64, Estimate)> = r.horizons.iter().map(|h| (h.horizon, channel.of(h))).filter(|(_, e)| e.value.is_finite()).collect();
+            let band: Vec<(f64, f64)> = rows.iter().map(|(t, e)| (*t, e.high)).chain(rows.iter().rev().map(|(t, e)| (*t, e.low))).collect();
+            chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.15).filled()))).map_err(draw_err)?;
+            chart
+                .draw_series(LineSeries::new(rows.iter().map(|(t, e)| (*t, e.value)), colour.stroke_width(2)))
+                .map_err(draw_err)?
+                .label(r.model.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+        }
+        chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).position(SeriesLabelPosition::UpperLeft).draw().map_err(draw_err)?;
+        root.present().map_err(draw_err)?;
+    }
+    output::write(path, svg.as_bytes())
+}
+
+/// The emergent metrics (per agent-step rates and per-vehicle shares), one
+/// group of bars per metric, one bar per model; written whole.
+pub fn emergent_chart(reports: &[ModelReport], path: &Path) -> std::io::Result<()> {
+    let metrics: [(&str, fn(&super::Emergent) -> f64); 6] = [
+        ("collision / step", |e| e.collision_rate),
+        ("off-road / step", |e| e.off_road_rate),
+        ("hard brake / step", |e| e.hard_brake_rate),
+        ("cars collided", |e| e.collided_share),
+        ("cars off road", |e| e.off_road_share),
+        ("cars braked hard", |e| e.hard_brake_share),
+    ];
+    let top = reports.iter().flat_map(|r| metrics.iter().map(|(_, f)| f(&r.emergent))).fold(0.0, f64::max).max(1e-3) * 1.1;
+    let n = reports.len().max(1) as f64;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 560)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption("emergent metrics (shares)", ("sans-serif", 22))
+            .margin(16)
+            .x_label_area_size(44)
+            .y_label_area_size(64)
+            .build_cartesian_2d(0.0..metrics.len() as f64, 0.0..top)
+            .map_err(draw_err)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(metrics.len() * 2 + 1)
+            .x_label_formatter(&|x| {
+                let k = x.floor() as usize;
+                if (x - k as f64 - 0.5).abs() < 0.26 { metrics.get(k).map_or(String::new(), |m| m.0.to_string()) } else { String::new() }
+            })
+            .draw()
+            .map_err(draw_err)?;
+        for (i, r) in reports.iter().enumerate() {
+            let colour = COLOURS[i % COLOURS.len()];
+            let bars = metrics.iter().enumerate().map(|(k, (_, f))| {
+                let x0 = k as f64 + 0.1 + 0.8 * i as f64 / n;
+                Rectangle::new([(x0, 0.0), (x0 + 0.8 / n, f(&r.emergent))], colour.filled())
+            });
+            chart
+                .draw_series(bars)
+                .map_err(draw_err)?
+                .label(r.model.as_str())
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled()));
+        }
+        chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).position(SeriesLabelPosition::UpperRight).draw().map_err(draw_err)?;
+        root.present().map_err(draw_err)?;
+    }
+    output::write(path, svg.as_bytes())
+}
