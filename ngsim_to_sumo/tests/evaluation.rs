@@ -112,14 +112,20 @@ fn eval_writes_its_tables_the_same_for_the_same_seed_and_names_bad_models() {
     ok(run(&b, "log,constant-velocity,idm-mobil"));
     let csv = std::fs::read_to_string(a.join("eval.csv")).unwrap();
     assert_eq!(csv, std::fs::read_to_string(b.join("eval.csv")).unwrap(), "same seed, same numbers");
-    // 3 models x (50 horizons x 4 error rows + 9 emergent rows) + the header
-    assert_eq!(csv.lines().count(), 1 + 3 * (50 * 4 + 9), "{}", &csv[..300]);
+    // 3 models x (50 horizons x 4 error rows + 9 emergent rows + 9 quantities x 3 realism rows + 4 scores) + the header
+    assert_eq!(csv.lines().count(), 1 + 3 * (50 * 4 + 9 + 9 * 3 + 4), "{}", &csv[..300]);
+    let composite = |model: &str| -> f64 {
+        let prefix = format!("{model},realism_composite,,");
+        csv.lines().find_map(|l| l.strip_prefix(&prefix)).and_then(|rest| rest.split(',').next()).unwrap().parse().unwrap()
+    };
+    assert_eq!(composite("log"), 1.0, "the log against itself");
+    assert!(composite("constant-velocity") < 1.0, "{}", composite("constant-velocity"));
     assert!(csv.contains("constant-velocity,position_rmse,5.0,"), "{}", &csv[..300]);
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.join("eval.json")).unwrap()).unwrap();
     assert_eq!(json["models"].as_array().unwrap().len(), 3);
     assert_eq!(json["config"]["rollouts"], 2);
     // the figures: every model named in each
-    for figure in ["rmse_position.svg", "rmse_speed.svg", "rmse_lane_offset.svg", "emergent.svg"] {
+    for figure in ["rmse_position.svg", "rmse_speed.svg", "rmse_lane_offset.svg", "emergent.svg", "distributions.svg"] {
         let svg = std::fs::read_to_string(a.join(figure)).unwrap();
         assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"), "{figure}");
         for model in ["log", "constant-velocity", "idm-mobil"] {

@@ -15,11 +15,13 @@ use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig};
 
 #[derive(Args, Debug)]
 #[command(after_help = "Models: built-in names (idm-mobil, idm, constant-velocity), policy files, TorchScript modules, \
-and `log` (the store's own expert actions replayed: the data's reference row). Every model drives the same scenes \
+and `log` (the store's own expert actions replayed: the data's reference row, always run first: the realism scores \
+compare every model's distributions with its). Every model drives the same scenes \
 (windows of the store, drawn by --seed); rollout r of scene s is seeded from --seed, s and r alone.\n\n\
 Writes OUT/eval.json (the config and every metric), OUT/eval.csv (one row per model, metric and horizon, with its \
 95 % bootstrap interval over scenes), and the figures OUT/rmse_position.svg, rmse_speed.svg, rmse_lane_offset.svg \
-(every model against horizon, with its band) and OUT/emergent.svg.")]
+(every model against horizon, with its band), OUT/emergent.svg and OUT/distributions.svg (every model's \
+distribution of each realism quantity over the log's).")]
 pub struct EvalArgs {
     /// The models, comma separated.
     #[arg(long, value_delimiter = ',', required = true)]
@@ -84,7 +86,9 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     // every model loads before anything runs: a bad name fails at once
     let options = ControllerOptions { stochastic: args.stochastic, driver_params: None };
     let mut models = Vec::new();
-    for name in &args.models {
+    // the log's own replay always runs, first: it is the reference of the realism scores
+    let names: Vec<String> = std::iter::once(LOG_MODEL.to_string()).chain(args.models.iter().filter(|m| *m != LOG_MODEL).cloned()).collect();
+    for name in &names {
         let controller = if name == LOG_MODEL { None } else { Some(load_controller(name, &options).with_context(|| format!("--models: '{name}'"))?) };
         models.push((name.clone(), controller));
     }
@@ -109,6 +113,8 @@ pub fn eval(args: EvalArgs) -> Result<()> {
         reports.push(report);
     }
     bar.finish_and_clear();
+    let log_distributions = reports[0].distributions.clone();
+    evaluation::score_realism(&mut reports, &log_distributions);
     write_json(&args, &config, &windows, &reports)?;
     write_csv(&args, &reports)?;
     for channel in evaluation::figures::Channel::ALL {
@@ -117,6 +123,8 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     }
     let path = args.out.join("emergent.svg");
     evaluation::figures::emergent_chart(&reports, &path).with_context(|| format!("drawing '{}'", path.display()))?;
+    let path = args.out.join("distributions.svg");
+    evaluation::figures::distributions_chart(&reports, &path).with_context(|| format!("drawing '{}'", path.display()))?;
     print_summary(&reports, &windows, &config, started.elapsed().as_secs_f64(), &args);
     Ok(())
 }
@@ -162,6 +170,16 @@ fn write_csv(args: &EvalArgs, reports: &[ModelReport]) -> Result<()> {
         ] {
             out.write_record([r.model.clone(), metric.into(), String::new(), number(v), String::new(), String::new()])?;
         }
+        if let Some(realism) = &r.realism {
+            for q in &realism.quantities {
+                for (metric, v) in [("js", q.jensen_shannon), ("kl", q.kl_log_model), ("likelihood", q.likelihood)] {
+                    out.write_record([r.model.clone(), format!("{}_{metric}", q.name), String::new(), number(v), String::new(), String::new()])?;
+                }
+            }
+            for (metric, v) in [("realism_kinematic", realism.kinematic), ("realism_interactive", realism.interactive), ("realism_map", realism.map), ("realism_composite", realism.composite)] {
+                out.write_record([r.model.clone(), metric.into(), String::new(), number(v), String::new(), String::new()])?;
+            }
+        }
     }
     let file = out.into_inner().map_err(|e| anyhow::anyhow!("writing '{}': {}", path.display(), e.error()))?;
     file.commit().with_context(|| format!("writing '{}'", path.display()))
@@ -178,20 +196,21 @@ fn print_summary(reports: &[ModelReport], windows: &[sumo_gail::scenario::Window
         wall,
         args.out.display()
     );
-    println!("  {:<28} {:>22} {:>22} {:>10} {:>10} {:>10} {:>9}", "model", "position RMSE 5 s [m]", "position RMSE 20 s [m]", "collision", "off-road", "hard brake", "collided");
+    println!("  {:<28} {:>22} {:>22} {:>10} {:>10} {:>10} {:>9} {:>8}", "model", "position RMSE 5 s [m]", "position RMSE 20 s [m]", "collision", "off-road", "hard brake", "collided", "realism");
     for r in reports {
         let at = |t: f64| r.horizons.iter().find(|h| (h.horizon - t).abs() < 1e-6).or(r.horizons.last()).map(|h| h.position_rmse);
         let show = |e: Option<evaluation::Estimate>| e.map_or("-".to_string(), |e| format!("{:.2} [{:.2}, {:.2}]", e.value, e.low, e.high));
         let e = &r.emergent;
         println!(
-            "  {:<28} {:>22} {:>22} {:>10.4} {:>10.4} {:>10.4} {:>8.1}%",
+            "  {:<28} {:>22} {:>22} {:>10.4} {:>10.4} {:>10.4} {:>8.1}% {:>8.3}",
             r.model,
             show(at(5.0)),
             show(at(config.scenario.horizon)),
             e.collision_rate,
             e.off_road_rate,
             e.hard_brake_rate,
-            100.0 * e.collided_share
+            100.0 * e.collided_share,
+            r.realism.as_ref().map_or(f64::NAN, |x| x.composite)
         );
     }
 }

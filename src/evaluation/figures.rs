@@ -146,3 +146,37 @@ pub fn emergent_chart(reports: &[ModelReport], path: &Path) -> std::io::Result<(
     }
     output::write(path, svg.as_bytes())
 }
+
+/// Every quantity's distribution (`realism::QUANTITIES`), one panel each,
+/// every model's as a line over the bins (shares), the log's in black.
+pub fn distributions_chart(reports: &[ModelReport], path: &Path) -> std::io::Result<()> {
+    let quantities = &super::realism::QUANTITIES;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1200, 900)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let panels = root.split_evenly((3, 3));
+        for (k, (q, panel)) in quantities.iter().zip(panels.iter()).enumerate() {
+            let shares = |r: &ModelReport| -> Vec<(f64, f64)> {
+                let h = &r.distributions[k];
+                let (total, width) = (h.total().max(1.0), (h.hi - h.lo) / h.counts.len() as f64);
+                h.counts.iter().enumerate().map(|(b, c)| (h.lo + (b as f64 + 0.5) * width, c / total)).collect()
+            };
+            let top = reports.iter().flat_map(|r| shares(r).into_iter().map(|(_, s)| s)).fold(0.0, f64::max).max(1e-3) * 1.1;
+            let mut chart = ChartBuilder::on(panel).caption(q.name, ("sans-serif", 16)).margin(8).x_label_area_size(24).y_label_area_size(40).build_cartesian_2d(q.lo..q.hi, 0.0..top).map_err(draw_err)?;
+            chart.configure_mesh().x_labels(5).y_labels(4).draw().map_err(draw_err)?;
+            for (i, r) in reports.iter().enumerate() {
+                let colour = if r.model == super::LOG_MODEL { BLACK } else { COLOURS[i % COLOURS.len()] };
+                let series = chart.draw_series(LineSeries::new(shares(r), colour.stroke_width(2))).map_err(draw_err)?;
+                if k == 0 {
+                    series.label(r.model.as_str()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+                }
+            }
+            if k == 0 {
+                chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).position(SeriesLabelPosition::UpperRight).draw().map_err(draw_err)?;
+            }
+        }
+        root.present().map_err(draw_err)?;
+    }
+    output::write(path, svg.as_bytes())
+}

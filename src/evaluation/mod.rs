@@ -6,6 +6,7 @@
 //! (collision, off-road, hard-brake) per (vehicle, step), per vehicle and per
 //! vehicle-km. The `log` model replays the expert actions: the data's own row.
 pub mod figures;
+pub mod realism;
 pub mod stats;
 
 use std::collections::{HashMap, HashSet};
@@ -120,6 +121,10 @@ pub struct ModelReport {
     pub model: String,
     pub horizons: Vec<HorizonRow>,
     pub emergent: Emergent,
+    /// The controlled cars' distributions, `realism::QUANTITIES` order.
+    pub distributions: Vec<realism::Histogram>,
+    /// Against the log's distributions (set by `score_realism`).
+    pub realism: Option<realism::Realism>,
     /// Scenes run and rollouts in all.
     pub scenes: usize,
     pub rollouts: usize,
@@ -240,6 +245,7 @@ pub fn evaluate<'c>(
     let horizon = (config.scenario.horizon / 0.1).round() as usize;
     let mut per_scene: Vec<Vec<TruthError>> = Vec::with_capacity(windows.len());
     let mut totals = EmergentTotals::default();
+    let mut samples = realism::Samples::default();
     for (s, window) in windows.iter().enumerate() {
         let mut scene_errors = Vec::new();
         for r in 0..config.rollouts {
@@ -253,7 +259,7 @@ pub fn evaluate<'c>(
             let first = scenario::start(env, log, window, &config.scenario, seed)?;
             let (mut errors, mut counter) = (LogErrors::new(log, window, &config.scenario), EmergentCounter::default());
             let limits = Limits { steps: Some(horizon), without_agents: true, stop: None };
-            episode::drive(env, Background::Log { log, window, config: &config.scenario }, model, first, &limits, &mut [&mut errors, &mut counter])?;
+            episode::drive(env, Background::Log { log, window, config: &config.scenario }, model, first, &limits, &mut [&mut errors, &mut counter, &mut samples])?;
             scene_errors.extend(errors.errors);
             totals.add(&counter);
             progress();
@@ -262,7 +268,22 @@ pub fn evaluate<'c>(
     }
     let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive(config.seed, 0xb007));
     let horizons = horizon_rows(&per_scene, horizon, config.bootstrap, &mut rng);
-    Ok(ModelReport { model: name.to_string(), horizons, emergent: totals.report(), scenes: windows.len(), rollouts: windows.len() * config.rollouts })
+    Ok(ModelReport {
+        model: name.to_string(),
+        horizons,
+        emergent: totals.report(),
+        distributions: samples.histograms,
+        realism: None,
+        scenes: windows.len(),
+        rollouts: windows.len() * config.rollouts,
+    })
+}
+
+/// Scores every report's distributions against the log's (`log`: the `LOG_MODEL` report).
+pub fn score_realism(reports: &mut [ModelReport], log: &[realism::Histogram]) {
+    for r in reports {
+        r.realism = Some(realism::score(&r.distributions, log));
+    }
 }
 
 /// Per horizon step: RMSEs over scenes (each scene's mean square over its
