@@ -97,13 +97,14 @@ fn eval_writes_its_tables_the_same_for_the_same_seed_and_names_bad_models() {
     let path = store("eval_cli");
     let sumo_gail = Path::new(env!("CARGO_BIN_EXE_ngsim_to_sumo")).with_file_name("sumo-gail");
     assert!(sumo_gail.is_file(), "the workspace builds sumo-gail beside ngsim_to_sumo: {}", sumo_gail.display());
-    let run = |out: &Path, models: &str| {
+    let run_with = |out: &Path, models: &str, agents: &str| {
         Command::new(&sumo_gail)
             .current_dir(repo())
-            .args(["eval", "--models", models, "--store", path.to_str().unwrap(), "--scenes", "3", "--rollouts", "2", "--horizon", "5", "--agents", "2", "--quiet", "--seed", "8", "--out", out.to_str().unwrap()])
+            .args(["eval", "--models", models, "--store", path.to_str().unwrap(), "--scenes", "3", "--rollouts", "2", "--horizon", "5", "--agents", agents, "--quiet", "--seed", "8", "--out", out.to_str().unwrap()])
             .output()
             .unwrap()
     };
+    let run = |out: &Path, models: &str| run_with(out, models, "2");
     let (a, b) = (scratch("eval_cli_a"), scratch("eval_cli_b"));
     let said = ok(run(&a, "log,constant-velocity,idm-mobil"));
     for model in ["log", "constant-velocity", "idm-mobil"] {
@@ -115,15 +116,15 @@ fn eval_writes_its_tables_the_same_for_the_same_seed_and_names_bad_models() {
     // 3 models x (50 horizons x 4 error rows + 9 emergent rows + 9 quantities x 3 realism rows + 4 scores) + the header
     assert_eq!(csv.lines().count(), 1 + 3 * (50 * 4 + 9 + 9 * 3 + 4), "{}", &csv[..300]);
     let composite = |model: &str| -> f64 {
-        let prefix = format!("{model},realism_composite,,");
+        let prefix = format!("2,{model},realism_composite,,");
         csv.lines().find_map(|l| l.strip_prefix(&prefix)).and_then(|rest| rest.split(',').next()).unwrap().parse().unwrap()
     };
     assert_eq!(composite("log"), 1.0, "the log against itself");
     assert!(composite("constant-velocity") < 1.0, "{}", composite("constant-velocity"));
-    assert!(csv.contains("constant-velocity,position_rmse,5.0,"), "{}", &csv[..300]);
+    assert!(csv.contains("\n2,constant-velocity,position_rmse,5.0,"), "{}", &csv[..300]);
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.join("eval.json")).unwrap()).unwrap();
-    assert_eq!(json["models"].as_array().unwrap().len(), 3);
-    assert_eq!(json["config"]["rollouts"], 2);
+    assert_eq!(json["runs"][0]["models"].as_array().unwrap().len(), 3);
+    assert_eq!(json["runs"][0]["config"]["rollouts"], 2);
     // the figures: every model named in each
     for figure in ["rmse_position.svg", "rmse_speed.svg", "rmse_lane_offset.svg", "emergent.svg", "distributions.svg"] {
         let svg = std::fs::read_to_string(a.join(figure)).unwrap();
@@ -131,6 +132,14 @@ fn eval_writes_its_tables_the_same_for_the_same_seed_and_names_bad_models() {
         for model in ["log", "constant-velocity", "idm-mobil"] {
             assert!(svg.contains(&format!(">\n{model}\n</text>")) || svg.contains(&format!(">{model}</text>")), "{figure} lacks {model}");
         }
+    }
+    // several agent counts: one evaluation each, and the scaling curve
+    let scaling = scratch("eval_cli_scaling");
+    ok(run_with(&scaling, "constant-velocity", "1,3"));
+    let csv = std::fs::read_to_string(scaling.join("eval.csv")).unwrap();
+    assert!(csv.contains("\n1,constant-velocity,") && csv.contains("\n3,constant-velocity,"), "{}", &csv[..200]);
+    for file in ["scaling.svg", "agents_1/rmse_position.svg", "agents_3/distributions.svg"] {
+        assert!(scaling.join(file).is_file(), "{file}");
     }
     let bad = run(&scratch("eval_cli_bad"), "log,nonsense");
     let text = String::from_utf8_lossy(&bad.stderr);

@@ -11,7 +11,8 @@ use sumo_gail::env::{EnvConfig, Environment, Selection};
 use sumo_gail::evaluation::{self, EvalConfig, ModelReport, LOG_MODEL};
 use sumo_gail::output::AtomicFile;
 use sumo_gail::policy::{load_controller, ControllerOptions};
-use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig};
+use sumo_gail::control::Controller;
+use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig, Window};
 
 #[derive(Args, Debug)]
 #[command(after_help = "Models: built-in names (idm-mobil, idm, constant-velocity), policy files, TorchScript modules, \
@@ -35,9 +36,9 @@ pub struct EvalArgs {
     /// The vehicles around the controlled ones: `replay` (the log) or `reactive` (SUMO's drivers).
     #[arg(long, value_enum, default_value_t = BackgroundChoice::Replay)]
     pub background: BackgroundChoice,
-    /// Controlled cars per scene.
-    #[arg(long, default_value_t = 1)]
-    pub agents: usize,
+    /// Controlled cars per scene; several (comma separated) evaluate each and draw the scaling curve.
+    #[arg(long, value_delimiter = ',', default_value = "1")]
+    pub agents: Vec<usize>,
     #[arg(long, default_value_t = 20)]
     pub scenes: usize,
     #[arg(long, default_value_t = 3)]
@@ -69,92 +70,163 @@ pub enum BackgroundChoice {
     Reactive,
 }
 
+/// The models of one evaluation: their names and controllers (None: the log's replay).
+type Models = Vec<(String, Option<Box<dyn Controller>>)>;
+
+/// Every model at one number of controlled cars.
+struct Run {
+    config: EvalConfig,
+    windows: Vec<Window>,
+    reports: Vec<ModelReport>,
+}
+
 pub fn eval(args: EvalArgs) -> Result<()> {
     let started = Instant::now();
+    let base = base_config(&args)?;
+    let mut models = load_models(&args)?;
+    let log = ExpertLog::load(&args.store).with_context(|| format!("--store '{}'", args.store.display()))?;
+    let mut plans = Vec::new();
+    for &agents in &args.agents {
+        let config = EvalConfig { scenario: ScenarioConfig { agents, ..base.scenario }, ..base };
+        config.validate().map_err(anyhow::Error::msg)?;
+        let windows = evaluation::scenes(&log, &config);
+        anyhow::ensure!(!windows.is_empty(), "--store '{}': no window of {} s with a car present throughout", args.store.display(), args.prime + args.horizon);
+        plans.push((config, windows));
+    }
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating '{}'", args.out.display()))?;
+    let mut env_config = EnvConfig::new(&args.network);
+    env_config.selection = Selection::Ids(Vec::new());
+    env_config.quiet_sumo = true;
+    let (mut env, _) = Environment::open(env_config).with_context(|| format!("--network '{}'", args.network.display()))?;
+    let total: usize = plans.iter().map(|(_, w)| models.len() * w.len() * args.rollouts).sum();
+    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total as u64) };
+    bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} rollouts  eta {eta}  {msg}").expect("a valid template"));
+    let mut runs = Vec::new();
+    for (config, windows) in plans {
+        let reports = run_models(&mut env, &log, &windows, &config, &mut models, &bar)?;
+        runs.push(Run { config, windows, reports });
+    }
+    bar.finish_and_clear();
+    write_json(&args, &runs)?;
+    write_csv(&args, &runs)?;
+    for run in &runs {
+        let dir = if runs.len() == 1 { args.out.clone() } else { args.out.join(format!("agents_{}", run.config.scenario.agents)) };
+        draw_figures(&run.reports, &dir)?;
+    }
+    if runs.len() > 1 {
+        let points: Vec<(usize, &[ModelReport])> = runs.iter().map(|r| (r.config.scenario.agents, r.reports.as_slice())).collect();
+        let path = args.out.join("scaling.svg");
+        evaluation::figures::scaling_chart(&points, &path).with_context(|| format!("drawing '{}'", path.display()))?;
+    }
+    for run in &runs {
+        print_summary(&run.reports, &run.windows, &run.config, &args);
+    }
+    println!("  {} evaluations in {:.1} s -> {}", runs.len(), started.elapsed().as_secs_f64(), args.out.display());
+    Ok(())
+}
+
+fn base_config(args: &EvalArgs) -> Result<EvalConfig> {
     let background = match args.background {
         BackgroundChoice::Replay => Background::Replay,
         BackgroundChoice::Reactive => Background::Reactive,
     };
+    anyhow::ensure!(!args.agents.is_empty(), "--agents: give at least one number of cars");
     let config = EvalConfig {
-        scenario: ScenarioConfig { prime: args.prime, horizon: args.horizon, agents: args.agents, background },
+        scenario: ScenarioConfig { prime: args.prime, horizon: args.horizon, agents: args.agents[0], background },
         scenes: args.scenes,
         rollouts: args.rollouts,
         seed: args.seed,
         bootstrap: args.bootstrap,
     };
     config.validate().map_err(anyhow::Error::msg)?;
-    // every model loads before anything runs: a bad name fails at once
+    Ok(config)
+}
+
+/// Every model loads before anything runs (a bad name fails at once); the
+/// log's own replay comes first: it is the reference of the realism scores.
+fn load_models(args: &EvalArgs) -> Result<Models> {
     let options = ControllerOptions { stochastic: args.stochastic, driver_params: None };
-    let mut models = Vec::new();
-    // the log's own replay always runs, first: it is the reference of the realism scores
     let names: Vec<String> = std::iter::once(LOG_MODEL.to_string()).chain(args.models.iter().filter(|m| *m != LOG_MODEL).cloned()).collect();
-    for name in &names {
-        let controller = if name == LOG_MODEL { None } else { Some(load_controller(name, &options).with_context(|| format!("--models: '{name}'"))?) };
-        models.push((name.clone(), controller));
-    }
-    let log = ExpertLog::load(&args.store).with_context(|| format!("--store '{}'", args.store.display()))?;
-    let windows = evaluation::scenes(&log, &config);
-    anyhow::ensure!(!windows.is_empty(), "--store '{}': no window of {} s with a car present throughout", args.store.display(), args.prime + args.horizon);
-    std::fs::create_dir_all(&args.out).with_context(|| format!("creating '{}'", args.out.display()))?;
-    let mut env_config = EnvConfig::new(&args.network);
-    env_config.selection = Selection::Ids(Vec::new());
-    env_config.quiet_sumo = true;
-    let (mut env, _) = Environment::open(env_config).with_context(|| format!("--network '{}'", args.network.display()))?;
-    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new((models.len() * windows.len() * args.rollouts) as u64) };
-    bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} rollouts  eta {eta}  {msg}").expect("a valid template"));
+    names
+        .into_iter()
+        .map(|name| {
+            let controller = if name == LOG_MODEL { None } else { Some(load_controller(&name, &options).with_context(|| format!("--models: '{name}'"))?) };
+            Ok((name, controller))
+        })
+        .collect()
+}
+
+fn run_models(env: &mut Environment, log: &ExpertLog, windows: &[Window], config: &EvalConfig, models: &mut Models, bar: &ProgressBar) -> Result<Vec<ModelReport>> {
     let mut reports = Vec::new();
     for (name, controller) in models.iter_mut() {
-        bar.set_message(name.clone());
+        bar.set_message(format!("{name}, {} cars", config.scenario.agents));
         // a policy's feature layout decides how the environment computes the observations
         let layout = controller.as_ref().map(|c| c.feature_layout()).unwrap_or_default();
         let context = controller.as_ref().is_some_and(|c| c.wants_context());
         env.set_observation(layout, context);
-        let report = evaluation::evaluate(&mut env, &log, &windows, &config, name, controller.as_deref_mut(), &mut || bar.inc(1)).with_context(|| format!("evaluating '{name}'"))?;
+        let report = evaluation::evaluate(env, log, windows, config, name, controller.as_deref_mut(), &mut || bar.inc(1)).with_context(|| format!("evaluating '{name}'"))?;
         reports.push(report);
     }
-    bar.finish_and_clear();
     let log_distributions = reports[0].distributions.clone();
     evaluation::score_realism(&mut reports, &log_distributions);
-    write_json(&args, &config, &windows, &reports)?;
-    write_csv(&args, &reports)?;
-    for channel in evaluation::figures::Channel::ALL {
-        let path = args.out.join(format!("{}.svg", channel.file_stem()));
-        evaluation::figures::rmse_chart(&reports, channel, &path).with_context(|| format!("drawing '{}'", path.display()))?;
-    }
-    let path = args.out.join("emergent.svg");
-    evaluation::figures::emergent_chart(&reports, &path).with_context(|| format!("drawing '{}'", path.display()))?;
-    let path = args.out.join("distributions.svg");
-    evaluation::figures::distributions_chart(&reports, &path).with_context(|| format!("drawing '{}'", path.display()))?;
-    print_summary(&reports, &windows, &config, started.elapsed().as_secs_f64(), &args);
-    Ok(())
+    Ok(reports)
 }
 
-fn write_json(args: &EvalArgs, config: &EvalConfig, windows: &[sumo_gail::scenario::Window], reports: &[ModelReport]) -> Result<()> {
+fn draw_figures(reports: &[ModelReport], dir: &std::path::Path) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating '{}'", dir.display()))?;
+    let drawn = |path: PathBuf, r: std::io::Result<()>| r.with_context(|| format!("drawing '{}'", path.display()));
+    for channel in evaluation::figures::Channel::ALL {
+        let path = dir.join(format!("{}.svg", channel.file_stem()));
+        drawn(path.clone(), evaluation::figures::rmse_chart(reports, channel, &path))?;
+    }
+    let path = dir.join("emergent.svg");
+    drawn(path.clone(), evaluation::figures::emergent_chart(reports, &path))?;
+    let path = dir.join("distributions.svg");
+    drawn(path.clone(), evaluation::figures::distributions_chart(reports, &path))
+}
+
+fn write_json(args: &EvalArgs, runs: &[Run]) -> Result<()> {
     let path = args.out.join("eval.json");
-    let json = serde_json::json!({
-        "store": args.store.display().to_string(),
-        "network": args.network.display().to_string(),
-        "config": config,
-        "scenes": windows.iter().map(|w| serde_json::json!({"start_frame": w.start, "controlled": w.controlled})).collect::<Vec<_>>(),
-        "models": reports,
-    });
+    let runs: Vec<serde_json::Value> = runs
+        .iter()
+        .map(|r| {
+            serde_json::json!({
+                "agents": r.config.scenario.agents,
+                "config": r.config,
+                "scenes": r.windows.iter().map(|w| serde_json::json!({"start_frame": w.start, "controlled": w.controlled})).collect::<Vec<_>>(),
+                "models": r.reports,
+            })
+        })
+        .collect();
+    let json = serde_json::json!({ "store": args.store.display().to_string(), "network": args.network.display().to_string(), "runs": runs });
     let mut file = AtomicFile::create(&path).with_context(|| format!("creating '{}'", path.display()))?;
     let text = serde_json::to_string_pretty(&json)? + "\n";
     file.write_all(text.as_bytes()).and_then(|_| file.commit()).with_context(|| format!("writing '{}'", path.display()))
 }
 
-fn write_csv(args: &EvalArgs, reports: &[ModelReport]) -> Result<()> {
+fn write_csv(args: &EvalArgs, runs: &[Run]) -> Result<()> {
     let path = args.out.join("eval.csv");
     let file = AtomicFile::create(&path).with_context(|| format!("creating '{}'", path.display()))?;
     let mut out = csv::Writer::from_writer(file);
-    out.write_record(["model", "metric", "horizon_s", "value", "low", "high"])?;
+    out.write_record(["agents", "model", "metric", "horizon_s", "value", "low", "high"])?;
     let number = |v: f64| if v.is_finite() { format!("{v:.6}") } else { String::new() };
+    for run in runs {
+        write_rows(&mut out, run.config.scenario.agents, &run.reports, &number)?;
+    }
+    let file = out.into_inner().map_err(|e| anyhow::anyhow!("writing '{}': {}", path.display(), e.error()))?;
+    file.commit().with_context(|| format!("writing '{}'", path.display()))
+}
+
+/// One run's rows of the tidy table.
+fn write_rows(out: &mut csv::Writer<AtomicFile>, agents: usize, reports: &[ModelReport], number: &dyn Fn(f64) -> String) -> Result<()> {
+    let agents = agents.to_string();
+    let mut row = |model: &str, metric: &str, horizon: String, value: f64, low: String, high: String| out.write_record([agents.clone(), model.to_string(), metric.to_string(), horizon, number(value), low, high]);
     for r in reports {
         for h in &r.horizons {
             for (metric, e) in [("position_rmse", h.position_rmse), ("speed_rmse", h.speed_rmse), ("lane_offset_rmse", h.lane_offset_rmse)] {
-                out.write_record([r.model.clone(), metric.into(), format!("{:.1}", h.horizon), number(e.value), number(e.low), number(e.high)])?;
+                row(&r.model, metric, format!("{:.1}", h.horizon), e.value, number(e.low), number(e.high))?;
             }
-            out.write_record([r.model.clone(), "position_mean_abs_legacy".into(), format!("{:.1}", h.horizon), number(h.position_mean_abs_legacy), String::new(), String::new()])?;
+            row(&r.model, "position_mean_abs_legacy", format!("{:.1}", h.horizon), h.position_mean_abs_legacy, String::new(), String::new())?;
         }
         let e = &r.emergent;
         for (metric, v) in [
@@ -168,33 +240,31 @@ fn write_csv(args: &EvalArgs, reports: &[ModelReport]) -> Result<()> {
             ("off_road_per_km", e.off_road_per_km),
             ("hard_brakes_per_km", e.hard_brakes_per_km),
         ] {
-            out.write_record([r.model.clone(), metric.into(), String::new(), number(v), String::new(), String::new()])?;
+            row(&r.model, metric, String::new(), v, String::new(), String::new())?;
         }
         if let Some(realism) = &r.realism {
             for q in &realism.quantities {
                 for (metric, v) in [("js", q.jensen_shannon), ("kl", q.kl_log_model), ("likelihood", q.likelihood)] {
-                    out.write_record([r.model.clone(), format!("{}_{metric}", q.name), String::new(), number(v), String::new(), String::new()])?;
+                    row(&r.model, &format!("{}_{metric}", q.name), String::new(), v, String::new(), String::new())?;
                 }
             }
             for (metric, v) in [("realism_kinematic", realism.kinematic), ("realism_interactive", realism.interactive), ("realism_map", realism.map), ("realism_composite", realism.composite)] {
-                out.write_record([r.model.clone(), metric.into(), String::new(), number(v), String::new(), String::new()])?;
+                row(&r.model, metric, String::new(), v, String::new(), String::new())?;
             }
         }
     }
-    let file = out.into_inner().map_err(|e| anyhow::anyhow!("writing '{}': {}", path.display(), e.error()))?;
-    file.commit().with_context(|| format!("writing '{}'", path.display()))
+    Ok(())
 }
 
-fn print_summary(reports: &[ModelReport], windows: &[sumo_gail::scenario::Window], config: &EvalConfig, wall: f64, args: &EvalArgs) {
+fn print_summary(reports: &[ModelReport], windows: &[Window], config: &EvalConfig, _args: &EvalArgs) {
     println!(
-        "sumo-gail eval: {} models x {} scenes x {} rollouts ({} cars, {:?} background) in {:.1} s -> {}",
+        "sumo-gail eval: {} models x {} scenes x {} rollouts, {} controlled per scene ({} distinct cars), {:?} background",
         reports.len(),
         windows.len(),
         config.rollouts,
+        config.scenario.agents,
         evaluation::controlled_cars(windows),
         config.scenario.background,
-        wall,
-        args.out.display()
     );
     println!("  {:<28} {:>22} {:>22} {:>10} {:>10} {:>10} {:>9} {:>8}", "model", "position RMSE 5 s [m]", "position RMSE 20 s [m]", "collision", "off-road", "hard brake", "collided", "realism");
     for r in reports {

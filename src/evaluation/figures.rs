@@ -180,3 +180,41 @@ pub fn distributions_chart(reports: &[ModelReport], path: &Path) -> std::io::Res
     }
     output::write(path, svg.as_bytes())
 }
+
+/// The agent-count scaling curve: each model's position RMSE averaged over
+/// the horizons, against the number of controlled cars (the paper's figure).
+pub fn scaling_chart(points: &[(usize, &[ModelReport])], path: &Path) -> std::io::Result<()> {
+    let mean_rmse = |r: &ModelReport| {
+        let v: Vec<f64> = r.horizons.iter().map(|h| h.position_rmse.value).filter(|v| v.is_finite()).collect();
+        if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
+    };
+    let models: Vec<&str> = points.first().map(|(_, r)| r.iter().map(|m| m.model.as_str()).collect()).unwrap_or_default();
+    let max_agents = points.iter().map(|(a, _)| *a).max().unwrap_or(1) as f64;
+    let top = points.iter().flat_map(|(_, r)| r.iter().map(mean_rmse)).filter(|v| v.is_finite()).fold(0.0, f64::max).max(1e-3) * 1.1;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 560)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption("mean position RMSE over the horizon, by controlled cars", ("sans-serif", 22))
+            .margin(16)
+            .x_label_area_size(44)
+            .y_label_area_size(64)
+            .build_cartesian_2d(0.0..max_agents * 1.05, 0.0..top)
+            .map_err(draw_err)?;
+        chart.configure_mesh().x_desc("controlled cars per scene").y_desc("mean position RMSE [m]").draw().map_err(draw_err)?;
+        for (i, model) in models.iter().enumerate() {
+            let colour = COLOURS[i % COLOURS.len()];
+            let line: Vec<(f64, f64)> = points.iter().filter_map(|(a, r)| r.iter().find(|m| m.model == *model).map(|m| (*a as f64, mean_rmse(m)))).filter(|(_, v)| v.is_finite()).collect();
+            chart.draw_series(line.iter().map(|&p| Circle::new(p, 4, colour.filled()))).map_err(draw_err)?;
+            chart
+                .draw_series(LineSeries::new(line, colour.stroke_width(2)))
+                .map_err(draw_err)?
+                .label(*model)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+        }
+        chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).position(SeriesLabelPosition::UpperLeft).draw().map_err(draw_err)?;
+        root.present().map_err(draw_err)?;
+    }
+    output::write(path, svg.as_bytes())
+}
