@@ -164,6 +164,32 @@ fn train_writes_a_policy_that_drives_in_run() {
     assert!(m["policy"].as_str().unwrap().ends_with("policy.pt"));
 }
 
+/// The static Gaussian baseline: `train` fits it on the same held-out split
+/// as BC, writes a file that `run --policy` drives with, and its mean is the
+/// expert actions' mean.
+#[test]
+fn train_fits_the_static_gaussian_and_run_drives_it() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("static_gaussian");
+    synthetic_demos(&dir.join("demos"), 30, 40);
+    std::fs::write(dir.join("g.toml"), "method = \"static-gaussian\"\nseed = 5\n[data]\ndemonstrations = \"demos\"\nholdout = 0.2\n").unwrap();
+    let out = train_command(&dir.join("g.toml"), &dir.join("run")).output().unwrap();
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(said.contains("held-out NLL"), "{said}");
+    let file = dir.join("run/static_gaussian.json");
+    let sumo_gail::policy::baseline::BaselineFile::StaticGaussian(g) = sumo_gail::policy::baseline::load(&file).unwrap();
+    // the synthetic expert's acceleration pulls the speed feature to 10: its mean is near 0
+    assert!(g.mean[0].abs() < 0.5 && g.mean[1].abs() < 0.05, "{g:?}");
+    assert!(g.samples > 0 && g.samples < 30 * 40, "the held-out vehicles are not fitted on: {}", g.samples);
+    let m = drive(&file, 50, &dir.join("metrics.json"));
+    assert!(m["agent_steps"].as_u64().unwrap() > 50, "{m}");
+    // without held-out vehicles there is no held-out NLL: refused by name
+    std::fs::write(dir.join("bad.toml"), "method = \"static-gaussian\"\n[data]\ndemonstrations = \"demos\"\nholdout = 0.01\n").unwrap();
+    let out = train_command(&dir.join("bad.toml"), &dir.join("bad")).output().unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("data.holdout"), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
 #[test]
 fn the_torchscript_fixture_loads_and_drives() {
     let _g = sumo_lock();
@@ -278,11 +304,13 @@ fn a_tiny_ps_gail_run_on_the_synthetic_net_writes_a_policy_that_drives() {
 
 #[test]
 fn the_shipped_configs_parse() {
-    for name in ["bc", "bc_gru", "gail", "psgail", "psgail_finetune", "rail", "rail_finetune"] {
+    for name in ["bc", "bc_gru", "gail", "psgail", "psgail_finetune", "rail", "rail_finetune", "static_gaussian"] {
         let path = common::repo().join(format!("configs/{name}.toml"));
         let c = TrainConfig::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
         if name.starts_with("bc") {
             assert_eq!(c.method, sumo_gail::train::Method::Bc);
+        } else if name == "static_gaussian" {
+            assert_eq!(c.method, sumo_gail::train::Method::StaticGaussian);
         } else {
             let g = c.gail.as_ref().unwrap();
             assert_eq!(g.critic.hidden, vec![128, 128, 64], "{name}");

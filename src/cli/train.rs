@@ -81,6 +81,20 @@ fn run_training(args: &TrainArgs, config: &TrainConfig) -> Result<u8> {
     let mut log = std::fs::File::create(&log_path).with_context(|| format!("creating {}", log_path.display()))?;
     // one write per line: a reader (or a crash) never sees half a line
     let mut line = |text: String| log.write_all(text.as_bytes()).with_context(|| format!("writing {}", log_path.display()));
+    if config.method == Method::StaticGaussian {
+        let (gaussian, train_nll, holdout_nll) = sumo_gail::train::baseline::fit_static_gaussian(config)?;
+        line(format!("samples,train_nll,holdout_nll,seconds\n{},{train_nll:.5},{holdout_nll:.5},{:.2}\n", gaussian.samples, started.elapsed().as_secs_f64()))?;
+        let path = args.out.join("static_gaussian.json");
+        gaussian.save(&path).with_context(|| format!("writing {}", path.display()))?;
+        println!(
+            "sumo-gail train (static-gaussian): {} actions, mean ({:.3} m/s², {:.4} rad/s), held-out NLL {holdout_nll:.4}; model {}",
+            gaussian.samples,
+            gaussian.mean[0],
+            gaussian.mean[1],
+            path.display()
+        );
+        return Ok(0);
+    }
     let (policy, summary) = if config.method == Method::Bc {
         line("epoch,samples,train_nll,holdout_nll,seconds\n".into())?;
         let bar = bar(args.quiet, config.bc.epochs, "{bar:40} epoch {pos}/{len} {msg}");
@@ -165,7 +179,7 @@ fn earlier_run(out: &Path) -> Vec<PathBuf> {
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-            name == "train_log.csv" || name == "workers" || (name.starts_with("policy") && name.ends_with(".pt"))
+            name == "train_log.csv" || name == "workers" || name == "static_gaussian.json" || (name.starts_with("policy") && name.ends_with(".pt"))
         })
         .collect();
     found.sort();

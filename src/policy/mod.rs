@@ -11,6 +11,7 @@ use tch::{Device, Kind, Tensor};
 use crate::dynamics::{Action, ActionBox};
 use crate::features::{FEATURE_COUNT, FEATURE_LAYOUT_VERSION, FEATURE_NAMES};
 
+pub mod baseline;
 mod controller;
 mod file;
 mod spec;

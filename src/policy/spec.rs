@@ -3,6 +3,7 @@
 //! file, or a TorchScript module.
 use std::path::{Path, PathBuf};
 
+use super::baseline::{self, BaselineError, StaticGaussianController};
 use super::{GaussianPolicy, PolicyController, TorchScriptController};
 use crate::control::{self, ConstantVelocity, ControlError, Controller, DriverParams};
 
@@ -17,6 +18,8 @@ pub enum SpecError {
     Policy { path: PathBuf, own: String, torchscript: String },
     #[error(transparent)]
     Control(#[from] ControlError),
+    #[error(transparent)]
+    Baseline(#[from] BaselineError),
 }
 
 /// How a spec's controller acts.
@@ -28,10 +31,16 @@ pub struct ControllerOptions {
     pub driver_params: Option<PathBuf>,
 }
 
-/// The controller a spec names: a file path (or a name ending in `.pt`) is a
+/// The controller a spec names: a `.json` file is a fitted baseline (the
+/// static Gaussian); another file path (or a name ending in `.pt`) is a
 /// policy file, else TorchScript; anything else is a built-in name.
 pub fn load_controller(spec: &str, options: &ControllerOptions) -> Result<Box<dyn Controller>, SpecError> {
     let path = Path::new(spec);
+    if spec.ends_with(".json") {
+        // a fitted baseline (the static Gaussian)
+        let baseline::BaselineFile::StaticGaussian(g) = baseline::load(path)?;
+        return Ok(Box::new(StaticGaussianController::new(g, options.stochastic, spec.to_string())?));
+    }
     if path.is_file() || spec.ends_with(".pt") {
         return match GaussianPolicy::load(path) {
             Ok(policy) => Ok(Box::new(PolicyController::new(policy, options.stochastic, spec.to_string()))),

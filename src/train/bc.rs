@@ -38,27 +38,8 @@ struct Split {
 /// `resume`: continue from a policy file (its architecture and normalisation).
 pub fn train(config: &TrainConfig, resume: Option<&std::path::Path>, stop: impl Fn() -> bool, mut on_epoch: impl FnMut(&EpochLog)) -> Result<(GaussianPolicy, Vec<EpochLog>), TrainError> {
     let started = Instant::now();
-    let (meta, records) = demonstrations::open(&config.data.demonstrations)?;
-    let records: Vec<DemoRecord> = records.collect::<Result<_, _>>()?;
-    if records.is_empty() {
-        return Err(TrainError::Io { file: config.data.demonstrations.clone(), message: "the demonstration dataset is empty".into() });
-    }
-    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-    let mut vehicles: Vec<u32> = (0..meta.vehicles.len() as u32).collect();
-    vehicles.shuffle(&mut rng);
-    let held = ((vehicles.len() as f64 * config.data.holdout).round() as usize).min(vehicles.len().saturating_sub(1));
-    if held == 0 {
-        return Err(TrainError::Config {
-            file: config.source.clone().unwrap_or_default(),
-            message: format!(
-                "data.holdout = {} of {} vehicles holds out none, so there is nothing to measure the held-out NLL on: use more vehicles or a larger share",
-                config.data.holdout,
-                vehicles.len()
-            ),
-        });
-    }
-    let holdout: HashSet<u32> = vehicles[..held].iter().copied().collect();
-    let (train, test): (Vec<&DemoRecord>, Vec<&DemoRecord>) = records.iter().partition(|r| !holdout.contains(&r.vehicle));
+    let (vehicles, records) = read_records(config)?;
+    let (train, test, held) = split_by_vehicle(config, vehicles, &records)?;
 
     let (mut policy, done) = initial_policy(config, resume, || Normalization::fit(train.iter().map(|r| &r.features)))?;
     let recurrent = policy.is_recurrent();
@@ -169,4 +150,38 @@ fn sequences(rows: &[&DemoRecord], len: usize, policy: &GaussianPolicy) -> Split
         obs: Tensor::of_slice(&obs).view([count, len as i64, FEATURE_COUNT as i64]),
         actions: Tensor::of_slice(&act).view([count, len as i64, 2]),
     }
+}
+
+/// Every record of the config's demonstration dataset (an empty one is an error).
+pub(crate) fn read_records(config: &TrainConfig) -> Result<(usize, Vec<DemoRecord>), TrainError> {
+    let (meta, records) = demonstrations::open(&config.data.demonstrations)?;
+    let records: Vec<DemoRecord> = records.collect::<Result<_, _>>()?;
+    if records.is_empty() {
+        return Err(TrainError::Io { file: config.data.demonstrations.clone(), message: "the demonstration dataset is empty".into() });
+    }
+    Ok((meta.vehicles.len(), records))
+}
+
+/// The training and held-out records: `data.holdout` of the dataset's
+/// `vehicles`, drawn by the seed, and how many vehicles are held out.
+pub(crate) type VehicleSplit<'r> = (Vec<&'r DemoRecord>, Vec<&'r DemoRecord>, usize);
+
+pub(crate) fn split_by_vehicle<'r>(config: &TrainConfig, vehicles: usize, records: &'r [DemoRecord]) -> Result<VehicleSplit<'r>, TrainError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+    let mut vehicles: Vec<u32> = (0..vehicles as u32).collect();
+    vehicles.shuffle(&mut rng);
+    let held = ((vehicles.len() as f64 * config.data.holdout).round() as usize).min(vehicles.len().saturating_sub(1));
+    if held == 0 {
+        return Err(TrainError::Config {
+            file: config.source.clone().unwrap_or_default(),
+            message: format!(
+                "data.holdout = {} of {} vehicles holds out none, so there is nothing to measure the held-out NLL on: use more vehicles or a larger share",
+                config.data.holdout,
+                vehicles.len()
+            ),
+        });
+    }
+    let holdout: HashSet<u32> = vehicles[..held].iter().copied().collect();
+    let (train, test) = records.iter().partition(|r| !holdout.contains(&r.vehicle));
+    Ok((train, test, held))
 }

@@ -17,6 +17,8 @@ use crate::scenario::Background;
 pub enum Method {
     /// Behavioural cloning.
     Bc,
+    /// The static Gaussian baseline: one Gaussian over the expert actions.
+    StaticGaussian,
     /// The adversarial trainer: GAIL, PS-GAIL (with the agent curriculum) and
     /// RAIL (`[gail.rail] enabled`) share it.
     Gail,
@@ -28,6 +30,7 @@ impl Method {
     pub fn name(self) -> &'static str {
         match self {
             Method::Bc => "bc",
+            Method::StaticGaussian => "static-gaussian",
             Method::Gail => "gail",
             Method::PsGail => "ps-gail",
             Method::Rail => "rail",
@@ -35,7 +38,7 @@ impl Method {
     }
 
     pub fn is_adversarial(self) -> bool {
-        self != Method::Bc
+        !matches!(self, Method::Bc | Method::StaticGaussian)
     }
 }
 
@@ -322,7 +325,7 @@ impl TrainConfig {
         match (&self.gail, self.method.is_adversarial()) {
             (Some(g), true) => g.validate(&mut c),
             (None, true) => c.0.push(format!("method \"{}\" needs a [gail] section", self.method.name())),
-            (Some(_), false) => c.0.push("method \"bc\" does not use the [gail] section: remove it, or choose an adversarial method".into()),
+            (Some(_), false) => c.0.push(format!("method \"{}\" does not use the [gail] section: remove it, or choose an adversarial method", self.method.name())),
             (None, false) => {}
         }
         if c.0.is_empty() {

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use crate::demonstrations::DemoError;
 use crate::policy::{GaussianPolicy, Normalization, PolicyError};
 
+pub mod baseline;
 pub mod bc;
 pub mod config;
 pub mod critic;
