@@ -323,13 +323,22 @@ pub struct Environment {
     /// The config's own step length when SUMO runs at another (see `open`).
     config_step_length: Option<f64>,
     rng: ChaCha8Rng,
-    agents: Vec<Agent>,
-    tracker: MotionTracker,
     scene: Scene,
     kinematics: Vec<Kinematics>,
     /// SUMO's records, in scene order.
     records: Vec<VehicleRecord>,
     collisions: Vec<(VehicleHandle, VehicleHandle)>,
+    /// Everything one episode accumulates: `reset` starts a new one.
+    episode: EpisodeState,
+    timings: StepTimings,
+    /// SUMO's account of the simulations closed so far (one per reset).
+    report: SumoReport,
+}
+
+/// The state of one episode, new at each reset.
+struct EpisodeState {
+    agents: Vec<Agent>,
+    tracker: MotionTracker,
     names: HashMap<VehicleKey, String>,
     type_names: HashMap<usize, String>,
     seen: HashSet<VehicleKey>,
@@ -340,12 +349,26 @@ pub struct Environment {
     /// Vehicles the caller places (see `place`), by SUMO id, and their poses for the next step.
     placed: HashMap<String, VehicleKey>,
     placements: Vec<(VehicleKey, Placement)>,
-    timings: StepTimings,
-    /// SUMO's account of the simulations closed so far (one per reset).
-    report: SumoReport,
     /// Vehicles handed to SUMO before an urban junction, with the lane they
     /// were on: taken back once past it.
     at_junction: HashMap<VehicleKey, LaneIndex>,
+}
+
+impl Default for EpisodeState {
+    fn default() -> Self {
+        EpisodeState {
+            agents: Vec::new(),
+            tracker: MotionTracker::new(POLICY_STEP),
+            names: HashMap::new(),
+            type_names: HashMap::new(),
+            seen: HashSet::new(),
+            controlled_once: HashSet::new(),
+            pending_ids: HashSet::new(),
+            placed: HashMap::new(),
+            placements: Vec::new(),
+            at_junction: HashMap::new(),
+        }
+    }
 }
 
 impl Environment {
@@ -383,22 +406,13 @@ impl Environment {
             sumo_dt,
             sumo_steps_per_policy_step: k,
             substeps_per_sumo_step: SUBSTEPS_PER_POLICY_STEP.div_ceil(k),
-            agents: Vec::new(),
-            tracker: MotionTracker::new(POLICY_STEP),
             scene: Scene::empty(0.0),
             kinematics: Vec::new(),
             records: Vec::new(),
             collisions: Vec::new(),
-            names: HashMap::new(),
-            type_names: HashMap::new(),
-            seen: HashSet::new(),
-            controlled_once: HashSet::new(),
-            pending_ids: HashSet::new(),
-            placed: HashMap::new(),
-            placements: Vec::new(),
+            episode: EpisodeState::default(),
             timings: StepTimings::default(),
             report: SumoReport::default(),
-            at_junction: HashMap::new(),
         };
         let first = env.start_episode()?;
         Ok((env, first))
@@ -427,20 +441,12 @@ impl Environment {
         self.sim = Some(sim);
         self.rng = ChaCha8Rng::seed_from_u64(seed);
         self.scene = Scene::empty(0.0);
-        self.agents.clear();
-        self.tracker = MotionTracker::new(POLICY_STEP);
-        self.names.clear();
-        self.type_names.clear();
-        self.seen.clear();
-        self.controlled_once.clear();
-        self.placed.clear();
-        self.placements.clear();
-        self.at_junction.clear();
+        self.episode = EpisodeState::default();
         self.start_episode()
     }
 
     fn start_episode(&mut self) -> Result<StepResult> {
-        self.pending_ids = match &self.config.selection {
+        self.episode.pending_ids = match &self.config.selection {
             Selection::Ids(ids) => ids.iter().cloned().collect(),
             _ => HashSet::new(),
         };
@@ -461,8 +467,8 @@ impl Environment {
         let present: Vec<usize> = (0..self.records.len()).collect();
         let mut initial = self.select(&present, true)?;
         initial.sort_by_key(|&i| self.records[i].handle);
-        if !self.config.takeover_departing && !self.pending_ids.is_empty() {
-            let mut missing: Vec<String> = self.pending_ids.iter().cloned().collect();
+        if !self.config.takeover_departing && !self.episode.pending_ids.is_empty() {
+            let mut missing: Vec<String> = self.episode.pending_ids.iter().cloned().collect();
             missing.sort();
             return Err(EnvError::UnknownVehicleIds(missing));
         }
@@ -470,27 +476,42 @@ impl Environment {
             self.take_over(i)?;
         }
         for r in &self.records {
-            self.seen.insert(VehicleKey(r.handle.0));
+            self.episode.seen.insert(VehicleKey(r.handle.0));
         }
         let time = self.scene.time;
-        let agents = self.observe_new(self.agents.len() - initial.len(), &self.index_by_key())?;
+        let agents = self.observe_new(self.episode.agents.len() - initial.len(), &self.index_by_key())?;
         Ok(StepResult { time, agents })
     }
 
-    /// Advances 0.1 s: one action per controlled vehicle, in the order of `agents()`.
+    /// Advances 0.1 s: one action per controlled vehicle, in the order of
+    /// `agents()`. The stages: screen the actions, drive (integrate, place,
+    /// let SUMO step), read the scene, find who is still there, observe and
+    /// settle each agent (done or not), take over the vehicles that entered.
     pub fn step(&mut self, actions: &[Action]) -> Result<StepResult> {
-        if actions.len() != self.agents.len() {
-            return Err(EnvError::ActionCount { expected: self.agents.len(), got: actions.len() });
+        if actions.len() != self.episode.agents.len() {
+            return Err(EnvError::ActionCount { expected: self.episode.agents.len(), got: actions.len() });
         }
         let (actions, handed_back) = self.screen_actions(actions)?;
         let mut lost = self.drive(&actions)?;
         self.refresh_scene()?;
         let t_observe = Instant::now();
         let mut steps = self.observe_handed_back(handed_back);
-
-        // Who is still on the network (scene index), and why the others left.
         let index_of = self.index_by_key();
-        let presence: Vec<std::result::Result<usize, EndReason>> = self
+        let presence = self.presence(&mut lost, &index_of);
+        steps.extend(self.settle(presence, &index_of, t_observe)?);
+        let t_book = Instant::now();
+        steps.extend(self.take_over_entering(&index_of)?);
+        for r in &self.records {
+            self.episode.seen.insert(VehicleKey(r.handle.0));
+        }
+        self.timings.bookkeeping += t_book.elapsed();
+        self.timings.steps += 1;
+        Ok(StepResult { time: self.scene.time, agents: steps })
+    }
+
+    /// Each agent's scene index, or why it is no longer on the network.
+    fn presence(&self, lost: &mut HashMap<VehicleKey, String>, index_of: &HashMap<VehicleKey, usize>) -> Vec<std::result::Result<usize, EndReason>> {
+        self.episode
             .agents
             .iter()
             .map(|a| match (index_of.get(&a.key), lost.remove(&a.key)) {
@@ -499,16 +520,21 @@ impl Environment {
                 (Some(&i), None) if self.records[i].lane.is_none() => Err(EndReason::PlacedOnNoLane),
                 (Some(&i), None) => self.network_exit(i).map_or(Ok(i), Err),
             })
-            .collect();
+            .collect()
+    }
+
+    /// Observes every present agent and decides who is done (gone, stranded,
+    /// before a junction, or an event that ends control); hands those back.
+    fn settle(&mut self, presence: Vec<std::result::Result<usize, EndReason>>, index_of: &HashMap<VehicleKey, usize>, t_observe: Instant) -> Result<Vec<AgentStep>> {
         let egos: Vec<usize> = presence.iter().filter_map(|p| p.as_ref().ok().copied()).collect();
-        let observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos, self.config.feature_layout);
-        let mut observed = observed.into_iter();
+        let mut observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos, self.config.feature_layout).into_iter();
         let at: Vec<Option<usize>> = presence.iter().map(|p| p.as_ref().ok().copied()).collect();
         let mut contexts = self.contexts(0, &at)?.into_iter();
+        self.timings.observe += t_observe.elapsed();
         let t_book = Instant::now();
-        self.timings.observe += t_book - t_observe;
-        let mut keep = Vec::with_capacity(self.agents.len());
-        for (mut agent, slot) in std::mem::take(&mut self.agents).into_iter().zip(presence) {
+        let mut steps = Vec::with_capacity(presence.len());
+        let mut keep = Vec::with_capacity(self.episode.agents.len());
+        for (mut agent, slot) in std::mem::take(&mut self.episode.agents).into_iter().zip(presence) {
             let context = contexts.next().expect("one context slot per agent");
             let (observation, done, end_reason) = match slot {
                 Ok(i) => {
@@ -524,7 +550,7 @@ impl Environment {
                 self.hand_back(&agent, observation.events.left_network)?;
                 if let (Some(EndReason::Junction { .. }), Some(&i)) = (&end_reason, index_of.get(&agent.key)) {
                     let lane = self.scene.vehicles()[i].position.map_or(usize::MAX, |p| p.lane);
-                    self.at_junction.insert(agent.key, lane);
+                    self.episode.at_junction.insert(agent.key, lane);
                 }
             }
             steps.push(AgentStep { key: agent.key, id: agent.id.clone(), observation, done, new: false, end_reason, non_finite_action: None, context, off_route });
@@ -532,26 +558,27 @@ impl Environment {
                 keep.push(agent);
             }
         }
-        self.agents = keep;
+        self.episode.agents = keep;
+        self.timings.bookkeeping += t_book.elapsed();
+        Ok(steps)
+    }
 
-        let before = self.agents.len();
-        self.take_back_after_junctions(&index_of)?;
-        steps.extend(self.observe_new(before, &index_of)?);
+    /// Takes back the vehicles past their junctions and takes over the ones
+    /// that entered (as the selection says); their first observations.
+    fn take_over_entering(&mut self, index_of: &HashMap<VehicleKey, usize>) -> Result<Vec<AgentStep>> {
+        let before = self.episode.agents.len();
+        self.take_back_after_junctions(index_of)?;
+        let mut steps = self.observe_new(before, index_of)?;
         if self.config.takeover_departing {
-            let fresh: Vec<usize> = (0..self.records.len()).filter(|&i| !self.seen.contains(&VehicleKey(self.records[i].handle.0))).collect();
+            let fresh: Vec<usize> = (0..self.records.len()).filter(|&i| !self.episode.seen.contains(&VehicleKey(self.records[i].handle.0))).collect();
             let chosen = self.select(&fresh, false)?;
-            let before = self.agents.len();
+            let before = self.episode.agents.len();
             for &i in &chosen {
                 self.take_over(i)?;
             }
-            steps.extend(self.observe_new(before, &index_of)?);
+            steps.extend(self.observe_new(before, index_of)?);
         }
-        for r in &self.records {
-            self.seen.insert(VehicleKey(r.handle.0));
-        }
-        self.timings.bookkeeping += t_book.elapsed();
-        self.timings.steps += 1;
-        Ok(StepResult { time: self.scene.time, agents: steps })
+        Ok(steps)
     }
 
     /// Phase 1 of a step: integrates every controlled vehicle over each SUMO
@@ -562,8 +589,8 @@ impl Environment {
         let mut lost: HashMap<VehicleKey, String> = HashMap::new();
         for _ in 0..self.sumo_steps_per_policy_step {
             let t0 = Instant::now();
-            let mut commands = Vec::with_capacity(self.agents.len());
-            for (agent, action) in self.agents.iter_mut().zip(actions) {
+            let mut commands = Vec::with_capacity(self.episode.agents.len());
+            for (agent, action) in self.episode.agents.iter_mut().zip(actions) {
                 if lost.contains_key(&agent.key) {
                     continue;
                 }
@@ -577,7 +604,7 @@ impl Environment {
                     length: agent.length,
                 });
             }
-            for (key, p) in &self.placements {
+            for (key, p) in &self.episode.placements {
                 commands.push(ControlCommand { handle: VehicleHandle(key.0), x: p.x, y: p.y, heading: p.heading, speed: p.speed, length: p.length });
             }
             for failure in self.sim_mut().control(&commands)? {
@@ -598,15 +625,15 @@ impl Environment {
         let finite = |a: &Action| a.accel.is_finite() && a.turn_rate.is_finite();
         if let Some(i) = actions.iter().position(|a| !finite(a)) {
             if self.config.non_finite_actions == NonFiniteActions::Fail {
-                return Err(EnvError::NonFiniteAction { vehicle: self.agents[i].id.clone(), time: self.scene.time, action: actions[i] });
+                return Err(EnvError::NonFiniteAction { vehicle: self.episode.agents[i].id.clone(), time: self.scene.time, action: actions[i] });
             }
         }
         let mut kept = Vec::with_capacity(actions.len());
         let mut handed_back = Vec::new();
-        for (agent, action) in std::mem::take(&mut self.agents).into_iter().zip(actions) {
+        for (agent, action) in std::mem::take(&mut self.episode.agents).into_iter().zip(actions) {
             if finite(action) {
                 kept.push(self.config.action_box.clip(*action));
-                self.agents.push(agent);
+                self.episode.agents.push(agent);
             } else {
                 self.hand_back(&agent, false)?;
                 handed_back.push((agent, *action));
@@ -637,9 +664,9 @@ impl Environment {
     pub fn place(&mut self, placements: Vec<Placement>) -> Result<Vec<Placement>> {
         let mut refused = Vec::new();
         let mut next: HashMap<String, VehicleKey> = HashMap::with_capacity(placements.len());
-        self.placements.clear();
+        self.episode.placements.clear();
         for p in placements {
-            let key = match self.placed.get(&p.id) {
+            let key = match self.episode.placed.get(&p.id) {
                 Some(&k) => k,
                 None => {
                     let Some(pos) = self.road.locate(p.x, p.y, p.heading, None) else {
@@ -651,15 +678,15 @@ impl Environment {
                     // SUMO's models must not change the logged speed or lane.
                     self.sim_mut().take_over(handle)?;
                     // never taken over by the selection: the caller drives it
-                    self.controlled_once.insert(VehicleKey(handle.0));
-                    self.seen.insert(VehicleKey(handle.0));
+                    self.episode.controlled_once.insert(VehicleKey(handle.0));
+                    self.episode.seen.insert(VehicleKey(handle.0));
                     VehicleKey(handle.0)
                 }
             };
             next.insert(p.id.clone(), key);
-            self.placements.push((key, p));
+            self.episode.placements.push((key, p));
         }
-        for (id, key) in std::mem::take(&mut self.placed) {
+        for (id, key) in std::mem::take(&mut self.episode.placed) {
             if !next.contains_key(&id) && self.records.iter().any(|r| r.handle.0 == key.0) {
                 match self.sim_mut().remove(VehicleHandle(key.0)) {
                     Ok(()) | Err(SumoError::Call { .. }) => {}
@@ -667,7 +694,7 @@ impl Environment {
                 }
             }
         }
-        self.placed = next;
+        self.episode.placed = next;
         Ok(refused)
     }
 
@@ -678,12 +705,12 @@ impl Environment {
     /// brake for that edge's end). Returns its observation in the current
     /// scene (`new`: it has not acted yet).
     pub fn take_over_placed(&mut self, id: &str, route: &[String]) -> Result<Option<AgentStep>> {
-        let Some(&key) = self.placed.get(id) else { return Ok(None) };
+        let Some(&key) = self.episode.placed.get(id) else { return Ok(None) };
         let route_edges = self.route_from_here(key, route);
-        self.placed.remove(id);
-        let Some(at) = self.placements.iter().position(|(k, _)| *k == key) else { return Ok(None) };
-        let (_, p) = self.placements.remove(at);
-        self.agents.push(Agent {
+        self.episode.placed.remove(id);
+        let Some(at) = self.episode.placements.iter().position(|(k, _)| *k == key) else { return Ok(None) };
+        let (_, p) = self.episode.placements.remove(at);
+        self.episode.agents.push(Agent {
             key,
             id: p.id.clone(),
             state: UnicycleState { x: p.x, y: p.y, heading: p.heading, speed: p.speed },
@@ -704,8 +731,8 @@ impl Environment {
     /// part from the vehicle's current edge on; just that edge if the route
     /// does not pass it).
     pub fn release_placed(&mut self, id: &str, route: &[String]) -> Result<()> {
-        let Some(key) = self.placed.remove(id) else { return Ok(()) };
-        self.placements.retain(|(k, _)| *k != key);
+        let Some(key) = self.episode.placed.remove(id) else { return Ok(()) };
+        self.episode.placements.retain(|(k, _)| *k != key);
         self.route_from_here(key, route);
         match self.sim_mut().release(VehicleHandle(key.0)) {
             Ok(()) | Err(SumoError::Call { .. }) => Ok(()),
@@ -735,8 +762,8 @@ impl Environment {
     pub fn add_driven(&mut self, id: &str, route: &[String], lane_index: usize, front_pos: f64, speed: f64, size: (f64, f64), vclass: &str) -> Result<VehicleKey> {
         let handle = self.sim_mut().add_vehicle(id, route, size, vclass, Some((lane_index, front_pos)), speed)?;
         let key = VehicleKey(handle.0);
-        self.controlled_once.insert(key);
-        self.seen.insert(key);
+        self.episode.controlled_once.insert(key);
+        self.episode.seen.insert(key);
         Ok(key)
     }
 
@@ -752,7 +779,7 @@ impl Environment {
 
     /// The key of a vehicle the caller placed.
     pub fn placed_key(&self, id: &str) -> Option<VehicleKey> {
-        self.placed.get(id).copied()
+        self.episode.placed.get(id).copied()
     }
 
     /// Observations of any vehicles of the current scene (by scene index), with
@@ -768,7 +795,7 @@ impl Environment {
 
     /// The vehicles the next step's actions are for, in order.
     pub fn agents(&self) -> &[Agent] {
-        &self.agents
+        &self.episode.agents
     }
 
     pub fn scene(&self) -> &Scene {
@@ -804,7 +831,7 @@ impl Environment {
 
     /// Ids of an `Ids` selection that never appeared.
     pub fn unmatched_ids(&self) -> Vec<String> {
-        let mut v: Vec<String> = self.pending_ids.iter().cloned().collect();
+        let mut v: Vec<String> = self.episode.pending_ids.iter().cloned().collect();
         v.sort();
         v
     }
@@ -821,20 +848,20 @@ impl Environment {
 
     /// The SUMO id of a vehicle of the scene.
     pub fn vehicle_id(&mut self, key: VehicleKey) -> Result<&str> {
-        if !self.names.contains_key(&key) {
+        if !self.episode.names.contains_key(&key) {
             let id = self.sim_mut().vehicle_id(VehicleHandle(key.0))?;
-            self.names.insert(key, id);
+            self.episode.names.insert(key, id);
         }
-        Ok(&self.names[&key])
+        Ok(&self.episode.names[&key])
     }
 
     /// The SUMO vType id of a record's type index.
     pub fn vehicle_type(&mut self, vtype: usize) -> Result<&str> {
-        if !self.type_names.contains_key(&vtype) {
+        if !self.episode.type_names.contains_key(&vtype) {
             let name = self.sim_mut().vtype_name(vtype)?;
-            self.type_names.insert(vtype, name);
+            self.episode.type_names.insert(vtype, name);
         }
-        Ok(&self.type_names[&vtype])
+        Ok(&self.episode.type_names[&vtype])
     }
 
     /// The live simulation, for callers that need SUMO itself (benchmarks, tests).
@@ -875,8 +902,8 @@ impl Environment {
         let t1 = Instant::now();
         self.timings.read += t1 - t0;
         let colliding: HashSet<i32> = collisions.iter().flat_map(|(a, b)| [a.0, b.0]).collect();
-        let controlled: HashMap<VehicleKey, &Agent> = self.agents.iter().map(|a| (a.key, a)).collect();
-        let placed: HashMap<VehicleKey, &Placement> = self.placements.iter().map(|(k, p)| (*k, p)).collect();
+        let controlled: HashMap<VehicleKey, &Agent> = self.episode.agents.iter().map(|a| (a.key, a)).collect();
+        let placed: HashMap<VehicleKey, &Placement> = self.episode.placements.iter().map(|(k, p)| (*k, p)).collect();
         let states: Vec<VehicleState> = records
             .iter()
             .map(|r| {
@@ -908,7 +935,7 @@ impl Environment {
             })
             .collect();
         self.scene = Scene::new(time, states, &self.road);
-        self.kinematics = self.tracker.update(&self.scene);
+        self.kinematics = self.episode.tracker.update(&self.scene);
         self.timings.scene += t1.elapsed();
         self.records = records;
         self.collisions = collisions;
@@ -932,11 +959,11 @@ impl Environment {
     /// them on a normal lane past it (not about to enter another). Those that
     /// left the network meanwhile are forgotten.
     fn take_back_after_junctions(&mut self, index_of: &HashMap<VehicleKey, usize>) -> Result<()> {
-        if self.at_junction.is_empty() {
+        if self.episode.at_junction.is_empty() {
             return Ok(());
         }
         let mut back = Vec::new();
-        self.at_junction.retain(|key, handed_on| {
+        self.episode.at_junction.retain(|key, handed_on| {
             let Some(&i) = index_of.get(key) else { return false };
             let Some(lane) = self.records[i].lane else { return true };
             let l = self.road.lane(lane);
@@ -996,13 +1023,13 @@ impl Environment {
             .copied()
             .filter(|&i| {
                 let key = VehicleKey(self.records[i].handle.0);
-                self.scene.vehicles()[i].position.is_some() && !self.controlled_once.contains(&key)
+                self.scene.vehicles()[i].position.is_some() && !self.episode.controlled_once.contains(&key)
             })
             .collect();
         Ok(match self.config.selection.clone() {
             Selection::All => eligible,
             Selection::Count(n) => {
-                let room = n.saturating_sub(self.agents.len());
+                let room = n.saturating_sub(self.episode.agents.len());
                 if initial {
                     rand::seq::index::sample(&mut self.rng, eligible.len(), room.min(eligible.len()))
                         .into_iter()
@@ -1017,7 +1044,7 @@ impl Environment {
                 let mut chosen = Vec::new();
                 for i in eligible {
                     let id = self.vehicle_id(VehicleKey(self.records[i].handle.0))?.to_string();
-                    if self.pending_ids.remove(&id) {
+                    if self.episode.pending_ids.remove(&id) {
                         chosen.push(i);
                     }
                 }
@@ -1041,8 +1068,8 @@ impl Environment {
         self.sim_mut().take_over(r.handle)?;
         let route_edges = self.sim_mut().route(r.handle)?;
         let id = self.vehicle_id(key)?.to_string();
-        self.controlled_once.insert(key);
-        self.agents.push(Agent {
+        self.episode.controlled_once.insert(key);
+        self.episode.agents.push(Agent {
             key,
             id,
             state: UnicycleState { x: r.x, y: r.y, heading: r.heading, speed: r.speed },
@@ -1075,13 +1102,13 @@ impl Environment {
     /// Observations of the agents from index `from` on (just taken over);
     /// `index_of` is the current scene's `index_by_key`.
     fn observe_new(&mut self, from: usize, index_of: &HashMap<VehicleKey, usize>) -> Result<Vec<AgentStep>> {
-        if from == self.agents.len() {
+        if from == self.episode.agents.len() {
             return Ok(Vec::new());
         }
-        let egos: Vec<usize> = self.agents[from..].iter().map(|a| index_of[&a.key]).collect();
+        let egos: Vec<usize> = self.episode.agents[from..].iter().map(|a| index_of[&a.key]).collect();
         let observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos, self.config.feature_layout);
         let contexts = self.contexts(from, &egos.iter().map(|&i| Some(i)).collect::<Vec<_>>())?;
-        Ok(self.agents[from..]
+        Ok(self.episode.agents[from..]
             .iter()
             .zip(observed)
             .zip(contexts)
@@ -1100,16 +1127,16 @@ impl Environment {
             let Some(lane) = i.and_then(|i| self.records[i].lane) else { continue };
             let l = self.road.lane(lane);
             // on a junction lane SUMO's best lanes describe the edge to come: keep the last edge's
-            if l.internal || self.agents[from + k].route.as_ref().is_some_and(|(e, _)| *e == l.edge) {
+            if l.internal || self.episode.agents[from + k].route.as_ref().is_some_and(|(e, _)| *e == l.edge) {
                 continue;
             }
             let edge = l.edge;
-            let handle = VehicleHandle(self.agents[from + k].key.0);
+            let handle = VehicleHandle(self.episode.agents[from + k].key.0);
             let best = self.sim_mut().best_lanes(handle)?;
             let lanes = best.into_iter().map(|b| RouteLane { lane: b.lane, length: b.length, offset: b.offset, next: b.next }).collect();
-            self.agents[from + k].route = Some((edge, lanes));
+            self.episode.agents[from + k].route = Some((edge, lanes));
         }
-        let (scene, road, agents) = (&self.scene, &self.road, &self.agents[from..]);
+        let (scene, road, agents) = (&self.scene, &self.road, &self.episode.agents[from..]);
         use rayon::prelude::*;
         Ok(at
             .par_iter()
