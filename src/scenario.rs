@@ -19,6 +19,7 @@ use crate::env::{EnvError, Environment, Placement, StepResult};
 use crate::ngsim::demand::vclass;
 use crate::ngsim::expert::{ExpertRow, StoreReader};
 use crate::ngsim::NgsimError;
+use crate::scene::VehicleKey;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -134,27 +135,47 @@ pub fn placement(r: &ExpertRow) -> Placement {
     Placement { id: r.vehicle.clone(), x: r.x, y: r.y, heading: r.heading, speed: r.speed, length: r.length, width: r.width, vclass: vclass(r.class) }
 }
 
+/// Who drives a window's cars after priming.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Drivers {
+    /// The controller (they are taken over).
+    Controller,
+    /// SUMO's own car-following and lane-change models (the `sumo` baseline).
+    Sumo,
+}
+
 /// Resets `env` (an environment on the network alone) with `seed`, replays the
 /// log for the priming time and hands the window's cars to the controller.
 /// Returns the observations they act on first.
 pub fn start(env: &mut Environment, log: &ExpertLog, window: &Window, config: &ScenarioConfig, seed: u64) -> Result<StepResult, ScenarioError> {
+    Ok(start_with(env, log, window, config, seed, Drivers::Controller)?.0)
+}
+
+/// `start`, with the window's cars driven as `drivers` says. Also returns the
+/// window's cars and their keys (those on the road at the takeover).
+pub fn start_with(env: &mut Environment, log: &ExpertLog, window: &Window, config: &ScenarioConfig, seed: u64, drivers: Drivers) -> Result<(StepResult, Vec<(String, VehicleKey)>), ScenarioError> {
     env.reset(seed)?;
     let prime = (config.prime / 0.1).round() as usize;
     for f in window.start..window.start + prime {
         env.place(log.frames[f].iter().map(placement).collect())?;
         env.step(&[])?;
     }
+    let route = |id: &str| log.routes.get(id).map_or(&[][..], |r| r.as_slice());
+    let cars: Vec<(String, VehicleKey)> = window.controlled.iter().filter_map(|id| env.placed_key(id).map(|k| (id.clone(), k))).collect();
     let mut acting = Vec::new();
     for id in &window.controlled {
-        acting.extend(env.take_over_placed(id, log.routes.get(id).map_or(&[][..], |r| r.as_slice()))?);
+        match drivers {
+            Drivers::Controller => acting.extend(env.take_over_placed(id, route(id))?),
+            Drivers::Sumo => env.release_placed(id, route(id))?,
+        }
     }
     if config.background == Background::Reactive {
         let others: Vec<String> = log.frames[window.start + prime - 1].iter().map(|r| r.vehicle.clone()).filter(|v| !window.controlled.contains(v)).collect();
         for id in others {
-            env.release_placed(&id, log.routes.get(&id).map_or(&[][..], |r| r.as_slice()))?;
+            env.release_placed(&id, route(&id))?;
         }
     }
-    Ok(StepResult { time: env.time(), agents: acting })
+    Ok((StepResult { time: env.time(), agents: acting }, cars))
 }
 
 /// The log frame the `step`-th control step (0-based) of a window ends on.

@@ -43,8 +43,13 @@ fn environment() -> Environment {
 
 fn report(env: &mut Environment, log: &ExpertLog, config: &EvalConfig, model: &str) -> (ModelReport, Vec<sumo_gail::scenario::Window>) {
     let windows = evaluation::scenes(log, config);
-    let mut controller = (model != evaluation::LOG_MODEL).then(|| sumo_gail::policy::load_controller(model, &Default::default()).unwrap());
-    (evaluation::evaluate(env, log, &windows, config, model, controller.as_deref_mut(), &mut || {}).unwrap(), windows)
+    let mut controller = (model != evaluation::LOG_MODEL && model != evaluation::SUMO_MODEL).then(|| sumo_gail::policy::load_controller(model, &Default::default()).unwrap());
+    let kind = match controller.as_deref_mut() {
+        Some(c) => evaluation::Model::Controller(c),
+        None if model == evaluation::SUMO_MODEL => evaluation::Model::Sumo,
+        None => evaluation::Model::Log,
+    };
+    (evaluation::evaluate(env, log, &windows, config, model, kind, &mut || {}).unwrap(), windows)
 }
 
 #[test]
@@ -144,4 +149,40 @@ fn eval_writes_its_tables_the_same_for_the_same_seed_and_names_bad_models() {
     let bad = run(&scratch("eval_cli_bad"), "log,nonsense");
     let text = String::from_utf8_lossy(&bad.stderr);
     assert!(!bad.status.success() && text.contains("'nonsense'") && text.contains("constant-velocity"), "{text}");
+}
+
+/// The `sumo` model leaves the window's cars to SUMO: in a reactive scene their
+/// trajectories are those of the same cars as plain background of that scene.
+#[test]
+fn the_sumo_model_is_sumo_driving_the_cars() {
+    use sumo_gail::scenario::{self, Drivers, Window};
+    let path = store("eval_sumo");
+    let log = ExpertLog::load(&path).unwrap();
+    let config = EvalConfig { scenario: ScenarioConfig { prime: 5.0, horizon: 8.0, agents: 2, background: Background::Reactive }, scenes: 3, rollouts: 1, seed: 4, bootstrap: 100 };
+    let mut env = environment();
+    let (report, windows) = report(&mut env, &log, &config, evaluation::SUMO_MODEL);
+    assert!(report.horizons.iter().all(|h| h.samples > 0), "the twins are measured at every horizon");
+    assert!(report.horizons[79].position_rmse.value > 0.0 && report.emergent.agent_steps > 0, "{:?}", report.emergent);
+    let window = &windows[0];
+    let seed = config.rollout_seed(0, 0);
+    // where SUMO has each car at every step: as the model's cars, and as background
+    let mut after = |w: &Window, drivers: Drivers| -> Vec<Vec<Option<(f64, f64)>>> {
+        scenario::start_with(&mut env, &log, w, &config.scenario, seed, drivers).unwrap();
+        let mut track = Vec::new();
+        for step in 0..80 {
+            scenario::advance(&mut env, &log, w, &config.scenario, step, &[]).unwrap();
+            let vehicles = env.scene().vehicles().to_vec();
+            let mut at = Vec::new();
+            for id in &window.controlled {
+                let v = vehicles.iter().find(|v| env.vehicle_id(v.state.key).ok() == Some(id.as_str()));
+                at.push(v.map(|v| (v.state.x, v.state.y)));
+            }
+            track.push(at);
+        }
+        track
+    };
+    let as_model = after(window, Drivers::Sumo);
+    let as_background = after(&Window { start: window.start, controlled: Vec::new() }, Drivers::Controller);
+    assert!(as_model[0].iter().all(Option::is_some), "on the road after the first step");
+    assert_eq!(as_model, as_background, "SUMO drives them alike");
 }

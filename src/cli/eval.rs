@@ -8,14 +8,15 @@ use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use sumo_gail::env::{EnvConfig, Environment, Selection};
-use sumo_gail::evaluation::{self, EvalConfig, ModelReport, LOG_MODEL};
+use sumo_gail::evaluation::{self, EvalConfig, Model, ModelReport, LOG_MODEL, SUMO_MODEL};
 use sumo_gail::output::AtomicFile;
 use sumo_gail::policy::{load_controller, ControllerOptions};
 use sumo_gail::control::Controller;
 use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig, Window};
 
 #[derive(Args, Debug)]
-#[command(after_help = "Models: built-in names (idm-mobil, idm, constant-velocity), policy files, TorchScript modules, \
+#[command(after_help = "Models: built-in names (idm-mobil, idm, constant-velocity), policy files, TorchScript modules, fitted \
+baselines (static_gaussian.json), `sumo` (the chosen cars left to SUMO's own car-following and lane-change models), \
 and `log` (the store's own expert actions replayed: the data's reference row, always run first: the realism scores \
 compare every model's distributions with its). Every model drives the same scenes \
 (windows of the store, drawn by --seed); rollout r of scene s is seeded from --seed, s and r alone.\n\n\
@@ -70,7 +71,7 @@ pub enum BackgroundChoice {
     Reactive,
 }
 
-/// The models of one evaluation: their names and controllers (None: the log's replay).
+/// The models of one evaluation: their names and controllers (None: the log's replay, or SUMO's drivers).
 type Models = Vec<(String, Option<Box<dyn Controller>>)>;
 
 /// Every model at one number of controlled cars.
@@ -150,7 +151,8 @@ fn load_models(args: &EvalArgs) -> Result<Models> {
     names
         .into_iter()
         .map(|name| {
-            let controller = if name == LOG_MODEL { None } else { Some(load_controller(&name, &options).with_context(|| format!("--models: '{name}'"))?) };
+            let builtin = name == LOG_MODEL || name == SUMO_MODEL;
+            let controller = if builtin { None } else { Some(load_controller(&name, &options).with_context(|| format!("--models: '{name}'"))?) };
             Ok((name, controller))
         })
         .collect()
@@ -164,7 +166,12 @@ fn run_models(env: &mut Environment, log: &ExpertLog, windows: &[Window], config
         let layout = controller.as_ref().map(|c| c.feature_layout()).unwrap_or_default();
         let context = controller.as_ref().is_some_and(|c| c.wants_context());
         env.set_observation(layout, context);
-        let report = evaluation::evaluate(env, log, windows, config, name, controller.as_deref_mut(), &mut || bar.inc(1)).with_context(|| format!("evaluating '{name}'"))?;
+        let model = match controller.as_deref_mut() {
+            Some(c) => Model::Controller(c),
+            None if name == SUMO_MODEL => Model::Sumo,
+            None => Model::Log,
+        };
+        let report = evaluation::evaluate(env, log, windows, config, name, model, &mut || bar.inc(1)).with_context(|| format!("evaluating '{name}'"))?;
         reports.push(report);
     }
     let log_distributions = reports[0].distributions.clone();

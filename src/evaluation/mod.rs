@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use crate::control::{ControlError, Controller};
 use crate::dynamics::Action;
-use crate::env::{AgentStep, Environment, RunMetrics};
+use crate::env::{AgentStep, Environment, RunMetrics, StepResult};
 use crate::episode::{self, Background, EpisodeError, Limits, LogErrors, Observer, Step, TruthError};
 use crate::scenario::{self, ExpertLog, ScenarioConfig, Window};
 use crate::scene::VehicleKey;
@@ -231,17 +231,21 @@ impl Controller for LogReplay<'_> {
     }
 }
 
-/// Evaluates one model on `windows`: `controller` for a model, None for the
-/// log's own replay.
-pub fn evaluate<'c>(
-    env: &mut Environment,
-    log: &ExpertLog,
-    windows: &[Window],
-    config: &EvalConfig,
-    name: &str,
-    mut controller: Option<&mut (dyn Controller + 'c)>,
-    progress: &mut dyn FnMut(),
-) -> Result<ModelReport, EpisodeError> {
+/// What is evaluated.
+pub enum Model<'c> {
+    /// A controller drives the window's cars.
+    Controller(&'c mut dyn Controller),
+    /// The log's own expert actions drive them (`LOG_MODEL`).
+    Log,
+    /// SUMO's own models drive them (`SUMO_MODEL`).
+    Sumo,
+}
+
+/// The name of the model that leaves the window's cars to SUMO's own drivers.
+pub const SUMO_MODEL: &str = "sumo";
+
+/// Evaluates one model on `windows`.
+pub fn evaluate(env: &mut Environment, log: &ExpertLog, windows: &[Window], config: &EvalConfig, name: &str, mut model: Model, progress: &mut dyn FnMut()) -> Result<ModelReport, EpisodeError> {
     let horizon = (config.scenario.horizon / 0.1).round() as usize;
     let mut per_scene: Vec<Vec<TruthError>> = Vec::with_capacity(windows.len());
     let mut totals = EmergentTotals::default();
@@ -250,17 +254,8 @@ pub fn evaluate<'c>(
         let mut scene_errors = Vec::new();
         for r in 0..config.rollouts {
             let seed = config.rollout_seed(s, r);
-            let mut replay = LogReplay::new(log, window, &config.scenario);
-            let model: &mut (dyn Controller + '_) = match controller.as_deref_mut() {
-                Some(c) => c,
-                None => &mut replay,
-            };
-            model.reset(seed);
-            let first = scenario::start(env, log, window, &config.scenario, seed)?;
-            let (mut errors, mut counter) = (LogErrors::new(log, window, &config.scenario), EmergentCounter::default());
-            let limits = Limits { steps: Some(horizon), without_agents: true, stop: None };
-            episode::drive(env, Background::Log { log, window, config: &config.scenario }, model, first, &limits, &mut [&mut errors, &mut counter, &mut samples])?;
-            scene_errors.extend(errors.errors);
+            let (errors, counter) = rollout(env, log, window, config, &mut model, seed, &mut samples)?;
+            scene_errors.extend(errors);
             totals.add(&counter);
             progress();
         }
@@ -283,6 +278,73 @@ pub fn evaluate<'c>(
 pub fn score_realism(reports: &mut [ModelReport], log: &[realism::Histogram]) {
     for r in reports {
         r.realism = Some(realism::score(&r.distributions, log));
+    }
+}
+
+/// One rollout of one scene: its errors against the log, its emergent counts
+/// (and its samples into `samples`).
+fn rollout(env: &mut Environment, log: &ExpertLog, window: &Window, config: &EvalConfig, model: &mut Model, seed: u64, samples: &mut realism::Samples) -> Result<(Vec<TruthError>, EmergentCounter), EpisodeError> {
+    let horizon = (config.scenario.horizon / 0.1).round() as usize;
+    let background = Background::Log { log, window, config: &config.scenario };
+    let mut counter = EmergentCounter::default();
+    let mut replay = LogReplay::new(log, window, &config.scenario);
+    let sumo_drives = matches!(model, Model::Sumo);
+    let controller: &mut dyn Controller = match model {
+        Model::Controller(c) => &mut **c,
+        Model::Log | Model::Sumo => &mut replay,
+    };
+    controller.reset(seed);
+    if sumo_drives {
+        // no agent acts: SUMO drives the window's cars, watched as twins of their logs
+        let (first, cars) = scenario::start_with(env, log, window, &config.scenario, seed, scenario::Drivers::Sumo)?;
+        let mut twins = Twins { log, window, config: &config.scenario, cars, errors: Vec::new(), counter: &mut counter, samples };
+        let limits = Limits { steps: Some(horizon), without_agents: false, stop: None };
+        episode::drive(env, background, controller, first, &limits, &mut [&mut twins])?;
+        return Ok((twins.errors, counter));
+    }
+    let first = scenario::start(env, log, window, &config.scenario, seed)?;
+    let mut errors = LogErrors::new(log, window, &config.scenario);
+    let limits = Limits { steps: Some(horizon), without_agents: true, stop: None };
+    episode::drive(env, background, controller, first, &limits, &mut [&mut errors, &mut counter, samples])?;
+    Ok((errors.errors, counter))
+}
+
+/// The `sumo` model's observer: the window's cars, driven by SUMO, observed
+/// with the controlled cars' code after every step and handed to the same
+/// counters as agents would be; their errors against their logs.
+struct Twins<'a, 'o> {
+    log: &'a ExpertLog,
+    window: &'a Window,
+    config: &'a ScenarioConfig,
+    cars: Vec<(String, VehicleKey)>,
+    errors: Vec<TruthError>,
+    counter: &'o mut EmergentCounter,
+    samples: &'o mut realism::Samples,
+}
+
+impl Observer for Twins<'_, '_> {
+    fn step(&mut self, env: &mut Environment, step: &Step) -> Result<(), EpisodeError> {
+        let frame = scenario::frame_of(self.window, self.config, step.index);
+        let present: Vec<(usize, &(String, VehicleKey))> = self.cars.iter().filter_map(|c| env.scene_index(c.1).map(|i| (i, c))).collect();
+        let observations = env.observe(&present.iter().map(|(i, _)| *i).collect::<Vec<_>>());
+        let mut agents = Vec::with_capacity(present.len());
+        for ((i, (id, key)), observation) in present.into_iter().zip(observations) {
+            let v = env.scene().vehicles()[i];
+            if let Some(truth) = self.log.row(frame, id) {
+                self.errors.push(TruthError {
+                    vehicle: id.clone(),
+                    step: step.index,
+                    position: (v.state.x - truth.x).hypot(v.state.y - truth.y),
+                    speed: (v.state.speed - truth.speed).abs(),
+                    lane_offset: v.position.map(|p| (p.frenet.offset - truth.offset).abs()),
+                });
+            }
+            agents.push(AgentStep { key: *key, id: id.clone(), observation, done: false, new: false, end_reason: None, non_finite_action: None, context: None, off_route: false });
+        }
+        let seen = StepResult { time: step.result.time, agents };
+        let as_agents = Step { index: step.index, acted_on: step.acted_on, actions: step.actions, raw_actions: None, result: &seen };
+        self.counter.step(env, &as_agents)?;
+        self.samples.step(env, &as_agents)
     }
 }
 
