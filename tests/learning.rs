@@ -178,12 +178,21 @@ fn train_fits_the_static_gaussian_and_run_drives_it() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(said.contains("held-out NLL"), "{said}");
     let file = dir.join("run/static_gaussian.json");
-    let sumo_gail::policy::baseline::BaselineFile::StaticGaussian(g) = sumo_gail::policy::baseline::load(&file).unwrap();
+    let sumo_gail::policy::baseline::BaselineFile::StaticGaussian(g) = sumo_gail::policy::baseline::load(&file).unwrap() else { panic!("a static Gaussian") };
     // the synthetic expert's acceleration pulls the speed feature to 10: its mean is near 0
     assert!(g.mean[0].abs() < 0.5 && g.mean[1].abs() < 0.05, "{g:?}");
     assert!(g.samples > 0 && g.samples < 30 * 40, "the held-out vehicles are not fitted on: {}", g.samples);
     let m = drive(&file, 50, &dir.join("metrics.json"));
     assert!(m["agent_steps"].as_u64().unwrap() > 50, "{m}");
+    // mixture regression: fitted on the same split, its features chosen by BIC
+    std::fs::write(dir.join("m.toml"), "method = \"mixture-regression\"\nseed = 5\n[data]\ndemonstrations = \"demos\"\nholdout = 0.2\n[mixture]\ncomponents = 2\nmax_features = 2\nsamples = 800\niterations = 15\n").unwrap();
+    let out = train_command(&dir.join("m.toml"), &dir.join("mix")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let file = dir.join("mix/mixture_regression.json");
+    let sumo_gail::policy::baseline::BaselineFile::MixtureRegression(m) = sumo_gail::policy::baseline::load(&file).unwrap() else { panic!("a mixture") };
+    // the synthetic expert's actions depend on features 2 (speed) and 0 (lane offset)
+    assert!(m.features.contains(&2), "{:?}", m.features);
+    drive(&file, 50, &dir.join("metrics_mix.json"));
     // without held-out vehicles there is no held-out NLL: refused by name
     std::fs::write(dir.join("bad.toml"), "method = \"static-gaussian\"\n[data]\ndemonstrations = \"demos\"\nholdout = 0.01\n").unwrap();
     let out = train_command(&dir.join("bad.toml"), &dir.join("bad")).output().unwrap();
@@ -304,13 +313,15 @@ fn a_tiny_ps_gail_run_on_the_synthetic_net_writes_a_policy_that_drives() {
 
 #[test]
 fn the_shipped_configs_parse() {
-    for name in ["bc", "bc_gru", "gail", "psgail", "psgail_finetune", "rail", "rail_finetune", "static_gaussian"] {
+    for name in ["bc", "bc_gru", "gail", "psgail", "psgail_finetune", "rail", "rail_finetune", "static_gaussian", "mixture_regression"] {
         let path = common::repo().join(format!("configs/{name}.toml"));
         let c = TrainConfig::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
         if name.starts_with("bc") {
             assert_eq!(c.method, sumo_gail::train::Method::Bc);
         } else if name == "static_gaussian" {
             assert_eq!(c.method, sumo_gail::train::Method::StaticGaussian);
+        } else if name == "mixture_regression" {
+            assert_eq!((c.method, c.mixture.components), (sumo_gail::train::Method::MixtureRegression, 4));
         } else {
             let g = c.gail.as_ref().unwrap();
             assert_eq!(g.critic.hidden, vec![128, 128, 64], "{name}");

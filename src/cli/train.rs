@@ -95,6 +95,23 @@ fn run_training(args: &TrainArgs, config: &TrainConfig) -> Result<u8> {
         );
         return Ok(0);
     }
+    if config.method == Method::MixtureRegression {
+        let (model, rmse) = sumo_gail::train::baseline::fit_mixture_regression(config)?;
+        line(format!("samples,features,holdout_accel_rmse,holdout_turn_rate_rmse,seconds\n{},{},{:.5},{:.6},{:.2}\n", model.samples, model.features.len(), rmse[0], rmse[1], started.elapsed().as_secs_f64()))?;
+        let path = args.out.join("mixture_regression.json");
+        model.save(&path).with_context(|| format!("writing {}", path.display()))?;
+        let names: Vec<&str> = model.features.iter().map(|&i| sumo_gail::features::FEATURE_NAMES[i]).collect();
+        println!(
+            "sumo-gail train (mixture-regression): {} components on {} actions, features [{}], held-out RMSE {:.3} m/s², {:.4} rad/s; model {}",
+            model.mixture.weights.len(),
+            model.samples,
+            names.join(", "),
+            rmse[0],
+            rmse[1],
+            path.display()
+        );
+        return Ok(0);
+    }
     let (policy, summary) = if config.method == Method::Bc {
         line("epoch,samples,train_nll,holdout_nll,seconds\n".into())?;
         let bar = bar(args.quiet, config.bc.epochs, "{bar:40} epoch {pos}/{len} {msg}");
@@ -179,7 +196,7 @@ fn earlier_run(out: &Path) -> Vec<PathBuf> {
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-            name == "train_log.csv" || name == "workers" || name == "static_gaussian.json" || (name.starts_with("policy") && name.ends_with(".pt"))
+            name == "train_log.csv" || name == "workers" || name == "static_gaussian.json" || name == "mixture_regression.json" || (name.starts_with("policy") && name.ends_with(".pt"))
         })
         .collect();
     found.sort();

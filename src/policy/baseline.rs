@@ -1,7 +1,8 @@
 //! The fitted baselines that are not networks: the static Gaussian (one
-//! Gaussian over the expert actions, whatever the car sees), fitted by
-//! `sumo-gail train` (method "static-gaussian") and saved as a small JSON
-//! file that `--policy` loads.
+//! Gaussian over the expert actions, whatever the car sees) and Gaussian
+//! mixture regression (`mixture`), fitted by `sumo-gail train` (methods
+//! "static-gaussian", "mixture-regression") and saved as small JSON files
+//! that `--policy` loads.
 use std::path::Path;
 
 use rand::SeedableRng;
@@ -11,12 +12,84 @@ use rand_distr::{Distribution, StandardNormal};
 use crate::control::{ControlError, Controller};
 use crate::dynamics::Action;
 use crate::env::AgentStep;
+use crate::policy::mixture::Mixture;
 
 /// A baseline file's contents.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
 pub enum BaselineFile {
     StaticGaussian(StaticGaussian),
+    MixtureRegression(MixtureRegression),
+}
+
+/// Gaussian mixture regression: a mixture over (the chosen features, in
+/// order, then acceleration and turn rate).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MixtureRegression {
+    /// Indices into the 66 features.
+    pub features: Vec<usize>,
+    pub mixture: Mixture,
+    /// Actions it was fitted on.
+    pub samples: usize,
+}
+
+impl MixtureRegression {
+    pub fn save(&self, path: &Path) -> std::io::Result<()> {
+        let text = serde_json::to_string_pretty(&BaselineFile::MixtureRegression(self.clone())).map_err(std::io::Error::other)? + "\n";
+        crate::output::write(path, text.as_bytes())
+    }
+
+    fn check(&self) -> Result<(), String> {
+        let d = self.features.len() + 2;
+        let m = &self.mixture;
+        if self.features.iter().any(|&i| i >= crate::features::FEATURE_COUNT) {
+            return Err("a feature index is not one of the 66".into());
+        }
+        let shapes = !m.weights.is_empty() && m.means.len() == m.weights.len() && m.covariances.len() == m.weights.len() && m.means.iter().all(|v| v.len() == d) && m.covariances.iter().all(|c| c.len() == d * d);
+        let finite = m.weights.iter().chain(m.means.iter().flatten()).chain(m.covariances.iter().flatten()).all(|v| v.is_finite());
+        if !(shapes && finite) {
+            return Err(format!("the mixture must have finite weights, means of {d} and covariances of {d} x {d} values, one per component"));
+        }
+        let given = vec![0.0; self.features.len()];
+        m.conditional(&given, 2).map(|_| ()).ok_or_else(|| "a component's covariance is not positive definite".into())
+    }
+}
+
+/// The mixture regression as a controller: the conditional mean of the
+/// action given the car's chosen features, or (stochastic) a sample.
+pub struct MixtureController {
+    model: MixtureRegression,
+    stochastic: bool,
+    rng: ChaCha8Rng,
+    name: String,
+}
+
+impl MixtureController {
+    pub fn new(model: MixtureRegression, stochastic: bool, name: String) -> MixtureController {
+        MixtureController { model, stochastic, rng: ChaCha8Rng::seed_from_u64(0), name }
+    }
+}
+
+impl Controller for MixtureController {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn reset(&mut self, seed: u64) {
+        self.rng = ChaCha8Rng::seed_from_u64(seed);
+    }
+    fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
+        agents
+            .iter()
+            .map(|a| {
+                let given: Vec<f64> = self.model.features.iter().map(|&i| a.observation.features[i]).collect();
+                let m = &self.model.mixture;
+                let action = if self.stochastic { m.sample(&given, 2, &mut self.rng) } else { m.predict(&given, 2) };
+                let action = action.ok_or_else(|| ControlError::Failed(format!("{}: the mixture's conditional is not defined for vehicle '{}'", self.name, a.id)))?;
+                Ok(Action { accel: action[0], turn_rate: action[1] })
+            })
+            .collect()
+    }
 }
 
 /// A Gaussian over (acceleration, turn rate).
@@ -86,11 +159,15 @@ pub fn load(path: &Path) -> Result<BaselineFile, BaselineError> {
     let bad = |message: String| BaselineError::File { file: path.to_path_buf(), message };
     let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
     let file: BaselineFile = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
-    let BaselineFile::StaticGaussian(g) = &file;
-    if !g.mean.iter().chain(g.covariance.iter().flatten()).all(|v| v.is_finite()) || g.covariance[0][1] != g.covariance[1][0] {
-        return Err(bad("the mean and covariance must be finite, the covariance symmetric".into()));
+    match &file {
+        BaselineFile::StaticGaussian(g) => {
+            if !g.mean.iter().chain(g.covariance.iter().flatten()).all(|v| v.is_finite()) || g.covariance[0][1] != g.covariance[1][0] {
+                return Err(bad("the mean and covariance must be finite, the covariance symmetric".into()));
+            }
+            g.cholesky().map_err(|e| bad(e.to_string()))?;
+        }
+        BaselineFile::MixtureRegression(m) => m.check().map_err(bad)?,
     }
-    g.cholesky().map_err(|e| bad(e.to_string()))?;
     Ok(file)
 }
 

@@ -13,6 +13,7 @@ use crate::features::{FEATURE_COUNT, FEATURE_LAYOUT_VERSION, FEATURE_NAMES};
 
 pub mod baseline;
 mod controller;
+pub mod mixture;
 mod file;
 mod spec;
 mod torchscript;

@@ -3,7 +3,7 @@
 //! file, or a TorchScript module.
 use std::path::{Path, PathBuf};
 
-use super::baseline::{self, BaselineError, StaticGaussianController};
+use super::baseline::{self, BaselineError, MixtureController, StaticGaussianController};
 use super::{GaussianPolicy, PolicyController, TorchScriptController};
 use crate::control::{self, ConstantVelocity, ControlError, Controller, DriverParams};
 
@@ -37,9 +37,11 @@ pub struct ControllerOptions {
 pub fn load_controller(spec: &str, options: &ControllerOptions) -> Result<Box<dyn Controller>, SpecError> {
     let path = Path::new(spec);
     if spec.ends_with(".json") {
-        // a fitted baseline (the static Gaussian)
-        let baseline::BaselineFile::StaticGaussian(g) = baseline::load(path)?;
-        return Ok(Box::new(StaticGaussianController::new(g, options.stochastic, spec.to_string())?));
+        // a fitted baseline
+        return Ok(match baseline::load(path)? {
+            baseline::BaselineFile::StaticGaussian(g) => Box::new(StaticGaussianController::new(g, options.stochastic, spec.to_string())?),
+            baseline::BaselineFile::MixtureRegression(m) => Box::new(MixtureController::new(m, options.stochastic, spec.to_string())),
+        });
     }
     if path.is_file() || spec.ends_with(".pt") {
         return match GaussianPolicy::load(path) {

@@ -19,6 +19,8 @@ pub enum Method {
     Bc,
     /// The static Gaussian baseline: one Gaussian over the expert actions.
     StaticGaussian,
+    /// Gaussian mixture regression over BIC-selected features and the actions.
+    MixtureRegression,
     /// The adversarial trainer: GAIL, PS-GAIL (with the agent curriculum) and
     /// RAIL (`[gail.rail] enabled`) share it.
     Gail,
@@ -31,6 +33,7 @@ impl Method {
         match self {
             Method::Bc => "bc",
             Method::StaticGaussian => "static-gaussian",
+            Method::MixtureRegression => "mixture-regression",
             Method::Gail => "gail",
             Method::PsGail => "ps-gail",
             Method::Rail => "rail",
@@ -38,7 +41,7 @@ impl Method {
     }
 
     pub fn is_adversarial(self) -> bool {
-        !matches!(self, Method::Bc | Method::StaticGaussian)
+        !matches!(self, Method::Bc | Method::StaticGaussian | Method::MixtureRegression)
     }
 }
 
@@ -57,6 +60,8 @@ pub struct TrainConfig {
     pub policy: Option<PolicyConfig>,
     #[serde(default)]
     pub bc: BcConfig,
+    #[serde(default)]
+    pub mixture: MixtureConfig,
     /// For the adversarial methods.
     pub gail: Option<GailConfig>,
     /// The file this config was read from (rollout workers read it too).
@@ -148,6 +153,25 @@ pub struct BcConfig {
 impl Default for BcConfig {
     fn default() -> Self {
         BcConfig { epochs: 20, batch: 512, sequence: 50, learning_rate: 1e-3 }
+    }
+}
+
+/// Gaussian mixture regression's settings.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MixtureConfig {
+    pub components: usize,
+    /// Features chosen at most (greedily, by BIC).
+    pub max_features: usize,
+    /// Training actions the mixture is fitted on (a seeded subsample: EM is quadratic in nothing but slow in many).
+    pub samples: usize,
+    /// EM iterations per fit.
+    pub iterations: usize,
+}
+
+impl Default for MixtureConfig {
+    fn default() -> Self {
+        MixtureConfig { components: 4, max_features: 6, samples: 5000, iterations: 50 }
     }
 }
 
@@ -321,6 +345,12 @@ impl TrainConfig {
             c.at_least("bc.batch", b.batch, 1);
             c.at_least("bc.sequence", b.sequence, 1);
             c.positive("bc.learning_rate", b.learning_rate);
+        }
+        if self.method == Method::MixtureRegression {
+            let m = &self.mixture;
+            c.at_least("mixture.components", m.components, 1);
+            c.at_least("mixture.samples", m.samples, 10);
+            c.at_least("mixture.iterations", m.iterations, 1);
         }
         match (&self.gail, self.method.is_adversarial()) {
             (Some(g), true) => g.validate(&mut c),

@@ -12,7 +12,7 @@ pub mod gail;
 pub mod rollout;
 pub mod trpo;
 
-pub use config::{ArchitectureKind, BcConfig, DataConfig, GailConfig, Method, PolicyConfig, RailConfig, SceneConfig, TrainConfig, ValueConfig};
+pub use config::{ArchitectureKind, BcConfig, MixtureConfig, DataConfig, GailConfig, Method, PolicyConfig, RailConfig, SceneConfig, TrainConfig, ValueConfig};
 
 #[derive(Debug, thiserror::Error)]
 pub enum TrainError {
