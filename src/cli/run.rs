@@ -261,14 +261,7 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
     if let Some(f) = fcd {
         f.finish()?;
     }
-    let unmatched = env.unmatched_ids();
-    if !unmatched.is_empty() {
-        eprintln!("warning: these --control-ids never appeared in the network: {}", unmatched.join(", "));
-    }
-    let unmatched_type = args.control_type.clone().filter(|_| metrics.controlled_vehicles == 0);
-    if let Some(t) = &unmatched_type {
-        eprintln!("warning: --control-type '{t}' matched no vehicle");
-    }
+    let (unmatched, unmatched_type) = unmatched(&args, &env, &metrics);
     for note in gui.iter().flat_map(gui::GuiView::finish_notes) {
         eprintln!("{note}");
     }
@@ -292,6 +285,20 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
         Some(signal) => Outcome::Interrupted(signal),
         None => Outcome::Finished,
     })
+}
+
+/// The --control-ids that never appeared and a --control-type that matched
+/// nothing, each said on the terminal.
+fn unmatched(args: &RunArgs, env: &Environment, metrics: &RunMetrics) -> (Vec<String>, Option<String>) {
+    let ids = env.unmatched_ids();
+    if !ids.is_empty() {
+        eprintln!("warning: these --control-ids never appeared in the network: {}", ids.join(", "));
+    }
+    let vtype = args.control_type.clone().filter(|_| metrics.controlled_vehicles == 0);
+    if let Some(t) = &vtype {
+        eprintln!("warning: --control-type '{t}' matched no vehicle");
+    }
+    (ids, vtype)
 }
 
 /// Outputs may not overwrite an input (the config, the policy, the files the
