@@ -138,18 +138,26 @@ struct EmergentCounter {
     metres: f64,
 }
 
-impl Observer for EmergentCounter {
-    fn start(&mut self, env: &mut Environment, first: &crate::env::StepResult) -> Result<(), EpisodeError> {
-        self.metrics.start(env, first)
-    }
-    fn step(&mut self, env: &mut Environment, step: &Step) -> Result<(), EpisodeError> {
-        self.metrics.step(env, step)?;
-        for a in step.result.agents.iter().filter(|a| !a.new && !a.events().left_network) {
+impl EmergentCounter {
+    /// Counts one step's result (the first one too: it only registers the cars).
+    fn count(&mut self, result: &StepResult) {
+        self.metrics.record(result);
+        for a in result.agents.iter().filter(|a| !a.new && !a.events().left_network) {
             let e = a.events();
             let ever = self.ever.entry(a.key).or_default();
             *ever = [ever[0] || e.collision, ever[1] || e.off_road, ever[2] || e.hard_brake];
             self.metres += a.observation.features[crate::features::index::SPEED] * 0.1;
         }
+    }
+}
+
+impl Observer for EmergentCounter {
+    fn start(&mut self, _env: &mut Environment, first: &StepResult) -> Result<(), EpisodeError> {
+        self.count(first);
+        Ok(())
+    }
+    fn step(&mut self, _env: &mut Environment, step: &Step) -> Result<(), EpisodeError> {
+        self.count(step.result);
         Ok(())
     }
 }
@@ -386,4 +394,39 @@ fn horizon_rows(per_scene: &[Vec<TruthError>], horizon: usize, bootstrap: usize,
 /// The distinct cars of some windows (for reports).
 pub fn controlled_cars(windows: &[Window]) -> usize {
     windows.iter().flat_map(|w| w.controlled.iter()).collect::<HashSet<_>>().len()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::features::{Events, Observation, FEATURE_COUNT};
+
+    fn car(key: i32, new: bool, speed: f64, events: Events) -> AgentStep {
+        let mut features = [0.0; FEATURE_COUNT];
+        features[crate::features::index::SPEED] = speed;
+        let observation = Observation { features, events, leader: None, lane_speed_limit: None };
+        AgentStep { key: VehicleKey(key), id: format!("c{key}"), observation, done: false, new, end_reason: None, non_finite_action: None, context: None, off_route: false }
+    }
+
+    #[test]
+    fn emergent_metrics_count_steps_cars_and_kilometres_of_hand_built_trajectories() {
+        // two cars at 10 m/s for 100 steps (200 m): car 1 collides in steps 10-19 and
+        // again in 50-54 (two onsets, 15 steps), car 2 brakes hard in step 30 only
+        let mut c = EmergentCounter::default();
+        c.count(&StepResult { time: 0.0, agents: vec![car(1, true, 10.0, Events::default()), car(2, true, 10.0, Events::default())] });
+        for step in 0..100 {
+            let collision = (10..20).contains(&step) || (50..55).contains(&step);
+            let hard_brake = step == 30;
+            let agents = vec![car(1, false, 10.0, Events { collision, ..Default::default() }), car(2, false, 10.0, Events { hard_brake, ..Default::default() })];
+            c.count(&StepResult { time: 0.1 * (step + 1) as f64, agents });
+        }
+        let mut totals = EmergentTotals::default();
+        totals.add(&c);
+        let e = totals.report();
+        assert_eq!((e.agent_steps, e.vehicles), (200, 2));
+        assert!((e.collision_rate - 15.0 / 200.0).abs() < 1e-12 && (e.hard_brake_rate - 1.0 / 200.0).abs() < 1e-12, "{e:?}");
+        assert_eq!((e.collided_share, e.hard_brake_share, e.off_road_share), (0.5, 0.5, 0.0));
+        assert!((e.km - 0.2).abs() < 1e-9, "{e:?}");
+        assert!((e.collisions_per_km - 2.0 / 0.2).abs() < 1e-9 && (e.hard_brakes_per_km - 1.0 / 0.2).abs() < 1e-9, "{e:?}");
+    }
 }
