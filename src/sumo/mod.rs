@@ -148,8 +148,9 @@ pub struct LaunchOptions {
 pub struct GuiLaunch {
     /// The sumo-gui program (see `find_sumo_gui`).
     pub binary: PathBuf,
-    /// Window size, pixels. Always given: sumo-gui 1.15 started in process
-    /// without one corrupted its heap ("corrupted size vs. prev_size").
+    /// Window size, pixels. Always given (an abort was reported without it;
+    /// the heap corruption seen here came from the argument count, which the
+    /// shim makes even: see `sg_start_gui`).
     pub window: (u32, u32),
 }
 
