@@ -178,7 +178,7 @@ impl Observer for RunMetrics {
 
 /// A controlled car's error against its log after `step` steps of control
 /// (step 0 ends 0.1 s after the takeover).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TruthError {
     pub vehicle: String,
     pub step: usize,

@@ -28,7 +28,7 @@ pub enum Background {
     Reactive,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ScenarioConfig {
     /// Seconds of log replay before the controller takes over.
     pub prime: f64,
@@ -124,7 +124,7 @@ impl ExpertLog {
 }
 
 /// Where a scenario starts in the log and which cars the controller drives.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Window {
     pub start: usize,
     pub controlled: Vec<String>,

@@ -102,22 +102,25 @@ fn eval_writes_its_tables_the_same_for_the_same_seed_and_names_bad_models() {
     let path = store("eval_cli");
     let sumo_gail = Path::new(env!("CARGO_BIN_EXE_ngsim_to_sumo")).with_file_name("sumo-gail");
     assert!(sumo_gail.is_file(), "the workspace builds sumo-gail beside ngsim_to_sumo: {}", sumo_gail.display());
-    let run_with = |out: &Path, models: &str, agents: &str| {
+    let run_in = |out: &Path, models: &str, agents: &str, workers: &str| {
         Command::new(&sumo_gail)
             .current_dir(repo())
-            .args(["eval", "--models", models, "--store", path.to_str().unwrap(), "--scenes", "3", "--rollouts", "2", "--horizon", "5", "--agents", agents, "--quiet", "--seed", "8", "--out", out.to_str().unwrap()])
+            .args(["eval", "--models", models, "--store", path.to_str().unwrap(), "--scenes", "3", "--rollouts", "2", "--horizon", "5", "--agents", agents, "--quiet", "--seed", "8"])
+            .args(["--workers", workers, "--out", out.to_str().unwrap()])
             .output()
             .unwrap()
     };
+    let run_with = |out: &Path, models: &str, agents: &str| run_in(out, models, agents, "1");
     let run = |out: &Path, models: &str| run_with(out, models, "2");
     let (a, b) = (scratch("eval_cli_a"), scratch("eval_cli_b"));
     let said = ok(run(&a, "log,constant-velocity,idm-mobil"));
     for model in ["log", "constant-velocity", "idm-mobil"] {
         assert!(said.lines().any(|l| l.trim_start().starts_with(model)), "{said}");
     }
-    ok(run(&b, "log,constant-velocity,idm-mobil"));
+    // the same run in two worker processes: the scenes are shared, the numbers are the same
+    ok(run_in(&b, "log,constant-velocity,idm-mobil", "2", "2"));
     let csv = std::fs::read_to_string(a.join("eval.csv")).unwrap();
-    assert_eq!(csv, std::fs::read_to_string(b.join("eval.csv")).unwrap(), "same seed, same numbers");
+    assert_eq!(csv, std::fs::read_to_string(b.join("eval.csv")).unwrap(), "same seed, same numbers, with or without workers");
     // 3 models x (50 horizons x 4 error rows + 9 emergent rows + 9 quantities x 3 realism rows + 4 scores) + the header
     assert_eq!(csv.lines().count(), 1 + 3 * (50 * 4 + 9 + 9 * 3 + 4), "{}", &csv[..300]);
     let composite = |model: &str| -> f64 {

@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use sumo_gail::env::{EnvConfig, Environment, Selection};
-use sumo_gail::evaluation::{self, EvalConfig, Model, ModelReport, LOG_MODEL, SUMO_MODEL};
+use sumo_gail::evaluation::{self, EvalConfig, Model, ModelReport, SceneResults, LOG_MODEL, SUMO_MODEL};
 use sumo_gail::output::AtomicFile;
 use sumo_gail::policy::{load_controller, ControllerOptions};
 use sumo_gail::control::Controller;
@@ -63,6 +63,20 @@ pub struct EvalArgs {
     pub out: PathBuf,
     #[arg(long)]
     pub quiet: bool,
+    /// Worker processes that share the scenes (each runs its own SUMO; the numbers do not change).
+    #[arg(long, default_value_t = 1)]
+    pub workers: usize,
+}
+
+/// What an `eval-worker` process is asked: the scenes it runs, for every model.
+#[derive(serde::Serialize, serde::Deserialize)]
+pub struct WorkerRequest {
+    store: PathBuf,
+    network: PathBuf,
+    models: Vec<String>,
+    stochastic: bool,
+    config: EvalConfig,
+    scenes: Vec<(usize, Window)>,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq)]
@@ -94,6 +108,8 @@ pub fn eval(args: EvalArgs) -> Result<()> {
         anyhow::ensure!(!windows.is_empty(), "--store '{}': no window of {} s with a car present throughout", args.store.display(), args.prime + args.horizon);
         plans.push((config, windows));
     }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    anyhow::ensure!((1..=cores).contains(&args.workers), "--workers {}: this machine has {cores} cores, and each worker runs one SUMO on one of them", args.workers);
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating '{}'", args.out.display()))?;
     let mut env_config = EnvConfig::new(&args.network);
     env_config.selection = Selection::Ids(Vec::new());
@@ -104,7 +120,7 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} rollouts  eta {eta}  {msg}").expect("a valid template"));
     let mut runs = Vec::new();
     for (config, windows) in plans {
-        let reports = run_models(&mut env, &log, &windows, &config, &mut models, &bar)?;
+        let reports = run_models(&mut env, &log, &windows, &config, &mut models, &bar, &args)?;
         runs.push(Run { config, windows, reports });
     }
     bar.finish_and_clear();
@@ -158,10 +174,23 @@ fn load_models(args: &EvalArgs) -> Result<Models> {
         .collect()
 }
 
-fn run_models(env: &mut Environment, log: &ExpertLog, windows: &[Window], config: &EvalConfig, models: &mut Models, bar: &ProgressBar) -> Result<Vec<ModelReport>> {
-    let mut reports = Vec::new();
+fn run_models(env: &mut Environment, log: &ExpertLog, windows: &[Window], config: &EvalConfig, models: &mut Models, bar: &ProgressBar, args: &EvalArgs) -> Result<Vec<ModelReport>> {
+    let scenes: Vec<(usize, Window)> = windows.iter().cloned().enumerate().collect();
+    let results = if args.workers > 1 {
+        in_workers(args, config, &scenes, models, bar)?
+    } else {
+        scene_results(env, log, &scenes, config, models, &mut || bar.inc(1))?
+    };
+    let mut reports: Vec<ModelReport> = models.iter().zip(results).map(|((name, _), r)| evaluation::report(name, r, config)).collect();
+    let log_distributions = reports[0].distributions.clone();
+    evaluation::score_realism(&mut reports, &log_distributions);
+    Ok(reports)
+}
+
+/// Every model's results on `scenes`, in this process.
+fn scene_results(env: &mut Environment, log: &ExpertLog, scenes: &[(usize, Window)], config: &EvalConfig, models: &mut Models, progress: &mut dyn FnMut()) -> Result<Vec<SceneResults>> {
+    let mut out = Vec::new();
     for (name, controller) in models.iter_mut() {
-        bar.set_message(format!("{name}, {} cars", config.scenario.agents));
         // a policy's feature layout decides how the environment computes the observations
         let layout = controller.as_ref().map(|c| c.feature_layout()).unwrap_or_default();
         let context = controller.as_ref().is_some_and(|c| c.wants_context());
@@ -171,12 +200,70 @@ fn run_models(env: &mut Environment, log: &ExpertLog, windows: &[Window], config
             None if name == SUMO_MODEL => Model::Sumo,
             None => Model::Log,
         };
-        let report = evaluation::evaluate(env, log, windows, config, name, model, &mut || bar.inc(1)).with_context(|| format!("evaluating '{name}'"))?;
-        reports.push(report);
+        out.push(evaluation::run_scenes(env, log, scenes, config, model, progress).with_context(|| format!("evaluating '{name}'"))?);
     }
-    let log_distributions = reports[0].distributions.clone();
-    evaluation::score_realism(&mut reports, &log_distributions);
-    Ok(reports)
+    Ok(out)
+}
+
+/// The scenes shared round-robin among `--workers` processes (`sumo-gail
+/// eval-worker`, one SUMO each), their results merged per model.
+fn in_workers(args: &EvalArgs, config: &EvalConfig, scenes: &[(usize, Window)], models: &Models, bar: &ProgressBar) -> Result<Vec<SceneResults>> {
+    let exe = std::env::current_exe().context("finding this program for the eval workers")?;
+    let names: Vec<String> = models.iter().map(|(n, _)| n.clone()).collect();
+    let mut children = Vec::new();
+    for w in 0..args.workers {
+        let share: Vec<(usize, Window)> = scenes.iter().filter(|(s, _)| s % args.workers == w).cloned().collect();
+        if share.is_empty() {
+            continue;
+        }
+        let request = WorkerRequest { store: args.store.clone(), network: args.network.clone(), models: names.clone(), stochastic: args.stochastic, config: *config, scenes: share.clone() };
+        let mut child = std::process::Command::new(&exe)
+            .arg("eval-worker")
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .context("starting an eval worker")?;
+        let mut stdin = child.stdin.take().expect("a piped stdin");
+        stdin.write_all((serde_json::to_string(&request)? + "\n").as_bytes()).context("sending an eval worker its scenes")?;
+        drop(stdin);
+        children.push((child, share.len()));
+    }
+    let mut merged: Vec<SceneResults> = names.iter().map(|_| SceneResults::default()).collect();
+    for (w, (child, n)) in children.into_iter().enumerate() {
+        let out = child.wait_with_output().context("waiting for an eval worker")?;
+        anyhow::ensure!(out.status.success(), "eval worker {w} failed ({}): {}", out.status, String::from_utf8_lossy(&out.stderr).trim());
+        let results: Vec<SceneResults> = serde_json::from_slice(&out.stdout).with_context(|| format!("eval worker {w}'s answer"))?;
+        anyhow::ensure!(results.len() == merged.len(), "eval worker {w} answered for {} models, not {}", results.len(), merged.len());
+        for (m, r) in merged.iter_mut().zip(results) {
+            m.merge(r);
+        }
+        bar.inc((n * names.len() * config.rollouts) as u64);
+    }
+    Ok(merged)
+}
+
+/// `sumo-gail eval-worker`: reads one `WorkerRequest` on stdin, answers every model's results as JSON on stdout.
+pub fn worker() -> Result<()> {
+    let mut text = String::new();
+    std::io::stdin().read_line(&mut text).context("reading the request")?;
+    let request: WorkerRequest = serde_json::from_str(&text).context("the request")?;
+    let options = ControllerOptions { stochastic: request.stochastic, driver_params: None };
+    let mut models: Models = Vec::new();
+    for name in &request.models {
+        let builtin = name == LOG_MODEL || name == SUMO_MODEL;
+        models.push((name.clone(), if builtin { None } else { Some(load_controller(name, &options)?) }));
+    }
+    let log = ExpertLog::load(&request.store)?;
+    let mut env_config = EnvConfig::new(&request.network);
+    env_config.selection = Selection::Ids(Vec::new());
+    env_config.quiet_sumo = true;
+    let (mut env, _) = Environment::open(env_config)?;
+    let results = scene_results(&mut env, &log, &request.scenes, &request.config, &mut models, &mut || {})?;
+    let mut stdout = std::io::stdout().lock();
+    stdout.write_all((serde_json::to_string(&results)? + "\n").as_bytes())?;
+    stdout.flush()?;
+    Ok(())
 }
 
 fn draw_figures(reports: &[ModelReport], dir: &std::path::Path) -> Result<()> {

@@ -34,6 +34,9 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Train a driving policy from demonstrations (see configs/).
     Train(train::TrainArgs),
+    /// An evaluation worker process of `eval --workers N` (started by eval, not by hand).
+    #[command(hide = true)]
+    EvalWorker,
     /// A rollout worker process of `train --workers N` (started by the trainer, not by hand).
     #[command(hide = true)]
     RolloutWorker {
@@ -52,6 +55,7 @@ pub fn main() -> ExitCode {
         }),
         Command::Render(args) => render::render(args).map(|_| 0),
         Command::Eval(args) => eval::eval(args).map(|_| 0),
+        Command::EvalWorker => eval::worker().map(|_| 0),
         Command::Bench(args) => bench::bench(args).map(|_| 0),
         Command::Train(args) => train::train(args),
         Command::RolloutWorker { config } => train::rollout_worker(config).map(|_| 0),

@@ -26,7 +26,7 @@ pub use stats::{bootstrap_rmse, Interval};
 /// The name of the model that replays the log's own expert actions.
 pub const LOG_MODEL: &str = "log";
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct EvalConfig {
     pub scenario: ScenarioConfig,
     /// Scenes (windows of the log), the same for every model.
@@ -163,7 +163,7 @@ impl Observer for EmergentCounter {
 }
 
 /// Adds up episodes' emergent counts.
-#[derive(Default)]
+#[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
 struct EmergentTotals {
     agent_steps: usize,
     steps: [usize; 3],
@@ -186,6 +186,17 @@ impl EmergentTotals {
             }
         }
         self.metres += c.metres;
+    }
+
+    fn merge(&mut self, o: &EmergentTotals) {
+        self.agent_steps += o.agent_steps;
+        self.vehicles += o.vehicles;
+        self.metres += o.metres;
+        for k in 0..3 {
+            self.steps[k] += o.steps[k];
+            self.onsets[k] += o.onsets[k];
+            self.ever[k] += o.ever[k];
+        }
     }
 
     fn report(&self) -> Emergent {
@@ -252,34 +263,75 @@ pub enum Model<'c> {
 /// The name of the model that leaves the window's cars to SUMO's own drivers.
 pub const SUMO_MODEL: &str = "sumo";
 
-/// Evaluates one model on `windows`.
-pub fn evaluate(env: &mut Environment, log: &ExpertLog, windows: &[Window], config: &EvalConfig, name: &str, mut model: Model, progress: &mut dyn FnMut()) -> Result<ModelReport, EpisodeError> {
-    let horizon = (config.scenario.horizon / 0.1).round() as usize;
-    let mut per_scene: Vec<Vec<TruthError>> = Vec::with_capacity(windows.len());
-    let mut totals = EmergentTotals::default();
+/// Evaluates one model on `windows` (scene s is `windows[s]`).
+pub fn evaluate(env: &mut Environment, log: &ExpertLog, windows: &[Window], config: &EvalConfig, name: &str, model: Model, progress: &mut dyn FnMut()) -> Result<ModelReport, EpisodeError> {
+    let scenes: Vec<(usize, Window)> = windows.iter().cloned().enumerate().collect();
+    let results = run_scenes(env, log, &scenes, config, model, progress)?;
+    Ok(report(name, results, config))
+}
+
+/// What some scenes of one model gave, before it is summarised: it crosses
+/// process boundaries (`eval --workers`) and merges.
+#[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
+pub struct SceneResults {
+    /// Each scene's index and its errors over its rollouts.
+    pub scenes: Vec<(usize, Vec<TruthError>)>,
+    totals: EmergentTotals,
+    histograms: Vec<realism::Histogram>,
+}
+
+impl SceneResults {
+    pub fn merge(&mut self, other: SceneResults) {
+        self.scenes.extend(other.scenes);
+        self.totals.merge(&other.totals);
+        if self.histograms.is_empty() {
+            self.histograms = other.histograms;
+        } else {
+            let mut samples = realism::Samples { histograms: std::mem::take(&mut self.histograms) };
+            samples.merge(&realism::Samples { histograms: other.histograms });
+            self.histograms = samples.histograms;
+        }
+    }
+}
+
+/// Runs every rollout of the given scenes (index, window): rollout r of
+/// scene s is seeded from the config's seed, s and r alone, so any split of
+/// the scenes gives the same numbers.
+pub fn run_scenes(env: &mut Environment, log: &ExpertLog, scenes: &[(usize, Window)], config: &EvalConfig, mut model: Model, progress: &mut dyn FnMut()) -> Result<SceneResults, EpisodeError> {
+    let mut out = SceneResults::default();
     let mut samples = realism::Samples::default();
-    for (s, window) in windows.iter().enumerate() {
+    for (s, window) in scenes {
         let mut scene_errors = Vec::new();
         for r in 0..config.rollouts {
-            let seed = config.rollout_seed(s, r);
+            let seed = config.rollout_seed(*s, r);
             let (errors, counter) = rollout(env, log, window, config, &mut model, seed, &mut samples)?;
             scene_errors.extend(errors);
-            totals.add(&counter);
+            out.totals.add(&counter);
             progress();
         }
-        per_scene.push(scene_errors);
+        out.scenes.push((*s, scene_errors));
     }
+    out.histograms = samples.histograms;
+    Ok(out)
+}
+
+/// The model's report from all its scenes' results.
+pub fn report(name: &str, mut results: SceneResults, config: &EvalConfig) -> ModelReport {
+    let horizon = (config.scenario.horizon / 0.1).round() as usize;
+    results.scenes.sort_by_key(|(s, _)| *s);
+    let per_scene: Vec<Vec<TruthError>> = results.scenes.iter().map(|(_, e)| e.clone()).collect();
     let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive(config.seed, 0xb007));
     let horizons = horizon_rows(&per_scene, horizon, config.bootstrap, &mut rng);
-    Ok(ModelReport {
+    let histograms = if results.histograms.is_empty() { realism::Samples::default().histograms } else { results.histograms };
+    ModelReport {
         model: name.to_string(),
         horizons,
-        emergent: totals.report(),
-        distributions: samples.histograms,
+        emergent: results.totals.report(),
+        distributions: histograms,
         realism: None,
-        scenes: windows.len(),
-        rollouts: windows.len() * config.rollouts,
-    })
+        scenes: per_scene.len(),
+        rollouts: per_scene.len() * config.rollouts,
+    }
 }
 
 /// Scores every report's distributions against the log's (`log`: the `LOG_MODEL` report).

@@ -90,7 +90,7 @@ pub const QUANTITIES: [Quantity; 9] = [
 ];
 
 /// Counts on a quantity's bins.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct Histogram {
     pub lo: f64,
     pub hi: f64,
