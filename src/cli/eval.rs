@@ -230,17 +230,35 @@ fn in_workers(args: &EvalArgs, config: &EvalConfig, scenes: &[(usize, Window)], 
         children.push((child, share.len()));
     }
     let mut merged: Vec<SceneResults> = names.iter().map(|_| SceneResults::default()).collect();
-    for (w, (child, n)) in children.into_iter().enumerate() {
-        let out = child.wait_with_output().context("waiting for an eval worker")?;
-        anyhow::ensure!(out.status.success(), "eval worker {w} failed ({}): {}", out.status, String::from_utf8_lossy(&out.stderr).trim());
-        let results: Vec<SceneResults> = serde_json::from_slice(&out.stdout).with_context(|| format!("eval worker {w}'s answer"))?;
-        anyhow::ensure!(results.len() == merged.len(), "eval worker {w} answered for {} models, not {}", results.len(), merged.len());
+    let mut waiting = children.into_iter().enumerate();
+    while let Some((w, (child, n))) = waiting.next() {
+        let answer = worker_answer(w, child, merged.len());
+        let results = match answer {
+            Ok(results) => results,
+            Err(e) => {
+                // the others' work is lost anyway: they stop now, not at their end
+                for (_, (mut other, _)) in waiting {
+                    let _ = other.kill();
+                    let _ = other.wait();
+                }
+                return Err(e);
+            }
+        };
         for (m, r) in merged.iter_mut().zip(results) {
             m.merge(r);
         }
         bar.inc((n * names.len() * config.rollouts) as u64);
     }
     Ok(merged)
+}
+
+/// Waits for worker `w` and reads its answer: one result per model.
+fn worker_answer(w: usize, child: std::process::Child, models: usize) -> Result<Vec<SceneResults>> {
+    let out = child.wait_with_output().context("waiting for an eval worker")?;
+    anyhow::ensure!(out.status.success(), "eval worker {w} failed ({}): {}", out.status, String::from_utf8_lossy(&out.stderr).trim());
+    let results: Vec<SceneResults> = serde_json::from_slice(&out.stdout).with_context(|| format!("eval worker {w}'s answer"))?;
+    anyhow::ensure!(results.len() == models, "eval worker {w} answered for {} models, not {models}", results.len());
+    Ok(results)
 }
 
 /// `sumo-gail eval-worker`: reads one `WorkerRequest` on stdin, answers every model's results as JSON on stdout.
