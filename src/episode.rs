@@ -191,6 +191,20 @@ pub struct TruthError {
     pub lane_offset: Option<f64>,
 }
 
+impl TruthError {
+    /// A car's error at `step`: its centre and speed (x, y, v) and its lane
+    /// offset (None on no lane) against its logged row.
+    pub fn against(vehicle: &str, step: usize, (x, y, speed): (f64, f64, f64), lane_offset: Option<f64>, truth: &crate::ngsim::expert::ExpertRow) -> TruthError {
+        TruthError {
+            vehicle: vehicle.to_string(),
+            step,
+            position: (x - truth.x).hypot(y - truth.y),
+            speed: (speed - truth.speed).abs(),
+            lane_offset: lane_offset.map(|o| (o - truth.offset).abs()),
+        }
+    }
+}
+
 /// Every controlled car's error against its logged twin, after every step
 /// of a scenario of the log.
 pub struct LogErrors<'a> {
@@ -212,13 +226,7 @@ impl Observer for LogErrors<'_> {
         for a in env.agents() {
             let Some(truth) = self.log.row(frame, &a.id) else { continue };
             let offset = env.scene_index(a.key).and_then(|i| env.scene().vehicles()[i].position).map(|p| p.frenet.offset);
-            self.errors.push(TruthError {
-                vehicle: a.id.clone(),
-                step: step.index,
-                position: (a.state.x - truth.x).hypot(a.state.y - truth.y),
-                speed: (a.state.speed - truth.speed).abs(),
-                lane_offset: offset.map(|o| (o - truth.offset).abs()),
-            });
+            self.errors.push(TruthError::against(&a.id, step.index, (a.state.x, a.state.y, a.state.speed), offset, truth));
         }
         Ok(())
     }

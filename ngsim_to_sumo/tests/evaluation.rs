@@ -1,23 +1,17 @@
 //! `sumo-gail eval` and the evaluation library on generated data, with
 //! answers known in advance: the log replayed against itself, the
 //! constant-velocity model against a direct computation from the store.
+mod common;
+
 use std::path::{Path, PathBuf};
+
+use common::{repo, scratch};
 use std::process::{Command, Output};
 
 use sumo_gail::env::{EnvConfig, Environment, Selection};
 use sumo_gail::evaluation::{self, EvalConfig, ModelReport};
 use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig};
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = repo().join("target/test-scratch").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn ok(out: Output) -> String {
     let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));

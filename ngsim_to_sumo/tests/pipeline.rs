@@ -1,19 +1,13 @@
 //! The NGSIM pipeline end to end on generated NGSIM-format data: generate with
 //! SUMO, convert, and compare with SUMO's own ground truth; plus bad inputs.
+mod common;
+
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+use common::{repo, scratch};
 use std::process::{Command, Output};
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = repo().join("target/test-scratch").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn tool(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ngsim_to_sumo")).current_dir(repo()).args(args).output().unwrap()

@@ -391,13 +391,7 @@ impl Observer for Twins<'_, '_> {
         for ((i, (id, key)), observation) in present.into_iter().zip(observations) {
             let v = env.scene().vehicles()[i];
             if let Some(truth) = self.log.row(frame, id) {
-                self.errors.push(TruthError {
-                    vehicle: id.clone(),
-                    step: step.index,
-                    position: (v.state.x - truth.x).hypot(v.state.y - truth.y),
-                    speed: (v.state.speed - truth.speed).abs(),
-                    lane_offset: v.position.map(|p| (p.frenet.offset - truth.offset).abs()),
-                });
+                self.errors.push(TruthError::against(id, step.index, (v.state.x, v.state.y, v.state.speed), v.position.map(|p| p.frenet.offset), truth));
             }
             agents.push(AgentStep { key: *key, id: id.clone(), observation, done: false, new: false, end_reason: None, non_finite_action: None, context: None, off_route: false });
         }

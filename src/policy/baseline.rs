@@ -22,6 +22,14 @@ pub enum BaselineFile {
     MixtureRegression(MixtureRegression),
 }
 
+impl BaselineFile {
+    /// Written whole (temporary file + rename), as pretty JSON.
+    pub fn save(&self, path: &Path) -> std::io::Result<()> {
+        let text = serde_json::to_string_pretty(self).map_err(std::io::Error::other)? + "\n";
+        crate::output::write(path, text.as_bytes())
+    }
+}
+
 /// Gaussian mixture regression: a mixture over (the chosen features, in
 /// order, then acceleration and turn rate).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -36,8 +44,7 @@ pub struct MixtureRegression {
 
 impl MixtureRegression {
     pub fn save(&self, path: &Path) -> std::io::Result<()> {
-        let text = serde_json::to_string_pretty(&BaselineFile::MixtureRegression(self.clone())).map_err(std::io::Error::other)? + "\n";
-        crate::output::write(path, text.as_bytes())
+        BaselineFile::MixtureRegression(self.clone()).save(path)
     }
 
     fn check(&self) -> Result<(), String> {
@@ -149,8 +156,7 @@ impl StaticGaussian {
     }
 
     pub fn save(&self, path: &Path) -> std::io::Result<()> {
-        let text = serde_json::to_string_pretty(&BaselineFile::StaticGaussian(*self)).map_err(std::io::Error::other)? + "\n";
-        crate::output::write(path, text.as_bytes())
+        BaselineFile::StaticGaussian(*self).save(path)
     }
 }
 
