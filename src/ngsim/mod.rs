@@ -13,12 +13,9 @@ pub mod us101;
 
 #[derive(Debug, thiserror::Error)]
 pub enum NgsimError {
-    #[error("{file}: {source}")]
-    Io {
-        file: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    // the reason is in the message, not a source: a chain would say it twice
+    #[error("{file}: {error}")]
+    Io { file: PathBuf, error: std::io::Error },
     #[error("{file}, line {line}: {message}")]
     Malformed { file: PathBuf, line: usize, message: String },
     #[error("{file}: {message}")]
@@ -27,6 +24,6 @@ pub enum NgsimError {
 
 impl NgsimError {
     pub fn io(file: &Path, source: std::io::Error) -> NgsimError {
-        NgsimError::Io { file: file.to_path_buf(), source }
+        NgsimError::Io { file: file.to_path_buf(), error: source }
     }
 }

@@ -57,8 +57,9 @@ pub const DEFAULT_SIZE: (f64, f64) = (5.0, 1.8);
 
 #[derive(Debug, thiserror::Error)]
 pub enum FcdError {
-    #[error("FCD file '{path}': {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    // the reason is in the message, not a source: a chain would say it twice
+    #[error("FCD file '{path}': {error}")]
+    Io { path: PathBuf, error: std::io::Error },
     #[error("FCD file '{path}', line {line}: {message}")]
     Bad { path: PathBuf, line: u64, message: String },
     #[error("FCD file '{path}' lacks the column '{column}' (it has: {have})")]
@@ -83,7 +84,7 @@ struct Columns {
 /// Reads every step of an FCD CSV, in time order. `sizes_known` is false
 /// when the file has no size columns (boxes get `DEFAULT_SIZE`).
 pub fn read(path: &Path) -> Result<(Vec<FcdStep>, bool), FcdError> {
-    let io = |source| FcdError::Io { path: path.to_path_buf(), source };
+    let io = |error| FcdError::Io { path: path.to_path_buf(), error };
     let mut reader = csv::ReaderBuilder::new().delimiter(b';').from_path(path).map_err(|e| io(std::io::Error::other(e)))?;
     let header = reader.headers().map_err(|e| io(std::io::Error::other(e)))?.clone();
     let find = |name: &str| header.iter().position(|h| h == name);
