@@ -135,17 +135,59 @@ fn eval_writes_its_tables_the_same_for_the_same_seed_and_names_bad_models() {
             assert!(svg.contains(&format!(">\n{model}\n</text>")) || svg.contains(&format!(">{model}</text>")), "{figure} lacks {model}");
         }
     }
-    // several agent counts: one evaluation each, and the scaling curve
+    // the Markdown tables: a row per model in the headline and the realism table
+    let md = std::fs::read_to_string(a.join("summary.md")).unwrap();
+    for model in ["log", "constant-velocity", "idm-mobil"] {
+        assert_eq!(md.lines().filter(|l| l.starts_with(&format!("| {model} |"))).count(), 2, "{model} in {md}");
+    }
+    assert!(md.contains("| log | 0.0") && md.contains("2 controlled car(s) per scene"), "{md}");
+    // several agent counts: one evaluation each, and the scaling curve; a label names the rows
     let scaling = scratch("eval_cli_scaling");
-    ok(run_with(&scaling, "constant-velocity", "1,3"));
+    ok(run_with(&scaling, "cv=constant-velocity", "1,3"));
     let csv = std::fs::read_to_string(scaling.join("eval.csv")).unwrap();
-    assert!(csv.contains("\n1,constant-velocity,") && csv.contains("\n3,constant-velocity,"), "{}", &csv[..200]);
+    assert!(csv.contains("\n1,cv,") && csv.contains("\n3,cv,") && !csv.contains("constant-velocity"), "{}", &csv[..200]);
     for file in ["scaling.svg", "agents_1/rmse_position.svg", "agents_3/distributions.svg"] {
         assert!(scaling.join(file).is_file(), "{file}");
     }
+    interrupted_eval_writes_the_scenes_every_model_finished(&sumo_gail, &path);
     let bad = run(&scratch("eval_cli_bad"), "log,nonsense");
     let text = String::from_utf8_lossy(&bad.stderr);
     assert!(!bad.status.success() && text.contains("'nonsense'") && text.contains("constant-velocity"), "{text}");
+}
+
+/// SIGINT to `eval --workers 2` (to the parent alone: it must stop its workers
+/// itself) while it drives: exit 130, and whole tables of fewer scenes than asked.
+fn interrupted_eval_writes_the_scenes_every_model_finished(sumo_gail: &Path, store: &Path) {
+    let out = scratch("eval_cli_interrupted");
+    let child = Command::new(sumo_gail)
+        .current_dir(repo())
+        .args(["eval", "--models", "constant-velocity,idm-mobil", "--store", store.to_str().unwrap(), "--scenes", "60", "--rollouts", "3", "--horizon", "5"])
+        .args(["--workers", "2", "--quiet", "--out", out.to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pid = child.id();
+    // the workers run once they exist; a few seconds later some scenes are done, most are not
+    let children = format!("/proc/{pid}/task/{pid}/children");
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(&children).map_or(true, |c| c.split_whitespace().count() < 2) {
+        assert!(started.elapsed().as_secs() < 120, "the eval workers never started");
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    std::thread::sleep(std::time::Duration::from_secs(5));
+    assert!(Command::new("kill").args(["-INT", &pid.to_string()]).status().unwrap().success());
+    let done = child.wait_with_output().unwrap();
+    let said = format!("{}{}", String::from_utf8_lossy(&done.stdout), String::from_utf8_lossy(&done.stderr));
+    assert_eq!(done.status.code(), Some(130), "{said}");
+    assert!(said.contains("SIGINT: stopped early"), "{said}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("eval.json")).unwrap()).unwrap();
+    assert_eq!(json["interrupted"], true);
+    let models = json["runs"][0]["models"].as_array().unwrap();
+    let scenes: Vec<u64> = models.iter().map(|m| m["scenes"].as_u64().unwrap()).collect();
+    assert!(scenes[0] > 0 && scenes[0] < 60 && scenes.iter().all(|&s| s == scenes[0]), "every model the same finished scenes: {scenes:?}");
+    assert!(std::fs::read_to_string(out.join("summary.md")).unwrap().contains("(interrupted"));
+    assert!(std::fs::read_dir(&out).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().ends_with(".tmp")), "no temporary file is left");
 }
 
 /// The `sumo` model leaves the window's cars to SUMO: in a reactive scene their

@@ -14,6 +14,8 @@ use sumo_gail::policy::{load_controller, ControllerOptions};
 use sumo_gail::control::Controller;
 use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig, Window};
 
+use super::interrupt::Interrupt;
+
 #[derive(Args, Debug)]
 #[command(after_help = "Models: built-in names (idm-mobil, idm, constant-velocity), policy files, TorchScript modules, fitted \
 baselines (static_gaussian.json), `sumo` (the chosen cars left to SUMO's own car-following and lane-change models), \
@@ -23,9 +25,11 @@ compare every model's distributions with its). Every model drives the same scene
 Writes OUT/eval.json (the config and every metric), OUT/eval.csv (one row per model, metric and horizon, with its \
 95 % bootstrap interval over scenes), and the figures OUT/rmse_position.svg, rmse_speed.svg, rmse_lane_offset.svg \
 (every model against horizon, with its band), OUT/emergent.svg and OUT/distributions.svg (every model's \
-distribution of each realism quantity over the log's).")]
+distribution of each realism quantity over the log's); OUT/summary.md holds the headline and realism tables in Markdown.\n\n\
+Ctrl-C (or SIGTERM) stops after the model driving now finishes its scene: the outputs are written from the scenes \
+every model finished, with \"interrupted\": true in eval.json, and the exit code is 130 (143). A second signal stops at once.")]
 pub struct EvalArgs {
-    /// The models, comma separated.
+    /// The models, comma separated; `label=model` names a model's rows (`bc=out/bc/policy.pt`).
     #[arg(long, value_delimiter = ',', required = true)]
     pub models: Vec<String>,
     /// The expert-trajectory store of a period (`ngsim_to_sumo convert` writes expert-*.csv).
@@ -85,8 +89,31 @@ pub enum BackgroundChoice {
     Reactive,
 }
 
-/// The models of one evaluation: their names and controllers (None: the log's replay, or SUMO's drivers).
-type Models = Vec<(String, Option<Box<dyn Controller>>)>;
+/// One model of an evaluation: the name its rows carry, what `--models` gave
+/// (loaded again by the workers), and its controller (None: the log's replay,
+/// or SUMO's drivers).
+struct LoadedModel {
+    label: String,
+    spec: String,
+    controller: Option<Box<dyn Controller>>,
+}
+
+type Models = Vec<LoadedModel>;
+
+/// A `--models` entry: `label=spec` names the rows `label` (`bc=out/bc/policy.pt`);
+/// a bare spec names them by itself. A '=' after a '/' belongs to a path.
+fn label_and_spec(entry: &str) -> (String, String) {
+    match entry.split_once('=') {
+        Some((label, spec)) if !label.is_empty() && !label.contains('/') && !spec.is_empty() => (label.to_string(), spec.to_string()),
+        _ => (entry.to_string(), entry.to_string()),
+    }
+}
+
+fn load_model(label: String, spec: String, options: &ControllerOptions) -> Result<LoadedModel> {
+    let builtin = spec == LOG_MODEL || spec == SUMO_MODEL;
+    let controller = if builtin { None } else { Some(load_controller(&spec, options).with_context(|| format!("--models: '{spec}'"))?) };
+    Ok(LoadedModel { label, spec, controller })
+}
 
 /// Every model at one number of controlled cars.
 struct Run {
@@ -95,7 +122,8 @@ struct Run {
     reports: Vec<ModelReport>,
 }
 
-pub fn eval(args: EvalArgs) -> Result<()> {
+/// Evaluates; the exit code is 0, or the signal's (130, 143) when a stop cut it short.
+pub fn eval(args: EvalArgs) -> Result<u8> {
     let started = Instant::now();
     let base = base_config(&args)?;
     let mut models = load_models(&args)?;
@@ -111,6 +139,8 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     anyhow::ensure!((1..=cores).contains(&args.workers), "--workers {}: this machine has {cores} cores, and each worker runs one SUMO on one of them", args.workers);
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating '{}'", args.out.display()))?;
+    let interrupt = Interrupt::install()?;
+    let stop = || interrupt.requested().is_some();
     let mut env_config = EnvConfig::new(&args.network);
     env_config.selection = Selection::Ids(Vec::new());
     env_config.quiet_sumo = true;
@@ -120,13 +150,39 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} rollouts  eta {eta}  {msg}").expect("a valid template"));
     let mut runs = Vec::new();
     for (config, windows) in plans {
-        let reports = run_models(&mut env, &log, &windows, &config, &mut models, &bar, &args)?;
-        runs.push(Run { config, windows, reports });
+        if stop() {
+            break;
+        }
+        let reports = run_models(&mut env, &log, &windows, &config, &mut models, &bar, &args, &stop)?;
+        // a stop keeps the scenes every model finished
+        if reports[0].scenes > 0 {
+            runs.push(Run { config, windows, reports });
+        }
     }
     bar.finish_and_clear();
-    write_json(&args, &runs)?;
-    write_csv(&args, &runs)?;
+    let interrupted = interrupt.requested();
+    if runs.is_empty() {
+        let signal = interrupted.expect("only a stop leaves no run");
+        eprintln!("{}: stopped before any scene was finished; nothing written", signal.name());
+        return Ok(signal.exit_code());
+    }
+    write_outputs(&args, &runs, interrupted.is_some())?;
     for run in &runs {
+        print_summary(&run.reports, &run.windows, &run.config);
+    }
+    if let Some(signal) = interrupted {
+        eprintln!("{}: stopped early; the tables hold the scenes every model finished (see the counts above)", signal.name());
+    }
+    println!("  {} evaluations in {:.1} s -> {}", runs.len(), started.elapsed().as_secs_f64(), args.out.display());
+    Ok(interrupted.map_or(0, |s| s.exit_code()))
+}
+
+/// eval.json, eval.csv, summary.md and the figures (each run's in its own folder when there are several).
+fn write_outputs(args: &EvalArgs, runs: &[Run], interrupted: bool) -> Result<()> {
+    write_json(args, runs, interrupted)?;
+    write_csv(args, runs)?;
+    write_markdown(args, runs, interrupted)?;
+    for run in runs {
         let dir = if runs.len() == 1 { args.out.clone() } else { args.out.join(format!("agents_{}", run.config.scenario.agents)) };
         draw_figures(&run.reports, &dir)?;
     }
@@ -135,10 +191,6 @@ pub fn eval(args: EvalArgs) -> Result<()> {
         let path = args.out.join("scaling.svg");
         evaluation::figures::scaling_chart(&points, &path).with_context(|| format!("drawing '{}'", path.display()))?;
     }
-    for run in &runs {
-        print_summary(&run.reports, &run.windows, &run.config, &args);
-    }
-    println!("  {} evaluations in {:.1} s -> {}", runs.len(), started.elapsed().as_secs_f64(), args.out.display());
     Ok(())
 }
 
@@ -163,60 +215,82 @@ fn base_config(args: &EvalArgs) -> Result<EvalConfig> {
 /// log's own replay comes first: it is the reference of the realism scores.
 fn load_models(args: &EvalArgs) -> Result<Models> {
     let options = ControllerOptions { stochastic: args.stochastic, driver_params: None };
-    let names: Vec<String> = std::iter::once(LOG_MODEL.to_string()).chain(args.models.iter().filter(|m| *m != LOG_MODEL).cloned()).collect();
-    names
-        .into_iter()
-        .map(|name| {
-            let builtin = name == LOG_MODEL || name == SUMO_MODEL;
-            let controller = if builtin { None } else { Some(load_controller(&name, &options).with_context(|| format!("--models: '{name}'"))?) };
-            Ok((name, controller))
-        })
-        .collect()
+    let entries: Vec<(String, String)> = args.models.iter().map(|m| label_and_spec(m)).filter(|(_, spec)| spec != LOG_MODEL).collect();
+    let mut models = vec![load_model(LOG_MODEL.into(), LOG_MODEL.into(), &options)?];
+    for (label, spec) in entries {
+        anyhow::ensure!(models.iter().all(|m| m.label != label), "--models: two models are named '{label}' (name them apart with label=spec)");
+        models.push(load_model(label, spec, &options)?);
+    }
+    Ok(models)
 }
 
-fn run_models(env: &mut Environment, log: &ExpertLog, windows: &[Window], config: &EvalConfig, models: &mut Models, bar: &ProgressBar, args: &EvalArgs) -> Result<Vec<ModelReport>> {
+#[allow(clippy::too_many_arguments)]
+fn run_models(env: &mut Environment, log: &ExpertLog, windows: &[Window], config: &EvalConfig, models: &mut Models, bar: &ProgressBar, args: &EvalArgs, stop: &dyn Fn() -> bool) -> Result<Vec<ModelReport>> {
     let scenes: Vec<(usize, Window)> = windows.iter().cloned().enumerate().collect();
     let results = if args.workers > 1 {
-        in_workers(args, config, &scenes, models, bar)?
+        in_workers(args, config, &scenes, models, bar, stop)?
     } else {
-        scene_results(env, log, &scenes, config, models, &mut || bar.inc(1))?
+        scene_results(env, log, &scenes, config, models, &mut || bar.inc(1), stop)?
     };
-    let mut reports: Vec<ModelReport> = models.iter().zip(results).map(|((name, _), r)| evaluation::report(name, r, config)).collect();
+    let mut reports: Vec<ModelReport> = models.iter().zip(results).map(|(m, r)| evaluation::report(&m.label, r, config)).collect();
     let log_distributions = reports[0].distributions.clone();
     evaluation::score_realism(&mut reports, &log_distributions);
     Ok(reports)
 }
 
-/// Every model's results on `scenes`, in this process.
-fn scene_results(env: &mut Environment, log: &ExpertLog, scenes: &[(usize, Window)], config: &EvalConfig, models: &mut Models, progress: &mut dyn FnMut()) -> Result<Vec<SceneResults>> {
-    let mut out = Vec::new();
-    for (name, controller) in models.iter_mut() {
-        // a policy's feature layout decides how the environment computes the observations
-        let layout = controller.as_ref().map(|c| c.feature_layout()).unwrap_or_default();
-        let context = controller.as_ref().is_some_and(|c| c.wants_context());
-        env.set_observation(layout, context);
-        let model = match controller.as_deref_mut() {
-            Some(c) => Model::Controller(c),
-            None if name == SUMO_MODEL => Model::Sumo,
-            None => Model::Log,
-        };
-        out.push(evaluation::run_scenes(env, log, scenes, config, model, progress).with_context(|| format!("evaluating '{name}'"))?);
+/// Every model's results on `scenes`, in this process, scene by scene (every
+/// model drives a scene before the next one starts), so that a stop leaves
+/// every model with the same scenes. `stop` is asked before each model's turn
+/// on a scene; a scene it interrupts is dropped for all models.
+fn scene_results(env: &mut Environment, log: &ExpertLog, scenes: &[(usize, Window)], config: &EvalConfig, models: &mut Models, progress: &mut dyn FnMut(), stop: &dyn Fn() -> bool) -> Result<Vec<SceneResults>> {
+    let mut out: Vec<SceneResults> = models.iter().map(|_| SceneResults::default()).collect();
+    'scenes: for scene in scenes {
+        let mut this_scene = Vec::with_capacity(models.len());
+        for LoadedModel { label, spec, controller } in models.iter_mut() {
+            if stop() {
+                break 'scenes;
+            }
+            // a policy's feature layout decides how the environment computes the observations
+            let layout = controller.as_ref().map(|c| c.feature_layout()).unwrap_or_default();
+            let context = controller.as_ref().is_some_and(|c| c.wants_context());
+            env.set_observation(layout, context);
+            let model = match controller.as_deref_mut() {
+                Some(c) => Model::Controller(c),
+                None if spec.as_str() == SUMO_MODEL => Model::Sumo,
+                None => Model::Log,
+            };
+            this_scene.push(evaluation::run_scenes(env, log, std::slice::from_ref(scene), config, model, progress).with_context(|| format!("evaluating '{label}'"))?);
+        }
+        for (all, one) in out.iter_mut().zip(this_scene) {
+            all.merge(one);
+        }
     }
     Ok(out)
 }
 
+/// What a worker's reader thread reports: a rollout finished, or the worker ended
+/// (its answer line, if it wrote one, and its stderr).
+enum WorkerEvent {
+    Rollout,
+    Ended { worker: usize, answer: Option<String>, stderr: String },
+}
+
 /// The scenes shared round-robin among `--workers` processes (`sumo-gail
-/// eval-worker`, one SUMO each), their results merged per model.
-fn in_workers(args: &EvalArgs, config: &EvalConfig, scenes: &[(usize, Window)], models: &Models, bar: &ProgressBar) -> Result<Vec<SceneResults>> {
+/// eval-worker`, one SUMO each), their results merged per model in worker
+/// order (so any number of workers gives the same numbers). A stop closes the
+/// workers' stdin: each finishes the scene it is on and answers what it has.
+fn in_workers(args: &EvalArgs, config: &EvalConfig, scenes: &[(usize, Window)], models: &Models, bar: &ProgressBar, stop: &dyn Fn() -> bool) -> Result<Vec<SceneResults>> {
     let exe = std::env::current_exe().context("finding this program for the eval workers")?;
-    let names: Vec<String> = models.iter().map(|(n, _)| n.clone()).collect();
+    let specs: Vec<String> = models.iter().map(|m| m.spec.clone()).collect();
+    let (events, received) = std::sync::mpsc::channel();
     let mut children = Vec::new();
+    let mut stdins = Vec::new();
     for w in 0..args.workers {
         let share: Vec<(usize, Window)> = scenes.iter().filter(|(s, _)| s % args.workers == w).cloned().collect();
         if share.is_empty() {
             continue;
         }
-        let request = WorkerRequest { store: args.store.clone(), network: args.network.clone(), models: names.clone(), stochastic: args.stochastic, config: *config, scenes: share.clone() };
+        let request = WorkerRequest { store: args.store.clone(), network: args.network.clone(), models: specs.clone(), stochastic: args.stochastic, config: *config, scenes: share };
         let mut child = std::process::Command::new(&exe)
             .arg("eval-worker")
             .stdin(std::process::Stdio::piped())
@@ -226,58 +300,118 @@ fn in_workers(args: &EvalArgs, config: &EvalConfig, scenes: &[(usize, Window)], 
             .context("starting an eval worker")?;
         let mut stdin = child.stdin.take().expect("a piped stdin");
         stdin.write_all((serde_json::to_string(&request)? + "\n").as_bytes()).context("sending an eval worker its scenes")?;
-        drop(stdin);
-        children.push((child, share.len()));
+        stdins.push(stdin);
+        read_worker(children.len(), &mut child, events.clone());
+        children.push(child);
     }
-    let mut merged: Vec<SceneResults> = names.iter().map(|_| SceneResults::default()).collect();
-    let mut waiting = children.into_iter().enumerate();
-    while let Some((w, (child, n))) = waiting.next() {
-        let answer = worker_answer(w, child, merged.len());
-        let results = match answer {
-            Ok(results) => results,
-            Err(e) => {
-                // the others' work is lost anyway: they stop now, not at their end
-                for (_, (mut other, _)) in waiting {
-                    let _ = other.kill();
-                    let _ = other.wait();
+    drop(events);
+    let mut answers: Vec<Option<Vec<SceneResults>>> = children.iter().map(|_| None).collect();
+    let mut running = children.len();
+    while running > 0 {
+        match received.recv_timeout(std::time::Duration::from_millis(100)) {
+            Ok(WorkerEvent::Rollout) => bar.inc(1),
+            Ok(WorkerEvent::Ended { worker, answer, stderr }) => {
+                running -= 1;
+                let status = children[worker].wait().context("waiting for an eval worker")?;
+                match worker_answer(worker, status, answer, &stderr, models.len()) {
+                    Ok(results) => answers[worker] = Some(results),
+                    Err(e) => {
+                        // the others' work is lost anyway: they stop now, not at their end
+                        for other in &mut children {
+                            let _ = other.kill();
+                            let _ = other.wait();
+                        }
+                        return Err(e);
+                    }
                 }
-                return Err(e);
             }
-        };
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
+        }
+        if stop() {
+            stdins.clear();
+        }
+    }
+    let mut merged: Vec<SceneResults> = models.iter().map(|_| SceneResults::default()).collect();
+    for results in answers.into_iter().flatten() {
         for (m, r) in merged.iter_mut().zip(results) {
             m.merge(r);
         }
-        bar.inc((n * names.len() * config.rollouts) as u64);
     }
     Ok(merged)
 }
 
-/// Waits for worker `w` and reads its answer: one result per model.
-fn worker_answer(w: usize, child: std::process::Child, models: usize) -> Result<Vec<SceneResults>> {
-    let out = child.wait_with_output().context("waiting for an eval worker")?;
-    anyhow::ensure!(out.status.success(), "eval worker {w} failed ({}): {}", out.status, String::from_utf8_lossy(&out.stderr).trim());
-    let results: Vec<SceneResults> = serde_json::from_slice(&out.stdout).with_context(|| format!("eval worker {w}'s answer"))?;
+/// A thread that reads worker `w`'s stdout (a "p" line per rollout, then its
+/// answer) and stderr, and reports both on `events`.
+fn read_worker(w: usize, child: &mut std::process::Child, events: std::sync::mpsc::Sender<WorkerEvent>) {
+    use std::io::{BufRead, Read};
+    let stdout = child.stdout.take().expect("a piped stdout");
+    let mut stderr = child.stderr.take().expect("a piped stderr");
+    std::thread::spawn(move || {
+        // read at once, so that a worker that writes much to stderr never blocks on it
+        let errors = std::thread::spawn(move || {
+            let mut text = String::new();
+            let _ = stderr.read_to_string(&mut text);
+            text
+        });
+        let mut answer = None;
+        for line in std::io::BufReader::new(stdout).lines() {
+            match line {
+                Ok(l) if l == WORKER_ROLLOUT_LINE => {
+                    let _ = events.send(WorkerEvent::Rollout);
+                }
+                Ok(l) => answer = Some(l),
+                Err(_) => break,
+            }
+        }
+        let stderr = errors.join().unwrap_or_default();
+        let _ = events.send(WorkerEvent::Ended { worker: w, answer, stderr });
+    });
+}
+
+/// The line a worker writes after each rollout (the parent's progress bar).
+const WORKER_ROLLOUT_LINE: &str = "p";
+
+/// Worker `w`'s answer: one result per model.
+fn worker_answer(w: usize, status: std::process::ExitStatus, answer: Option<String>, stderr: &str, models: usize) -> Result<Vec<SceneResults>> {
+    anyhow::ensure!(status.success(), "eval worker {w} failed ({status}): {}", stderr.trim());
+    let answer = answer.with_context(|| format!("eval worker {w} ended without an answer: {}", stderr.trim()))?;
+    let results: Vec<SceneResults> = serde_json::from_str(&answer).with_context(|| format!("eval worker {w}'s answer"))?;
     anyhow::ensure!(results.len() == models, "eval worker {w} answered for {} models, not {models}", results.len());
     Ok(results)
 }
 
-/// `sumo-gail eval-worker`: reads one `WorkerRequest` on stdin, answers every model's results as JSON on stdout.
+/// `sumo-gail eval-worker`: reads one `WorkerRequest` on stdin, answers every
+/// model's results as JSON on stdout. It stops after the current scene when its
+/// stdin closes (the parent was interrupted, or died); signals are the parent's
+/// to handle.
 pub fn worker() -> Result<()> {
+    Interrupt::ignore()?;
     let mut text = String::new();
     std::io::stdin().read_line(&mut text).context("reading the request")?;
     let request: WorkerRequest = serde_json::from_str(&text).context("the request")?;
+    let closed = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = std::sync::Arc::clone(&closed);
+    std::thread::spawn(move || {
+        let _ = std::io::copy(&mut std::io::stdin(), &mut std::io::sink());
+        flag.store(true, std::sync::atomic::Ordering::SeqCst);
+    });
     let options = ControllerOptions { stochastic: request.stochastic, driver_params: None };
     let mut models: Models = Vec::new();
-    for name in &request.models {
-        let builtin = name == LOG_MODEL || name == SUMO_MODEL;
-        models.push((name.clone(), if builtin { None } else { Some(load_controller(name, &options)?) }));
+    for spec in &request.models {
+        models.push(load_model(spec.clone(), spec.clone(), &options)?);
     }
     let log = ExpertLog::load(&request.store)?;
     let mut env_config = EnvConfig::new(&request.network);
     env_config.selection = Selection::Ids(Vec::new());
     env_config.quiet_sumo = true;
     let (mut env, _) = Environment::open(env_config)?;
-    let results = scene_results(&mut env, &log, &request.scenes, &request.config, &mut models, &mut || {})?;
+    let mut progress = || {
+        let mut stdout = std::io::stdout().lock();
+        let _ = stdout.write_all(format!("{WORKER_ROLLOUT_LINE}\n").as_bytes()).and_then(|_| stdout.flush());
+    };
+    let stop = || closed.load(std::sync::atomic::Ordering::SeqCst);
+    let results = scene_results(&mut env, &log, &request.scenes, &request.config, &mut models, &mut progress, &stop)?;
     let mut stdout = std::io::stdout().lock();
     stdout.write_all((serde_json::to_string(&results)? + "\n").as_bytes())?;
     stdout.flush()?;
@@ -297,7 +431,7 @@ fn draw_figures(reports: &[ModelReport], dir: &std::path::Path) -> Result<()> {
     drawn(path.clone(), evaluation::figures::distributions_chart(reports, &path))
 }
 
-fn write_json(args: &EvalArgs, runs: &[Run]) -> Result<()> {
+fn write_json(args: &EvalArgs, runs: &[Run], interrupted: bool) -> Result<()> {
     let path = args.out.join("eval.json");
     let runs: Vec<serde_json::Value> = runs
         .iter()
@@ -310,9 +444,20 @@ fn write_json(args: &EvalArgs, runs: &[Run]) -> Result<()> {
             })
         })
         .collect();
-    let json = serde_json::json!({ "store": args.store.display().to_string(), "network": args.network.display().to_string(), "runs": runs });
+    let json = serde_json::json!({ "store": args.store.display().to_string(), "network": args.network.display().to_string(), "interrupted": interrupted, "runs": runs });
     let mut file = AtomicFile::create(&path).with_context(|| format!("creating '{}'", path.display()))?;
     let text = serde_json::to_string_pretty(&json)? + "\n";
+    file.write_all(text.as_bytes()).and_then(|_| file.commit()).with_context(|| format!("writing '{}'", path.display()))
+}
+
+/// OUT/summary.md: every run's headline and realism tables.
+fn write_markdown(args: &EvalArgs, runs: &[Run], interrupted: bool) -> Result<()> {
+    let path = args.out.join("summary.md");
+    let mut text = format!("Evaluation of `{}` on `{}`{}.\n\n", args.store.display(), args.network.display(), if interrupted { " (interrupted: the scenes every model finished)" } else { "" });
+    for run in runs {
+        text += &evaluation::summary::markdown(&run.reports, &run.config);
+    }
+    let mut file = AtomicFile::create(&path).with_context(|| format!("creating '{}'", path.display()))?;
     file.write_all(text.as_bytes()).and_then(|_| file.commit()).with_context(|| format!("writing '{}'", path.display()))
 }
 
@@ -368,11 +513,12 @@ fn write_rows(out: &mut csv::Writer<AtomicFile>, agents: usize, reports: &[Model
     Ok(())
 }
 
-fn print_summary(reports: &[ModelReport], windows: &[Window], config: &EvalConfig, _args: &EvalArgs) {
+fn print_summary(reports: &[ModelReport], windows: &[Window], config: &EvalConfig) {
     println!(
-        "sumo-gail eval: {} models x {} scenes x {} rollouts, {} controlled per scene ({} distinct cars), {:?} background",
+        "sumo-gail eval: {} models x {} scenes{} x {} rollouts, {} controlled per scene ({} distinct cars), {:?} background",
         reports.len(),
-        windows.len(),
+        reports[0].scenes,
+        if reports[0].scenes < windows.len() { format!(" (of {})", windows.len()) } else { String::new() },
         config.rollouts,
         config.scenario.agents,
         evaluation::controlled_cars(windows),

@@ -42,6 +42,8 @@ enum Command {
     RolloutWorker {
         #[arg(long)]
         config: std::path::PathBuf,
+        #[arg(long = "set")]
+        overrides: Vec<String>,
     },
 }
 
@@ -54,11 +56,11 @@ pub fn main() -> ExitCode {
             run::Outcome::Interrupted(signal) => signal.exit_code(),
         }),
         Command::Render(args) => render::render(args).map(|_| 0),
-        Command::Eval(args) => eval::eval(args).map(|_| 0),
+        Command::Eval(args) => eval::eval(args),
         Command::EvalWorker => eval::worker().map(|_| 0),
         Command::Bench(args) => bench::bench(args).map(|_| 0),
         Command::Train(args) => train::train(args),
-        Command::RolloutWorker { config } => train::rollout_worker(config).map(|_| 0),
+        Command::RolloutWorker { config, overrides } => train::rollout_worker(config, &overrides).map(|_| 0),
     };
     let code = result.unwrap_or_else(|e| {
         let text = format!("{e:#}");

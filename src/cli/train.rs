@@ -34,21 +34,26 @@ pub struct TrainArgs {
     /// Stop after this many seconds (the policy so far is written).
     #[arg(long)]
     pub max_wall_time: Option<f64>,
+    /// Override one value of the config: `--set gail.iterations=100 --set gail.scenes.background=reactive`
+    /// (the value is TOML; a bare word is a string). Checked as the file is; the summary line
+    /// repeats them.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
     #[arg(long)]
     pub quiet: bool,
 }
 
 /// `sumo-gail rollout-worker`: the child process side of `train --workers`.
-pub fn rollout_worker(config: PathBuf) -> Result<()> {
+pub fn rollout_worker(config: PathBuf, overrides: &[String]) -> Result<()> {
     // Ctrl-C reaches the whole process group: the trainer decides when workers stop.
     Interrupt::ignore()?;
-    let config = TrainConfig::load(&config)?;
+    let config = TrainConfig::load_with(&config, overrides)?;
     sumo_gail::train::rollout::serve(&config)?;
     Ok(())
 }
 
 pub fn train(args: TrainArgs) -> Result<u8> {
-    let config = TrainConfig::load(&args.config)?;
+    let config = TrainConfig::load_with(&args.config, &args.overrides)?;
     check_args(&args, &config)?;
     let created = !args.out.exists();
     prepare_out(&args)?;
@@ -158,7 +163,8 @@ fn run_training(args: &TrainArgs, config: &TrainConfig) -> Result<u8> {
     if let Some(signal) = interrupted {
         eprintln!("{}: stopped after the last finished {}", signal.name(), if config.method == Method::Bc { "epoch" } else { "iteration" });
     }
-    println!("sumo-gail train ({}): {summary}; policy {}", config.method.name(), path.display());
+    let overrides = if config.overrides.is_empty() { String::new() } else { format!(" (with {})", config.overrides.join(", ")) };
+    println!("sumo-gail train ({}{overrides}): {summary}; policy {}", config.method.name(), path.display());
     Ok(interrupted.map_or(0, |s| s.exit_code()))
 }
 

@@ -67,6 +67,9 @@ pub struct TrainConfig {
     /// The file this config was read from (rollout workers read it too).
     #[serde(skip)]
     pub source: Option<PathBuf>,
+    /// The `--set key=value` overrides applied on top of the file (workers apply them too).
+    #[serde(skip)]
+    pub overrides: Vec<String>,
 }
 
 fn default_seed() -> u64 {
@@ -302,11 +305,49 @@ impl Check {
     }
 }
 
+/// Sets one value of a config's TOML table from `dotted.key=value`: the value
+/// is read as TOML (`100`, `0.5`, `true`, `[64, 64]`, `"replay"`), and a bare
+/// word that is not TOML as a string (`background=reactive`). Tables on the
+/// path are made as needed; a key the config does not know is still refused
+/// when the table is read (every section denies unknown fields).
+pub fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), String> {
+    let (key, value) = assignment.split_once('=').ok_or_else(|| format!("--set {assignment}: expected key=value, e.g. gail.iterations=100"))?;
+    let (key, value) = (key.trim(), value.trim());
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(format!("--set {assignment}: '{key}' is not a dotted key like gail.critic.epochs"));
+    }
+    let value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
+        Ok(mut t) => t.remove("v").expect("the key just parsed"),
+        Err(_) if !value.is_empty() && value.chars().all(|c| c.is_ascii_alphanumeric() || "-_./".contains(c)) => toml::Value::String(value.to_string()),
+        Err(e) => return Err(format!("--set {assignment}: the value is not TOML: {}", e.message())),
+    };
+    let (last, path) = parts.split_last().expect("split yields one part at least");
+    let mut at = table;
+    for (i, part) in path.iter().enumerate() {
+        let entry = at.entry(part.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        at = entry.as_table_mut().ok_or_else(|| format!("--set {assignment}: '{}' is a value, not a section", parts[..=i].join(".")))?;
+    }
+    at.insert(last.to_string(), value);
+    Ok(())
+}
+
 impl TrainConfig {
     pub fn load(path: &Path) -> Result<TrainConfig, TrainError> {
+        TrainConfig::load_with(path, &[])
+    }
+
+    /// The config file with `--set` overrides (see `apply_override`) applied
+    /// before it is read and validated, so an override is checked as the file is.
+    pub fn load_with(path: &Path, overrides: &[String]) -> Result<TrainConfig, TrainError> {
         let bad = |message: String| TrainError::Config { file: path.into(), message };
         let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
-        let mut config: TrainConfig = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        let mut table: toml::Table = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        for o in overrides {
+            apply_override(&mut table, o).map_err(bad)?;
+        }
+        let mut config: TrainConfig = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| bad(e.to_string()))?;
+        config.overrides = overrides.to_vec();
         // Data paths are relative to the config file.
         let dir = path.parent().map(|d| d.to_path_buf()).unwrap_or_default();
         let rebase = |p: &mut PathBuf| {
@@ -463,5 +504,26 @@ mod tests {
         assert!(err.contains("lstm") && err.contains("gru"), "{err}");
         let err = load(&BC.replace("method = \"bc\"", "method = \"gail\"")).unwrap_err();
         assert!(err.contains("needs a [gail] section"), "{err}");
+    }
+
+    #[test]
+    fn overrides_set_values_and_are_checked_as_the_file_is() {
+        let dir = std::env::temp_dir().join(format!("sg-config-set-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("bc.toml");
+        std::fs::write(&path, BC).unwrap();
+        let with = |o: &[&str]| TrainConfig::load_with(&path, &o.iter().map(|s| s.to_string()).collect::<Vec<_>>()).map_err(|e| e.to_string());
+        let c = with(&["bc.epochs=7", "seed = \"12\"", "policy.hidden=[16, 8]", "policy.architecture=gru"]).unwrap();
+        assert_eq!((c.bc.epochs, c.seed), (7, 12));
+        let p = c.policy.unwrap();
+        assert_eq!((p.hidden.as_deref(), p.architecture), (Some(&[16, 8][..]), ArchitectureKind::Gru));
+        assert_eq!(c.overrides.len(), 4);
+        // a typo in the key, a value out of range, a value where a section is, no '='
+        assert!(with(&["bc.epochz=7"]).unwrap_err().contains("epochz"));
+        assert!(with(&["bc.epochs=0"]).unwrap_err().contains("bc.epochs"));
+        assert!(with(&["bc.epochs.x=1"]).unwrap_err().contains("'bc.epochs' is a value"));
+        assert!(with(&["bc.epochs"]).unwrap_err().contains("key=value"));
+        assert!(with(&["bc.learning_rate=[1,"]).unwrap_err().contains("not TOML"));
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -3,7 +3,7 @@
 //! simulation per process, and some inputs abort SUMO outright: a worker that
 //! dies is reported, replaced, and its episodes run again).
 //!
-//! Worker protocol: the trainer starts `sumo-gail rollout-worker --config C`
+//! Worker protocol: the trainer starts `sumo-gail rollout-worker --config C [--set K=V ...]`
 //! and writes one JSON `Request` per line on its stdin (the policy file to
 //! load and the episodes to run); the worker answers one JSON `Response` line
 //! on its stdout.
@@ -208,7 +208,7 @@ impl Rollouts {
             return Ok(Rollouts::Local { scenes: Box::new(scenes), env: Box::new(env) });
         }
         let config_path = config.source.clone().ok_or_else(|| TrainError::Config { file: "config".into(), message: "worker processes need the config file it was loaded from".into() })?;
-        Ok(Rollouts::Workers(WorkerPool::start(&config_path, workers, out)?))
+        Ok(Rollouts::Workers(WorkerPool::start(&config_path, &config.overrides, workers, out)?))
     }
 
     /// Episodes that can run at once.
@@ -252,6 +252,7 @@ struct Worker {
 
 pub struct WorkerPool {
     config: PathBuf,
+    overrides: Vec<String>,
     workers: Vec<Worker>,
     dir: PathBuf,
     version: u64,
@@ -260,11 +261,11 @@ pub struct WorkerPool {
 }
 
 impl WorkerPool {
-    fn start(config: &Path, n: usize, out: &Path) -> Result<WorkerPool, TrainError> {
+    fn start(config: &Path, overrides: &[String], n: usize, out: &Path) -> Result<WorkerPool, TrainError> {
         let dir = out.join("workers");
         std::fs::create_dir_all(&dir).map_err(|e| TrainError::Io { file: dir.clone(), message: e.to_string() })?;
-        let workers = (0..n).map(|_| spawn(config)).collect::<Result<_, _>>()?;
-        Ok(WorkerPool { config: config.to_path_buf(), workers, dir, version: 0, replaced: 0 })
+        let workers = (0..n).map(|_| spawn(config, overrides)).collect::<Result<_, _>>()?;
+        Ok(WorkerPool { config: config.to_path_buf(), overrides: overrides.to_vec(), workers, dir, version: 0, replaced: 0 })
     }
 
     fn collect(&mut self, policy: &Path, jobs: &[Job], horizon: usize) -> Result<Vec<Episode>, TrainError> {
@@ -327,7 +328,7 @@ impl WorkerPool {
         eprintln!("warning: rollout worker {w} {why}; starting a new one and running its episodes again");
         let _ = self.workers[w].child.kill();
         let _ = self.workers[w].child.wait();
-        self.workers[w] = spawn(&self.config)?;
+        self.workers[w] = spawn(&self.config, &self.overrides)?;
         self.replaced += 1;
         Ok(())
     }
@@ -347,12 +348,13 @@ impl Drop for WorkerPool {
     }
 }
 
-fn spawn(config: &Path) -> Result<Worker, TrainError> {
+fn spawn(config: &Path, overrides: &[String]) -> Result<Worker, TrainError> {
     let exe = std::env::var_os("SUMO_GAIL_WORKER_EXE").map(PathBuf::from).or_else(|| std::env::current_exe().ok()).unwrap_or_else(|| PathBuf::from("sumo-gail"));
     let mut child = Command::new(&exe)
         .arg("rollout-worker")
         .arg("--config")
         .arg(config)
+        .args(overrides.iter().flat_map(|o| ["--set", o.as_str()]))
         // a worker's policy runs on a handful of cars: OpenBLAS's own threads
         // would only spin on the cores the simulations need
         .env("OPENBLAS_NUM_THREADS", "1")
