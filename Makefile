@@ -6,6 +6,7 @@
 #   make bench-peers   the same, then the peer programs of ../shared/peers on the same scene
 #   make nets    regenerate the committed networks with netconvert
 #   make ngsim-demo   the NGSIM pipeline on generated NGSIM-format data (45 min of traffic)
+#   make results   docs/results.md: every model trained and evaluated (about an hour; SCALE=paper for the paper's schedule)
 
 # xvfb + xauth: the GUI tests' virtual display; fonts-dejavu-core: render's time stamp
 DEBIAN_PACKAGES := sumo sumo-tools libclang-dev libtorch-dev libopenblas0-pthread build-essential pkg-config xvfb xauth fonts-dejavu-core
@@ -16,7 +17,7 @@ OUT ?= out
 PEERS ?= ../shared/peers
 PEERS_RUN ?= /tmp/sumo-gail-peers
 
-.PHONY: deps build demo demo-gif us101-demo-demand test bench bench-peers nets ngsim-demo clean
+.PHONY: deps build demo demo-gif us101-demo-demand test bench bench-peers nets ngsim-demo results clean
 
 # Installs only what is missing, so the second run costs nothing.
 deps:
@@ -75,6 +76,12 @@ bench-peers: build
 	cd $(PEERS_RUN) && ./setup.sh
 	./target/release/sumo-gail bench
 	cd $(PEERS_RUN) && .venv/bin/python py_libsumo_env.py && .venv/bin/python highway_env_bench.py --ks 1,10,50
+
+# The results page: trains every model on the first generated period, evaluates them on the
+# held-out ones (docs/results/make.sh; its knobs are environment variables).
+results: build
+	@[ -f $(OUT)/us101/demos-0750am-0805am.bin ] || $(MAKE) ngsim-demo
+	DATA=$(OUT)/us101 WORK=$(OUT)/results docs/results/make.sh
 
 ngsim-demo: build
 	./target/release/ngsim_to_sumo generate --out $(OUT)/ngsim_generated

@@ -1,7 +1,7 @@
 //! sumo-gail: learned human drivers co-simulated with SUMO.
 //!
-//! Layers, each using only those above it in this list ([`seed`], [`angle`]
-//! and [`output`] are small helpers every layer may use):
+//! Layers, each using only those above it in this list ([`seed`], [`angle`],
+//! [`output`] and [`fonts`] are small helpers every layer may use):
 //! - [`ffi`]: the C shim over libsumo and its bindgen output;
 //! - [`sumo`]: the safe handle on one SUMO simulation (SUMO's frame is converted here;
 //!   SUMO's account of the demand and its messages come back at close);
@@ -24,6 +24,7 @@ pub mod episode;
 pub mod evaluation;
 pub mod features;
 pub mod ffi;
+pub mod fonts;
 pub mod ngsim;
 pub mod output;
 pub mod road;

@@ -134,6 +134,13 @@ fn eval_writes_its_tables_the_same_for_the_same_seed_and_names_bad_models() {
         for model in ["log", "constant-velocity", "idm-mobil"] {
             assert!(svg.contains(&format!(">\n{model}\n</text>")) || svg.contains(&format!(">{model}</text>")), "{figure} lacks {model}");
         }
+        // its PNG twin: a PNG whose header gives the SVG's size
+        let png = std::fs::read(a.join(figure).with_extension("png")).unwrap();
+        assert!(png.starts_with(b"\x89PNG\r\n\x1a\n") && &png[12..16] == b"IHDR", "{figure} as PNG");
+        let size = |at: usize| u32::from_be_bytes(png[at..at + 4].try_into().unwrap());
+        assert!(svg.contains(&format!("width=\"{}\" height=\"{}\"", size(16), size(20))), "{figure}: PNG {}x{}", size(16), size(20));
+        let ink = png.len();
+        assert!(ink > 5_000, "{figure}: a PNG of {ink} bytes is a blank page (one is about 1.5 kB)");
     }
     // the Markdown tables: a row per model in the headline and the realism table
     let md = std::fs::read_to_string(a.join("summary.md")).unwrap();

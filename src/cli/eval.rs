@@ -23,9 +23,10 @@ and `log` (the store's own expert actions replayed: the data's reference row, al
 compare every model's distributions with its). Every model drives the same scenes \
 (windows of the store, drawn by --seed); rollout r of scene s is seeded from --seed, s and r alone.\n\n\
 Writes OUT/eval.json (the config and every metric), OUT/eval.csv (one row per model, metric and horizon, with its \
-95 % bootstrap interval over scenes), and the figures OUT/rmse_position.svg, rmse_speed.svg, rmse_lane_offset.svg \
-(every model against horizon, with its band), OUT/emergent.svg and OUT/distributions.svg (every model's \
-distribution of each realism quantity over the log's); OUT/summary.md holds the headline and realism tables in Markdown.\n\n\
+95 % bootstrap interval over scenes), and the figures, each as SVG and PNG: OUT/rmse_position, rmse_speed, \
+rmse_lane_offset (every model against horizon, with its band), OUT/emergent and OUT/distributions (every model's \
+distribution of each realism quantity over the log's); with several --agents, each count's in OUT/agents_K/ and \
+the scaling curve in OUT/scaling; OUT/summary.md holds the headline and realism tables in Markdown.\n\n\
 Ctrl-C (or SIGTERM) stops after the model driving now finishes its scene: the outputs are written from the scenes \
 every model finished, with \"interrupted\": true in eval.json, and the exit code is 130 (143). A second signal stops at once.")]
 pub struct EvalArgs {

@@ -35,8 +35,8 @@ pub struct TrainArgs {
     #[arg(long)]
     pub max_wall_time: Option<f64>,
     /// Override one value of the config: `--set gail.iterations=100 --set gail.scenes.background=reactive`
-    /// (the value is TOML; a bare word is a string). Checked as the file is; the summary line
-    /// repeats them.
+    /// (the value is TOML; a bare word is a string; a path is relative to the config file, as in it).
+    /// Checked as the file is; the summary line repeats them.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
     #[arg(long)]
@@ -154,8 +154,12 @@ fn run_training(args: &TrainArgs, config: &TrainConfig) -> Result<u8> {
         if let Some(e) = failed {
             return Err(e);
         }
-        let last = lines.last().map(|l| l.iteration).unwrap_or(0);
-        (policy, format!("{last} iterations"))
+        // a resumed run numbers its iterations on from the file's
+        let summary = match (lines.first(), lines.last()) {
+            (Some(first), Some(last)) => format!("{} iterations ({}-{}) in {:.1} s", lines.len(), first.iteration, last.iteration, started.elapsed().as_secs_f64()),
+            _ => "no iteration".to_string(),
+        };
+        (policy, summary)
     };
     let path = args.out.join("policy.pt");
     policy.save(&path)?;

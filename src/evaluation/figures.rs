@@ -1,8 +1,11 @@
-//! The evaluation's figures, as SVG (plotters): RMSE against horizon with
-//! every model on one chart and its 95 % band, and the emergent metrics as
-//! bars beside the log's own row.
+//! The evaluation's figures, each as SVG and as a PNG beside it (plotters;
+//! the PNG's text is drawn with `crate::fonts`): RMSE against horizon with
+//! every model on one chart and its 95 % band, the emergent metrics as bars
+//! beside the log's own row, the realism distributions, the scaling curve.
 use std::path::Path;
+use std::sync::OnceLock;
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{Estimate, HorizonRow, ModelReport};
@@ -62,15 +65,70 @@ fn draw_err(e: impl std::fmt::Display) -> std::io::Error {
     std::io::Error::other(e.to_string())
 }
 
-/// RMSE against horizon, every model on one chart with its band; written whole.
-pub fn rmse_chart(reports: &[ModelReport], channel: Channel, path: &Path) -> std::io::Result<()> {
-    let horizon = reports.iter().flat_map(|r| r.horizons.last()).map(|h| h.horizon).fold(0.1, f64::max);
-    let top = reports.iter().flat_map(|r| r.horizons.iter().map(|h| channel.of(h))).flat_map(|e| [e.value, e.high]).filter(|v| v.is_finite()).fold(0.0, f64::max).max(1e-3) * 1.05;
+/// A figure that can draw itself on any plotters backend.
+trait Figure {
+    const SIZE: (u32, u32);
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::io::Result<()>;
+}
+
+/// plotters' text needs a registered font, on the SVG backend too (for the layout).
+fn register_font() -> std::io::Result<()> {
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    let result = REGISTERED.get_or_init(|| {
+        let (path, bytes) = crate::fonts::read()?;
+        // registered once per process and kept for its life, as plotters asks
+        let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+        plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).map_err(|_| format!("{path}: not a font plotters can read"))
+    });
+    result.clone().map_err(|e| std::io::Error::other(format!("the figures' font: {e}")))
+}
+
+/// Writes the figure to `path` (SVG) and to `path` with `.png`, each whole.
+fn save<F: Figure>(figure: &F, path: &Path) -> std::io::Result<()> {
+    register_font()?;
+    let (w, h) = F::SIZE;
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (900, 560)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
-        let mut chart = ChartBuilder::on(&root)
+        figure.draw(&root)?;
+        root.present().map_err(draw_err)?;
+    }
+    output::write(path, svg.as_bytes())?;
+    let mut rgb = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        figure.draw(&root)?;
+        root.present().map_err(draw_err)?;
+    }
+    let mut png = Vec::new();
+    {
+        let mut encoder = png::Encoder::new(&mut png, w, h);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.write_header().and_then(|mut writer| writer.write_image_data(&rgb)).map_err(draw_err)?;
+    }
+    output::write(&path.with_extension("png"), &png)
+}
+
+/// RMSE against horizon, every model on one chart with its band; written whole.
+pub fn rmse_chart(reports: &[ModelReport], channel: Channel, path: &Path) -> std::io::Result<()> {
+    save(&RmseFigure { reports, channel }, path)
+}
+
+struct RmseFigure<'a> {
+    reports: &'a [ModelReport],
+    channel: Channel,
+}
+
+impl Figure for RmseFigure<'_> {
+    const SIZE: (u32, u32) = (900, 560);
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::io::Result<()> {
+        let (reports, channel) = (self.reports, self.channel);
+        let horizon = reports.iter().flat_map(|r| r.horizons.last()).map(|h| h.horizon).fold(0.1, f64::max);
+        let top = reports.iter().flat_map(|r| r.horizons.iter().map(|h| channel.of(h))).flat_map(|e| [e.value, e.high]).filter(|v| v.is_finite()).fold(0.0, f64::max).max(1e-3) * 1.05;
+        let mut chart = ChartBuilder::on(root)
             .caption(channel.title(), ("sans-serif", 22))
             .margin(16)
             .x_label_area_size(44)
@@ -90,29 +148,35 @@ pub fn rmse_chart(reports: &[ModelReport], channel: Channel, path: &Path) -> std
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
         }
         chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).position(SeriesLabelPosition::UpperLeft).draw().map_err(draw_err)?;
-        root.present().map_err(draw_err)?;
+        Ok(())
     }
-    output::write(path, svg.as_bytes())
 }
 
 /// The emergent metrics (per agent-step rates and per-vehicle shares), one
 /// group of bars per metric, one bar per model; written whole.
 pub fn emergent_chart(reports: &[ModelReport], path: &Path) -> std::io::Result<()> {
-    let metrics: [(&str, fn(&super::Emergent) -> f64); 6] = [
-        ("collision / step", |e| e.collision_rate),
-        ("off-road / step", |e| e.off_road_rate),
-        ("hard brake / step", |e| e.hard_brake_rate),
-        ("cars collided", |e| e.collided_share),
-        ("cars off road", |e| e.off_road_share),
-        ("cars braked hard", |e| e.hard_brake_share),
-    ];
-    let top = reports.iter().flat_map(|r| metrics.iter().map(|(_, f)| f(&r.emergent))).fold(0.0, f64::max).max(1e-3) * 1.1;
-    let n = reports.len().max(1) as f64;
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (900, 560)).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err)?;
-        let mut chart = ChartBuilder::on(&root)
+    save(&EmergentFigure { reports }, path)
+}
+
+struct EmergentFigure<'a> {
+    reports: &'a [ModelReport],
+}
+
+impl Figure for EmergentFigure<'_> {
+    const SIZE: (u32, u32) = (900, 560);
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::io::Result<()> {
+        let reports = self.reports;
+        let metrics: [(&str, fn(&super::Emergent) -> f64); 6] = [
+            ("collision / step", |e| e.collision_rate),
+            ("off-road / step", |e| e.off_road_rate),
+            ("hard brake / step", |e| e.hard_brake_rate),
+            ("cars collided", |e| e.collided_share),
+            ("cars off road", |e| e.off_road_share),
+            ("cars braked hard", |e| e.hard_brake_share),
+        ];
+        let top = reports.iter().flat_map(|r| metrics.iter().map(|(_, f)| f(&r.emergent))).fold(0.0, f64::max).max(1e-3) * 1.1;
+        let n = reports.len().max(1) as f64;
+        let mut chart = ChartBuilder::on(root)
             .caption("emergent metrics (shares)", ("sans-serif", 22))
             .margin(16)
             .x_label_area_size(44)
@@ -142,19 +206,24 @@ pub fn emergent_chart(reports: &[ModelReport], path: &Path) -> std::io::Result<(
                 .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled()));
         }
         chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).position(SeriesLabelPosition::UpperRight).draw().map_err(draw_err)?;
-        root.present().map_err(draw_err)?;
+        Ok(())
     }
-    output::write(path, svg.as_bytes())
 }
 
 /// Every quantity's distribution (`realism::QUANTITIES`), one panel each,
 /// every model's as a line over the bins (shares), the log's in black.
 pub fn distributions_chart(reports: &[ModelReport], path: &Path) -> std::io::Result<()> {
-    let quantities = &super::realism::QUANTITIES;
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (1200, 900)).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err)?;
+    save(&DistributionsFigure { reports }, path)
+}
+
+struct DistributionsFigure<'a> {
+    reports: &'a [ModelReport],
+}
+
+impl Figure for DistributionsFigure<'_> {
+    const SIZE: (u32, u32) = (1200, 900);
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::io::Result<()> {
+        let (reports, quantities) = (self.reports, &super::realism::QUANTITIES);
         let panels = root.split_evenly((3, 3));
         for (k, (q, panel)) in quantities.iter().zip(panels.iter()).enumerate() {
             let shares = |r: &ModelReport| -> Vec<(f64, f64)> {
@@ -176,26 +245,32 @@ pub fn distributions_chart(reports: &[ModelReport], path: &Path) -> std::io::Res
                 chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).position(SeriesLabelPosition::UpperRight).draw().map_err(draw_err)?;
             }
         }
-        root.present().map_err(draw_err)?;
+        Ok(())
     }
-    output::write(path, svg.as_bytes())
 }
 
 /// The agent-count scaling curve: each model's position RMSE averaged over
 /// the horizons, against the number of controlled cars (the paper's figure).
 pub fn scaling_chart(points: &[(usize, &[ModelReport])], path: &Path) -> std::io::Result<()> {
-    let mean_rmse = |r: &ModelReport| {
-        let v: Vec<f64> = r.horizons.iter().map(|h| h.position_rmse.value).filter(|v| v.is_finite()).collect();
-        if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
-    };
-    let models: Vec<&str> = points.first().map(|(_, r)| r.iter().map(|m| m.model.as_str()).collect()).unwrap_or_default();
-    let max_agents = points.iter().map(|(a, _)| *a).max().unwrap_or(1) as f64;
-    let top = points.iter().flat_map(|(_, r)| r.iter().map(mean_rmse)).filter(|v| v.is_finite()).fold(0.0, f64::max).max(1e-3) * 1.1;
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (900, 560)).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err)?;
-        let mut chart = ChartBuilder::on(&root)
+    save(&ScalingFigure { points }, path)
+}
+
+struct ScalingFigure<'a> {
+    points: &'a [(usize, &'a [ModelReport])],
+}
+
+impl Figure for ScalingFigure<'_> {
+    const SIZE: (u32, u32) = (900, 560);
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::io::Result<()> {
+        let points = self.points;
+        let mean_rmse = |r: &ModelReport| {
+            let v: Vec<f64> = r.horizons.iter().map(|h| h.position_rmse.value).filter(|v| v.is_finite()).collect();
+            if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
+        };
+        let models: Vec<&str> = points.first().map(|(_, r)| r.iter().map(|m| m.model.as_str()).collect()).unwrap_or_default();
+        let max_agents = points.iter().map(|(a, _)| *a).max().unwrap_or(1) as f64;
+        let top = points.iter().flat_map(|(_, r)| r.iter().map(mean_rmse)).filter(|v| v.is_finite()).fold(0.0, f64::max).max(1e-3) * 1.1;
+        let mut chart = ChartBuilder::on(root)
             .caption("mean position RMSE over the horizon, by controlled cars", ("sans-serif", 22))
             .margin(16)
             .x_label_area_size(44)
@@ -214,7 +289,6 @@ pub fn scaling_chart(points: &[(usize, &[ModelReport])], path: &Path) -> std::io
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
         }
         chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).position(SeriesLabelPosition::UpperLeft).draw().map_err(draw_err)?;
-        root.present().map_err(draw_err)?;
+        Ok(())
     }
-    output::write(path, svg.as_bytes())
 }

@@ -122,13 +122,9 @@ pub struct Rendered {
     pub bytes: u64,
 }
 
-/// Fonts the time stamp may use (Debian's fonts-dejavu-core).
-pub const FONT_FILES: [&str; 2] = ["/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/share/fonts/truetype/dejavu/DejaVuSansMono.ttf"];
-
-/// The first font of `FONT_FILES` that exists.
+/// The time stamp's font (`crate::fonts`).
 pub fn load_font() -> Result<FontVec, RenderError> {
-    let path = FONT_FILES.iter().find(|p| Path::new(p).is_file()).ok_or_else(|| RenderError::Font(format!("none of {} exists (Debian: apt-get install fonts-dejavu-core)", FONT_FILES.join(", "))))?;
-    let bytes = std::fs::read(path).map_err(|e| RenderError::Font(format!("{path}: {e}")))?;
+    let (path, bytes) = crate::fonts::read().map_err(RenderError::Font)?;
     FontVec::try_from_vec(bytes).map_err(|e| RenderError::Font(format!("{path}: {e}")))
 }
 
