@@ -295,7 +295,7 @@ fn a_tiny_ps_gail_run_on_the_synthetic_net_writes_a_policy_that_drives() {
     let agents: Vec<&str> = lines[1..].iter().map(|l| l.split(',').nth(2).unwrap()).collect();
     assert_eq!(agents, vec!["4", "4", "6"], "{log}");
     for l in &lines[1..] {
-        let kl: f64 = l.split(',').nth(7).unwrap().parse().unwrap();
+        let kl: f64 = l.split(',').nth(8).unwrap().parse().unwrap();
         assert!(kl <= 0.01 + 1e-9, "TRPO keeps the KL bound: {l}");
     }
     assert!(dir.join("run/policy-00002.pt").is_file(), "checkpoint");
@@ -303,12 +303,20 @@ fn a_tiny_ps_gail_run_on_the_synthetic_net_writes_a_policy_that_drives() {
     assert_eq!(policy.meta().training.method, "rail");
     assert_eq!(policy.meta().training.iterations, 3);
     drive(&dir.join("run/policy.pt"), 50, &dir.join("metrics.json"));
-    // --resume continues the iteration count from the checkpoint
+    // --resume from a checkpoint continues the run exactly: its trainer state
+    // (critic, RMSProp, value baseline, reward scale, replay memory, curriculum)
+    // lies beside it, and iteration 3 repeats the uninterrupted run's
+    assert!(dir.join("run/trainer-00002.pt").is_file() && dir.join("run/trainer-00002.json").is_file() && dir.join("run/trainer.pt").is_file());
     let out = train_command(&dir.join("gail.toml"), &dir.join("resumed")).arg("--resume").arg(dir.join("run/policy-00002.pt")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let log = std::fs::read_to_string(dir.join("resumed/train_log.csv")).unwrap();
-    assert!(log.lines().nth(1).unwrap().starts_with("3,"), "{log}");
+    let resumed = std::fs::read_to_string(dir.join("resumed/train_log.csv")).unwrap();
+    let untimed = |l: &str| l.split(',').enumerate().filter(|(i, _)| !(3..=5).contains(i)).map(|(_, v)| v.to_string()).collect::<Vec<_>>().join(",");
+    assert_eq!(untimed(resumed.lines().nth(1).unwrap()), untimed(lines[3]), "resumed:\n{resumed}\nuninterrupted:\n{log}");
     assert_eq!(GaussianPolicy::load(&dir.join("resumed/policy.pt")).unwrap().meta().training.iterations, 5);
+    // a trainer state that does not fit the config's critic is refused, naming the tensor
+    let out = train_command(&dir.join("gail.toml"), &dir.join("misfit")).arg("--resume").arg(dir.join("run/policy-00002.pt")).args(["--set", "gail.critic.hidden=[16]"]).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && text.contains("trainer-00002.pt") && text.contains("critic."), "{text}");
 }
 
 #[test]
@@ -353,7 +361,7 @@ fn a_recurrent_policy_trains_adversarially_over_whole_sequences() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let log = std::fs::read_to_string(dir.join("run/train_log.csv")).unwrap();
     for l in log.lines().skip(1) {
-        let kl: f64 = l.split(',').nth(7).unwrap().parse().unwrap();
+        let kl: f64 = l.split(',').nth(8).unwrap().parse().unwrap();
         assert!(kl > 0.0 && kl <= 0.01 + 1e-9, "a TRPO step within the bound: {l}");
     }
     let policy = GaussianPolicy::load(&dir.join("run/policy.pt")).unwrap();
@@ -511,4 +519,30 @@ fn sigterm_stops_training_after_an_iteration_and_writes_its_policy() {
     assert!(last < 500, "stopped early: {text}");
     let policy = GaussianPolicy::load(&dir.join("run/policy.pt")).unwrap();
     assert_eq!(policy.meta().training.iterations, last, "policy.pt is the last finished iteration's");
+}
+
+/// Rollouts on the synthetic net, long enough that cars reach its end: a car
+/// that leaves is a truncation (bootstrapped from the last observation it acted
+/// on), never a terminal state, and no penalty input comes from the all-zero
+/// observation of a car that is gone.
+#[test]
+fn a_car_that_leaves_the_network_is_a_truncation_not_a_terminal() {
+    let _g = sumo_lock();
+    let dir = gail_dir("gail_truncation", &tiny_gail_toml(1).replace("horizon = 40", "horizon = 600"));
+    let config = TrainConfig::load(&dir.join("gail.toml")).unwrap();
+    let (scenes, mut env) = sumo_gail::train::rollout::open_scenes(&config).unwrap();
+    let policy = GaussianPolicy::new(Architecture::Mlp { hidden: vec![8] }, Normalization::identity(), ActionBox::default(), 1);
+    let episode = sumo_gail::train::rollout::episode(&mut env, &scenes, &policy, sumo_gail::train::rollout::Job { seed: 4, agents: 6 }, 600).unwrap();
+    let left: Vec<_> = episode.trajectories.iter().filter(|t| t.left).collect();
+    assert!(!left.is_empty(), "some cars reach the network's end in 60 s");
+    for t in &episode.trajectories {
+        let tail = t.tail.as_ref().expect("every trajectory is cut short, none ends in a terminal state");
+        let last = t.steps.last().unwrap();
+        assert!(!last.events.left_network, "no transition carries the placeholder's event");
+        if t.left {
+            assert_eq!(tail, &last.obs, "a car that left bootstraps from the observation it last acted on");
+            assert!(tail.iter().any(|&f| f != 0.0), "a real observation, not the placeholder");
+            assert_eq!((last.accel, last.road_edge), (0.0, 1.0), "no penalty inputs from the placeholder");
+        }
+    }
 }

@@ -20,7 +20,7 @@ pub struct TrainArgs {
     /// Output folder: policy.pt, train_log.csv and checkpoints. It must not hold an earlier run (see --overwrite).
     #[arg(long)]
     pub out: PathBuf,
-    /// Delete an earlier run's files in --out (train_log.csv, policy*.pt, workers/) first.
+    /// Delete an earlier run's files in --out (train_log.csv, policy*.pt, trainer*.pt/json, workers/) first.
     #[arg(long)]
     pub overwrite: bool,
     /// Continue from this policy file (a checkpoint or a finished run; e.g. the
@@ -137,18 +137,21 @@ fn run_training(args: &TrainArgs, config: &TrainConfig) -> Result<u8> {
     } else {
         let iterations = config.gail.as_ref().map_or(0, |g| g.iterations);
         let bar = bar(args.quiet, iterations, "{bar:40} iteration {pos}/{len} {msg}");
-        line("iteration,samples,agents,rollout_s,critic_s,policy_s,critic_loss,kl,mean_reward,collision_rate,off_road_rate,hard_brake_rate,position_error\n".into())?;
+        line(format!("{}\n", gail::IterationLog::CSV_HEADER))?;
+        if let Some(resume) = args.resume.as_deref() {
+            let restored = gail::has_trainer_state(resume);
+            if !args.quiet || !restored {
+                eprintln!("{}", if restored { format!("resuming {} with its trainer state (critic, value baseline, reward scale, replay memory)", resume.display()) } else { format!("resuming {}: no trainer state beside it, so the critic and the value baseline start afresh", resume.display()) });
+            }
+        }
         let mut failed = None;
         let (policy, lines) = gail::train(config, &args.out, args.resume.as_deref(), args.workers, stop, |l| {
-            let text = format!(
-                "{},{},{},{:.3},{:.3},{:.3},{:.5},{:.6},{:.4},{:.5},{:.5},{:.5},{:.3}\n",
-                l.iteration, l.samples, l.agents, l.rollout_seconds, l.critic_seconds, l.policy_seconds, l.critic_loss, l.kl, l.mean_reward, l.collision_rate, l.off_road_rate, l.hard_brake_rate, l.position_error
-            );
+            let text = l.csv_row();
             if let Err(e) = line(text) {
                 failed.get_or_insert(e);
             }
-            bar.set_position(l.iteration as u64);
-            bar.set_message(format!("reward {:.3} kl {:.4}", l.mean_reward, l.kl));
+            bar.inc(1);
+            bar.set_message(format!("reward {:.3} kl {:.4} value EV {:.2}", l.mean_reward, l.kl, l.value_ev_before));
         })?;
         bar.finish_and_clear();
         if let Some(e) = failed {
@@ -206,7 +209,8 @@ fn earlier_run(out: &Path) -> Vec<PathBuf> {
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-            name == "train_log.csv" || name == "workers" || name == "static_gaussian.json" || name == "mixture_regression.json" || (name.starts_with("policy") && name.ends_with(".pt"))
+            let trainer_state = name.starts_with("trainer") && (name.ends_with(".pt") || name.ends_with(".json"));
+            name == "train_log.csv" || name == "workers" || name == "static_gaussian.json" || name == "mixture_regression.json" || (name.starts_with("policy") && name.ends_with(".pt")) || trainer_state
         })
         .collect();
     found.sort();
@@ -231,8 +235,9 @@ fn prepare_out(args: &TrainArgs) -> Result<()> {
     }
     if let Some(resume) = &args.resume {
         let resume = sumo_gail::output::resolved(resume);
-        if found.iter().any(|p| sumo_gail::output::resolved(p) == resume) {
-            bail!("--overwrite would delete the --resume file '{}': copy it elsewhere first", resume.display());
+        let state = gail::trainer_state_files(&resume).map(|(t, m)| [sumo_gail::output::resolved(&t), sumo_gail::output::resolved(&m)]);
+        if found.iter().map(|p| sumo_gail::output::resolved(p)).any(|p| p == resume || state.as_ref().is_some_and(|s| s.contains(&p))) {
+            bail!("--overwrite would delete the --resume file '{}' or its trainer state: copy them elsewhere first", resume.display());
         }
     }
     for p in &found {

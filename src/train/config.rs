@@ -244,12 +244,20 @@ fn default_prime() -> f64 {
 pub struct ValueConfig {
     pub hidden: Vec<i64>,
     pub learning_rate: f64,
+    /// Passes over the iteration's batch per refit.
     pub epochs: usize,
+    /// Samples per Adam minibatch.
+    #[serde(default = "default_value_batch")]
+    pub batch: usize,
+}
+
+fn default_value_batch() -> usize {
+    256
 }
 
 impl Default for ValueConfig {
     fn default() -> Self {
-        ValueConfig { hidden: vec![64, 64], learning_rate: 1e-3, epochs: 5 }
+        ValueConfig { hidden: vec![64, 64], learning_rate: 1e-3, epochs: 10, batch: 256 }
     }
 }
 
@@ -430,6 +438,7 @@ impl GailConfig {
         c.at_least("gail.critic.epochs", k.epochs, 1);
         c.at_least("gail.critic.batch", k.batch, 1);
         c.at_least("gail.critic.replay_iterations", k.replay_iterations, 1);
+        c.positive("gail.critic.clip_norm", k.clip_norm);
         let t = &self.trpo;
         c.positive("gail.trpo.max_kl", t.max_kl);
         c.at_least("gail.trpo.cg_iterations", t.cg_iterations, 1);
@@ -440,6 +449,7 @@ impl GailConfig {
         c.layers("gail.value.hidden", &v.hidden);
         c.positive("gail.value.learning_rate", v.learning_rate);
         c.at_least("gail.value.epochs", v.epochs, 1);
+        c.at_least("gail.value.batch", v.batch, 1);
         c.within("gail.rail.penalty", self.rail.penalty, 0.0, 1e9, "[]");
     }
 }

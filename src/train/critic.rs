@@ -1,7 +1,7 @@
 //! The WGAN-GP critic of GAIL / PS-GAIL: an MLP (ReLU, dropout) scoring
 //! (observation, action) pairs, trained to separate expert from policy samples
 //! with a gradient penalty; its score, normalised adaptively, is the reward.
-use tch::nn::{self, Module, OptimizerConfig};
+use tch::nn::{self, Module};
 use tch::{Device, Kind, Tensor};
 
 #[derive(Debug, Clone, PartialEq, serde::Deserialize)]
@@ -11,17 +11,80 @@ pub struct CriticConfig {
     pub gradient_penalty: f64,
     pub dropout: f64,
     pub learning_rate: f64,
+    /// Passes over the pool (this iteration's samples and the replayed ones) per iteration.
     pub epochs: usize,
+    /// Policy samples per minibatch (with as many expert samples).
     pub batch: usize,
     /// Policy samples of this many past iterations are replayed to the critic.
     pub replay_iterations: usize,
+    /// Gradients are rescaled to at most this global norm.
+    #[serde(default = "default_clip_norm")]
+    pub clip_norm: f64,
+}
+
+fn default_clip_norm() -> f64 {
+    40.0
 }
 
 impl Default for CriticConfig {
-    /// The reference scripts' critic: 128-128-64 ReLU, penalty 2, dropout 0.2, lr 4e-4, 40 epochs, memory of 3 iterations.
+    /// The reference scripts' critic: 128-128-64 ReLU, penalty 2, dropout 0.2, RMSProp lr 4e-4,
+    /// 40 epochs of minibatches of 1000, memory of 3 iterations, gradients clipped at norm 40.
     fn default() -> Self {
-        CriticConfig { hidden: vec![128, 128, 64], gradient_penalty: 2.0, dropout: 0.2, learning_rate: 4e-4, epochs: 40, batch: 1000, replay_iterations: 3 }
+        CriticConfig { hidden: vec![128, 128, 64], gradient_penalty: 2.0, dropout: 0.2, learning_rate: 4e-4, epochs: 40, batch: 1000, replay_iterations: 3, clip_norm: 40.0 }
     }
+}
+
+/// RMSProp as TensorFlow 1 defines it (the reference's optimiser: decay 0.9,
+/// no momentum, epsilon 1e-10 inside the root), written out so that its state
+/// is tensors a checkpoint can hold.
+pub struct RmsProp {
+    pub learning_rate: f64,
+    /// The running mean of squared gradients, per variable.
+    pub mean_square: Vec<Tensor>,
+}
+
+impl RmsProp {
+    const DECAY: f64 = 0.9;
+    const EPSILON: f64 = 1e-10;
+
+    pub fn new(variables: &[Tensor], learning_rate: f64) -> RmsProp {
+        // TensorFlow starts the mean square at one, so the first steps are not huge
+        RmsProp { learning_rate, mean_square: variables.iter().map(|v| v.ones_like()).collect() }
+    }
+
+    /// One step on the gradients the variables hold (then zeroed).
+    pub fn step(&mut self, variables: &[Tensor]) {
+        tch::no_grad(|| {
+            for (v, ms) in variables.iter().zip(&mut self.mean_square) {
+                let g = v.grad();
+                if !g.defined() {
+                    continue;
+                }
+                *ms = &*ms * Self::DECAY + g.square() * (1.0 - Self::DECAY);
+                let update = &g * self.learning_rate / (&*ms + Self::EPSILON).sqrt();
+                let mut v = v.shallow_clone();
+                let _ = v.f_sub_(&update).expect("a variable and its update have one shape");
+                let mut g = g;
+                let _ = g.zero_();
+            }
+        });
+    }
+}
+
+/// Rescales the gradients to at most `max` global norm; returns the norm before.
+fn clip_gradients(variables: &[Tensor], max: f64) -> f64 {
+    let norm = tch::no_grad(|| variables.iter().map(|v| v.grad()).filter(|g| g.defined()).map(|g| g.square().sum(Kind::Double).double_value(&[])).sum::<f64>().sqrt());
+    if norm > max {
+        tch::no_grad(|| {
+            for v in variables {
+                let mut g = v.grad();
+                if g.defined() {
+                    let _ = g.f_mul_scalar_(max / norm).expect("scaling a gradient");
+                }
+            }
+        });
+    }
+    norm
 }
 
 pub struct Critic {
@@ -29,7 +92,7 @@ pub struct Critic {
     layers: Vec<nn::Linear>,
     out: nn::Linear,
     config: CriticConfig,
-    opt: nn::Optimizer,
+    opt: RmsProp,
 }
 
 impl Critic {
@@ -44,7 +107,7 @@ impl Critic {
             width = h;
         }
         let out = nn::linear(&root / "score", width, 1, Default::default());
-        let opt = nn::Adam::default().build(&vs, config.learning_rate)?;
+        let opt = RmsProp::new(&vs.trainable_variables(), config.learning_rate);
         Ok(Critic { vs, layers, out, config, opt })
     }
 
@@ -79,35 +142,80 @@ impl Critic {
             + self.config.gradient_penalty * self.gradient_penalty(expert, policy, &eps, true)
     }
 
-    /// One optimiser step on a batch of each; returns the loss.
+    /// One optimiser step on a batch of each (gradients clipped); returns the loss.
     pub fn train_batch(&mut self, expert: &Tensor, policy: &Tensor) -> f64 {
+        let variables = self.vs.trainable_variables();
+        for v in &variables {
+            let mut g = v.grad();
+            if g.defined() {
+                let _ = g.zero_();
+            }
+        }
         let loss = self.loss(expert, policy);
-        self.opt.backward_step(&loss);
+        loss.backward();
+        clip_gradients(&variables, self.config.clip_norm);
+        self.opt.step(&variables);
         loss.double_value(&[])
     }
-}
 
-/// Adaptive normalisation of rewards: running mean and variance (Welford), clipped.
-#[derive(Debug, Clone, Default)]
-pub struct RewardNormalizer {
-    count: f64,
-    mean: f64,
-    m2: f64,
-}
-
-impl RewardNormalizer {
-    pub fn update(&mut self, rewards: &[f64]) {
-        for &r in rewards {
-            self.count += 1.0;
-            let d = r - self.mean;
-            self.mean += d / self.count;
-            self.m2 += d * (r - self.mean);
+    /// `epochs` passes over `pool` (rows of policy samples) in shuffled
+    /// minibatches of `batch`, each against as many rows `experts(n)` draws;
+    /// returns the last minibatch's loss and the number of updates.
+    pub fn train_epochs(&mut self, pool: &Tensor, mut experts: impl FnMut(usize) -> Tensor) -> (f64, usize) {
+        let n = pool.size()[0];
+        let batch = (self.config.batch.max(1) as i64).min(n.max(1));
+        let (mut loss, mut updates) = (0.0, 0);
+        for _ in 0..self.config.epochs {
+            let order = Tensor::randperm(n, (Kind::Int64, Device::Cpu));
+            for start in (0..n).step_by(batch as usize) {
+                let rows = order.narrow(0, start, batch.min(n - start));
+                let p = pool.index_select(0, &rows);
+                let e = experts(rows.size()[0] as usize);
+                loss = self.train_batch(&e, &p);
+                updates += 1;
+            }
         }
+        (loss, updates)
     }
 
-    pub fn normalize(&self, r: f64, clip: f64) -> f64 {
-        let std = if self.count > 1.0 { (self.m2 / (self.count - 1.0)).sqrt().max(1e-8) } else { 1.0 };
-        ((r - self.mean) / std).clamp(-clip, clip)
+    /// The optimiser's state, for checkpoints.
+    pub fn optimizer(&self) -> &RmsProp {
+        &self.opt
+    }
+
+    pub fn optimizer_mut(&mut self) -> &mut RmsProp {
+        &mut self.opt
+    }
+}
+
+/// The critic's scores as rewards: centred on the batch's mean (a WGAN critic's
+/// offset is arbitrary and drifts between iterations, so no offset may reach
+/// the policy) and divided by an exponential moving standard deviation
+/// (alpha 0.01, as the reference's reward handler), so that the reward's scale
+/// changes slowly; then clipped.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RewardScale {
+    /// The moving variance (None before the first batch).
+    pub variance: Option<f64>,
+}
+
+impl RewardScale {
+    pub const ALPHA: f64 = 0.01;
+
+    /// This batch's rewards from its scores; the share at the clip bounds second.
+    pub fn rewards(&mut self, scores: &[f64], clip: f64) -> (Vec<f64>, f64) {
+        let n = scores.len().max(1) as f64;
+        let mean = scores.iter().sum::<f64>() / n;
+        let var = scores.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / n;
+        let moving = match self.variance {
+            None => var,
+            Some(v) => (1.0 - Self::ALPHA) * v + Self::ALPHA * var,
+        };
+        self.variance = Some(moving);
+        let std = moving.sqrt().max(1e-8);
+        let rewards: Vec<f64> = scores.iter().map(|s| ((s - mean) / std).clamp(-clip, clip)).collect();
+        let clipped = rewards.iter().filter(|r| r.abs() >= clip).count() as f64 / n;
+        (rewards, clipped)
     }
 }
 
@@ -151,11 +259,42 @@ mod tests {
     }
 
     #[test]
-    fn rewards_are_normalised_and_clipped() {
-        let mut n = RewardNormalizer::default();
-        n.update(&[1.0, 2.0, 3.0, 4.0, 5.0]);
-        assert!(n.normalize(3.0, 10.0).abs() < 1e-12);
-        assert!((n.normalize(3.0 + 2.5f64.sqrt(), 10.0) - 1.0).abs() < 1e-9);
-        assert_eq!(n.normalize(1e9, 10.0), 10.0);
+    fn rewards_are_centred_scaled_by_a_moving_std_and_clipped() {
+        let mut scale = RewardScale::default();
+        let (r, clipped) = scale.rewards(&[1.0, 2.0, 3.0, 4.0, 5.0], 10.0);
+        // mean 3, variance 2
+        assert!(r[2].abs() < 1e-12 && (r[4] - 2.0 / 2f64.sqrt()).abs() < 1e-12 && clipped == 0.0, "{r:?}");
+        // the next batch's variance (0) moves the scale by alpha only
+        let (r, _) = scale.rewards(&[7.0, 7.0, 7.0, 7.0, 8.0], 10.0);
+        let v: f64 = 0.99 * 2.0 + 0.01 * 0.16;
+        assert!((r[4] - 0.8 / v.sqrt()).abs() < 1e-12, "{r:?}");
+        let (r, clipped) = RewardScale::default().rewards(&[0.0, 0.0, 0.0, 1e9], 1.0);
+        assert_eq!((r[3], clipped), (1.0, 0.25));
+    }
+
+    #[test]
+    fn a_constant_shift_of_the_scores_changes_no_reward() {
+        let scores: Vec<f64> = (0..50).map(|i| ((i * 37) % 11) as f64 * 0.3 - 1.0).collect();
+        let (mut a, mut b) = (RewardScale::default(), RewardScale::default());
+        for shift in [0.0, 5.0, -40.0] {
+            let (ra, _) = a.rewards(&scores, 10.0);
+            let (rb, _) = b.rewards(&scores.iter().map(|s| s + 1000.0 + shift).collect::<Vec<_>>(), 10.0);
+            assert!(ra.iter().zip(&rb).all(|(x, y)| (x - y).abs() < 1e-9), "shift {shift}");
+        }
+    }
+
+    #[test]
+    fn training_epochs_cover_the_pool_and_clip_the_gradients() {
+        let config = CriticConfig { hidden: vec![8], epochs: 3, batch: 40, ..CriticConfig::default() };
+        let mut critic = Critic::new(2, config, 3).unwrap();
+        let pool = Tensor::randn(&[100, 2], (Kind::Float, Device::Cpu)) - 2.0;
+        let (_, updates) = critic.train_epochs(&pool, |n| Tensor::randn(&[n as i64, 2], (Kind::Float, Device::Cpu)) + 2.0);
+        assert_eq!(updates, 3 * 3, "3 epochs of ceil(100 / 40) minibatches");
+        // a gradient of norm 5 clipped to 1
+        let w = Tensor::zeros(&[2], (Kind::Float, Device::Cpu)).set_requires_grad(true);
+        (&w * Tensor::of_slice(&[3.0f32, 4.0])).sum(Kind::Float).backward();
+        assert!((clip_gradients(&[w.shallow_clone()], 1.0) - 5.0).abs() < 1e-6);
+        let g = Vec::<f32>::from(&w.grad());
+        assert!((g[0] - 0.6).abs() < 1e-6 && (g[1] - 0.8).abs() < 1e-6, "{g:?}");
     }
 }

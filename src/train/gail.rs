@@ -5,17 +5,19 @@
 //! advantage estimation feed a TRPO step. The agent curriculum adds agents
 //! every few iterations. Recurrent policies are trained over each car's
 //! whole sequence (from a zero state at its takeover). Rollouts: `rollout.rs`.
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use tch::nn::{self, Module, OptimizerConfig};
-use tch::{Device, Kind, Tensor};
+use tch::{Kind, Tensor};
 
-use super::critic::{Critic, RewardNormalizer};
+use super::critic::{Critic, RewardScale};
 use super::rollout::{Job, Rollouts, Trajectory, Transition};
 use super::trpo;
-use super::{initial_policy, RailConfig, TrainConfig, TrainError, ValueConfig};
+use super::value::{ValueFit, ValueFunction};
+use super::{initial_policy, GailConfig, RailConfig, TrainConfig, TrainError};
 use crate::demonstrations::{self, DemoRecord};
 use crate::dynamics::Action;
 use crate::features::{Events, FEATURE_COUNT, HARD_BRAKE, OFF_ROAD_EDGE};
@@ -52,8 +54,17 @@ pub struct IterationLog {
     pub critic_seconds: f64,
     pub policy_seconds: f64,
     pub critic_loss: f64,
+    /// Critic minibatch updates this iteration.
+    pub critic_updates: usize,
     pub kl: f64,
     pub mean_reward: f64,
+    /// Share of the critic's rewards at the clip bounds.
+    pub reward_clipped: f64,
+    /// Explained variance of the value baseline on this batch's returns, before and after its refit.
+    pub value_ev_before: f64,
+    pub value_ev_after: f64,
+    /// Cars that left the network before the horizon (truncations, bootstrapped).
+    pub truncated: usize,
     pub collision_rate: f64,
     pub off_road_rate: f64,
     pub hard_brake_rate: f64,
@@ -61,201 +72,324 @@ pub struct IterationLog {
     pub position_error: f64,
 }
 
-/// A small value network on normalised observations.
-struct ValueNet {
-    /// Owns the variables the layers and the optimiser use.
-    _vs: nn::VarStore,
-    layers: Vec<nn::Linear>,
-    opt: nn::Optimizer,
+impl IterationLog {
+    pub const CSV_HEADER: &'static str = "iteration,samples,agents,rollout_s,critic_s,policy_s,critic_loss,critic_updates,kl,mean_reward,reward_clipped,value_ev_before,value_ev_after,truncated,collision_rate,off_road_rate,hard_brake_rate,position_error";
+
+    /// The line's CSV row (with its newline), in `CSV_HEADER`'s order.
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{},{},{},{:.3},{:.3},{:.3},{:.5},{},{:.6},{:.4},{:.4},{:.4},{:.4},{},{:.5},{:.5},{:.5},{:.3}\n",
+            self.iteration,
+            self.samples,
+            self.agents,
+            self.rollout_seconds,
+            self.critic_seconds,
+            self.policy_seconds,
+            self.critic_loss,
+            self.critic_updates,
+            self.kl,
+            self.mean_reward,
+            self.reward_clipped,
+            self.value_ev_before,
+            self.value_ev_after,
+            self.truncated,
+            self.collision_rate,
+            self.off_road_rate,
+            self.hard_brake_rate,
+            self.position_error
+        )
+    }
 }
 
-impl ValueNet {
-    fn new(config: &ValueConfig) -> Result<ValueNet, TrainError> {
-        let vs = nn::VarStore::new(Device::Cpu);
-        let mut layers = Vec::new();
-        let mut w = FEATURE_COUNT as i64;
-        for (i, &h) in config.hidden.iter().chain(std::iter::once(&1)).enumerate() {
-            layers.push(nn::linear(&vs.root() / format!("v{i}"), w, h, Default::default()));
-            w = h;
-        }
-        let opt = nn::Adam::default().build(&vs, config.learning_rate)?;
-        Ok(ValueNet { _vs: vs, layers, opt })
+/// What a run carries from one iteration to the next, all of which a
+/// checkpoint holds (`TrainerState::save`), so that a resumed run continues
+/// the one it resumes exactly.
+pub struct TrainerState {
+    pub policy: GaussianPolicy,
+    critic: Critic,
+    value: ValueFunction,
+    reward_scale: RewardScale,
+    /// Policy samples (normalised observation, unit action) of the last iterations, for the critic.
+    memory: Vec<Tensor>,
+    /// The policy's iterations when adversarial training began (the curriculum counts from there).
+    started_after: usize,
+}
+
+/// The trainer state's files beside a policy file: `policy.pt` has
+/// `trainer.pt` and `trainer.json`, `policy-00050.pt` `trainer-00050.*`.
+pub fn trainer_state_files(policy: &Path) -> Option<(PathBuf, PathBuf)> {
+    let stem = policy.file_stem()?.to_str()?;
+    let rest = stem.strip_prefix("policy")?;
+    Some((policy.with_file_name(format!("trainer{rest}.pt")), policy.with_file_name(format!("trainer{rest}.json"))))
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct StateMeta {
+    format: String,
+    iteration: usize,
+    reward_scale: RewardScale,
+    value_mean: f64,
+    value_std: f64,
+    memory: usize,
+    started_after: usize,
+}
+
+const STATE_FORMAT: &str = "sumo-gail trainer state v1";
+
+fn state_error(file: &Path, message: impl std::fmt::Display) -> TrainError {
+    TrainError::Io { file: file.into(), message: message.to_string() }
+}
+
+impl TrainerState {
+    /// Writes the critic (weights and RMSProp state), the value baseline, the
+    /// reward scale and the replay memory beside `policy` (`trainer_state_files`).
+    pub fn save(&self, policy: &Path, iteration: usize) -> Result<(), TrainError> {
+        let (tensors, meta) = trainer_state_files(policy).ok_or_else(|| state_error(policy, "the trainer state needs a policy file named policy*.pt"))?;
+        let mut named: Vec<(String, Tensor)> = Vec::new();
+        named.extend(self.critic.var_store().variables().into_iter().map(|(n, t)| (format!("critic.{n}"), t)));
+        named.extend(self.critic.optimizer().mean_square.iter().enumerate().map(|(i, t)| (format!("critic_rms.{i}"), t.shallow_clone())));
+        named.extend(self.value.var_store().variables().into_iter().map(|(n, t)| (format!("value.{n}"), t)));
+        named.extend(self.memory.iter().enumerate().map(|(i, t)| (format!("memory.{i}"), t.shallow_clone())));
+        let refs: Vec<(&str, &Tensor)> = named.iter().map(|(n, t)| (n.as_str(), t)).collect();
+        crate::output::write_with(&tensors, |temp| Tensor::save_multi(&refs, temp).map_err(|e| std::io::Error::other(e.to_string()))).map_err(|e| state_error(&tensors, e))?;
+        let m = StateMeta { format: STATE_FORMAT.into(), iteration, reward_scale: self.reward_scale.clone(), value_mean: self.value.target_mean, value_std: self.value.target_std, memory: self.memory.len(), started_after: self.started_after };
+        let text = serde_json::to_string_pretty(&m).expect("state metadata serialises") + "\n";
+        crate::output::write(&meta, text.as_bytes()).map_err(|e| state_error(&meta, e))
     }
 
-    fn forward(&self, x: &Tensor) -> Tensor {
-        let mut h = x.shallow_clone();
-        for (i, l) in self.layers.iter().enumerate() {
-            h = l.forward(&h);
-            if i + 1 < self.layers.len() {
-                h = h.tanh();
-            }
+    /// Restores what `save` wrote beside `policy`, checking that it belongs to
+    /// the policy's iteration and fits this config's critic and value networks.
+    fn restore(&mut self, policy: &Path, iteration: usize) -> Result<(), TrainError> {
+        let (tensors, meta) = trainer_state_files(policy).ok_or_else(|| state_error(policy, "the trainer state needs a policy file named policy*.pt"))?;
+        let text = std::fs::read_to_string(&meta).map_err(|e| state_error(&meta, e))?;
+        let m: StateMeta = serde_json::from_str(&text).map_err(|e| state_error(&meta, e))?;
+        if m.format != STATE_FORMAT || m.iteration != iteration {
+            return Err(state_error(&meta, format!("is the state of iteration {} ({}); the policy's iteration is {iteration} ({STATE_FORMAT})", m.iteration, m.format)));
         }
-        h.squeeze_dim(-1)
+        let named: HashMap<String, Tensor> = Tensor::load_multi(&tensors).map_err(|e| state_error(&tensors, e))?.into_iter().collect();
+        let take = |name: &str, into: &Tensor| -> Result<(), TrainError> {
+            let t = named.get(name).ok_or_else(|| state_error(&tensors, format!("has no tensor '{name}' (made for another critic or value network than this config's?)")))?;
+            if t.size() != into.size() {
+                return Err(state_error(&tensors, format!("'{name}' is {:?}, this config's is {:?}", t.size(), into.size())));
+            }
+            tch::no_grad(|| into.shallow_clone().copy_(t));
+            Ok(())
+        };
+        for (n, t) in self.critic.var_store().variables() {
+            take(&format!("critic.{n}"), &t)?;
+        }
+        for (i, t) in self.critic.optimizer().mean_square.iter().enumerate() {
+            take(&format!("critic_rms.{i}"), t)?;
+        }
+        for (n, t) in self.value.var_store().variables() {
+            take(&format!("value.{n}"), &t)?;
+        }
+        self.memory = (0..m.memory).map(|i| named.get(&format!("memory.{i}")).map(|t| t.copy()).ok_or_else(|| state_error(&tensors, format!("has no replay memory {i}")))).collect::<Result<_, _>>()?;
+        self.reward_scale = m.reward_scale;
+        self.started_after = m.started_after;
+        self.value.target_mean = m.value_mean;
+        self.value.target_std = m.value_std;
+        Ok(())
     }
+}
+
+/// One iteration's rollouts.
+struct Batch {
+    trajectories: Vec<Trajectory>,
+    /// Sum and count of the distances to the log.
+    errors: (f64, usize),
+    seconds: f64,
 }
 
 /// Trains a policy with GAIL / PS-GAIL (and RAIL when enabled).
 /// `resume`: continue from a policy file (its weights, normalisation and
-/// iteration count; the critic and the value baseline start afresh).
+/// iteration count) and, when its trainer state lies beside it (checkpoints
+/// and finished runs write one), the critic, value baseline, reward scale and
+/// replay memory too; otherwise those start afresh (a BC policy).
 /// `stop` is asked after every iteration (a signal, a wall-time limit): when
 /// it says so, training ends with the policy of the last finished iteration.
-pub fn train(
-    config: &TrainConfig,
-    out: &std::path::Path,
-    resume: Option<&std::path::Path>,
-    workers: usize,
-    stop: impl Fn() -> bool,
-    mut on_iteration: impl FnMut(&IterationLog),
-) -> Result<(GaussianPolicy, Vec<IterationLog>), TrainError> {
+///
+/// Per iteration, in the reference's order: rollouts with the current policy;
+/// rewards from the critic as it was before this batch; values, GAE and the
+/// value refit; the TRPO step; then the critic trains on this batch and its
+/// replay memory, for the next iteration's rewards.
+pub fn train(config: &TrainConfig, out: &Path, resume: Option<&Path>, workers: usize, stop: impl Fn() -> bool, mut on_iteration: impl FnMut(&IterationLog)) -> Result<(GaussianPolicy, Vec<IterationLog>), TrainError> {
     let g = config.gail.as_ref().ok_or_else(|| TrainError::Config { file: config.source.clone().unwrap_or_default(), message: "the [gail] section is missing".into() })?;
-    let bad = |m: String| TrainError::Config { file: "[gail.scenes]".into(), message: m };
     let (_, records) = demonstrations::open(&config.data.demonstrations)?;
     let experts: Vec<DemoRecord> = records.collect::<Result<_, _>>()?;
     if experts.is_empty() {
         return Err(TrainError::Io { file: config.data.demonstrations.clone(), message: "the demonstration dataset is empty".into() });
     }
-    let (mut policy, done) = initial_policy(config, resume, || Normalization::fit(experts.iter().map(|r| &r.features)))?;
-    let first_iteration = done + 1;
-    let normalization = policy.meta().normalization.clone();
-    let mut critic = Critic::new(FEATURE_COUNT as i64 + 2, g.critic.clone(), crate::seed::derive(config.seed, 1))?;
-    let mut value = ValueNet::new(&g.value)?;
-    let mut rewards_norm = RewardNormalizer::default();
-    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-
+    let (policy, done) = initial_policy(config, resume, || Normalization::fit(experts.iter().map(|r| &r.features)))?;
+    let critic = Critic::new(FEATURE_COUNT as i64 + 2, g.critic.clone(), crate::seed::derive(config.seed, 1))?;
+    let value = ValueFunction::new(FEATURE_COUNT as i64, &g.value, crate::seed::derive(config.seed, 2));
+    let mut state = TrainerState { policy, critic, value, reward_scale: RewardScale::default(), memory: Vec::new(), started_after: done };
+    if let Some(path) = resume.filter(|p| has_trainer_state(p)) {
+        state.restore(path, done)?;
+    }
     let mut rollouts = Rollouts::open(config, workers, out)?;
-    let mut memory: Vec<Tensor> = Vec::new();
     let mut logs = Vec::new();
-    // episodes are numbered from the first iteration of this run on; each
-    // one's seed is derived from (config seed, episode number)
-    let mut episode = (first_iteration as u64).wrapping_mul(1 << 32);
-    for iteration in first_iteration..first_iteration + g.iterations {
-        let agents = (g.agents + g.curriculum_step * ((iteration - first_iteration) / g.curriculum_every.max(1))).min(g.max_agents.max(g.agents));
-        // 1. rollouts
-        let t0 = Instant::now();
-        let mut trajectories: Vec<Trajectory> = Vec::new();
-        let (mut samples, mut errors, mut error_n) = (0usize, 0.0, 0usize);
-        let policy_file = rollouts.publish(&policy)?;
-        while samples < g.batch {
-            // one episode per worker and round; seeds fixed by the episode count,
-            // so a run is reproducible for a given worker count
-            let jobs: Vec<Job> = (0..rollouts.parallelism()).map(|k| Job { seed: crate::seed::derive(config.seed, episode + k as u64), agents }).collect();
-            episode += jobs.len() as u64;
-            let episodes = rollouts.collect(&policy, &policy_file, &jobs, g.horizon)?;
-            let before = samples;
-            for e in episodes {
-                samples += e.trajectories.iter().map(|t| t.steps.len()).sum::<usize>();
-                errors += e.error_sum;
-                error_n += e.error_count;
-                trajectories.extend(e.trajectories);
-            }
-            if samples == before {
-                break;
-            }
-        }
-        // the round that crossed the batch overshoots it by up to a round: cut back
-        cut_to_batch(&mut trajectories, g.batch);
-        let rollout_seconds = t0.elapsed().as_secs_f64();
-        let steps: Vec<&Transition> = trajectories.iter().flat_map(|t| &t.steps).collect();
-        let n = steps.len();
-        if n == 0 {
-            return Err(bad("the scenes gave no controlled vehicle to train on".into()));
-        }
-        let obs = Tensor::of_slice(&steps.iter().flat_map(|s| s.obs.iter().copied()).collect::<Vec<f32>>()).view([n as i64, FEATURE_COUNT as i64]);
-        let units = Tensor::of_slice(&steps.iter().flat_map(|s| s.unit).collect::<Vec<f32>>()).view([n as i64, 2]);
-        let normed = normalize(&obs, &normalization);
-
-        // 2. critic: policy samples of the last iterations against as many expert samples
-        let t1 = Instant::now();
-        memory.push(Tensor::cat(&[&normed, &units], 1));
-        if memory.len() > g.critic.replay_iterations.max(1) {
-            drop(memory.remove(0));
-        }
-        let pool = Tensor::cat(&memory, 0);
-        let mut critic_loss = 0.0;
-        let batch = g.critic.batch.max(1) as i64;
-        for _ in 0..g.critic.epochs {
-            let p = pool.index_select(0, &Tensor::randint(pool.size()[0], &[batch], (Kind::Int64, Device::Cpu)));
-            let e = expert_batch(&experts, &policy, &normalization, batch as usize, &mut rng);
-            critic_loss = critic.train_batch(&e, &p);
-        }
-        let critic_seconds = t1.elapsed().as_secs_f64();
-
-        // 3. rewards, values, advantages
-        let t2 = Instant::now();
-        let scores: Vec<f32> = Vec::<f32>::from(&tch::no_grad(|| critic.score(&Tensor::cat(&[&normed, &units], 1), false)));
-        rewards_norm.update(&scores.iter().map(|&s| s as f64).collect::<Vec<_>>());
-        let rewards: Vec<f64> = steps.iter().zip(&scores).map(|(s, &c)| rewards_norm.normalize(c as f64, g.reward_clip) - g.rail.penalty(&s.events, s.accel, s.road_edge)).collect();
-        let mean_reward = rewards.iter().sum::<f64>() / n as f64;
-        let values: Vec<f32> = Vec::<f32>::from(&tch::no_grad(|| value.forward(&normed)));
-        let (advantages, returns) = gae(&trajectories, &rewards, &values, g.discount, g.gae_lambda, |tail| {
-            let t = normalize(&Tensor::of_slice(tail).view([1, FEATURE_COUNT as i64]), &normalization);
-            tch::no_grad(|| value.forward(&t).double_value(&[0]))
-        });
-        let ret = Tensor::of_slice(&returns.iter().map(|&r| r as f32).collect::<Vec<_>>());
-        for _ in 0..g.value.epochs {
-            let loss = (value.forward(&normed) - &ret).square().mean(Kind::Float);
-            value.opt.backward_step(&loss);
-        }
-        let adv = Tensor::of_slice(&advantages.iter().map(|&a| a as f32).collect::<Vec<_>>());
-        let adv = (&adv - adv.mean(Kind::Float)) / (adv.std(true) + 1e-8);
-
-        // 4. TRPO; a recurrent policy sees each car's whole sequence from a zero state
-        let (batch_obs, mask) = if policy.is_recurrent() { padded(&trajectories) } else { (obs.shallow_clone(), None) };
-        // the policy's means in the order of the flat samples
-        let means = |p: &GaussianPolicy| -> Tensor {
-            let m = p.mean(&batch_obs);
-            match &mask {
-                Some(mask) => m.masked_select(&mask.unsqueeze(-1)).view([-1, 2]),
-                None => m,
-            }
-        };
-        let old_mean = tch::no_grad(|| means(&policy));
-        let old_log_std = policy.log_std().detach().copy();
-        let old_logp = tch::no_grad(|| policy.log_prob(&old_mean, &units));
-        let params = policy.var_store().trainable_variables();
-        let surrogate = || {
-            let logp = policy.log_prob(&means(&policy), &units);
-            ((logp - &old_logp).exp() * &adv).mean(Kind::Float)
-        };
-        let kl = || {
-            let mean = means(&policy);
-            let log_std = policy.log_std();
-            let var_ratio = ((&old_log_std - log_std) * 2.0).exp();
-            let diff = (&old_mean - &mean) / log_std.exp();
-            let per_dim: Tensor = (log_std - &old_log_std) + 0.5 * (var_ratio + diff.square()) - 0.5;
-            per_dim.sum_dim_intlist(Some(&[-1i64][..]), false, Kind::Float).mean(Kind::Float)
-        };
-        let step = trpo::step(&params, &surrogate, &kl, &g.trpo);
-        let policy_seconds = t2.elapsed().as_secs_f64();
-
-        let count = |f: fn(&Events) -> bool| steps.iter().filter(|s| f(&s.events)).count() as f64 / n as f64;
-        let line = IterationLog {
-            iteration,
-            samples: n,
-            agents,
-            rollout_seconds,
-            critic_seconds,
-            policy_seconds,
-            critic_loss,
-            kl: step.kl,
-            mean_reward,
-            collision_rate: count(|e| e.collision),
-            off_road_rate: count(|e| e.off_road),
-            hard_brake_rate: count(|e| e.hard_brake),
-            position_error: if error_n > 0 { errors / error_n as f64 } else { f64::NAN },
-        };
+    for iteration in done + 1..done + 1 + g.iterations {
+        // every random draw of an iteration comes from (seed, iteration): a resumed run repeats them
+        tch::manual_seed(crate::seed::derive(config.seed, 0x17e7 ^ iteration as u64) as i64);
+        let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive(config.seed, 0xe4be ^ iteration as u64));
+        let agents = curriculum(g, iteration - state.started_after);
+        let batch = collect(&mut rollouts, &state.policy, config, g, iteration, agents)?;
+        let line = learn(&mut state, &batch, &experts, g, iteration, agents, &mut rng);
         on_iteration(&line);
         logs.push(line);
         if g.checkpoint_every > 0 && iteration % g.checkpoint_every == 0 {
-            set_info(&mut policy, config, iteration);
-            policy.save(&out.join(format!("policy-{iteration:05}.pt")))?;
+            set_info(&mut state.policy, config, iteration);
+            let path = out.join(format!("policy-{iteration:05}.pt"));
+            state.policy.save(&path)?;
+            state.save(&path, iteration)?;
         }
         if stop() {
             break;
         }
     }
-    set_info(&mut policy, config, logs.last().map_or(done, |l| l.iteration));
-    Ok((policy, logs))
+    let last = logs.last().map_or(done, |l| l.iteration);
+    set_info(&mut state.policy, config, last);
+    state.save(&out.join("policy.pt"), last)?;
+    Ok((state.policy, logs))
+}
+
+/// Controlled cars at the `k`-th adversarial iteration (from 1): `agents`, plus
+/// `curriculum_step` every `curriculum_every` iterations, at most `max_agents`.
+fn curriculum(g: &GailConfig, k: usize) -> usize {
+    (g.agents + g.curriculum_step * (k.saturating_sub(1) / g.curriculum_every.max(1))).min(g.max_agents.max(g.agents))
+}
+
+/// A trainer state lies beside this policy file.
+pub fn has_trainer_state(policy: &Path) -> bool {
+    trainer_state_files(policy).is_some_and(|(t, m)| t.is_file() && m.is_file())
+}
+
+/// Rollouts until the batch is full, cut back to its size.
+fn collect(rollouts: &mut Rollouts, policy: &GaussianPolicy, config: &TrainConfig, g: &GailConfig, iteration: usize, agents: usize) -> Result<Batch, TrainError> {
+    let started = Instant::now();
+    let mut trajectories: Vec<Trajectory> = Vec::new();
+    let (mut samples, mut errors) = (0usize, (0.0, 0usize));
+    let policy_file = rollouts.publish(policy)?;
+    // episodes are numbered per iteration; each one's seed is derived from (config seed, episode number)
+    let mut episode = (iteration as u64).wrapping_mul(1 << 32);
+    while samples < g.batch {
+        // one episode per worker and round; seeds fixed by the episode count,
+        // so a run is reproducible for a given worker count
+        let jobs: Vec<Job> = (0..rollouts.parallelism()).map(|k| Job { seed: crate::seed::derive(config.seed, episode + k as u64), agents }).collect();
+        episode += jobs.len() as u64;
+        let before = samples;
+        for e in rollouts.collect(policy, &policy_file, &jobs, g.horizon)? {
+            samples += e.trajectories.iter().map(|t| t.steps.len()).sum::<usize>();
+            errors.0 += e.error_sum;
+            errors.1 += e.error_count;
+            trajectories.extend(e.trajectories);
+        }
+        if samples == before {
+            break;
+        }
+    }
+    // the round that crossed the batch overshoots it by up to a round: cut back
+    cut_to_batch(&mut trajectories, g.batch);
+    if trajectories.is_empty() {
+        return Err(TrainError::Config { file: "[gail.scenes]".into(), message: "the scenes gave no controlled vehicle to train on".into() });
+    }
+    Ok(Batch { trajectories, errors, seconds: started.elapsed().as_secs_f64() })
+}
+
+/// One iteration's learning from its batch: rewards, values, the policy step, the critic.
+fn learn(state: &mut TrainerState, batch: &Batch, experts: &[DemoRecord], g: &GailConfig, iteration: usize, agents: usize, rng: &mut ChaCha8Rng) -> IterationLog {
+    let steps: Vec<&Transition> = batch.trajectories.iter().flat_map(|t| &t.steps).collect();
+    let n = steps.len();
+    let normalization = state.policy.meta().normalization.clone();
+    let obs = Tensor::of_slice(&steps.iter().flat_map(|s| s.obs.iter().copied()).collect::<Vec<f32>>()).view([n as i64, FEATURE_COUNT as i64]);
+    let normed = normalize(&obs, &normalization);
+    let units = Tensor::of_slice(&steps.iter().flat_map(|s| s.unit).collect::<Vec<f32>>()).view([n as i64, 2]);
+    let pairs = Tensor::cat(&[&normed, &units], 1);
+
+    // rewards from the critic before it sees this batch, minus RAIL's penalties
+    let t_policy = Instant::now();
+    let scores: Vec<f64> = Vec::<f64>::from(&tch::no_grad(|| state.critic.score(&pairs, false)).to_kind(Kind::Double));
+    let (critic_rewards, reward_clipped) = state.reward_scale.rewards(&scores, g.reward_clip);
+    let rewards: Vec<f64> = steps.iter().zip(&critic_rewards).map(|(s, r)| r - g.rail.penalty(&s.events, s.accel, s.road_edge)).collect();
+    let (advantages, fit) = advantages(&mut state.value, &batch.trajectories, &normed, &rewards, &normalization, g);
+    let kl = policy_step(&mut state.policy, &batch.trajectories, &obs, &units, &advantages, &g.trpo);
+    let policy_seconds = t_policy.elapsed().as_secs_f64();
+
+    // the critic: this batch and the replayed ones against as many expert samples
+    let t_critic = Instant::now();
+    state.memory.push(pairs);
+    if state.memory.len() > g.critic.replay_iterations.max(1) {
+        drop(state.memory.remove(0));
+    }
+    let pool = Tensor::cat(&state.memory, 0);
+    let policy = &state.policy;
+    let (critic_loss, critic_updates) = state.critic.train_epochs(&pool, |count| expert_batch(experts, policy, &normalization, count, rng));
+    let critic_seconds = t_critic.elapsed().as_secs_f64();
+
+    let share = |f: fn(&Events) -> bool| steps.iter().filter(|s| f(&s.events)).count() as f64 / n as f64;
+    IterationLog {
+        iteration,
+        samples: n,
+        agents,
+        rollout_seconds: batch.seconds,
+        critic_seconds,
+        policy_seconds,
+        critic_loss,
+        critic_updates,
+        kl,
+        mean_reward: rewards.iter().sum::<f64>() / n as f64,
+        reward_clipped,
+        value_ev_before: fit.explained_variance_before,
+        value_ev_after: fit.explained_variance_after,
+        truncated: batch.trajectories.iter().filter(|t| t.left).count(),
+        collision_rate: share(|e| e.collision),
+        off_road_rate: share(|e| e.off_road),
+        hard_brake_rate: share(|e| e.hard_brake),
+        position_error: if batch.errors.1 > 0 { batch.errors.0 / batch.errors.1 as f64 } else { f64::NAN },
+    }
+}
+
+/// GAE advantages (normalised to mean 0, std 1) with the value baseline as it
+/// was, then the baseline refitted to this batch's returns.
+fn advantages(value: &mut ValueFunction, trajectories: &[Trajectory], normed: &Tensor, rewards: &[f64], normalization: &Normalization, g: &GailConfig) -> (Tensor, ValueFit) {
+    let values = value.predict(normed);
+    let tail_value = |tail: &[f32]| value.predict(&normalize(&Tensor::of_slice(tail).view([1, FEATURE_COUNT as i64]), normalization))[0];
+    let (advantages, returns) = gae(trajectories, rewards, &values, g.discount, g.gae_lambda, tail_value);
+    let fit = value.fit(normed, &returns);
+    let adv = Tensor::of_slice(&advantages.iter().map(|&a| a as f32).collect::<Vec<_>>());
+    ((&adv - adv.mean(Kind::Float)) / (adv.std(true) + 1e-8), fit)
+}
+
+/// The TRPO step on the batch; a recurrent policy sees each car's whole
+/// sequence from a zero state. Returns the KL the step took.
+fn policy_step(policy: &mut GaussianPolicy, trajectories: &[Trajectory], obs: &Tensor, units: &Tensor, adv: &Tensor, trpo_config: &trpo::TrpoConfig) -> f64 {
+    let (batch_obs, mask) = if policy.is_recurrent() { padded(trajectories) } else { (obs.shallow_clone(), None) };
+    // the policy's means in the order of the flat samples
+    let means = |p: &GaussianPolicy| -> Tensor {
+        let m = p.mean(&batch_obs);
+        match &mask {
+            Some(mask) => m.masked_select(&mask.unsqueeze(-1)).view([-1, 2]),
+            None => m,
+        }
+    };
+    let old_mean = tch::no_grad(|| means(policy));
+    let old_log_std = policy.log_std().detach().copy();
+    let old_logp = tch::no_grad(|| policy.log_prob(&old_mean, units));
+    let params = policy.var_store().trainable_variables();
+    let surrogate = || {
+        let logp = policy.log_prob(&means(policy), units);
+        ((logp - &old_logp).exp() * adv).mean(Kind::Float)
+    };
+    let kl = || {
+        let mean = means(policy);
+        let log_std = policy.log_std();
+        let var_ratio = ((&old_log_std - log_std) * 2.0).exp();
+        let diff = (&old_mean - &mean) / log_std.exp();
+        let per_dim: Tensor = (log_std - &old_log_std) + 0.5 * (var_ratio + diff.square()) - 0.5;
+        per_dim.sum_dim_intlist(Some(&[-1i64][..]), false, Kind::Float).mean(Kind::Float)
+    };
+    trpo::step(&params, &surrogate, &kl, trpo_config).kl
 }
 
 fn set_info(policy: &mut GaussianPolicy, config: &TrainConfig, iterations: usize) {
@@ -324,7 +458,7 @@ fn cut_to_batch(trajectories: &mut Vec<Trajectory>, batch: usize) {
 
 /// Generalised advantage estimation over each trajectory (bootstrapped with
 /// the value of the tail observation where the horizon cut it).
-fn gae(trajectories: &[Trajectory], rewards: &[f64], values: &[f32], gamma: f64, lambda: f64, tail_value: impl Fn(&[f32]) -> f64) -> (Vec<f64>, Vec<f64>) {
+fn gae(trajectories: &[Trajectory], rewards: &[f64], values: &[f64], gamma: f64, lambda: f64, tail_value: impl Fn(&[f32]) -> f64) -> (Vec<f64>, Vec<f64>) {
     let (mut adv, mut ret) = (vec![0.0; rewards.len()], vec![0.0; rewards.len()]);
     let mut start = 0;
     for t in trajectories {
@@ -332,11 +466,11 @@ fn gae(trajectories: &[Trajectory], rewards: &[f64], values: &[f32], gamma: f64,
         let mut next_value = t.tail.as_deref().map_or(0.0, &tail_value);
         let mut running = 0.0;
         for k in (start..start + len).rev() {
-            let delta = rewards[k] + gamma * next_value - values[k] as f64;
+            let delta = rewards[k] + gamma * next_value - values[k];
             running = delta + gamma * lambda * running;
             adv[k] = running;
-            ret[k] = running + values[k] as f64;
-            next_value = values[k] as f64;
+            ret[k] = running + values[k];
+            next_value = values[k];
         }
         start += len;
     }
@@ -367,6 +501,7 @@ mod tests {
         let t = |n: usize| Trajectory {
             steps: (0..n).map(|k| Transition { obs: vec![k as f32; FEATURE_COUNT], unit: [0.0; 2], events: Events::default(), accel: 0.0, road_edge: 1.0 }).collect(),
             tail: None,
+            left: false,
         };
         let mut trajs = vec![t(3), t(4), t(5)];
         cut_to_batch(&mut trajs, 6);
@@ -386,6 +521,7 @@ mod tests {
         let t = |n: usize, tail: bool| Trajectory {
             steps: (0..n).map(|_| Transition { obs: vec![0.0; FEATURE_COUNT], unit: [0.0; 2], events: Events::default(), accel: 0.0, road_edge: 1.0 }).collect(),
             tail: tail.then(|| vec![0.0; FEATURE_COUNT]),
+            left: false,
         };
         let trajs = vec![t(2, false), t(1, true)];
         let (adv, ret) = gae(&trajs, &[1.0, 1.0, 1.0], &[0.0, 0.0, 0.0], 0.5, 1.0, |_| 4.0);

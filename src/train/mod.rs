@@ -11,6 +11,7 @@ pub mod critic;
 pub mod gail;
 pub mod rollout;
 pub mod trpo;
+pub mod value;
 
 pub use config::{ArchitectureKind, BcConfig, MixtureConfig, DataConfig, GailConfig, Method, PolicyConfig, RailConfig, SceneConfig, TrainConfig, ValueConfig};
 

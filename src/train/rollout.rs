@@ -45,8 +45,15 @@ pub struct Transition {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Trajectory {
     pub steps: Vec<Transition>,
-    /// The observation after the last step when the horizon cut the episode (for bootstrapping).
+    /// The observation the value bootstraps from where the trajectory was cut
+    /// short rather than ended: the one after the last step (the horizon, the
+    /// batch, a car handed back), or the last real one (the car left the
+    /// network). None: a true terminal state (no config makes one today:
+    /// collisions and off-road driving are not terminal, as in the reference).
     pub tail: Option<Vec<f32>>,
+    /// The car left the network (a lane end, SUMO removed it) before the horizon.
+    #[serde(default)]
+    pub left: bool,
 }
 
 /// One episode to run.
@@ -158,19 +165,25 @@ impl Observer for Recorder {
         for (a, unit) in step.acted_on.agents.iter().filter(|a| !a.done).zip(units) {
             let obs = a.observation.features.map(|f| f as f32).to_vec();
             let transition = Transition { obs, unit: *unit, events: Events::default(), accel: 0.0, road_edge: 1.0 };
-            self.open.entry(a.key).or_insert_with(|| Trajectory { steps: Vec::new(), tail: None }).steps.push(transition);
+            self.open.entry(a.key).or_insert_with(|| Trajectory { steps: Vec::new(), tail: None, left: false }).steps.push(transition);
         }
         for a in step.result.agents.iter().filter(|a| !a.new) {
-            if let Some(last) = self.open.get_mut(&a.key).and_then(|t| t.steps.last_mut()) {
+            let Some(trajectory) = self.open.get_mut(&a.key) else { continue };
+            // a car that left has a placeholder observation (all zeros): its last
+            // transition keeps no events and no penalty inputs, and the value
+            // bootstraps from the last real observation, the one it acted on
+            let left = a.observation.events.left_network;
+            if let (Some(last), false) = (trajectory.steps.last_mut(), left) {
                 let f = &a.observation.features;
                 last.events = a.observation.events;
                 last.accel = f[crate::features::index::ACCEL];
                 last.road_edge = f[crate::features::index::ROAD_EDGE_LEFT].min(f[crate::features::index::ROAD_EDGE_RIGHT]);
             }
             if a.done {
-                if let Some(t) = self.open.remove(&a.key) {
-                    self.done.push((a.key, t));
-                }
+                let mut t = self.open.remove(&a.key).expect("just found");
+                t.left = left;
+                t.tail = if left { t.steps.last().map(|s| s.obs.clone()) } else { Some(a.observation.features.map(|f| f as f32).to_vec()) };
+                self.done.push((a.key, t));
             }
         }
         Ok(())
