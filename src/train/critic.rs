@@ -191,28 +191,34 @@ impl Critic {
 /// The critic's scores as rewards: centred on the batch's mean (a WGAN critic's
 /// offset is arbitrary and drifts between iterations, so no offset may reach
 /// the policy) and divided by an exponential moving standard deviation
-/// (alpha 0.01, as the reference's reward handler), so that the reward's scale
-/// changes slowly; then clipped.
+/// (alpha 0.01, as the reference's reward handler), bias-corrected as Adam's
+/// moments are: the first batches, scored by a critic that has not learned
+/// yet, have tiny variance, and an average seeded with the first one alone
+/// would clip most later rewards for a hundred iterations. Then clipped.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RewardScale {
-    /// The moving variance (None before the first batch).
-    pub variance: Option<f64>,
+    /// The moving average of the batch variances, started at 0 ...
+    pub moving: f64,
+    /// ... and 1 - (1 - alpha)^batches, its weight so far.
+    pub weight: f64,
 }
 
 impl RewardScale {
     pub const ALPHA: f64 = 0.01;
+
+    /// The bias-corrected moving variance (None before the first batch).
+    pub fn variance(&self) -> Option<f64> {
+        (self.weight > 0.0).then(|| self.moving / self.weight)
+    }
 
     /// This batch's rewards from its scores; the share at the clip bounds second.
     pub fn rewards(&mut self, scores: &[f64], clip: f64) -> (Vec<f64>, f64) {
         let n = scores.len().max(1) as f64;
         let mean = scores.iter().sum::<f64>() / n;
         let var = scores.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / n;
-        let moving = match self.variance {
-            None => var,
-            Some(v) => (1.0 - Self::ALPHA) * v + Self::ALPHA * var,
-        };
-        self.variance = Some(moving);
-        let std = moving.sqrt().max(1e-8);
+        self.moving = (1.0 - Self::ALPHA) * self.moving + Self::ALPHA * var;
+        self.weight = (1.0 - Self::ALPHA) * self.weight + Self::ALPHA;
+        let std = self.variance().unwrap_or(var).sqrt().max(1e-8);
         let rewards: Vec<f64> = scores.iter().map(|s| ((s - mean) / std).clamp(-clip, clip)).collect();
         let clipped = rewards.iter().filter(|r| r.abs() >= clip).count() as f64 / n;
         (rewards, clipped)
@@ -264,10 +270,15 @@ mod tests {
         let (r, clipped) = scale.rewards(&[1.0, 2.0, 3.0, 4.0, 5.0], 10.0);
         // mean 3, variance 2
         assert!(r[2].abs() < 1e-12 && (r[4] - 2.0 / 2f64.sqrt()).abs() < 1e-12 && clipped == 0.0, "{r:?}");
-        // the next batch's variance (0) moves the scale by alpha only
+        // the next batch's variance (0.16) is averaged in with the weights of a bias-corrected moving average
         let (r, _) = scale.rewards(&[7.0, 7.0, 7.0, 7.0, 8.0], 10.0);
-        let v: f64 = 0.99 * 2.0 + 0.01 * 0.16;
+        let v: f64 = (0.99 * 0.01 * 2.0 + 0.01 * 0.16) / (1.0 - 0.99 * 0.99);
         assert!((r[4] - 0.8 / v.sqrt()).abs() < 1e-12, "{r:?}");
+        // after many batches the scale is the recent ones' (alpha 0.01: some hundred)
+        for _ in 0..2000 {
+            scale.rewards(&[0.0, 4.0], 10.0);
+        }
+        assert!((scale.variance().unwrap() - 4.0).abs() < 1e-6);
         let (r, clipped) = RewardScale::default().rewards(&[0.0, 0.0, 0.0, 1e9], 1.0);
         assert_eq!((r[3], clipped), (1.0, 0.25));
     }
