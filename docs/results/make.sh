@@ -4,9 +4,11 @@
 # (07:50-08:05), then evaluated by `sumo-gail eval` on the held-out periods
 # (08:05-08:20, 08:20-08:35) in the replay and the reactive background.
 #
-# The schedule is the session scale by default (an hour on 2 cores); SCALE=paper
-# runs the paper's (1000 + 200 adversarial iterations; days here before the
-# trainer issue's speed-up). Every knob below can be set from the environment.
+# The schedule is the session scale by default (about 80 minutes on 2 cores);
+# SCALE=paper runs the paper's (1000 adversarial iterations, the reference's
+# critic schedule; a day here). Every knob below can be set from the environment.
+# A step that finished (WORK/<step>.done) is not run again: an interrupted
+# `make results` continues where it stopped (remove WORK to start afresh).
 set -eu
 
 BIN=${BIN:-target/release}
@@ -17,12 +19,12 @@ SCALE=${SCALE:-session}
 if [ "$SCALE" = paper ]; then
 	BC_EPOCHS=${BC_EPOCHS:-20}; BC_GRU_EPOCHS=${BC_GRU_EPOCHS:-20}
 	GAIL_ITERATIONS=${GAIL_ITERATIONS:-1000}; GAIL_BATCH=${GAIL_BATCH:-10000}
-	PSGAIL_ITERATIONS=${PSGAIL_ITERATIONS:-1000}
+	PSGAIL_ITERATIONS=${PSGAIL_ITERATIONS:-1000}; CRITIC_EPOCHS=${CRITIC_EPOCHS:-40}
 	SCENES=${SCENES:-100}; ROLLOUTS=${ROLLOUTS:-5}; SCALING_SCENES=${SCALING_SCENES:-20}
 else
 	BC_EPOCHS=${BC_EPOCHS:-20}; BC_GRU_EPOCHS=${BC_GRU_EPOCHS:-5}
 	GAIL_ITERATIONS=${GAIL_ITERATIONS:-20}; GAIL_BATCH=${GAIL_BATCH:-5000}
-	PSGAIL_ITERATIONS=${PSGAIL_ITERATIONS:-60}
+	PSGAIL_ITERATIONS=${PSGAIL_ITERATIONS:-60}; CRITIC_EPOCHS=${CRITIC_EPOCHS:-10}
 	SCENES=${SCENES:-20}; ROLLOUTS=${ROLLOUTS:-3}; SCALING_SCENES=${SCALING_SCENES:-5}
 fi
 # the agent curriculum (10 -> 50 cars, +10 five times over the run) keeps its shape at any length
@@ -36,11 +38,12 @@ for f in "$DATA/demos-0750am-0805am.bin" "$DATA/expert-0805am-0820am.csv" "$DATA
 done
 mkdir -p "$WORK" "$FIGURES"
 TIMES="$WORK/times.tsv"
-: > "$TIMES"
+touch "$TIMES"
 
 # step NAME COMMAND...: runs it, notes its wall time, and keeps its terminal summary
 step() {
 	name=$1; shift
+	if [ -f "$WORK/$name.done" ]; then echo "== $name: done before"; return; fi
 	echo "== $name: $*"
 	start=$(date +%s.%N)
 	if ! "$@" > "$WORK/$name.log" 2>&1; then
@@ -49,11 +52,12 @@ step() {
 	grep -v '^[[:space:]]*$' "$WORK/$name.log" | tail -n 20
 	end=$(date +%s.%N)
 	awk -v n="$name" -v a="$start" -v b="$end" 'BEGIN { printf "%s\t%.0f\n", n, b - a }' >> "$TIMES"
+	touch "$WORK/$name.done"
 }
 
 train() {
 	name=$1; shift
-	rm -rf "${WORK:?}/$name"
+	[ -f "$WORK/train_$name.done" ] || rm -rf "${WORK:?}/$name"
 	step "train_$name" "$BIN/sumo-gail" train --out "$WORK/$name" --quiet "$@"
 }
 
@@ -61,7 +65,7 @@ SG=$BIN/sumo-gail
 demos=$(realpath "$DATA/demos-0750am-0805am")
 store=$(realpath "$DATA/expert-0750am-0805am.csv")
 data="--set data.demonstrations=\"$demos\""
-scenes="--set gail.scenes.expert_store=\"$store\""
+scenes="--set gail.scenes.expert_store=\"$store\" --set gail.critic.epochs=$CRITIC_EPOCHS"
 
 train static_gaussian --config configs/static_gaussian.toml $data
 train mixture_regression --config configs/mixture_regression.toml $data
@@ -85,7 +89,7 @@ multi="idm-mobil,bc-mlp=$WORK/bc_mlp/policy.pt,gail-mlp=$WORK/gail_mlp/policy.pt
 
 evaluate() {
 	name=$1; shift
-	rm -rf "${WORK:?}/$name"
+	[ -f "$WORK/eval_$name.done" ] || rm -rf "${WORK:?}/$name"
 	step "eval_$name" "$SG" eval --out "$WORK/$name" --workers "$WORKERS" --quiet --seed 1 "$@"
 }
 for period in 0805am-0820am 0820am-0835am; do
@@ -112,8 +116,8 @@ done
 		"$SCALE" "$(uname -n)" "$(nproc)" "$(date -u +%Y-%m-%d)"
 	printf '| step | wall time [s] |\n|---|---|\n'
 	awk -F'\t' '{ printf "| %s | %s |\n", $1, $2; total += $2 } END { printf "| **all** | **%d** (%.1f min) |\n", total, total / 60 }' "$TIMES"
-	printf '\nTraining schedule: BC %s epochs (GRU %s), GAIL %s iterations of %s agent-steps from BC, PS-GAIL and RAIL %s iterations of 10,000 agent-steps (curriculum 10 -> 50 cars, +10 every %s) from BC MLP.\n' \
-		"$BC_EPOCHS" "$BC_GRU_EPOCHS" "$GAIL_ITERATIONS" "$GAIL_BATCH" "$PSGAIL_ITERATIONS" "$CURRICULUM_EVERY"
+	printf '\nTraining schedule: BC %s epochs (GRU %s), GAIL %s iterations of %s agent-steps from BC, PS-GAIL and RAIL %s iterations of 10,000 agent-steps (curriculum 10 -> 50 cars, +10 every %s) from BC MLP; the critic %s passes per iteration.\n' \
+		"$BC_EPOCHS" "$BC_GRU_EPOCHS" "$GAIL_ITERATIONS" "$GAIL_BATCH" "$PSGAIL_ITERATIONS" "$CURRICULUM_EVERY" "$CRITIC_EPOCHS"
 	for run in single_0805am-0820am_replay single_0805am-0820am_reactive single_0820am-0835am_replay single_0820am-0835am_reactive; do
 		printf '\n## Single agent: %s\n\n' "$run"
 		sed 1,2d "$WORK/$run/summary.md"

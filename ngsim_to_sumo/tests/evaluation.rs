@@ -232,3 +232,42 @@ fn the_sumo_model_is_sumo_driving_the_cars() {
     assert!(as_model[0].iter().all(Option::is_some), "on the road after the first step");
     assert_eq!(as_model, as_background, "SUMO drives them alike");
 }
+
+/// PS-GAIL on windows of a store: the trainer's own evaluation (mean actions,
+/// fixed scenes, fixed number of cars) gives a distance to the log at the first
+/// iteration and every `every`, and the same number for the same policy.
+#[test]
+fn the_trainer_evaluates_its_policy_on_fixed_scenes() {
+    let path = store("train_eval");
+    let demos = scratch("train_eval_demos").join("demos");
+    ok(Command::new(env!("CARGO_BIN_EXE_ngsim_to_sumo")).current_dir(repo()).args(["demos", path.to_str().unwrap(), "--out", demos.to_str().unwrap()]).output().unwrap());
+    let dir = scratch("train_eval_run");
+    let config = dir.join("psgail.toml");
+    let toml = format!(
+        "method = \"ps-gail\"\nseed = 2\n[data]\ndemonstrations = \"{}\"\n[policy]\narchitecture = \"mlp\"\nhidden = [16]\n\
+         [gail]\niterations = 3\nbatch = 200\ndiscount = 0.95\ngae_lambda = 0.97\nhorizon = 30\nagents = 2\ncurriculum_step = 1\ncurriculum_every = 1\nmax_agents = 4\nreward_clip = 10.0\ncheckpoint_every = 0\n\
+         [gail.scenes]\nkind = \"ngsim\"\nexpert_store = \"{}\"\nnetwork = \"{}\"\nprime = 2.0\n\
+         [gail.critic]\nhidden = [16]\ngradient_penalty = 2.0\ndropout = 0.0\nlearning_rate = 0.001\nepochs = 2\nbatch = 100\nreplay_iterations = 2\n\
+         [gail.evaluation]\nevery = 2\nscenes = 2\nagents = 3\n",
+        demos.display(),
+        path.display(),
+        repo().join("sumo_nets/us101/us101.sumocfg").display()
+    );
+    std::fs::write(&config, toml).unwrap();
+    let sumo_gail = Path::new(env!("CARGO_BIN_EXE_ngsim_to_sumo")).with_file_name("sumo-gail");
+    let train = |out: &str, extra: &[&str]| ok(Command::new(&sumo_gail).args(["train", "--config", config.to_str().unwrap(), "--out", dir.join(out).to_str().unwrap(), "--quiet"]).args(extra).output().unwrap());
+    train("a", &[]);
+    let log = std::fs::read_to_string(dir.join("a/train_log.csv")).unwrap();
+    let column = log.lines().next().unwrap().split(',').position(|c| c == "eval_position_error").expect("the column");
+    let evals: Vec<String> = log.lines().skip(1).map(|l| l.split(',').nth(column).unwrap().to_string()).collect();
+    assert_eq!(evals.len(), 3, "{log}");
+    assert!(evals[0].parse::<f64>().is_ok_and(|e| e.is_finite() && e >= 0.0), "evaluated at the first iteration: {log}");
+    assert!(evals[1].parse::<f64>().is_ok_and(|e| e.is_finite()) && evals[2] == "NaN", "and every second: {log}");
+    // the agent curriculum changes the training cars (2, 3, 4), not the evaluation's
+    let agents: Vec<&str> = log.lines().skip(1).map(|l| l.split(',').nth(2).unwrap()).collect();
+    assert_eq!(agents, ["2", "3", "4"]);
+    // the same seed, the same evaluation (with two rollout workers too)
+    train("b", &["--workers", "2"]);
+    let again = std::fs::read_to_string(dir.join("b/train_log.csv")).unwrap();
+    assert_eq!(again.lines().nth(1).unwrap().split(',').nth(column), Some(evals[0].as_str()), "{again}");
+}

@@ -206,6 +206,34 @@ pub struct GailConfig {
     pub reward_clip: f64,
     /// Iterations between checkpoints (`policy-<iteration>.pt`); 0: none.
     pub checkpoint_every: usize,
+    #[serde(default)]
+    pub evaluation: TrainEvaluation,
+}
+
+/// The trainer's own yardstick: every `every` iterations (and at the first),
+/// the policy's mean actions drive `scenes` fixed scenes with `agents` cars
+/// each, and the mean distance to the log is logged (`eval_position_error`),
+/// so that the curve is comparable across the agent curriculum.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainEvaluation {
+    /// 0: never.
+    pub every: usize,
+    pub scenes: usize,
+    pub agents: usize,
+}
+
+impl Default for TrainEvaluation {
+    fn default() -> Self {
+        TrainEvaluation { every: 10, scenes: 8, agents: 10 }
+    }
+}
+
+impl TrainEvaluation {
+    /// At the `k`-th adversarial iteration (from 1)?
+    pub fn due(&self, k: usize) -> bool {
+        self.every > 0 && self.scenes > 0 && (k == 1 || k % self.every == 0)
+    }
 }
 
 /// Where episodes come from.
@@ -426,6 +454,10 @@ impl GailConfig {
         c.at_least("gail.curriculum_every", self.curriculum_every, 1);
         c.at_least("gail.max_agents", self.max_agents, self.agents);
         c.positive("gail.reward_clip", self.reward_clip);
+        if self.evaluation.every > 0 {
+            c.at_least("gail.evaluation.scenes", self.evaluation.scenes, 1);
+            c.at_least("gail.evaluation.agents", self.evaluation.agents, 1);
+        }
         match &self.scenes {
             SceneConfig::Ngsim { prime, .. } => c.within("gail.scenes.prime", *prime, 0.0, 3600.0, "[]"),
             SceneConfig::Sumo { warmup, .. } => c.within("gail.scenes.warmup", *warmup, 0.0, 1e6, "[]"),

@@ -70,15 +70,18 @@ pub struct IterationLog {
     pub hard_brake_rate: f64,
     /// Mean distance to the log on NGSIM scenes (NaN on SUMO scenes).
     pub position_error: f64,
+    /// The same with the mean action on the fixed evaluation scenes at a fixed number of
+    /// cars (`[gail.evaluation]`), after this iteration's step; NaN when not evaluated.
+    pub eval_position_error: f64,
 }
 
 impl IterationLog {
-    pub const CSV_HEADER: &'static str = "iteration,samples,agents,rollout_s,critic_s,policy_s,critic_loss,critic_updates,kl,mean_reward,reward_clipped,value_ev_before,value_ev_after,truncated,collision_rate,off_road_rate,hard_brake_rate,position_error";
+    pub const CSV_HEADER: &'static str = "iteration,samples,agents,rollout_s,critic_s,policy_s,critic_loss,critic_updates,kl,mean_reward,reward_clipped,value_ev_before,value_ev_after,truncated,collision_rate,off_road_rate,hard_brake_rate,position_error,eval_position_error";
 
     /// The line's CSV row (with its newline), in `CSV_HEADER`'s order.
     pub fn csv_row(&self) -> String {
         format!(
-            "{},{},{},{:.3},{:.3},{:.3},{:.5},{},{:.6},{:.4},{:.4},{:.4},{:.4},{},{:.5},{:.5},{:.5},{:.3}\n",
+            "{},{},{},{:.3},{:.3},{:.3},{:.5},{},{:.6},{:.4},{:.4},{:.4},{:.4},{},{:.5},{:.5},{:.5},{:.3},{:.3}\n",
             self.iteration,
             self.samples,
             self.agents,
@@ -96,7 +99,8 @@ impl IterationLog {
             self.collision_rate,
             self.off_road_rate,
             self.hard_brake_rate,
-            self.position_error
+            self.position_error,
+            self.eval_position_error
         )
     }
 }
@@ -235,7 +239,10 @@ pub fn train(config: &TrainConfig, out: &Path, resume: Option<&Path>, workers: u
         let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive(config.seed, 0xe4be ^ iteration as u64));
         let agents = curriculum(g, iteration - state.started_after);
         let batch = collect(&mut rollouts, &state.policy, config, g, iteration, agents)?;
-        let line = learn(&mut state, &batch, &experts, g, iteration, agents, &mut rng);
+        let mut line = learn(&mut state, &batch, &experts, g, iteration, agents, &mut rng);
+        if g.evaluation.due(iteration - state.started_after) {
+            line.eval_position_error = evaluate(&mut rollouts, &state.policy, config, g)?;
+        }
         on_iteration(&line);
         logs.push(line);
         if g.checkpoint_every > 0 && iteration % g.checkpoint_every == 0 {
@@ -276,7 +283,7 @@ fn collect(rollouts: &mut Rollouts, policy: &GaussianPolicy, config: &TrainConfi
     while samples < g.batch {
         // one episode per worker and round; seeds fixed by the episode count,
         // so a run is reproducible for a given worker count
-        let jobs: Vec<Job> = (0..rollouts.parallelism()).map(|k| Job { seed: crate::seed::derive(config.seed, episode + k as u64), agents }).collect();
+        let jobs: Vec<Job> = (0..rollouts.parallelism()).map(|k| Job { seed: crate::seed::derive(config.seed, episode + k as u64), agents, mean_action: false }).collect();
         episode += jobs.len() as u64;
         let before = samples;
         for e in rollouts.collect(policy, &policy_file, &jobs, g.horizon)? {
@@ -295,6 +302,16 @@ fn collect(rollouts: &mut Rollouts, policy: &GaussianPolicy, config: &TrainConfi
         return Err(TrainError::Config { file: "[gail.scenes]".into(), message: "the scenes gave no controlled vehicle to train on".into() });
     }
     Ok(Batch { trajectories, errors, seconds: started.elapsed().as_secs_f64() })
+}
+
+/// The mean distance to the log of the policy's mean actions on the fixed
+/// evaluation scenes (their seeds depend on the config's seed alone, so every
+/// evaluation of a run drives the same windows and cars), at the fixed number of cars.
+fn evaluate(rollouts: &mut Rollouts, policy: &GaussianPolicy, config: &TrainConfig, g: &GailConfig) -> Result<f64, TrainError> {
+    let policy_file = rollouts.publish(policy)?;
+    let jobs: Vec<Job> = (0..g.evaluation.scenes).map(|k| Job { seed: crate::seed::derive(config.seed, 0xe7a1_0000 + k as u64), agents: g.evaluation.agents, mean_action: true }).collect();
+    let (sum, count) = rollouts.collect(policy, &policy_file, &jobs, g.horizon)?.iter().fold((0.0, 0), |(s, c), e| (s + e.error_sum, c + e.error_count));
+    Ok(if count > 0 { sum / count as f64 } else { f64::NAN })
 }
 
 /// One iteration's learning from its batch: rewards, values, the policy step, the critic.
@@ -347,6 +364,7 @@ fn learn(state: &mut TrainerState, batch: &Batch, experts: &[DemoRecord], g: &Ga
         off_road_rate: share(|e| e.off_road),
         hard_brake_rate: share(|e| e.hard_brake),
         position_error: if batch.errors.1 > 0 { batch.errors.0 / batch.errors.1 as f64 } else { f64::NAN },
+        eval_position_error: f64::NAN,
     }
 }
 

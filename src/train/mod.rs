@@ -13,7 +13,7 @@ pub mod rollout;
 pub mod trpo;
 pub mod value;
 
-pub use config::{ArchitectureKind, BcConfig, MixtureConfig, DataConfig, GailConfig, Method, PolicyConfig, RailConfig, SceneConfig, TrainConfig, ValueConfig};
+pub use config::{ArchitectureKind, BcConfig, DataConfig, GailConfig, Method, MixtureConfig, PolicyConfig, RailConfig, SceneConfig, TrainConfig, TrainEvaluation, ValueConfig};
 
 #[derive(Debug, thiserror::Error)]
 pub enum TrainError {

@@ -61,6 +61,9 @@ pub struct Trajectory {
 pub struct Job {
     pub seed: u64,
     pub agents: usize,
+    /// Act with the policy's mean (the trainer's fixed evaluation), not a sample.
+    #[serde(default)]
+    pub mean_action: bool,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -124,7 +127,7 @@ fn env_error(e: impl std::fmt::Display) -> TrainError {
 /// (window, cars, action noise) comes from `job.seed` alone.
 pub fn episode(env: &mut Environment, scenes: &Scenes, policy: &GaussianPolicy, job: Job, horizon: usize) -> Result<Episode, TrainError> {
     let mut rng = ChaCha8Rng::seed_from_u64(job.seed);
-    let mut controller = PolicyController::new(policy, true, "rollout".into());
+    let mut controller = PolicyController::new(policy, !job.mean_action, "rollout".into());
     let mut recorder = Recorder::default();
     let limits = Limits { steps: Some(horizon), without_agents: true, stop: None };
     let (mut error_sum, mut error_count) = (0.0, 0usize);
