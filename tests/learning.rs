@@ -357,7 +357,8 @@ fn a_recurrent_policy_trains_adversarially_over_whole_sequences() {
         .replace("seed = 3", "seed = \"18446744073709551615\"");
     assert!(toml.contains("gru_units = 8") && toml.contains("seed = \"18446744073709551615\""));
     let dir = gail_dir("gail_gru", &toml);
-    let out = train_command(&dir.join("gail.toml"), &dir.join("run")).output().unwrap();
+    // the conjugate gradient's Fisher-vector products on a third of the sequences; the bound holds on all
+    let out = train_command(&dir.join("gail.toml"), &dir.join("run")).args(["--set", "gail.trpo.fvp_subsample=0.3"]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let log = std::fs::read_to_string(dir.join("run/train_log.csv")).unwrap();
     for l in log.lines().skip(1) {

@@ -16,8 +16,9 @@ pub struct BenchArgs {
     #[arg(long, default_value = "sumo_nets/us101_like/us101_like.sumocfg")]
     pub config: PathBuf,
 
-    /// Numbers of controlled vehicles to measure (comma separated).
-    #[arg(long, value_delimiter = ',', default_value = "1,10,50,100")]
+    /// Numbers of controlled vehicles to measure (comma separated; default 1,10,50,100, or with
+    /// --train the training settings' 10,100).
+    #[arg(long, value_delimiter = ',')]
     pub ks: Vec<usize>,
 
     /// Timed 0.1 s steps per measurement.
@@ -40,9 +41,36 @@ pub struct BenchArgs {
     /// Any whole number from 0 to 18446744073709551615.
     #[arg(long, default_value_t = 42)]
     pub seed: u64,
+
+    /// First the training benchmark: a few PS-GAIL iterations at the paper's two batch
+    /// settings (10,000 with 10 cars, 40,000 with 100) on the generated US-101 data, split by
+    /// part; then the coupled step at the same numbers of cars (unless --ks is given).
+    #[arg(long)]
+    pub train: bool,
+
+    /// The training benchmark's data (`make ngsim-demo` writes it).
+    #[arg(long, default_value = "out/us101")]
+    pub train_data: PathBuf,
+
+    /// Iterations per training setting (the first is not averaged: it starts the workers).
+    #[arg(long, default_value_t = 4)]
+    pub train_iterations: usize,
+
+    /// Rollout workers of the training benchmark.
+    #[arg(long, default_value_t = 2)]
+    pub train_workers: usize,
 }
 
-pub fn bench(args: BenchArgs) -> Result<()> {
+pub fn bench(mut args: BenchArgs) -> Result<()> {
+    let mut default_ks = vec![1, 10, 50, 100];
+    if args.train {
+        anyhow::ensure!(args.train_iterations >= 1, "--train-iterations must be at least 1");
+        default_ks = super::bench_train::bench_train(&args.train_data, args.train_iterations, args.train_workers)?;
+        println!();
+    }
+    if args.ks.is_empty() {
+        args.ks = default_ks;
+    }
     if args.steps == 0 || args.repeat == 0 || args.threads == 0 || args.ks.is_empty() {
         anyhow::bail!("--steps, --repeat and --threads must be at least 1, and --ks must name at least one count");
     }

@@ -215,7 +215,8 @@ pub struct GailConfig {
 /// each, and the mean distance to the log is logged (`eval_position_error`),
 /// so that the curve is comparable across the agent curriculum.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+// a section given in part takes the rest from the defaults
+#[serde(default, deny_unknown_fields)]
 pub struct TrainEvaluation {
     /// 0: never.
     pub every: usize,
@@ -268,7 +269,8 @@ fn default_prime() -> f64 {
 }
 
 #[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
+// a section given in part takes the rest from the defaults
+#[serde(default, deny_unknown_fields)]
 pub struct ValueConfig {
     pub hidden: Vec<i64>,
     pub learning_rate: f64,
@@ -291,7 +293,8 @@ impl Default for ValueConfig {
 
 /// RAIL: penalties for collisions and off-road driving (R) and hard braking (R/2).
 #[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
+// a section given in part takes the rest from the defaults
+#[serde(default, deny_unknown_fields)]
 pub struct RailConfig {
     pub enabled: bool,
     pub penalty: f64,
@@ -477,6 +480,7 @@ impl GailConfig {
         c.within("gail.trpo.cg_damping", t.cg_damping, 0.0, 1e6, "[]");
         c.within("gail.trpo.backtrack_ratio", t.backtrack_ratio, 0.0, 1.0, "()");
         c.at_least("gail.trpo.max_backtracks", t.max_backtracks, 1);
+        c.within("gail.trpo.fvp_subsample", t.fvp_subsample, 0.0, 1.0, "(]");
         let v = &self.value;
         c.layers("gail.value.hidden", &v.hidden);
         c.positive("gail.value.learning_rate", v.learning_rate);

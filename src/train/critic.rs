@@ -5,7 +5,8 @@ use tch::nn::{self, Module};
 use tch::{Device, Kind, Tensor};
 
 #[derive(Debug, Clone, PartialEq, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+// a section given in part takes the rest from the defaults
+#[serde(default, deny_unknown_fields)]
 pub struct CriticConfig {
     pub hidden: Vec<i64>,
     pub gradient_penalty: f64,

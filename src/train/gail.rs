@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 use tch::{Kind, Tensor};
 
 use super::critic::{Critic, RewardScale};
-use super::rollout::{Job, Rollouts, Trajectory, Transition};
+use super::rollout::{Job, RolloutTimings, Rollouts, Trajectory, Transition};
 use super::trpo;
 use super::value::{ValueFit, ValueFunction};
 use super::{initial_policy, GailConfig, RailConfig, TrainConfig, TrainError};
@@ -73,6 +73,26 @@ pub struct IterationLog {
     /// The same with the mean action on the fixed evaluation scenes at a fixed number of
     /// cars (`[gail.evaluation]`), after this iteration's step; NaN when not evaluated.
     pub eval_position_error: f64,
+    /// Where the iteration's time went (the training benchmark prints it; not in the CSV).
+    #[serde(skip)]
+    pub split: IterationSplit,
+}
+
+/// Seconds per part of an iteration.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct IterationSplit {
+    /// Summed over the episodes (in parallel on the workers).
+    pub episodes: RolloutTimings,
+    /// Processes the episodes ran in.
+    pub parallelism: usize,
+    /// The critic's scoring of the batch, GAE, the value refit, TRPO's gradient and
+    /// conjugate gradient, its line search, the critic's training.
+    pub scoring: f64,
+    pub gae: f64,
+    pub value_fit: f64,
+    pub cg: f64,
+    pub line_search: f64,
+    pub critic: f64,
 }
 
 impl IterationLog {
@@ -203,6 +223,8 @@ struct Batch {
     /// Sum and count of the distances to the log.
     errors: (f64, usize),
     seconds: f64,
+    timings: RolloutTimings,
+    parallelism: usize,
 }
 
 /// Trains a policy with GAIL / PS-GAIL (and RAIL when enabled).
@@ -276,7 +298,7 @@ pub fn has_trainer_state(policy: &Path) -> bool {
 fn collect(rollouts: &mut Rollouts, policy: &GaussianPolicy, config: &TrainConfig, g: &GailConfig, iteration: usize, agents: usize) -> Result<Batch, TrainError> {
     let started = Instant::now();
     let mut trajectories: Vec<Trajectory> = Vec::new();
-    let (mut samples, mut errors) = (0usize, (0.0, 0usize));
+    let (mut samples, mut errors, mut timings) = (0usize, (0.0, 0usize), RolloutTimings::default());
     let policy_file = rollouts.publish(policy)?;
     // episodes are numbered per iteration; each one's seed is derived from (config seed, episode number)
     let mut episode = (iteration as u64).wrapping_mul(1 << 32);
@@ -290,6 +312,7 @@ fn collect(rollouts: &mut Rollouts, policy: &GaussianPolicy, config: &TrainConfi
             samples += e.trajectories.iter().map(|t| t.steps.len()).sum::<usize>();
             errors.0 += e.error_sum;
             errors.1 += e.error_count;
+            timings.add(&e.timings);
             trajectories.extend(e.trajectories);
         }
         if samples == before {
@@ -301,7 +324,7 @@ fn collect(rollouts: &mut Rollouts, policy: &GaussianPolicy, config: &TrainConfi
     if trajectories.is_empty() {
         return Err(TrainError::Config { file: "[gail.scenes]".into(), message: "the scenes gave no controlled vehicle to train on".into() });
     }
-    Ok(Batch { trajectories, errors, seconds: started.elapsed().as_secs_f64() })
+    Ok(Batch { trajectories, errors, seconds: started.elapsed().as_secs_f64(), timings, parallelism: rollouts.parallelism() })
 }
 
 /// The mean distance to the log of the policy's mean actions on the fixed
@@ -329,8 +352,9 @@ fn learn(state: &mut TrainerState, batch: &Batch, experts: &[DemoRecord], g: &Ga
     let scores: Vec<f64> = Vec::<f64>::from(&tch::no_grad(|| state.critic.score(&pairs, false)).to_kind(Kind::Double));
     let (critic_rewards, reward_clipped) = state.reward_scale.rewards(&scores, g.reward_clip);
     let rewards: Vec<f64> = steps.iter().zip(&critic_rewards).map(|(s, r)| r - g.rail.penalty(&s.events, s.accel, s.road_edge)).collect();
-    let (advantages, fit) = advantages(&mut state.value, &batch.trajectories, &normed, &rewards, &normalization, g);
-    let kl = policy_step(&mut state.policy, &batch.trajectories, &obs, &units, &advantages, &g.trpo);
+    let scoring = t_policy.elapsed().as_secs_f64();
+    let (advantages, fit, (gae, value_fit)) = advantages(&mut state.value, &batch.trajectories, &normed, &rewards, &normalization, g);
+    let step = policy_step(&mut state.policy, &batch.trajectories, &obs, &units, &advantages, &g.trpo);
     let policy_seconds = t_policy.elapsed().as_secs_f64();
 
     // the critic: this batch and the replayed ones against as many expert samples
@@ -343,6 +367,7 @@ fn learn(state: &mut TrainerState, batch: &Batch, experts: &[DemoRecord], g: &Ga
     let policy = &state.policy;
     let (critic_loss, critic_updates) = state.critic.train_epochs(&pool, |count| expert_batch(experts, policy, &normalization, count, rng));
     let critic_seconds = t_critic.elapsed().as_secs_f64();
+    let split = IterationSplit { episodes: batch.timings, parallelism: batch.parallelism, scoring, gae, value_fit, cg: step.cg_seconds, line_search: step.search_seconds, critic: critic_seconds };
 
     let share = |f: fn(&Events) -> bool| steps.iter().filter(|s| f(&s.events)).count() as f64 / n as f64;
     IterationLog {
@@ -354,7 +379,7 @@ fn learn(state: &mut TrainerState, batch: &Batch, experts: &[DemoRecord], g: &Ga
         policy_seconds,
         critic_loss,
         critic_updates,
-        kl,
+        kl: step.kl,
         mean_reward: rewards.iter().sum::<f64>() / n as f64,
         reward_clipped,
         value_ev_before: fit.explained_variance_before,
@@ -365,49 +390,72 @@ fn learn(state: &mut TrainerState, batch: &Batch, experts: &[DemoRecord], g: &Ga
         hard_brake_rate: share(|e| e.hard_brake),
         position_error: if batch.errors.1 > 0 { batch.errors.0 / batch.errors.1 as f64 } else { f64::NAN },
         eval_position_error: f64::NAN,
+        split,
     }
 }
 
 /// GAE advantages (normalised to mean 0, std 1) with the value baseline as it
-/// was, then the baseline refitted to this batch's returns.
-fn advantages(value: &mut ValueFunction, trajectories: &[Trajectory], normed: &Tensor, rewards: &[f64], normalization: &Normalization, g: &GailConfig) -> (Tensor, ValueFit) {
+/// was, then the baseline refitted to this batch's returns; the seconds of each.
+fn advantages(value: &mut ValueFunction, trajectories: &[Trajectory], normed: &Tensor, rewards: &[f64], normalization: &Normalization, g: &GailConfig) -> (Tensor, ValueFit, (f64, f64)) {
+    let started = Instant::now();
     let values = value.predict(normed);
     let tail_value = |tail: &[f32]| value.predict(&normalize(&Tensor::of_slice(tail).view([1, FEATURE_COUNT as i64]), normalization))[0];
     let (advantages, returns) = gae(trajectories, rewards, &values, g.discount, g.gae_lambda, tail_value);
+    let gae_seconds = started.elapsed().as_secs_f64();
     let fit = value.fit(normed, &returns);
     let adv = Tensor::of_slice(&advantages.iter().map(|&a| a as f32).collect::<Vec<_>>());
-    ((&adv - adv.mean(Kind::Float)) / (adv.std(true) + 1e-8), fit)
+    ((&adv - adv.mean(Kind::Float)) / (adv.std(true) + 1e-8), fit, (gae_seconds, started.elapsed().as_secs_f64() - gae_seconds))
+}
+
+/// The policy's means of a batch in the order of its flat samples (a recurrent
+/// batch is padded: its mask picks the real steps).
+fn means_of(policy: &GaussianPolicy, obs: &Tensor, mask: &Option<Tensor>) -> Tensor {
+    let m = policy.mean(obs);
+    match mask {
+        Some(mask) => m.masked_select(&mask.unsqueeze(-1)).view([-1, 2]),
+        None => m,
+    }
+}
+
+/// Mean KL(old || policy) over a batch, from the old means and log std.
+fn kl_of(policy: &GaussianPolicy, obs: &Tensor, mask: &Option<Tensor>, old_mean: &Tensor, old_log_std: &Tensor) -> Tensor {
+    let mean = means_of(policy, obs, mask);
+    let log_std = policy.log_std();
+    let var_ratio = ((old_log_std - log_std) * 2.0).exp();
+    let diff = (old_mean - &mean) / log_std.exp();
+    let per_dim: Tensor = (log_std - old_log_std) + 0.5 * (var_ratio + diff.square()) - 0.5;
+    per_dim.sum_dim_intlist(Some(&[-1i64][..]), false, Kind::Float).mean(Kind::Float)
+}
+
+/// A share of the batch's rows (samples, or a recurrent batch's sequences), drawn with libtorch's seeded generator.
+fn subsample(obs: &Tensor, mask: &Option<Tensor>, share: f64) -> (Tensor, Option<Tensor>) {
+    let rows = obs.size()[0];
+    let keep = ((rows as f64 * share).ceil() as i64).clamp(1, rows.max(1));
+    let idx = Tensor::randperm(rows, (Kind::Int64, tch::Device::Cpu)).narrow(0, 0, keep);
+    (obs.index_select(0, &idx), mask.as_ref().map(|m| m.index_select(0, &idx)))
 }
 
 /// The TRPO step on the batch; a recurrent policy sees each car's whole
-/// sequence from a zero state. Returns the KL the step took.
-fn policy_step(policy: &mut GaussianPolicy, trajectories: &[Trajectory], obs: &Tensor, units: &Tensor, adv: &Tensor, trpo_config: &trpo::TrpoConfig) -> f64 {
+/// sequence from a zero state. The Fisher-vector products use
+/// `fvp_subsample` of it; the KL bound is checked on all of it.
+fn policy_step(policy: &mut GaussianPolicy, trajectories: &[Trajectory], obs: &Tensor, units: &Tensor, adv: &Tensor, trpo_config: &trpo::TrpoConfig) -> trpo::TrpoStep {
     let (batch_obs, mask) = if policy.is_recurrent() { padded(trajectories) } else { (obs.shallow_clone(), None) };
-    // the policy's means in the order of the flat samples
-    let means = |p: &GaussianPolicy| -> Tensor {
-        let m = p.mean(&batch_obs);
-        match &mask {
-            Some(mask) => m.masked_select(&mask.unsqueeze(-1)).view([-1, 2]),
-            None => m,
-        }
-    };
-    let old_mean = tch::no_grad(|| means(policy));
+    let old_mean = tch::no_grad(|| means_of(policy, &batch_obs, &mask));
     let old_log_std = policy.log_std().detach().copy();
     let old_logp = tch::no_grad(|| policy.log_prob(&old_mean, units));
     let params = policy.var_store().trainable_variables();
     let surrogate = || {
-        let logp = policy.log_prob(&means(policy), units);
+        let logp = policy.log_prob(&means_of(policy, &batch_obs, &mask), units);
         ((logp - &old_logp).exp() * adv).mean(Kind::Float)
     };
-    let kl = || {
-        let mean = means(policy);
-        let log_std = policy.log_std();
-        let var_ratio = ((&old_log_std - log_std) * 2.0).exp();
-        let diff = (&old_mean - &mean) / log_std.exp();
-        let per_dim: Tensor = (log_std - &old_log_std) + 0.5 * (var_ratio + diff.square()) - 0.5;
-        per_dim.sum_dim_intlist(Some(&[-1i64][..]), false, Kind::Float).mean(Kind::Float)
-    };
-    trpo::step(&params, &surrogate, &kl, trpo_config).kl
+    let kl = || kl_of(policy, &batch_obs, &mask, &old_mean, &old_log_std);
+    if trpo_config.fvp_subsample >= 1.0 {
+        return trpo::step(&params, &surrogate, &kl, &kl, trpo_config);
+    }
+    let (sub_obs, sub_mask) = subsample(&batch_obs, &mask, trpo_config.fvp_subsample);
+    let sub_old_mean = tch::no_grad(|| means_of(policy, &sub_obs, &sub_mask));
+    let fvp_kl = || kl_of(policy, &sub_obs, &sub_mask, &sub_old_mean, &old_log_std);
+    trpo::step(&params, &surrogate, &kl, &fvp_kl, trpo_config)
 }
 
 fn set_info(policy: &mut GaussianPolicy, config: &TrainConfig, iterations: usize) {

@@ -72,6 +72,45 @@ pub struct Episode {
     /// Sum and count of the distances between controlled cars and their logs.
     pub error_sum: f64,
     pub error_count: usize,
+    #[serde(default)]
+    pub timings: RolloutTimings,
+}
+
+/// Where an episode's time went, in seconds (the training benchmark's split).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct RolloutTimings {
+    /// Loading the scene and replaying the log before the takeover.
+    pub start: f64,
+    /// SUMO's own steps.
+    pub sumo: f64,
+    /// Integrating the dynamics and placing the cars in SUMO.
+    pub control: f64,
+    /// Reading the vehicles and building the scene.
+    pub read: f64,
+    /// Features and events of the controlled cars, hand-backs and takeovers.
+    pub features: f64,
+    /// The rest of the loop: the policy's forward pass, the background's log replay, recording.
+    pub policy_and_loop: f64,
+    pub total: f64,
+}
+
+impl RolloutTimings {
+    pub fn add(&mut self, o: &RolloutTimings) {
+        self.start += o.start;
+        self.sumo += o.sumo;
+        self.control += o.control;
+        self.read += o.read;
+        self.features += o.features;
+        self.policy_and_loop += o.policy_and_loop;
+        self.total += o.total;
+    }
+
+    /// From the environment's step timings over the driving part, its wall time and the start's.
+    fn from_steps(steps: &crate::env::StepTimings, start: f64, driving: f64) -> RolloutTimings {
+        let (sumo, control, read) = (steps.sumo_step.as_secs_f64(), steps.control.as_secs_f64(), (steps.read + steps.scene).as_secs_f64());
+        let features = (steps.observe + steps.bookkeeping).as_secs_f64();
+        RolloutTimings { start, sumo, control, read, features, policy_and_loop: (driving - sumo - control - read - features).max(0.0), total: start + driving }
+    }
 }
 
 #[derive(Debug, Serialize, Deserialize)]
@@ -131,12 +170,16 @@ pub fn episode(env: &mut Environment, scenes: &Scenes, policy: &GaussianPolicy, 
     let mut recorder = Recorder::default();
     let limits = Limits { steps: Some(horizon), without_agents: true, stop: None };
     let (mut error_sum, mut error_count) = (0.0, 0usize);
+    let started = std::time::Instant::now();
+    let start_seconds;
     match scenes {
         Scenes::Ngsim { log, config } => {
             let config = ScenarioConfig { agents: job.agents, ..*config };
-            let Some(window) = log.sample(&config, &mut rng) else { return Ok(Episode { trajectories: Vec::new(), error_sum, error_count }) };
+            let Some(window) = log.sample(&config, &mut rng) else { return Ok(Episode { trajectories: Vec::new(), error_sum, error_count, timings: RolloutTimings::default() }) };
             let first = scenario::start(env, log, &window, &config, job.seed).map_err(env_error)?;
             controller.reset(job.seed);
+            start_seconds = started.elapsed().as_secs_f64();
+            env.take_timings();
             let mut errors = LogErrors::new(log, &window, &config);
             episode::drive(env, Background::Log { log, window: &window, config: &config }, &mut controller, first, &limits, &mut [&mut recorder, &mut errors]).map_err(env_error)?;
             error_sum = errors.errors.iter().map(|e| e.position).sum();
@@ -146,10 +189,13 @@ pub fn episode(env: &mut Environment, scenes: &Scenes, policy: &GaussianPolicy, 
             env.set_selection(Selection::Count(job.agents));
             let first = env.reset(job.seed).map_err(env_error)?;
             controller.reset(job.seed);
+            start_seconds = started.elapsed().as_secs_f64();
+            env.take_timings();
             episode::drive(env, Background::Sumo, &mut controller, first, &limits, &mut [&mut recorder]).map_err(env_error)?;
         }
     }
-    Ok(Episode { trajectories: recorder.trajectories, error_sum, error_count })
+    let timings = RolloutTimings::from_steps(&env.take_timings(), start_seconds, started.elapsed().as_secs_f64() - start_seconds);
+    Ok(Episode { trajectories: recorder.trajectories, error_sum, error_count, timings })
 }
 
 /// Records each controlled car's transitions: what it saw, the policy's raw

@@ -7,18 +7,28 @@ use tch::{Kind, Tensor};
 
 /// TRPO's numbers (defaults of the reference code).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+// a section given in part takes the rest from the defaults
+#[serde(default, deny_unknown_fields)]
 pub struct TrpoConfig {
     pub max_kl: f64,
     pub cg_iterations: usize,
     pub cg_damping: f64,
     pub backtrack_ratio: f64,
     pub max_backtracks: usize,
+    /// The share of the batch (samples, or whole sequences for a recurrent policy)
+    /// on which the Fisher-vector products of the conjugate gradient are computed;
+    /// the line search checks the KL bound on the whole batch.
+    #[serde(default = "whole_batch")]
+    pub fvp_subsample: f64,
+}
+
+fn whole_batch() -> f64 {
+    1.0
 }
 
 impl Default for TrpoConfig {
     fn default() -> Self {
-        TrpoConfig { max_kl: 0.01, cg_iterations: 10, cg_damping: 0.1, backtrack_ratio: 0.8, max_backtracks: 15 }
+        TrpoConfig { max_kl: 0.01, cg_iterations: 10, cg_damping: 0.1, backtrack_ratio: 0.8, max_backtracks: 15, fvp_subsample: 1.0 }
     }
 }
 
@@ -31,6 +41,9 @@ pub struct TrpoStep {
     pub kl: f64,
     /// Fraction of the full step taken (0: rejected, parameters unchanged).
     pub step_fraction: f64,
+    /// Seconds in the gradient and conjugate gradient, and in the line search.
+    pub cg_seconds: f64,
+    pub search_seconds: f64,
 }
 
 /// The parameters as one flat vector, and back.
@@ -89,16 +102,22 @@ pub fn conjugate_gradient(fvp: &dyn Fn(&Tensor) -> Tensor, b: &Tensor, iteration
 /// One TRPO step on `params`. `surrogate()` is the objective to maximise
 /// (importance-weighted advantage) and `kl()` the mean KL from the policy the
 /// data came from, both evaluated at the current parameters.
-pub fn step(params: &[Tensor], surrogate: &dyn Fn() -> Tensor, kl: &dyn Fn() -> Tensor, config: &TrpoConfig) -> TrpoStep {
+/// `fvp_kl` is the KL the Fisher-vector products differentiate (the whole
+/// batch's, or a subsample's); `kl`, the whole batch's, bounds the step.
+pub fn step(params: &[Tensor], surrogate: &dyn Fn() -> Tensor, kl: &dyn Fn() -> Tensor, fvp_kl: &dyn Fn() -> Tensor, config: &TrpoConfig) -> TrpoStep {
+    let started = std::time::Instant::now();
     let before = surrogate();
     let surrogate_before = before.double_value(&[]);
     let g = flat_grad(&before, params, false).detach();
-    let fvp = |v: &Tensor| fisher_vector_product(kl, params, v, config.cg_damping);
+    let fvp = |v: &Tensor| fisher_vector_product(fvp_kl, params, v, config.cg_damping);
     let direction = conjugate_gradient(&fvp, &g, config.cg_iterations);
     let shs = 0.5 * direction.dot(&fvp(&direction)).double_value(&[]);
     let old = flatten(params);
+    let cg_seconds = started.elapsed().as_secs_f64();
+    let rejected = |search: std::time::Instant| TrpoStep { surrogate_before, surrogate_after: surrogate_before, kl: 0.0, step_fraction: 0.0, cg_seconds, search_seconds: search.elapsed().as_secs_f64() };
+    let search = std::time::Instant::now();
     if !(shs > 0.0) {
-        return TrpoStep { surrogate_before, surrogate_after: surrogate_before, kl: 0.0, step_fraction: 0.0 };
+        return rejected(search);
     }
     let full = &direction * (config.max_kl / shs).sqrt();
     let mut fraction = 1.0;
@@ -106,12 +125,12 @@ pub fn step(params: &[Tensor], surrogate: &dyn Fn() -> Tensor, kl: &dyn Fn() -> 
         assign(params, &(&old + &full * fraction));
         let (after, measured_kl) = tch::no_grad(|| (surrogate().double_value(&[]), kl().double_value(&[])));
         if measured_kl <= config.max_kl && after > surrogate_before {
-            return TrpoStep { surrogate_before, surrogate_after: after, kl: measured_kl, step_fraction: fraction };
+            return TrpoStep { surrogate_before, surrogate_after: after, kl: measured_kl, step_fraction: fraction, cg_seconds, search_seconds: search.elapsed().as_secs_f64() };
         }
         fraction *= config.backtrack_ratio;
     }
     assign(params, &old);
-    TrpoStep { surrogate_before, surrogate_after: surrogate_before, kl: 0.0, step_fraction: 0.0 }
+    rejected(search)
 }
 
 #[cfg(test)]
@@ -161,7 +180,7 @@ mod tests {
         let surrogate = || -(&theta - &target).square().sum(Kind::Double);
         let kl = || kl_to(&old, &theta);
         let config = TrpoConfig { max_kl: 0.01, ..TrpoConfig::default() };
-        let s = step(&[theta.shallow_clone()], &surrogate, &kl, &config);
+        let s = step(&[theta.shallow_clone()], &surrogate, &kl, &kl, &config);
         assert!(s.surrogate_after > s.surrogate_before, "{s:?}");
         assert!(s.kl <= 0.01 + 1e-12 && s.kl > 0.005, "{s:?}");
         // the step points at the target: theta is parallel to it
@@ -171,10 +190,28 @@ mod tests {
         for _ in 0..400 {
             let old = theta.detach().copy();
             let kl = || kl_to(&old, &theta);
-            let s = step(&[theta.shallow_clone()], &surrogate, &kl, &config);
+            let s = step(&[theta.shallow_clone()], &surrogate, &kl, &kl, &config);
             assert!(s.kl <= 0.01 + 1e-12);
         }
         let t = Vec::<f64>::from(&theta.detach());
         assert!((t[0] - 3.0).abs() < 0.05 && (t[1] + 1.0).abs() < 0.05, "{t:?}");
+    }
+
+    /// Curvature from a subsample that underestimates the whole batch's (here
+    /// by 4x): the full step would overshoot the bound, the line search
+    /// shortens it until the whole batch's KL is within it.
+    #[test]
+    fn a_subsampled_fisher_still_keeps_the_whole_batch_within_the_bound() {
+        let theta = Tensor::zeros(&[2], (Kind::Double, tch::Device::Cpu)).set_requires_grad(true);
+        let old = theta.detach().copy();
+        let target = Tensor::of_slice(&[3.0f64, -1.0]);
+        let surrogate = || -(&theta - &target).square().sum(Kind::Double);
+        let kl = || kl_to(&old, &theta);
+        let sub_kl = || kl_to(&old, &theta) * 0.25;
+        let config = TrpoConfig { max_kl: 0.01, ..TrpoConfig::default() };
+        let s = step(&[theta.shallow_clone()], &surrogate, &kl, &sub_kl, &config);
+        assert!(s.kl <= 0.01 + 1e-12 && s.kl > 0.0, "{s:?}");
+        assert!(s.step_fraction < 1.0, "the line search backtracked: {s:?}");
+        assert!(s.surrogate_after > s.surrogate_before);
     }
 }
