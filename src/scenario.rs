@@ -90,6 +90,16 @@ impl ExpertLog {
         self.frames.len()
     }
 
+    /// The edges a vehicle drove, in order (empty for an unknown id).
+    pub fn route(&self, vehicle: &str) -> &[String] {
+        self.routes.get(vehicle).map_or(&[][..], |r| r.as_slice())
+    }
+
+    /// Every vehicle of the store.
+    pub fn vehicles(&self) -> impl Iterator<Item = &str> {
+        self.extent.keys().map(|k| k.as_str())
+    }
+
     /// The logged row of a vehicle at a frame.
     pub fn row(&self, frame: usize, vehicle: &str) -> Option<&ExpertRow> {
         self.frames.get(frame)?.iter().find(|r| r.vehicle == vehicle)
@@ -160,7 +170,8 @@ pub fn start_with(env: &mut Environment, log: &ExpertLog, window: &Window, confi
         env.place(log.frames[f].iter().map(placement).collect())?;
         env.step(&[])?;
     }
-    let route = |id: &str| log.routes.get(id).map_or(&[][..], |r| r.as_slice());
+    let routes: HashMap<&str, Vec<String>> = window.controlled.iter().map(|id| id.as_str()).chain(log.frames[window.start + prime - 1].iter().map(|r| r.vehicle.as_str())).map(|id| (id, drivable_route(env, log, id))).collect();
+    let route = |id: &str| routes.get(id).map_or(&[][..], |r| r.as_slice());
     let cars: Vec<(String, VehicleKey)> = window.controlled.iter().filter_map(|id| env.placed_key(id).map(|k| (id.clone(), k))).collect();
     let mut acting = Vec::new();
     for id in &window.controlled {
@@ -203,6 +214,13 @@ pub fn advance(env: &mut Environment, log: &ExpertLog, window: &Window, config: 
     Ok(Some(env.step(actions)?))
 }
 
+/// A vehicle's logged route up to its first edge SUMO cannot reach from the
+/// one before (`RoadNetwork::drivable_prefix`): SUMO drives it that far.
+fn drivable_route(env: &Environment, log: &ExpertLog, id: &str) -> Vec<String> {
+    let route = log.route(id);
+    route[..env.road().drivable_prefix(route)].to_vec()
+}
+
 /// A vehicle entering in the log during a reactive scenario: SUMO inserts it
 /// there and drives it.
 fn add_entering(env: &mut Environment, log: &ExpertLog, r: &ExpertRow) -> Result<(), ScenarioError> {
@@ -211,7 +229,7 @@ fn add_entering(env: &mut Environment, log: &ExpertLog, r: &ExpertRow) -> Result
     let lane = env.road().lane(lane);
     let front = ((r.s + 0.5 * r.length) * lane.nominal_length / lane.centre.length()).clamp(0.0, lane.nominal_length);
     let index = lane.index_in_edge;
-    let route = log.routes.get(&r.vehicle).cloned().unwrap_or_default();
+    let route = drivable_route(env, log, &r.vehicle);
     if route.is_empty() {
         return Ok(());
     }

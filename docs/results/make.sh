@@ -75,7 +75,7 @@ train bc_gru --config configs/bc_gru.toml $data --set bc.epochs=$BC_GRU_EPOCHS
 train gail_mlp --config configs/gail.toml $data $scenes --resume "$WORK/bc_mlp/policy.pt" --workers "$WORKERS" \
 	--set gail.iterations=$GAIL_ITERATIONS --set gail.batch=$GAIL_BATCH
 train gail_gru --config configs/gail.toml $data $scenes --resume "$WORK/bc_gru/policy.pt" --workers "$WORKERS" \
-	--set gail.iterations=$GAIL_ITERATIONS --set gail.batch=$GAIL_BATCH
+	--set gail.iterations=$GAIL_ITERATIONS --set gail.batch=$GAIL_BATCH --set policy.architecture=gru --set 'policy.hidden=[]' --set policy.gru_units=64
 for method in psgail rail; do
 	train $method --config configs/$method.toml $data $scenes --resume "$WORK/bc_mlp/policy.pt" --workers "$WORKERS" \
 		--set gail.iterations=$PSGAIL_ITERATIONS --set gail.curriculum_every=$CURRICULUM_EVERY

@@ -91,6 +91,27 @@ fn the_log_scores_zero_and_constant_velocity_scores_what_the_store_says() {
     assert!(cv.horizons[99].position_rmse.value > 10.0 * replayed.horizons[99].position_rmse.value);
 }
 
+/// The routes SUMO gets for logged cars are their logged edges: nearly all
+/// drivable whole on the US-101 network (a few break where a car was seen on
+/// a wrong edge near a diverge; those are cut at the break).
+#[test]
+fn logged_routes_are_drivable_on_the_network() {
+    let log = ExpertLog::load(&store("routes")).unwrap();
+    let env = environment();
+    let (mut whole, mut all) = (0, 0);
+    for id in log.vehicles() {
+        let route = log.route(id);
+        if route.is_empty() {
+            continue;
+        }
+        all += 1;
+        let k = env.road().drivable_prefix(route);
+        assert!(k >= 1, "{id}: {route:?}");
+        whole += (k == route.len()) as usize;
+    }
+    assert!(all > 100 && whole as f64 >= 0.97 * all as f64, "{whole} of {all} routes drivable whole");
+}
+
 #[test]
 fn eval_writes_its_tables_the_same_for_the_same_seed_and_names_bad_models() {
     let path = store("eval_cli");

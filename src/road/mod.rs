@@ -178,6 +178,42 @@ impl RoadNetwork {
         &self.edges
     }
 
+    /// How many edges at the start of `route` a vehicle can drive in order:
+    /// each next edge is reached from a lane of the one before through lane
+    /// successors (and junction-internal lanes only). A route from a log of
+    /// where a car was seen can break where a car was seen on a wrong edge for
+    /// a frame (near a diverge); SUMO refuses such a route whole.
+    pub fn drivable_prefix(&self, route: &[String]) -> usize {
+        let edge = |id: &str| self.edges.iter().position(|e| e.id == id);
+        let Some(mut from) = route.first().and_then(|id| edge(id)) else { return 0 };
+        for (k, next) in route.iter().enumerate().skip(1) {
+            match edge(next) {
+                Some(to) if self.edge_leads_to(from, to) => from = to,
+                _ => return k,
+            }
+        }
+        route.len()
+    }
+
+    /// A lane of edge `from` leads to a lane of edge `to`, directly or through junction lanes.
+    fn edge_leads_to(&self, from: usize, to: usize) -> bool {
+        let mut stack: Vec<LaneIndex> = self.edges[from].lanes.iter().flat_map(|&l| self.lanes[l].successors.iter().copied()).collect();
+        let mut seen = std::collections::HashSet::new();
+        while let Some(l) = stack.pop() {
+            if !seen.insert(l) {
+                continue;
+            }
+            let lane = &self.lanes[l];
+            if lane.edge == to {
+                return true;
+            }
+            if lane.internal {
+                stack.extend(lane.successors.iter().copied());
+            }
+        }
+        false
+    }
+
     pub fn lane_index(&self, id: &str) -> Result<LaneIndex, RoadError> {
         self.by_id.get(id).copied().ok_or_else(|| RoadError::UnknownLane(id.to_string()))
     }
@@ -374,6 +410,20 @@ pub(crate) mod tests {
             shape: vec![[x0, y], [x1, y]],
             successors,
         }
+    }
+
+    #[test]
+    fn a_route_is_drivable_up_to_its_first_missing_connection() {
+        // a -> (junction lane j) -> b, and c unconnected
+        let mut j = straight(":j_0", ":j", 0, 0.0, 100.0, 101.0, vec![2]);
+        j.internal = true;
+        let net = RoadNetwork::new(&[straight("a_0", "a", 0, 0.0, 0.0, 100.0, vec![1]), j, straight("b_0", "b", 0, 0.0, 101.0, 200.0, vec![]), straight("c_0", "c", 0, 50.0, 0.0, 100.0, vec![])]).unwrap();
+        let route = |r: &[&str]| net.drivable_prefix(&r.iter().map(|e| e.to_string()).collect::<Vec<_>>());
+        assert_eq!(route(&["a", "b"]), 2, "through the junction lane");
+        assert_eq!(route(&["a", "b", "c"]), 2, "no connection from b to c");
+        assert_eq!(route(&["a", "c", "b"]), 1);
+        assert_eq!(route(&["b", "a"]), 1, "not backwards");
+        assert_eq!(route(&["x"]), 0, "an unknown first edge");
     }
 
     /// Two edges of two lanes each, end to end: a_0/a_1 then b_0/b_1.
