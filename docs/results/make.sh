@@ -104,11 +104,14 @@ for background in replay reactive; do
 done
 
 # the page: the committed introduction and discussion around the tables of this run
-for run in single_0805am-0820am_replay single_0805am-0820am_reactive multi_replay multi_reactive; do
-	mkdir -p "$FIGURES/$run"
-	find "$WORK/$run" -maxdepth 2 \( -name '*.svg' -o -name '*.png' \) | while read -r f; do
-		rel=${f#"$WORK/$run/"}; mkdir -p "$FIGURES/$run/$(dirname "$rel")"; cp "$f" "$FIGURES/$run/$rel"
-	done
+# the figures people look at (PNG; the SVGs and the rest stay in WORK): per single-agent run the
+# position RMSE, the emergent bars and the distributions; per multi-agent run the scaling curve
+figure() { mkdir -p "$FIGURES/$1"; cp "$WORK/$1/$2.png" "$FIGURES/$1/$(echo "$2" | tr / _).png"; }
+for run in single_0805am-0820am_replay single_0805am-0820am_reactive; do
+	for f in rmse_position emergent distributions; do figure $run $f; done
+done
+for run in multi_replay multi_reactive; do
+	figure $run scaling; figure $run agents_100/emergent
 done
 {
 	cat docs/results/intro.md
@@ -120,10 +123,13 @@ done
 		"$BC_EPOCHS" "$BC_GRU_EPOCHS" "$GAIL_ITERATIONS" "$GAIL_BATCH" "$PSGAIL_ITERATIONS" "$CURRICULUM_EVERY" "$CRITIC_EPOCHS"
 	for run in single_0805am-0820am_replay single_0805am-0820am_reactive single_0820am-0835am_replay single_0820am-0835am_reactive; do
 		printf '\n## Single agent: %s\n\n' "$run"
+		if [ -f "$FIGURES/$run/rmse_position.png" ]; then
+			printf '![position RMSE](results/%s/rmse_position.png)\n\nAlso: [emergent metrics](results/%s/emergent.png), [distributions](results/%s/distributions.png).\n\n' "$run" "$run" "$run"
+		fi
 		sed 1,2d "$WORK/$run/summary.md"
 	done
 	for run in multi_replay multi_reactive; do
-		printf '\n## Multi-agent: %s (scaling: `%s/%s/scaling.svg`)\n\n' "$run" "$FIGURES" "$run"
+		printf '\n## Multi-agent: %s\n\n![scaling](results/%s/scaling.png)\n\nAlso: [emergent metrics at 100 cars](results/%s/agents_100_emergent.png).\n\n' "$run" "$run" "$run"
 		sed 1,2d "$WORK/$run/summary.md"
 	done
 	cat docs/results/discussion.md
