@@ -533,7 +533,7 @@ fn a_car_that_leaves_the_network_is_a_truncation_not_a_terminal() {
     let config = TrainConfig::load(&dir.join("gail.toml")).unwrap();
     let (scenes, mut env) = sumo_gail::train::rollout::open_scenes(&config).unwrap();
     let policy = GaussianPolicy::new(Architecture::Mlp { hidden: vec![8] }, Normalization::identity(), ActionBox::default(), 1);
-    let episode = sumo_gail::train::rollout::episode(&mut env, &scenes, &policy, sumo_gail::train::rollout::Job { seed: 4, agents: 6, mean_action: false }, 600).unwrap();
+    let episode = sumo_gail::train::rollout::episode(&mut env, &scenes, &policy, sumo_gail::train::rollout::Job { seed: 4, agents: 6, mean_action: false, held_out: false }, 600).unwrap();
     let left: Vec<_> = episode.trajectories.iter().filter(|t| t.left).collect();
     assert!(!left.is_empty(), "some cars reach the network's end in 60 s");
     for t in &episode.trajectories {

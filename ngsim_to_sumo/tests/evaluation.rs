@@ -291,4 +291,15 @@ fn the_trainer_evaluates_its_policy_on_fixed_scenes() {
     train("b", &["--workers", "2"]);
     let again = std::fs::read_to_string(dir.join("b/train_log.csv")).unwrap();
     assert_eq!(again.lines().nth(1).unwrap().split(',').nth(column), Some(evals[0].as_str()), "{again}");
+    // on a held-out store (other traffic: another generator seed), other windows, another number
+    let (gen, conv) = (scratch("train_eval_held_gen"), scratch("train_eval_held_conv"));
+    let tool = |args: &[&str]| ok(Command::new(env!("CARGO_BIN_EXE_ngsim_to_sumo")).current_dir(repo()).args(args).output().unwrap());
+    tool(&["generate", "--out", gen.to_str().unwrap(), "--duration", "90", "--warmup", "60", "--seed", "10"]);
+    tool(&["convert", gen.join("trajectories-0750am-0805am.txt").to_str().unwrap(), "--out", conv.to_str().unwrap()]);
+    let held_out = conv.join("expert-0750am-0805am.csv");
+    train("c", &["--workers", "2", "--set", &format!("gail.evaluation.expert_store=\"{}\"", held_out.display())]);
+    let held = std::fs::read_to_string(dir.join("c/train_log.csv")).unwrap();
+    let first = held.lines().nth(1).unwrap().split(',').nth(column).unwrap().to_string();
+    assert!(first.parse::<f64>().is_ok_and(|e| e.is_finite() && e >= 0.0) && first != evals[0], "held out: {first}, training store: {}", evals[0]);
+    assert_eq!(held.lines().nth(1).unwrap().split(',').nth(1), again.lines().nth(1).unwrap().split(',').nth(1), "training itself is the same");
 }

@@ -213,8 +213,10 @@ pub struct GailConfig {
 /// The trainer's own yardstick: every `every` iterations (and at the first),
 /// the policy's mean actions drive `scenes` fixed scenes with `agents` cars
 /// each, and the mean distance to the log is logged (`eval_position_error`),
-/// so that the curve is comparable across the agent curriculum.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+/// so that the curve is comparable across the agent curriculum. The scenes
+/// are windows of `expert_store` (a held-out period) when given, else of the
+/// training store.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 // a section given in part takes the rest from the defaults
 #[serde(default, deny_unknown_fields)]
 pub struct TrainEvaluation {
@@ -222,11 +224,12 @@ pub struct TrainEvaluation {
     pub every: usize,
     pub scenes: usize,
     pub agents: usize,
+    pub expert_store: Option<PathBuf>,
 }
 
 impl Default for TrainEvaluation {
     fn default() -> Self {
-        TrainEvaluation { every: 10, scenes: 8, agents: 10 }
+        TrainEvaluation { every: 10, scenes: 8, agents: 10, expert_store: None }
     }
 }
 
@@ -403,6 +406,9 @@ impl TrainConfig {
                     rebase(network);
                 }
                 SceneConfig::Sumo { sumo_config, .. } => rebase(sumo_config),
+            }
+            if let Some(store) = g.evaluation.expert_store.as_mut() {
+                rebase(store);
             }
         }
         config.validate().map_err(bad)?;

@@ -305,7 +305,7 @@ fn collect(rollouts: &mut Rollouts, policy: &GaussianPolicy, config: &TrainConfi
     while samples < g.batch {
         // one episode per worker and round; seeds fixed by the episode count,
         // so a run is reproducible for a given worker count
-        let jobs: Vec<Job> = (0..rollouts.parallelism()).map(|k| Job { seed: crate::seed::derive(config.seed, episode + k as u64), agents, mean_action: false }).collect();
+        let jobs: Vec<Job> = (0..rollouts.parallelism()).map(|k| Job { seed: crate::seed::derive(config.seed, episode + k as u64), agents, mean_action: false, held_out: false }).collect();
         episode += jobs.len() as u64;
         let before = samples;
         for e in rollouts.collect(policy, &policy_file, &jobs, g.horizon)? {
@@ -329,10 +329,11 @@ fn collect(rollouts: &mut Rollouts, policy: &GaussianPolicy, config: &TrainConfi
 
 /// The mean distance to the log of the policy's mean actions on the fixed
 /// evaluation scenes (their seeds depend on the config's seed alone, so every
-/// evaluation of a run drives the same windows and cars), at the fixed number of cars.
+/// evaluation of a run drives the same windows and cars; of the held-out store
+/// when the config names one), at the fixed number of cars.
 fn evaluate(rollouts: &mut Rollouts, policy: &GaussianPolicy, config: &TrainConfig, g: &GailConfig) -> Result<f64, TrainError> {
     let policy_file = rollouts.publish(policy)?;
-    let jobs: Vec<Job> = (0..g.evaluation.scenes).map(|k| Job { seed: crate::seed::derive(config.seed, 0xe7a1_0000 + k as u64), agents: g.evaluation.agents, mean_action: true }).collect();
+    let jobs: Vec<Job> = (0..g.evaluation.scenes).map(|k| Job { seed: crate::seed::derive(config.seed, 0xe7a1_0000 + k as u64), agents: g.evaluation.agents, mean_action: true, held_out: g.evaluation.expert_store.is_some() }).collect();
     let (sum, count) = rollouts.collect(policy, &policy_file, &jobs, g.horizon)?.iter().fold((0.0, 0), |(s, c), e| (s + e.error_sum, c + e.error_count));
     Ok(if count > 0 { sum / count as f64 } else { f64::NAN })
 }

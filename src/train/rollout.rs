@@ -64,6 +64,9 @@ pub struct Job {
     /// Act with the policy's mean (the trainer's fixed evaluation), not a sample.
     #[serde(default)]
     pub mean_action: bool,
+    /// On a window of the evaluation's held-out store (`[gail.evaluation] expert_store`).
+    #[serde(default)]
+    pub held_out: bool,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -128,7 +131,8 @@ pub enum Response {
 
 /// Episode sources.
 pub enum Scenes {
-    Ngsim { log: ExpertLog, config: ScenarioConfig },
+    /// Windows of the training store, and of the evaluation's held-out one when the config names one.
+    Ngsim { log: ExpertLog, held_out: Option<ExpertLog>, config: ScenarioConfig },
     Sumo,
 }
 
@@ -144,7 +148,8 @@ pub fn open_scenes(config: &TrainConfig) -> Result<(Scenes, Environment), TrainE
             c.quiet_sumo = true;
             let (env, _) = Environment::open(c).map_err(|e| bad(e.to_string()))?;
             let sc = ScenarioConfig { prime: *prime, horizon: g.horizon as f64 * 0.1, agents: g.agents, background: *background };
-            Ok((Scenes::Ngsim { log, config: sc }, env))
+            let held_out = g.evaluation.expert_store.as_ref().map(|p| ExpertLog::load(p).map_err(|e| bad(format!("[gail.evaluation] expert_store: {e}")))).transpose()?;
+            Ok((Scenes::Ngsim { log, held_out, config: sc }, env))
         }
         SceneConfig::Sumo { sumo_config, warmup } => {
             let mut c = EnvConfig::new(sumo_config);
@@ -173,7 +178,8 @@ pub fn episode(env: &mut Environment, scenes: &Scenes, policy: &GaussianPolicy, 
     let started = std::time::Instant::now();
     let start_seconds;
     match scenes {
-        Scenes::Ngsim { log, config } => {
+        Scenes::Ngsim { log, held_out, config } => {
+            let log = if job.held_out { held_out.as_ref().unwrap_or(log) } else { log };
             let config = ScenarioConfig { agents: job.agents, ..*config };
             let Some(window) = log.sample(&config, &mut rng) else { return Ok(Episode { trajectories: Vec::new(), error_sum, error_count, timings: RolloutTimings::default() }) };
             let first = scenario::start(env, log, &window, &config, job.seed).map_err(env_error)?;
