@@ -51,6 +51,8 @@ step() {
 	fi
 	grep -v '^[[:space:]]*$' "$WORK/$name.log" | tail -n 20
 	end=$(date +%s.%N)
+	# a step run again (its .done removed) replaces its earlier time
+	awk -F'\t' -v n="$name" '$1 != n' "$TIMES" > "$TIMES.tmp" && mv "$TIMES.tmp" "$TIMES"
 	awk -v n="$name" -v a="$start" -v b="$end" 'BEGIN { printf "%s\t%.0f\n", n, b - a }' >> "$TIMES"
 	touch "$WORK/$name.done"
 }
