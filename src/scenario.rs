@@ -170,20 +170,25 @@ pub fn start_with(env: &mut Environment, log: &ExpertLog, window: &Window, confi
         env.place(log.frames[f].iter().map(placement).collect())?;
         env.step(&[])?;
     }
-    let routes: HashMap<&str, Vec<String>> = window.controlled.iter().map(|id| id.as_str()).chain(log.frames[window.start + prime - 1].iter().map(|r| r.vehicle.as_str())).map(|id| (id, drivable_route(env, log, id))).collect();
-    let route = |id: &str| routes.get(id).map_or(&[][..], |r| r.as_slice());
     let cars: Vec<(String, VehicleKey)> = window.controlled.iter().filter_map(|id| env.placed_key(id).map(|k| (id.clone(), k))).collect();
     let mut acting = Vec::new();
     for id in &window.controlled {
         match drivers {
-            Drivers::Controller => acting.extend(env.take_over_placed(id, route(id))?),
-            Drivers::Sumo => env.release_placed(id, route(id))?,
+            Drivers::Controller => {
+                let route = drivable_route(env, log, id);
+                acting.extend(env.take_over_placed(id, &route)?)
+            }
+            Drivers::Sumo => {
+                let route = drivable_route(env, log, id);
+                env.release_placed(id, &route)?
+            }
         }
     }
     if config.background == Background::Reactive {
         let others: Vec<String> = log.frames[window.start + prime - 1].iter().map(|r| r.vehicle.clone()).filter(|v| !window.controlled.contains(v)).collect();
         for id in others {
-            env.release_placed(&id, route(&id))?;
+            let route = drivable_route(env, log, &id);
+            env.release_placed(&id, &route)?;
         }
     }
     Ok((StepResult { time: env.time(), agents: acting }, cars))

@@ -21,9 +21,14 @@ fn ok(out: Output) -> String {
 
 /// A store of 90 s of generated traffic (seed 9).
 fn store(name: &str) -> PathBuf {
+    store_of_seed(name, 9)
+}
+
+/// A store of 90 s of generated traffic from generator seed `seed`.
+fn store_of_seed(name: &str, seed: u64) -> PathBuf {
     let (gen, conv) = (scratch(&format!("{name}_gen")), scratch(&format!("{name}_conv")));
     let tool = |args: &[&str]| ok(Command::new(env!("CARGO_BIN_EXE_ngsim_to_sumo")).current_dir(repo()).args(args).output().unwrap());
-    tool(&["generate", "--out", gen.to_str().unwrap(), "--duration", "90", "--warmup", "60", "--seed", "9"]);
+    tool(&["generate", "--out", gen.to_str().unwrap(), "--duration", "90", "--warmup", "60", "--seed", &seed.to_string()]);
     tool(&["convert", gen.join("trajectories-0750am-0805am.txt").to_str().unwrap(), "--out", conv.to_str().unwrap()]);
     conv.join("expert-0750am-0805am.csv")
 }
@@ -292,11 +297,7 @@ fn the_trainer_evaluates_its_policy_on_fixed_scenes() {
     let again = std::fs::read_to_string(dir.join("b/train_log.csv")).unwrap();
     assert_eq!(again.lines().nth(1).unwrap().split(',').nth(column), Some(evals[0].as_str()), "{again}");
     // on a held-out store (other traffic: another generator seed), other windows, another number
-    let (gen, conv) = (scratch("train_eval_held_gen"), scratch("train_eval_held_conv"));
-    let tool = |args: &[&str]| ok(Command::new(env!("CARGO_BIN_EXE_ngsim_to_sumo")).current_dir(repo()).args(args).output().unwrap());
-    tool(&["generate", "--out", gen.to_str().unwrap(), "--duration", "90", "--warmup", "60", "--seed", "10"]);
-    tool(&["convert", gen.join("trajectories-0750am-0805am.txt").to_str().unwrap(), "--out", conv.to_str().unwrap()]);
-    let held_out = conv.join("expert-0750am-0805am.csv");
+    let held_out = store_of_seed("train_eval_held", 10);
     train("c", &["--workers", "2", "--set", &format!("gail.evaluation.expert_store=\"{}\"", held_out.display())]);
     let held = std::fs::read_to_string(dir.join("c/train_log.csv")).unwrap();
     let first = held.lines().nth(1).unwrap().split(',').nth(column).unwrap().to_string();
