@@ -32,6 +32,12 @@ impl ActionBox {
         let c = |v: f64, (lo, hi): (f64, f64)| if v.is_finite() { v.clamp(lo, hi) } else { 0.0 };
         Action { accel: c(a.accel, self.accel), turn_rate: c(a.turn_rate, self.turn_rate) }
     }
+
+    /// Physical action -> policy units ([-1, 1] over the box, clipped).
+    pub fn to_unit(&self, a: &Action) -> [f32; 2] {
+        let unit = |v: f64, (lo, hi): (f64, f64)| (((2.0 * v - (lo + hi)) / (hi - lo)).clamp(-1.0, 1.0)) as f32;
+        [unit(a.accel, self.accel), unit(a.turn_rate, self.turn_rate)]
+    }
 }
 
 /// The state the unicycle model integrates: centre position, heading, speed.

@@ -1,7 +1,7 @@
 //! sumo-gail: learned human drivers co-simulated with SUMO.
 //!
 //! Layers, each using only those above it in this list ([`seed`], [`angle`],
-//! [`output`] and [`fonts`] are small helpers every layer may use):
+//! [`output`], [`fonts`] and [`compute`] are small helpers every layer may use):
 //! - [`ffi`]: the C shim over libsumo and its bindgen output;
 //! - [`sumo`]: the safe handle on one SUMO simulation (SUMO's frame is converted here;
 //!   SUMO's account of the demand and its messages come back at close);
@@ -16,6 +16,7 @@
 //! - [`render`]: top-down animations of a run's FCD output on the network's lanes;
 //! - the `sumo-gail` binary's `cli` module: run, render, bench, train.
 pub mod angle;
+pub mod compute;
 pub mod control;
 pub mod demonstrations;
 pub mod dynamics;

@@ -378,6 +378,9 @@ fn rollout_workers_are_reproducible_and_a_dead_worker_is_replaced() {
     let train = |out: &str, abort: Option<&Path>| {
         let mut c = train_command(&dir.join("gail.toml"), &dir.join(out));
         c.args(["--workers", "2"]);
+        if out == "sequential" {
+            c.args(["--set", "gail.overlap_critic=false"]);
+        }
         if let Some(marker) = abort {
             c.env(sumo_gail::train::rollout::ABORT_ONCE_VARIABLE, marker);
         }
@@ -391,6 +394,9 @@ fn rollout_workers_are_reproducible_and_a_dead_worker_is_replaced() {
     let (a, _) = train("a", None);
     let (b, _) = train("b", None);
     assert_eq!(a, b, "same seed, same worker count, same run");
+    // each critic trained beside the policy step and the next rollouts, or before them: the same numbers
+    let (sequential, _) = train("sequential", None);
+    assert_eq!(a, sequential, "overlapped and sequential critic training");
     let marker = dir.join("aborted.marker");
     let (c, stderr) = train("c", Some(&marker));
     assert!(marker.exists(), "a worker aborted");

@@ -59,13 +59,18 @@ pub struct BenchArgs {
     /// Rollout workers of the training benchmark.
     #[arg(long, default_value_t = 2)]
     pub train_workers: usize,
+
+    /// A config value for both training settings, as `train --set` takes it
+    /// (e.g. gail.trpo.fvp_subsample=0.2); repeatable.
+    #[arg(long = "train-set", value_name = "KEY=VALUE")]
+    pub train_set: Vec<String>,
 }
 
 pub fn bench(mut args: BenchArgs) -> Result<()> {
     let mut default_ks = vec![1, 10, 50, 100];
     if args.train {
         anyhow::ensure!(args.train_iterations >= 1, "--train-iterations must be at least 1");
-        default_ks = super::bench_train::bench_train(&args.train_data, args.train_iterations, args.train_workers)?;
+        default_ks = super::bench_train::bench_train(&args.train_data, args.train_iterations, args.train_workers, &args.train_set)?;
         println!();
     }
     if args.ks.is_empty() {

@@ -14,7 +14,7 @@ const SETTINGS: [(&str, &str, usize); 2] = [("phase 1: batch 10,000, 10 cars", "
 /// Runs `iterations` iterations of each setting with `workers` rollout workers
 /// on the data in `data` (`make ngsim-demo`'s out/us101); prints the split.
 /// Returns the cars of each setting, for the coupled benchmark that follows.
-pub fn bench_train(data: &Path, iterations: usize, workers: usize) -> Result<Vec<usize>> {
+pub fn bench_train(data: &Path, iterations: usize, workers: usize, extra: &[String]) -> Result<Vec<usize>> {
     let demos = data.join("demos-0750am-0805am");
     let store = data.join("expert-0750am-0805am.csv");
     for f in [demos.with_extension("bin"), store.clone()] {
@@ -22,7 +22,7 @@ pub fn bench_train(data: &Path, iterations: usize, workers: usize) -> Result<Vec
     }
     let absolute = |p: &Path| -> Result<PathBuf> { p.canonicalize().with_context(|| format!("'{}'", p.display())) };
     let overrides = |cars: usize| -> Result<Vec<String>> {
-        Ok(vec![
+        let mut o = vec![
             format!("data.demonstrations=\"{}\"", absolute(&demos.with_extension("bin"))?.with_extension("").display()),
             format!("gail.scenes.expert_store=\"{}\"", absolute(&store)?.display()),
             format!("gail.iterations={iterations}"),
@@ -30,9 +30,14 @@ pub fn bench_train(data: &Path, iterations: usize, workers: usize) -> Result<Vec
             format!("gail.max_agents={cars}"),
             "gail.checkpoint_every=0".into(),
             "gail.evaluation.every=0".into(),
-        ])
+        ];
+        o.extend(extra.iter().cloned());
+        Ok(o)
     };
-    println!("# sumo-gail bench --train: {iterations} iterations per setting, {workers} rollout worker(s); seconds per iteration, the mean of all but the first");
+    if !extra.is_empty() {
+        println!("# with {}", extra.join(", "));
+    }
+    println!("# sumo-gail bench --train: {iterations} iterations per setting, {workers} rollout worker(s); seconds per iteration, the mean of all but the first (iteration: wall time between finished iterations; with workers the critic trains beside the next rollouts)");
     println!();
     println!("| setting | iteration | rollouts (wall) | scene start + priming | SUMO step | control | read + scene | features | policy + loop | transport + wait | critic scoring | GAE | value fit | TRPO gradient + CG | line search | critic training | agent-steps/s in rollouts |");
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
@@ -41,9 +46,12 @@ pub fn bench_train(data: &Path, iterations: usize, workers: usize) -> Result<Vec
         let config = TrainConfig::load_with(Path::new(config), &overrides(k)?)?;
         let out = std::env::temp_dir().join(format!("sumo-gail-bench-train-{}-{k}", std::process::id()));
         std::fs::create_dir_all(&out).with_context(|| format!("creating '{}'", out.display()))?;
-        let (_, logs) = gail::train(&config, &out, None, workers, || false, |_| {}).with_context(|| format!("training ({label})"))?;
+        // wall time between finished iterations: the critic of one trains beside the next one's rollouts
+        let mut finished = Vec::new();
+        let (_, logs) = gail::train(&config, &out, None, workers, || false, |_| finished.push(std::time::Instant::now())).with_context(|| format!("training ({label})"))?;
         let _ = std::fs::remove_dir_all(&out);
-        print_row(label, &logs);
+        let walls: Vec<f64> = finished.windows(2).map(|w| (w[1] - w[0]).as_secs_f64()).collect();
+        print_row(label, &logs, &walls);
         cars.push(k);
     }
     println!();
@@ -51,14 +59,15 @@ pub fn bench_train(data: &Path, iterations: usize, workers: usize) -> Result<Vec
     Ok(cars)
 }
 
-fn print_row(label: &str, logs: &[IterationLog]) {
+fn print_row(label: &str, logs: &[IterationLog], walls: &[f64]) {
     let timed: Vec<&IterationLog> = if logs.len() > 1 { logs[1..].iter().collect() } else { logs.iter().collect() };
     let n = timed.len().max(1) as f64;
     let mean = |f: &dyn Fn(&IterationLog) -> f64| timed.iter().map(|l| f(l)).sum::<f64>() / n;
     let per_worker = |f: &dyn Fn(&sumo_gail::train::rollout::RolloutTimings) -> f64| mean(&|l: &IterationLog| f(&l.split.episodes) / l.split.parallelism.max(1) as f64);
     let rollout = mean(&|l| l.rollout_seconds);
     let busy = per_worker(&|t| t.total);
-    let iteration = mean(&|l| l.rollout_seconds + l.critic_seconds + l.policy_seconds);
+    // the first iterations' gaps include starting the workers; with a single iteration there is none
+    let iteration = if walls.is_empty() { mean(&|l| l.rollout_seconds + l.critic_seconds + l.policy_seconds) } else { walls.iter().sum::<f64>() / walls.len() as f64 };
     let samples = mean(&|l| l.samples as f64);
     println!(
         "| {label} | {iteration:.2} | {rollout:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.0} |",

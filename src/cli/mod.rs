@@ -49,6 +49,7 @@ enum Command {
 }
 
 pub fn main() -> ExitCode {
+    sumo_gail::compute::configure();
     let cli = Cli::parse();
     let gui = matches!(&cli.command, Command::Run(args) if args.gui);
     let result = match cli.command {

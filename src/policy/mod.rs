@@ -292,9 +292,7 @@ impl GaussianPolicy {
 
     /// Physical action -> policy units ([-1, 1] over the box).
     pub fn to_unit(&self, a: &Action) -> [f32; 2] {
-        let b = &self.meta.action_box;
-        let unit = |v: f64, (lo, hi): (f64, f64)| (((2.0 * v - (lo + hi)) / (hi - lo)).clamp(-1.0, 1.0)) as f32;
-        [unit(a.accel, b.accel), unit(a.turn_rate, b.turn_rate)]
+        self.meta.action_box.to_unit(a)
     }
 
     /// Policy units -> physical action (clipped to the box).

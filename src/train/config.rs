@@ -208,6 +208,14 @@ pub struct GailConfig {
     pub checkpoint_every: usize,
     #[serde(default)]
     pub evaluation: TrainEvaluation,
+    /// With rollout workers, the critic trains on a batch beside the policy
+    /// step and the next rollouts (same numbers as one after the other).
+    #[serde(default = "yes")]
+    pub overlap_critic: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// The trainer's own yardstick: every `every` iterations (and at the first),

@@ -12,7 +12,8 @@ pub struct CriticConfig {
     pub gradient_penalty: f64,
     pub dropout: f64,
     pub learning_rate: f64,
-    /// Passes over the pool (this iteration's samples and the replayed ones) per iteration.
+    /// Epochs per iteration; each draws as many samples as the batch has from the
+    /// batch and the replayed ones (the reference's replay memory does so).
     pub epochs: usize,
     /// Policy samples per minibatch (with as many expert samples).
     pub batch: usize,
@@ -88,6 +89,18 @@ fn clip_gradients(variables: &[Tensor], max: f64) -> f64 {
     norm
 }
 
+/// Inverted dropout (zero with probability `p`, scale the rest by 1 / (1 - p)).
+/// libtorch's own draws a Bernoulli per element, 1.3 ms for 1000 x 128 on this
+/// machine, more than the layer's matrix product; a uniform draw compared with
+/// `p` is the same distribution for 0.5 ms, and the critic runs nine a minibatch.
+fn dropout(h: &Tensor, p: f64, train: bool) -> Tensor {
+    if !train || p <= 0.0 {
+        return h.shallow_clone();
+    }
+    let keep = h.rand_like().ge(p).to_kind(h.kind()) * (1.0 / (1.0 - p));
+    h * keep
+}
+
 pub struct Critic {
     vs: nn::VarStore,
     layers: Vec<nn::Linear>,
@@ -120,7 +133,7 @@ impl Critic {
     pub fn score(&self, x: &Tensor, train: bool) -> Tensor {
         let mut h = x.shallow_clone();
         for l in &self.layers {
-            h = l.forward(&h).relu().dropout(self.config.dropout, train);
+            h = dropout(&l.forward(&h).relu(), self.config.dropout, train);
         }
         self.out.forward(&h).squeeze_dim(-1)
     }
@@ -159,19 +172,26 @@ impl Critic {
         loss.double_value(&[])
     }
 
-    /// `epochs` passes over `pool` (rows of policy samples) in shuffled
-    /// minibatches of `batch`, each against as many rows `experts(n)` draws;
-    /// returns the last minibatch's loss and the number of updates.
-    pub fn train_epochs(&mut self, pool: &Tensor, mut experts: impl FnMut(usize) -> Tensor) -> (f64, usize) {
+    /// `epochs` epochs as the reference's critic dataset runs them: each draws
+    /// `draw` rows (this iteration's sample count) uniformly from `pool` (this
+    /// batch and the replayed ones) and trains on them in minibatches of
+    /// `batch`, each against as many rows `experts(n)` draws. So an epoch costs
+    /// one batch's worth of updates however long the memory is. Returns the
+    /// last minibatch's loss and the number of updates.
+    pub fn train_epochs(&mut self, pool: &Tensor, draw: usize, mut experts: impl FnMut(usize) -> Tensor) -> (f64, usize) {
         let n = pool.size()[0];
-        let batch = (self.config.batch.max(1) as i64).min(n.max(1));
+        if n == 0 || draw == 0 {
+            return (f64::NAN, 0);
+        }
+        let batch = self.config.batch.max(1).min(draw);
+        let per_epoch = draw.div_ceil(batch);
         let (mut loss, mut updates) = (0.0, 0);
         for _ in 0..self.config.epochs {
-            let order = Tensor::randperm(n, (Kind::Int64, Device::Cpu));
-            for start in (0..n).step_by(batch as usize) {
-                let rows = order.narrow(0, start, batch.min(n - start));
+            for _ in 0..per_epoch {
+                // like the reference, a short last minibatch is filled up with random rows
+                let rows = Tensor::randint(n, &[batch as i64], (Kind::Int64, Device::Cpu));
                 let p = pool.index_select(0, &rows);
-                let e = experts(rows.size()[0] as usize);
+                let e = experts(batch);
                 loss = self.train_batch(&e, &p);
                 updates += 1;
             }
@@ -296,12 +316,20 @@ mod tests {
     }
 
     #[test]
-    fn training_epochs_cover_the_pool_and_clip_the_gradients() {
+    fn an_epoch_is_one_batch_of_draws_and_gradients_are_clipped() {
         let config = CriticConfig { hidden: vec![8], epochs: 3, batch: 40, ..CriticConfig::default() };
         let mut critic = Critic::new(2, config, 3).unwrap();
-        let pool = Tensor::randn(&[100, 2], (Kind::Float, Device::Cpu)) - 2.0;
-        let (_, updates) = critic.train_epochs(&pool, |n| Tensor::randn(&[n as i64, 2], (Kind::Float, Device::Cpu)) + 2.0);
+        // a memory of three batches of 100: an epoch still trains on 100 draws
+        let pool = Tensor::randn(&[300, 2], (Kind::Float, Device::Cpu)) - 2.0;
+        let mut sizes = Vec::new();
+        let (loss, updates) = critic.train_epochs(&pool, 100, |n| {
+            sizes.push(n);
+            Tensor::randn(&[n as i64, 2], (Kind::Float, Device::Cpu)) + 2.0
+        });
         assert_eq!(updates, 3 * 3, "3 epochs of ceil(100 / 40) minibatches");
+        assert!(sizes.iter().all(|&n| n == 40), "every minibatch is full: {sizes:?}");
+        assert!(loss.is_finite());
+        assert_eq!(critic.train_epochs(&pool, 0, |n| Tensor::zeros(&[n as i64, 2], (Kind::Float, Device::Cpu))).1, 0);
         // a gradient of norm 5 clipped to 1
         let w = Tensor::zeros(&[2], (Kind::Float, Device::Cpu)).set_requires_grad(true);
         (&w * Tensor::of_slice(&[3.0f32, 4.0])).sum(Kind::Float).backward();

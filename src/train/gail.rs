@@ -21,7 +21,7 @@ use super::{initial_policy, GailConfig, RailConfig, TrainConfig, TrainError};
 use crate::demonstrations::{self, DemoRecord};
 use crate::dynamics::Action;
 use crate::features::{Events, FEATURE_COUNT, HARD_BRAKE, OFF_ROAD_EDGE};
-use crate::policy::{GaussianPolicy, Normalization, TrainingInfo};
+use crate::policy::{GaussianPolicy, Normalization, PolicyMeta, TrainingInfo};
 
 impl RailConfig {
     /// The paper's penalty for the state a transition ends in: the maximum of
@@ -225,6 +225,8 @@ struct Batch {
     seconds: f64,
     timings: RolloutTimings,
     parallelism: usize,
+    /// Controlled cars per scene (the curriculum's).
+    agents: usize,
 }
 
 /// Trains a policy with GAIL / PS-GAIL (and RAIL when enabled).
@@ -254,16 +256,45 @@ pub fn train(config: &TrainConfig, out: &Path, resume: Option<&Path>, workers: u
         state.restore(path, done)?;
     }
     let mut rollouts = Rollouts::open(config, workers, out)?;
+    // worker processes draw no random number of this one, so the critic can
+    // train on a batch (which needs only the batch) beside the policy step and
+    // the next rollouts: the two cores busy at once, the same numbers
+    let overlap = g.overlap_critic && matches!(rollouts, Rollouts::Workers(_));
+    let (first, last) = (done + 1, done + g.iterations);
     let mut logs = Vec::new();
-    for iteration in done + 1..done + 1 + g.iterations {
-        // every random draw of an iteration comes from (seed, iteration): a resumed run repeats them
-        tch::manual_seed(crate::seed::derive(config.seed, 0x17e7 ^ iteration as u64) as i64);
+    let mut next = (first <= last).then(|| collect_for(&mut rollouts, &state.policy, state.started_after, config, g, first, !overlap));
+    for iteration in first..=last {
+        let Some(batch) = next.take() else { break };
+        let batch = batch?;
+        let scored = score(&state.critic, &mut state.reward_scale, state.policy.meta(), &batch, g);
+        let mut work = CriticWork { iteration, pairs: Some(scored.pairs.shallow_clone()), loss: f64::NAN, updates: 0, seconds: 0.0 };
+        // the policy step's random draws: its own generator, seeded by (seed, iteration)
         let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive(config.seed, 0xe4be ^ iteration as u64));
-        let agents = curriculum(g, iteration - state.started_after);
-        let batch = collect(&mut rollouts, &state.policy, config, g, iteration, agents)?;
-        let mut line = learn(&mut state, &batch, &experts, g, iteration, agents, &mut rng);
-        if g.evaluation.due(iteration - state.started_after) {
-            line.eval_position_error = evaluate(&mut rollouts, &state.policy, config, g)?;
+        let meta = state.policy.meta().clone();
+        let (mut line, work, evaluated, following) = std::thread::scope(|scope| {
+            let (critic, memory, experts) = (&mut state.critic, &mut state.memory, &experts);
+            let training = if overlap {
+                Ok(scope.spawn(move || {
+                    work.run(critic, memory, experts, &meta, config, g);
+                    work
+                }))
+            } else {
+                work.run(critic, memory, experts, &meta, config, g);
+                Err(work)
+            };
+            let line = learn(&mut state.policy, &mut state.value, &batch, &scored, g, iteration, &mut rng);
+            let evaluated = g.evaluation.due(iteration - state.started_after).then(|| evaluate(&mut rollouts, &state.policy, config, g));
+            let following = (iteration < last && !stop()).then(|| collect_for(&mut rollouts, &state.policy, state.started_after, config, g, iteration + 1, !overlap));
+            let work = match training {
+                Ok(thread) => thread.join().expect("the critic's training panicked"),
+                Err(work) => work,
+            };
+            (line, work, evaluated, following)
+        });
+        (line.critic_loss, line.critic_updates, line.critic_seconds) = (work.loss, work.updates, work.seconds);
+        line.split.critic = work.seconds;
+        if let Some(error) = evaluated {
+            line.eval_position_error = error?;
         }
         on_iteration(&line);
         logs.push(line);
@@ -273,14 +304,55 @@ pub fn train(config: &TrainConfig, out: &Path, resume: Option<&Path>, workers: u
             state.policy.save(&path)?;
             state.save(&path, iteration)?;
         }
-        if stop() {
-            break;
-        }
+        next = following;
     }
     let last = logs.last().map_or(done, |l| l.iteration);
     set_info(&mut state.policy, config, last);
     state.save(&out.join("policy.pt"), last)?;
     Ok((state.policy, logs))
+}
+
+/// The rollouts of `iteration` with the current policy. `seed_torch`: they run
+/// in this process, where sampling draws from libtorch's generator, seeded by
+/// (seed, iteration) first (never while the critic's thread draws from it).
+fn collect_for(rollouts: &mut Rollouts, policy: &GaussianPolicy, started_after: usize, config: &TrainConfig, g: &GailConfig, iteration: usize, seed_torch: bool) -> Result<Batch, TrainError> {
+    if seed_torch {
+        tch::manual_seed(crate::seed::derive(config.seed, 0x17e7 ^ iteration as u64) as i64);
+    }
+    collect(rollouts, policy, config, g, iteration, curriculum(g, iteration - started_after))
+}
+
+/// An iteration's critic training, which may run beside the policy step and
+/// the next iteration's rollouts.
+struct CriticWork {
+    iteration: usize,
+    /// This batch's (normalised observation, unit action) rows; taken by `run`.
+    pairs: Option<Tensor>,
+    loss: f64,
+    updates: usize,
+    seconds: f64,
+}
+
+impl CriticWork {
+    /// The critic trains on this batch and the replayed ones against as many
+    /// expert samples. Its random draws come from (seed, iteration) alone (it
+    /// seeds libtorch's generator, which nothing else draws from meanwhile), so
+    /// they are the same wherever it runs.
+    fn run(&mut self, critic: &mut Critic, memory: &mut Vec<Tensor>, experts: &[DemoRecord], meta: &PolicyMeta, config: &TrainConfig, g: &GailConfig) {
+        let Some(pairs) = self.pairs.take() else { return };
+        let started = Instant::now();
+        let iteration = self.iteration as u64;
+        tch::manual_seed(crate::seed::derive(config.seed, 0xc217 ^ iteration) as i64);
+        let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive(config.seed, 0xc218 ^ iteration));
+        let draw = pairs.size()[0] as usize;
+        memory.push(pairs);
+        if memory.len() > g.critic.replay_iterations.max(1) {
+            drop(memory.remove(0));
+        }
+        let pool = Tensor::cat(memory, 0);
+        (self.loss, self.updates) = critic.train_epochs(&pool, draw, |count| expert_batch(experts, meta, count, &mut rng));
+        self.seconds = started.elapsed().as_secs_f64();
+    }
 }
 
 /// Controlled cars at the `k`-th adversarial iteration (from 1): `agents`, plus
@@ -324,7 +396,7 @@ fn collect(rollouts: &mut Rollouts, policy: &GaussianPolicy, config: &TrainConfi
     if trajectories.is_empty() {
         return Err(TrainError::Config { file: "[gail.scenes]".into(), message: "the scenes gave no controlled vehicle to train on".into() });
     }
-    Ok(Batch { trajectories, errors, seconds: started.elapsed().as_secs_f64(), timings, parallelism: rollouts.parallelism() })
+    Ok(Batch { trajectories, errors, seconds: started.elapsed().as_secs_f64(), timings, parallelism: rollouts.parallelism(), agents })
 }
 
 /// The mean distance to the log of the policy's mean actions on the fixed
@@ -338,51 +410,58 @@ fn evaluate(rollouts: &mut Rollouts, policy: &GaussianPolicy, config: &TrainConf
     Ok(if count > 0 { sum / count as f64 } else { f64::NAN })
 }
 
-/// One iteration's learning from its batch: rewards, values, the policy step, the critic.
-fn learn(state: &mut TrainerState, batch: &Batch, experts: &[DemoRecord], g: &GailConfig, iteration: usize, agents: usize, rng: &mut ChaCha8Rng) -> IterationLog {
+/// A batch in tensors, scored by the critic as it was before seeing it.
+struct Scored {
+    obs: Tensor,
+    normed: Tensor,
+    units: Tensor,
+    /// (normalised observation, unit action): what the critic scores and trains on.
+    pairs: Tensor,
+    /// The critic's normalised rewards minus RAIL's penalties.
+    rewards: Vec<f64>,
+    reward_clipped: f64,
+    seconds: f64,
+}
+
+/// Rewards from the critic before it sees this batch, minus RAIL's penalties.
+fn score(critic: &Critic, reward_scale: &mut RewardScale, meta: &PolicyMeta, batch: &Batch, g: &GailConfig) -> Scored {
+    let started = Instant::now();
+    let steps: Vec<&Transition> = batch.trajectories.iter().flat_map(|t| &t.steps).collect();
+    let n = steps.len() as i64;
+    let obs = Tensor::of_slice(&steps.iter().flat_map(|s| s.obs.iter().copied()).collect::<Vec<f32>>()).view([n, FEATURE_COUNT as i64]);
+    let normed = normalize(&obs, &meta.normalization);
+    let units = Tensor::of_slice(&steps.iter().flat_map(|s| s.unit).collect::<Vec<f32>>()).view([n, 2]);
+    let pairs = Tensor::cat(&[&normed, &units], 1);
+    let scores: Vec<f64> = Vec::<f64>::from(&tch::no_grad(|| critic.score(&pairs, false)).to_kind(Kind::Double));
+    let (critic_rewards, reward_clipped) = reward_scale.rewards(&scores, g.reward_clip);
+    let rewards = steps.iter().zip(&critic_rewards).map(|(s, r)| r - g.rail.penalty(&s.events, s.accel, s.road_edge)).collect();
+    Scored { obs, normed, units, pairs, rewards, reward_clipped, seconds: started.elapsed().as_secs_f64() }
+}
+
+/// One iteration's policy learning from its scored batch: values, GAE, the
+/// TRPO step. Returns its log line (the critic's part filled in later).
+fn learn(policy: &mut GaussianPolicy, value: &mut ValueFunction, batch: &Batch, scored: &Scored, g: &GailConfig, iteration: usize, rng: &mut ChaCha8Rng) -> IterationLog {
+    let started = Instant::now();
+    let normalization = policy.meta().normalization.clone();
+    let (advantages, fit, (gae, value_fit)) = advantages(value, &batch.trajectories, &scored.normed, &scored.rewards, &normalization, g, rng);
+    let step = policy_step(policy, &batch.trajectories, &scored.obs, &scored.units, &advantages, &g.trpo, rng);
+    let policy_seconds = scored.seconds + started.elapsed().as_secs_f64();
+    let split = IterationSplit { episodes: batch.timings, parallelism: batch.parallelism, scoring: scored.seconds, gae, value_fit, cg: step.cg_seconds, line_search: step.search_seconds, critic: 0.0 };
     let steps: Vec<&Transition> = batch.trajectories.iter().flat_map(|t| &t.steps).collect();
     let n = steps.len();
-    let normalization = state.policy.meta().normalization.clone();
-    let obs = Tensor::of_slice(&steps.iter().flat_map(|s| s.obs.iter().copied()).collect::<Vec<f32>>()).view([n as i64, FEATURE_COUNT as i64]);
-    let normed = normalize(&obs, &normalization);
-    let units = Tensor::of_slice(&steps.iter().flat_map(|s| s.unit).collect::<Vec<f32>>()).view([n as i64, 2]);
-    let pairs = Tensor::cat(&[&normed, &units], 1);
-
-    // rewards from the critic before it sees this batch, minus RAIL's penalties
-    let t_policy = Instant::now();
-    let scores: Vec<f64> = Vec::<f64>::from(&tch::no_grad(|| state.critic.score(&pairs, false)).to_kind(Kind::Double));
-    let (critic_rewards, reward_clipped) = state.reward_scale.rewards(&scores, g.reward_clip);
-    let rewards: Vec<f64> = steps.iter().zip(&critic_rewards).map(|(s, r)| r - g.rail.penalty(&s.events, s.accel, s.road_edge)).collect();
-    let scoring = t_policy.elapsed().as_secs_f64();
-    let (advantages, fit, (gae, value_fit)) = advantages(&mut state.value, &batch.trajectories, &normed, &rewards, &normalization, g);
-    let step = policy_step(&mut state.policy, &batch.trajectories, &obs, &units, &advantages, &g.trpo);
-    let policy_seconds = t_policy.elapsed().as_secs_f64();
-
-    // the critic: this batch and the replayed ones against as many expert samples
-    let t_critic = Instant::now();
-    state.memory.push(pairs);
-    if state.memory.len() > g.critic.replay_iterations.max(1) {
-        drop(state.memory.remove(0));
-    }
-    let pool = Tensor::cat(&state.memory, 0);
-    let policy = &state.policy;
-    let (critic_loss, critic_updates) = state.critic.train_epochs(&pool, |count| expert_batch(experts, policy, &normalization, count, rng));
-    let critic_seconds = t_critic.elapsed().as_secs_f64();
-    let split = IterationSplit { episodes: batch.timings, parallelism: batch.parallelism, scoring, gae, value_fit, cg: step.cg_seconds, line_search: step.search_seconds, critic: critic_seconds };
-
     let share = |f: fn(&Events) -> bool| steps.iter().filter(|s| f(&s.events)).count() as f64 / n as f64;
     IterationLog {
         iteration,
         samples: n,
-        agents,
+        agents: batch.agents,
         rollout_seconds: batch.seconds,
-        critic_seconds,
+        critic_seconds: 0.0,
         policy_seconds,
-        critic_loss,
-        critic_updates,
+        critic_loss: f64::NAN,
+        critic_updates: 0,
         kl: step.kl,
-        mean_reward: rewards.iter().sum::<f64>() / n as f64,
-        reward_clipped,
+        mean_reward: scored.rewards.iter().sum::<f64>() / n as f64,
+        reward_clipped: scored.reward_clipped,
         value_ev_before: fit.explained_variance_before,
         value_ev_after: fit.explained_variance_after,
         truncated: batch.trajectories.iter().filter(|t| t.left).count(),
@@ -397,13 +476,13 @@ fn learn(state: &mut TrainerState, batch: &Batch, experts: &[DemoRecord], g: &Ga
 
 /// GAE advantages (normalised to mean 0, std 1) with the value baseline as it
 /// was, then the baseline refitted to this batch's returns; the seconds of each.
-fn advantages(value: &mut ValueFunction, trajectories: &[Trajectory], normed: &Tensor, rewards: &[f64], normalization: &Normalization, g: &GailConfig) -> (Tensor, ValueFit, (f64, f64)) {
+fn advantages(value: &mut ValueFunction, trajectories: &[Trajectory], normed: &Tensor, rewards: &[f64], normalization: &Normalization, g: &GailConfig, rng: &mut ChaCha8Rng) -> (Tensor, ValueFit, (f64, f64)) {
     let started = Instant::now();
     let values = value.predict(normed);
     let tail_value = |tail: &[f32]| value.predict(&normalize(&Tensor::of_slice(tail).view([1, FEATURE_COUNT as i64]), normalization))[0];
     let (advantages, returns) = gae(trajectories, rewards, &values, g.discount, g.gae_lambda, tail_value);
     let gae_seconds = started.elapsed().as_secs_f64();
-    let fit = value.fit(normed, &returns);
+    let fit = value.fit(normed, &returns, rng);
     let adv = Tensor::of_slice(&advantages.iter().map(|&a| a as f32).collect::<Vec<_>>());
     ((&adv - adv.mean(Kind::Float)) / (adv.std(true) + 1e-8), fit, (gae_seconds, started.elapsed().as_secs_f64() - gae_seconds))
 }
@@ -428,18 +507,18 @@ fn kl_of(policy: &GaussianPolicy, obs: &Tensor, mask: &Option<Tensor>, old_mean:
     per_dim.sum_dim_intlist(Some(&[-1i64][..]), false, Kind::Float).mean(Kind::Float)
 }
 
-/// A share of the batch's rows (samples, or a recurrent batch's sequences), drawn with libtorch's seeded generator.
-fn subsample(obs: &Tensor, mask: &Option<Tensor>, share: f64) -> (Tensor, Option<Tensor>) {
+/// A share of the batch's rows (samples, or a recurrent batch's sequences), drawn from `rng`.
+fn subsample(obs: &Tensor, mask: &Option<Tensor>, share: f64, rng: &mut ChaCha8Rng) -> (Tensor, Option<Tensor>) {
     let rows = obs.size()[0];
     let keep = ((rows as f64 * share).ceil() as i64).clamp(1, rows.max(1));
-    let idx = Tensor::randperm(rows, (Kind::Int64, tch::Device::Cpu)).narrow(0, 0, keep);
+    let idx = super::permutation(rows, rng).narrow(0, 0, keep);
     (obs.index_select(0, &idx), mask.as_ref().map(|m| m.index_select(0, &idx)))
 }
 
 /// The TRPO step on the batch; a recurrent policy sees each car's whole
 /// sequence from a zero state. The Fisher-vector products use
 /// `fvp_subsample` of it; the KL bound is checked on all of it.
-fn policy_step(policy: &mut GaussianPolicy, trajectories: &[Trajectory], obs: &Tensor, units: &Tensor, adv: &Tensor, trpo_config: &trpo::TrpoConfig) -> trpo::TrpoStep {
+fn policy_step(policy: &mut GaussianPolicy, trajectories: &[Trajectory], obs: &Tensor, units: &Tensor, adv: &Tensor, trpo_config: &trpo::TrpoConfig, rng: &mut ChaCha8Rng) -> trpo::TrpoStep {
     let (batch_obs, mask) = if policy.is_recurrent() { padded(trajectories) } else { (obs.shallow_clone(), None) };
     let old_mean = tch::no_grad(|| means_of(policy, &batch_obs, &mask));
     let old_log_std = policy.log_std().detach().copy();
@@ -453,7 +532,7 @@ fn policy_step(policy: &mut GaussianPolicy, trajectories: &[Trajectory], obs: &T
     if trpo_config.fvp_subsample >= 1.0 {
         return trpo::step(&params, &surrogate, &kl, &kl, trpo_config);
     }
-    let (sub_obs, sub_mask) = subsample(&batch_obs, &mask, trpo_config.fvp_subsample);
+    let (sub_obs, sub_mask) = subsample(&batch_obs, &mask, trpo_config.fvp_subsample, rng);
     let sub_old_mean = tch::no_grad(|| means_of(policy, &sub_obs, &sub_mask));
     let fvp_kl = || kl_of(policy, &sub_obs, &sub_mask, &sub_old_mean, &old_log_std);
     trpo::step(&params, &surrogate, &kl, &fvp_kl, trpo_config)
@@ -492,14 +571,14 @@ fn padded(trajectories: &[Trajectory]) -> (Tensor, Option<Tensor>) {
 }
 
 /// Expert (normalised observation, action in policy units) rows.
-fn expert_batch(experts: &[DemoRecord], policy: &GaussianPolicy, n: &Normalization, count: usize, rng: &mut impl Rng) -> Tensor {
+fn expert_batch(experts: &[DemoRecord], meta: &PolicyMeta, count: usize, rng: &mut impl Rng) -> Tensor {
     let (mut obs, mut act) = (Vec::with_capacity(count * FEATURE_COUNT), Vec::with_capacity(count * 2));
     for _ in 0..count {
         let r = &experts[rng.gen_range(0..experts.len())];
         obs.extend(r.features);
-        act.extend(policy.to_unit(&Action { accel: r.action[0] as f64, turn_rate: r.action[1] as f64 }));
+        act.extend(meta.action_box.to_unit(&Action { accel: r.action[0] as f64, turn_rate: r.action[1] as f64 }));
     }
-    let obs = normalize(&Tensor::of_slice(&obs).view([count as i64, FEATURE_COUNT as i64]), n);
+    let obs = normalize(&Tensor::of_slice(&obs).view([count as i64, FEATURE_COUNT as i64]), &meta.normalization);
     Tensor::cat(&[obs, Tensor::of_slice(&act).view([count as i64, 2])], 1)
 }
 

@@ -75,3 +75,12 @@ pub(crate) fn initial_policy(config: &TrainConfig, resume: Option<&Path>, normal
         }
     }
 }
+
+/// A random order of `0..n` as an index tensor, from a seeded generator of the
+/// caller's (not libtorch's global one, which the critic's thread may be using).
+pub(crate) fn permutation(n: i64, rng: &mut impl rand::Rng) -> tch::Tensor {
+    use rand::seq::SliceRandom;
+    let mut order: Vec<i64> = (0..n).collect();
+    order.shuffle(rng);
+    tch::Tensor::of_slice(&order)
+}

@@ -451,7 +451,6 @@ pub const ABORT_ONCE_VARIABLE: &str = "SUMO_GAIL_WORKER_ABORT_ONCE";
 
 /// The worker's side: answers requests on stdin until it closes.
 pub fn serve(config: &TrainConfig) -> Result<(), TrainError> {
-    tch::set_num_threads(1);
     let (scenes, mut env) = open_scenes(config)?;
     let abort_once = std::env::var_os(ABORT_ONCE_VARIABLE).map(PathBuf::from);
     let mut loaded: Option<(PathBuf, GaussianPolicy)> = None;

@@ -99,8 +99,9 @@ impl ValueFunction {
         self.target_std = std;
     }
 
-    /// Refits to `returns` of the normalised observations `x`.
-    pub fn fit(&mut self, x: &Tensor, returns: &[f64]) -> ValueFit {
+    /// Refits to `returns` of the normalised observations `x`; minibatches in
+    /// orders drawn from `rng`.
+    pub fn fit(&mut self, x: &Tensor, returns: &[f64], rng: &mut impl rand::Rng) -> ValueFit {
         let before = explained_variance(&self.predict(x), returns);
         let n = returns.len().max(1) as f64;
         let mean = returns.iter().sum::<f64>() / n;
@@ -112,7 +113,7 @@ impl ValueFunction {
         let batch = (self.config.batch.max(1) as i64).min(rows.max(1));
         let mut updates = 0;
         for _ in 0..self.config.epochs {
-            let order = Tensor::randperm(rows, (Kind::Int64, Device::Cpu));
+            let order = super::permutation(rows, rng);
             for start in (0..rows).step_by(batch as usize) {
                 let idx = order.narrow(0, start, batch.min(rows - start));
                 let loss = (self.network(&x.index_select(0, &idx)) - targets.index_select(0, &idx)).square().mean(Kind::Float);
@@ -160,11 +161,12 @@ mod tests {
         let x = Tensor::randn(&[2000, 3], (Kind::Float, Device::Cpu));
         let xs = Vec::<f32>::from(&x.view([-1]));
         let returns: Vec<f64> = xs.chunks(3).map(|r| -1600.0 + 300.0 * r[0] as f64 - 150.0 * (r[1] as f64).tanh() + 50.0 * r[2] as f64 * r[0] as f64).collect();
-        let fit = v.fit(&x, &returns);
+        let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(5);
+        let fit = v.fit(&x, &returns, &mut rng);
         assert!(fit.explained_variance_before < 0.1, "{fit:?}");
         assert!(fit.explained_variance_after > 0.9, "{fit:?}");
         assert_eq!(fit.updates, 20 * 16, "20 passes of ceil(2000 / 128) minibatches");
-        let again = v.fit(&x, &returns);
+        let again = v.fit(&x, &returns, &mut rng);
         assert!(again.explained_variance_before > 0.9, "the fit is kept: {again:?}");
     }
 }
