@@ -17,7 +17,7 @@ OUT ?= out
 PEERS ?= ../shared/peers
 PEERS_RUN ?= /tmp/sumo-gail-peers
 
-.PHONY: deps build demo demo-gif us101-demo-demand test bench bench-peers nets ngsim-demo results clean
+.PHONY: deps build demo demo-gif us101-demo-demand test bench bench-peers nets ngsim-demo results schedule clean
 
 # Installs only what is missing, so the second run costs nothing.
 deps:
@@ -82,6 +82,12 @@ bench-peers: build
 results: build
 	@[ -f $(OUT)/us101/demos-0750am-0805am.bin ] || $(MAKE) ngsim-demo
 	DATA=$(OUT)/us101 WORK=$(OUT)/results docs/results/make.sh
+
+# The paper's whole training schedule (BC, RAIL phase 1 and 2, no early stop) and its
+# evaluation next to the shipped policy (docs/schedule.sh; hours; resumable).
+schedule: build
+	@[ -f $(OUT)/us101/demos-0750am-0805am.bin ] || $(MAKE) ngsim-demo
+	DATA=$(OUT)/us101 WORK=$(OUT)/schedule docs/schedule.sh
 
 ngsim-demo: build
 	./target/release/ngsim_to_sumo generate --out $(OUT)/ngsim_generated
