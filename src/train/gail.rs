@@ -165,6 +165,27 @@ fn state_error(file: &Path, message: impl std::fmt::Display) -> TrainError {
 }
 
 impl TrainerState {
+    /// The policy to train (a fresh one, or `resume`'s) with its trainer state
+    /// when one lies beside it, otherwise a fresh critic and value baseline;
+    /// and the iterations the policy has done.
+    fn open(config: &TrainConfig, g: &GailConfig, resume: Option<&Path>, experts: &[DemoRecord]) -> Result<(TrainerState, usize), TrainError> {
+        let (policy, done) = initial_policy(config, resume, || Normalization::fit(experts.iter().map(|r| &r.features)))?;
+        let critic = Critic::new(FEATURE_COUNT as i64 + 2, g.critic.clone(), crate::seed::derive(config.seed, 1))?;
+        let value = ValueFunction::new(FEATURE_COUNT as i64, &g.value, crate::seed::derive(config.seed, 2));
+        let mut state = TrainerState { policy, critic, value, reward_scale: RewardScale::default(), memory: Vec::new(), started_after: done };
+        if let Some(path) = resume.filter(|p| has_trainer_state(p)) {
+            state.restore(path, done)?;
+        }
+        Ok((state, done))
+    }
+
+    /// The policy file `path` after `iteration` and the whole trainer state beside it.
+    fn checkpoint(&mut self, config: &TrainConfig, path: &Path, iteration: usize) -> Result<(), TrainError> {
+        set_info(&mut self.policy, config, iteration);
+        self.policy.save(path)?;
+        self.save(path, iteration)
+    }
+
     /// Writes the critic (weights and RMSProp state), the value baseline, the
     /// reward scale and the replay memory beside `policy` (`trainer_state_files`).
     pub fn save(&self, policy: &Path, iteration: usize) -> Result<(), TrainError> {
@@ -248,13 +269,7 @@ pub fn train(config: &TrainConfig, out: &Path, resume: Option<&Path>, workers: u
     if experts.is_empty() {
         return Err(TrainError::Io { file: config.data.demonstrations.clone(), message: "the demonstration dataset is empty".into() });
     }
-    let (policy, done) = initial_policy(config, resume, || Normalization::fit(experts.iter().map(|r| &r.features)))?;
-    let critic = Critic::new(FEATURE_COUNT as i64 + 2, g.critic.clone(), crate::seed::derive(config.seed, 1))?;
-    let value = ValueFunction::new(FEATURE_COUNT as i64, &g.value, crate::seed::derive(config.seed, 2));
-    let mut state = TrainerState { policy, critic, value, reward_scale: RewardScale::default(), memory: Vec::new(), started_after: done };
-    if let Some(path) = resume.filter(|p| has_trainer_state(p)) {
-        state.restore(path, done)?;
-    }
+    let (mut state, done) = TrainerState::open(config, g, resume, &experts)?;
     let mut rollouts = Rollouts::open(config, workers, out)?;
     // worker processes draw no random number of this one, so the critic can
     // train on a batch (which needs only the batch) beside the policy step and
@@ -299,16 +314,12 @@ pub fn train(config: &TrainConfig, out: &Path, resume: Option<&Path>, workers: u
         on_iteration(&line);
         logs.push(line);
         if g.checkpoint_every > 0 && iteration % g.checkpoint_every == 0 {
-            set_info(&mut state.policy, config, iteration);
-            let path = out.join(format!("policy-{iteration:05}.pt"));
-            state.policy.save(&path)?;
-            state.save(&path, iteration)?;
+            state.checkpoint(config, &out.join(format!("policy-{iteration:05}.pt")), iteration)?;
         }
         next = following;
     }
     let last = logs.last().map_or(done, |l| l.iteration);
-    set_info(&mut state.policy, config, last);
-    state.save(&out.join("policy.pt"), last)?;
+    state.checkpoint(config, &out.join("policy.pt"), last)?;
     Ok((state.policy, logs))
 }
 
