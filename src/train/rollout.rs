@@ -163,8 +163,16 @@ pub fn open_scenes(config: &TrainConfig) -> Result<(Scenes, Environment), TrainE
     }
 }
 
-fn env_error(e: impl std::fmt::Display) -> TrainError {
-    TrainError::Io { file: "rollout".into(), message: e.to_string() }
+/// The error with its causes ("step 3 (t = 5.3 s): ...: what SUMO said"):
+/// the message crosses to the trainer as text, and a bare outer line names no cause.
+fn env_error(e: impl std::error::Error) -> TrainError {
+    let mut message = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        message = format!("{message}: {c}");
+        cause = c.source();
+    }
+    TrainError::Io { file: "rollout".into(), message }
 }
 
 /// One episode with the shared policy (sampled actions). Its randomness
@@ -479,4 +487,17 @@ pub fn serve(config: &TrainConfig) -> Result<(), TrainError> {
         stdout.flush().map_err(env_error)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_step_reaches_the_trainer_with_its_cause() {
+        let cause = crate::env::EnvError::NonFiniteAction { vehicle: "car7".into(), time: 5.0, action: crate::dynamics::Action { accel: f64::NAN, turn_rate: 0.0 } };
+        let error = EpisodeError::Step { step: 1, time: 5.0, source: crate::scenario::ScenarioError::Env(cause) };
+        let TrainError::Io { message, .. } = env_error(error) else { panic!("an Io error") };
+        assert!(message.starts_with("step 1 (t = 5.0 s): ") && message.contains("car7"), "{message}");
+    }
 }
