@@ -23,6 +23,11 @@ mkdir -p "$WORK"
 [ -x "$WORK/sumo-gail" ] || cp "$BIN/sumo-gail" "$WORK/sumo-gail"
 SG="$WORK/sumo-gail"
 TIMES="$WORK/times.tsv"
+# the data of DATA, whatever the configs' own paths say
+DEMOS=$(realpath "$DATA/demos-0750am-0805am")
+set -- --set "data.demonstrations=\"$DEMOS\"" \
+	--set "gail.scenes.expert_store=\"$(realpath "$DATA/expert-0750am-0805am.csv")\"" \
+	--set "gail.evaluation.expert_store=\"$(realpath "$DATA/expert-0805am-0820am.csv")\""
 
 # step NAME COMMAND...: runs it unless done, appends its wall time
 step() {
@@ -43,6 +48,7 @@ latest() {
 # train NAME CONFIG FROM: a phase from FROM's policy, or on from its own last checkpoint
 train() {
 	name=$1 config=$2 from=$3
+	shift 3
 	checkpoint=$(latest "$WORK/$name")
 	if [ -n "$checkpoint" ]; then
 		# iterations count on from the policy trained from (BC's epochs): the phase ends at its first + total - 1
@@ -50,7 +56,7 @@ train() {
 		first=$(sed -n 2p "$WORK/$name/train_log.csv" | cut -d, -f1)
 		total=$(sed -n 's/^iterations = //p' "$config" | head -n 1)
 		"$SG" train --config "$config" --out "$WORK/$name.more" --overwrite --resume "$checkpoint" --workers "$WORKERS" --quiet \
-			--set "gail.iterations=$(( first + total - 1 - done_iterations ))"
+			"$@" --set "gail.iterations=$(( first + total - 1 - done_iterations ))"
 		# the log: the checkpoint's iterations, then the continuation's
 		awk -F, -v d="$done_iterations" 'NR == 1 || $1 <= d' "$WORK/$name/train_log.csv" > "$WORK/$name/train_log.tmp"
 		tail -n +2 "$WORK/$name.more/train_log.csv" >> "$WORK/$name/train_log.tmp"
@@ -59,13 +65,13 @@ train() {
 		for f in "$WORK/$name.more"/*; do mv "$f" "$WORK/$name/"; done
 		rmdir "$WORK/$name.more"
 	else
-		"$SG" train --config "$config" --out "$WORK/$name" --overwrite --resume "$from" --workers "$WORKERS" --quiet
+		"$SG" train --config "$config" --out "$WORK/$name" --overwrite --resume "$from" --workers "$WORKERS" --quiet "$@"
 	fi
 }
 
-step bc "$SG" train --config docs/shipped_policy/bc.toml --out "$WORK/bc" --overwrite --quiet
-step rail1 train rail1 configs/rail.toml "$WORK/bc/policy.pt"
-step rail2 train rail2 configs/rail_finetune.toml "$WORK/rail1/policy.pt"
+step bc "$SG" train --config docs/shipped_policy/bc.toml --out "$WORK/bc" --overwrite --quiet --set "data.demonstrations=\"$DEMOS\""
+step rail1 train rail1 configs/rail.toml "$WORK/bc/policy.pt" "$@"
+step rail2 train rail2 configs/rail_finetune.toml "$WORK/rail1/policy.pt" "$@"
 step eval "$SG" eval --models "schedule=$WORK/rail2/policy.pt,shipped=configs/policies/us101_rail.pt,idm-mobil" \
 	--store "$DATA/expert-0805am-0820am.csv" --agents 1,10 --out "$WORK/eval" --workers "$WORKERS" --quiet
 echo "schedule: done; wall times in $TIMES, the comparison in $WORK/eval/summary.md" >&2

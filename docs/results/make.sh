@@ -66,8 +66,9 @@ train() {
 SG=$BIN/sumo-gail
 demos=$(realpath "$DATA/demos-0750am-0805am")
 store=$(realpath "$DATA/expert-0750am-0805am.csv")
+held_out=$(realpath "$DATA/expert-0805am-0820am.csv")
 data="--set data.demonstrations=\"$demos\""
-scenes="--set gail.scenes.expert_store=\"$store\" --set gail.critic.epochs=$CRITIC_EPOCHS"
+scenes="--set gail.scenes.expert_store=\"$store\" --set gail.evaluation.expert_store=\"$held_out\" --set gail.critic.epochs=$CRITIC_EPOCHS"
 
 train static_gaussian --config configs/static_gaussian.toml $data
 train mixture_regression --config configs/mixture_regression.toml $data
