@@ -24,7 +24,7 @@ if [ "$SCALE" = paper ]; then
 else
 	BC_EPOCHS=${BC_EPOCHS:-20}; BC_GRU_EPOCHS=${BC_GRU_EPOCHS:-5}
 	GAIL_ITERATIONS=${GAIL_ITERATIONS:-20}; GAIL_BATCH=${GAIL_BATCH:-5000}
-	PSGAIL_ITERATIONS=${PSGAIL_ITERATIONS:-60}; CRITIC_EPOCHS=${CRITIC_EPOCHS:-10}
+	PSGAIL_ITERATIONS=${PSGAIL_ITERATIONS:-60}; CRITIC_EPOCHS=${CRITIC_EPOCHS:-30}
 	SCENES=${SCENES:-20}; ROLLOUTS=${ROLLOUTS:-3}; SCALING_SCENES=${SCALING_SCENES:-5}
 fi
 # the agent curriculum (10 -> 50 cars, +10 five times over the run) keeps its shape at any length
@@ -122,7 +122,7 @@ done
 		"$SCALE" "$(uname -n)" "$(nproc)" "$(date -u +%Y-%m-%d)"
 	printf '| step | wall time [s] |\n|---|---|\n'
 	awk -F'\t' '{ printf "| %s | %s |\n", $1, $2; total += $2 } END { printf "| **all** | **%d** (%.1f min) |\n", total, total / 60 }' "$TIMES"
-	printf '\nTraining schedule: BC %s epochs (GRU %s), GAIL %s iterations of %s agent-steps from BC, PS-GAIL and RAIL %s iterations of 10,000 agent-steps (curriculum 10 -> 50 cars, +10 every %s) from BC MLP; the critic %s passes per iteration.\n' \
+	printf '\nTraining schedule: BC %s epochs (GRU %s), GAIL %s iterations of %s agent-steps from BC, PS-GAIL and RAIL %s iterations of 10,000 agent-steps (curriculum 10 -> 50 cars, +10 every %s) from BC MLP; the critic %s epochs per iteration (each a batch of samples drawn from the batch and its replay memory).\n' \
 		"$BC_EPOCHS" "$BC_GRU_EPOCHS" "$GAIL_ITERATIONS" "$GAIL_BATCH" "$PSGAIL_ITERATIONS" "$CURRICULUM_EVERY" "$CRITIC_EPOCHS"
 	for run in single_0805am-0820am_replay single_0805am-0820am_reactive single_0820am-0835am_replay single_0820am-0835am_reactive; do
 		printf '\n## Single agent: %s\n\n' "$run"
