@@ -19,6 +19,7 @@ use crate::env::{EnvError, Environment, Placement, StepResult};
 use crate::ngsim::demand::vclass;
 use crate::ngsim::expert::{ExpertRow, StoreReader};
 use crate::ngsim::NgsimError;
+use crate::road::{LaneIndex, RoadNetwork};
 use crate::scene::VehicleKey;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -140,9 +141,21 @@ pub struct Window {
     pub controlled: Vec<String>,
 }
 
-/// Where a logged vehicle is at its row, for `Environment::place`.
-pub fn placement(r: &ExpertRow) -> Placement {
-    Placement { id: r.vehicle.clone(), x: r.x, y: r.y, heading: r.heading, speed: r.speed, length: r.length, width: r.width, vclass: vclass(r.class) }
+/// Where a logged vehicle is at its row, for `Environment::place`: its pose,
+/// and its lane with SUMO's position of its front when the row is on a lane
+/// of `road` (not a junction's).
+pub fn placement(road: &RoadNetwork, r: &ExpertRow) -> Placement {
+    Placement { id: r.vehicle.clone(), x: r.x, y: r.y, heading: r.heading, speed: r.speed, length: r.length, width: r.width, vclass: vclass(r.class), on_lane: sumo_front(road, r) }
+}
+
+/// The row's lane and where its front is on it in SUMO's lane positions (the
+/// store's `s` is the centre's arc length along the lane's drawn centre line,
+/// which SUMO scales to the lane's nominal length).
+fn sumo_front(road: &RoadNetwork, r: &ExpertRow) -> Option<(LaneIndex, f64)> {
+    let lane_id = r.lane.as_deref().filter(|l| !l.starts_with(':'))?;
+    let index = road.lane_index(lane_id).ok()?;
+    let lane = road.lane(index);
+    Some((index, ((r.s + 0.5 * r.length) * lane.nominal_length / lane.centre.length()).clamp(0.0, lane.nominal_length)))
 }
 
 /// Who drives a window's cars after priming.
@@ -167,7 +180,7 @@ pub fn start_with(env: &mut Environment, log: &ExpertLog, window: &Window, confi
     env.reset(seed)?;
     let prime = (config.prime / 0.1).round() as usize;
     for f in window.start..window.start + prime {
-        env.place(log.frames[f].iter().map(placement).collect())?;
+        env.place(log.frames[f].iter().map(|r| placement(env.road(), r)).collect())?;
         env.step(&[])?;
     }
     let cars: Vec<(String, VehicleKey)> = window.controlled.iter().filter_map(|id| env.placed_key(id).map(|k| (id.clone(), k))).collect();
@@ -208,7 +221,7 @@ pub fn advance(env: &mut Environment, log: &ExpertLog, window: &Window, config: 
     }
     match config.background {
         Background::Replay => {
-            env.place(log.frames[f].iter().filter(|r| !window.controlled.contains(&r.vehicle)).map(placement).collect())?;
+            env.place(log.frames[f].iter().filter(|r| !window.controlled.contains(&r.vehicle)).map(|r| placement(env.road(), r)).collect())?;
         }
         Background::Reactive => {
             for r in log.frames[f].iter().filter(|r| log.extent[&r.vehicle].0 == f) {
@@ -229,11 +242,8 @@ fn drivable_route(env: &Environment, log: &ExpertLog, id: &str) -> Vec<String> {
 /// A vehicle entering in the log during a reactive scenario: SUMO inserts it
 /// there and drives it.
 fn add_entering(env: &mut Environment, log: &ExpertLog, r: &ExpertRow) -> Result<(), ScenarioError> {
-    let Some(lane_id) = r.lane.as_deref().filter(|l| !l.starts_with(':')) else { return Ok(()) };
-    let Ok(lane) = env.road().lane_index(lane_id) else { return Ok(()) };
-    let lane = env.road().lane(lane);
-    let front = ((r.s + 0.5 * r.length) * lane.nominal_length / lane.centre.length()).clamp(0.0, lane.nominal_length);
-    let index = lane.index_in_edge;
+    let Some((lane, front)) = sumo_front(env.road(), r) else { return Ok(()) };
+    let index = env.road().lane(lane).index_in_edge;
     let route = drivable_route(env, log, &r.vehicle);
     if route.is_empty() {
         return Ok(());

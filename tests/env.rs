@@ -296,18 +296,46 @@ fn placed_vehicles_are_in_sumo_where_they_were_put() {
     let _g = sumo_lock();
     let (mut env, _) = Environment::open(config(Selection::Ids(Vec::new()), 1)).unwrap();
     let lane = env.road().lane_index("up_1").unwrap();
-    for k in 0..30 {
-        let (p, heading) = env.road().lane(lane).centre.point_at(20.0 + 2.0 * k as f64);
-        let placement = Placement { id: "log.1".into(), x: p.x, y: p.y, heading, speed: 20.0, length: 4.5, width: 1.8, vclass: "passenger" };
-        assert!(env.place(vec![placement]).unwrap().is_empty());
+    // by its pose (moveToXY), and along its lane (moveTo, SUMO driving the step to it)
+    for (id, along_lane) in [("log.1", false), ("log.2", true)] {
+        for k in 0..30 {
+            let s = 20.0 + 2.0 * k as f64;
+            let l = env.road().lane(lane);
+            let (c, heading) = l.centre.point_at(s);
+            // 0.4 m left and right of the centre line in turn
+            let side = |offset: f64| (c.x - offset * heading.sin(), c.y + offset * heading.cos());
+            let p = side(if k % 2 == 0 { 0.4 } else { -0.4 });
+            let on_lane = along_lane.then(|| (lane, (s + 0.5 * 4.5) * l.nominal_length / l.centre.length()));
+            let placement = Placement { id: id.into(), x: p.0, y: p.1, heading, speed: 20.0, length: 4.5, width: 1.8, vclass: "passenger", on_lane };
+            assert!(env.place(vec![placement]).unwrap().is_empty());
+            env.step(&[]).unwrap();
+            let key = env.placed_key(id).expect("placed");
+            let i = env.scene_index(key).expect("in the scene");
+            // SUMO's own record, not the scene's copy of the placement: at the pose,
+            // or (moved along the lane after the first step's insertion) at the
+            // lateral offset it had then
+            let r = env.record(i);
+            let at = if along_lane && k > 0 { side(0.4) } else { p };
+            assert!((r.x - at.0).abs() < 0.05 && (r.y - at.1).abs() < 0.05, "{id} step {k}: SUMO has it at ({}, {}), expected ({}, {})", r.x, r.y, at.0, at.1);
+            let v = &env.scene().vehicles()[i].state;
+            assert!((v.x - p.0).abs() < 1e-9 && (v.y - p.1).abs() < 1e-9, "{id}: the scene keeps the pose");
+            assert!((r.speed - 20.0).abs() < 1e-6, "{id}: SUMO's speed {}", r.speed);
+            assert_eq!(r.lane, Some(lane), "{id}");
+            assert_eq!(env.vehicle_id(key).unwrap(), id);
+        }
+        if along_lane {
+            // at the very end of its lane (its route ends there): still in SUMO
+            let l = env.road().lane(lane);
+            let front = l.nominal_length - 0.05;
+            let (c, heading) = l.centre.point_at(front * l.centre.length() / l.nominal_length - 2.25);
+            let placement = Placement { id: id.into(), x: c.x, y: c.y, heading, speed: 20.0, length: 4.5, width: 1.8, vclass: "passenger", on_lane: Some((lane, front)) };
+            assert!(env.place(vec![placement]).unwrap().is_empty());
+            env.step(&[]).unwrap();
+            let key = env.placed_key(id).expect("placed");
+            assert!(env.scene_index(key).is_some(), "{id} left SUMO at its lane's end");
+        }
+        env.place(Vec::new()).unwrap();
         env.step(&[]).unwrap();
-        let key = env.placed_key("log.1").expect("placed");
-        let i = env.scene_index(key).expect("in the scene");
-        // SUMO's own record, not the scene's copy of the placement
-        let r = env.record(i);
-        assert!((r.x - p.x).abs() < 0.05 && (r.y - p.y).abs() < 0.05, "SUMO has it at ({}, {}), placed at ({}, {})", r.x, r.y, p.x, p.y);
-        assert!((r.speed - 20.0).abs() < 1e-6, "SUMO's speed {}", r.speed);
-        assert_eq!(env.vehicle_id(key).unwrap(), "log.1");
     }
     // no longer placed: gone from SUMO
     env.place(Vec::new()).unwrap();
@@ -315,6 +343,6 @@ fn placed_vehicles_are_in_sumo_where_they_were_put() {
     let ids: Vec<String> = (0..env.scene().len()).map(|i| env.scene().vehicles()[i].state.key).collect::<Vec<_>>().into_iter().map(|k| env.vehicle_id(k).unwrap().to_string()).collect();
     assert!(!ids.iter().any(|id| id == "log.1"), "{ids:?}");
     // a placement no lane can carry is refused, not added
-    let far = Placement { id: "nowhere".into(), x: 5000.0, y: 5000.0, heading: 0.0, speed: 0.0, length: 4.5, width: 1.8, vclass: "passenger" };
+    let far = Placement { id: "nowhere".into(), x: 5000.0, y: 5000.0, heading: 0.0, speed: 0.0, length: 4.5, width: 1.8, vclass: "passenger", on_lane: None };
     assert_eq!(env.place(vec![far]).unwrap().len(), 1);
 }

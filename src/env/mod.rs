@@ -266,6 +266,11 @@ pub struct Placement {
     pub width: f64,
     /// SUMO vClass for a vehicle that has to be added ("passenger", "truck", ...).
     pub vclass: &'static str,
+    /// Its lane and SUMO's position of its front on it, when known: SUMO then
+    /// places it along the lane (`ControlCommand::on_lane`) instead of matching
+    /// its pose to the map, which was half of a replayed scene's time. The scene
+    /// keeps the pose.
+    pub on_lane: Option<(LaneIndex, f64)>,
 }
 
 /// One controlled vehicle's outcome of a step.
@@ -602,10 +607,21 @@ impl Environment {
                     heading: agent.state.heading,
                     speed: agent.state.speed,
                     length: agent.length,
+                    on_lane: None,
                 });
             }
             for (key, p) in &self.episode.placements {
-                commands.push(ControlCommand { handle: VehicleHandle(key.0), x: p.x, y: p.y, heading: p.heading, speed: p.speed, length: p.length });
+                // SUMO drives the step (Euler: speed x step) from where the front
+                // starts it; not within a metre of the lane's end, where a car on
+                // the last edge of its route would arrive and leave (a placed car's
+                // route is its edge: moveToXY replaces it at the next edge), and only
+                // on the edge SUMO last had it on
+                let edge_now = self.scene_index(*key).and_then(|i| self.records[i].lane).map(|l| self.road.lane(l).edge);
+                let on_lane = p
+                    .on_lane
+                    .filter(|&(lane, front)| Some(self.road.lane(lane).edge) == edge_now && front <= self.road.lane(lane).nominal_length - 1.0)
+                    .map(|(lane, front)| (lane, front - p.speed.max(0.0) * self.sumo_dt));
+                commands.push(ControlCommand { handle: VehicleHandle(key.0), x: p.x, y: p.y, heading: p.heading, speed: p.speed, length: p.length, on_lane });
             }
             for failure in self.sim_mut().control(&commands)? {
                 lost.insert(VehicleKey(failure.handle.0), failure.message);
@@ -710,6 +726,9 @@ impl Environment {
         self.episode.placed.remove(id);
         let Some(at) = self.episode.placements.iter().position(|(k, _)| *k == key) else { return Ok(None) };
         let (_, p) = self.episode.placements.remove(at);
+        // gone from SUMO since the last step: no agent (an agent without an
+        // observation would leave the caller's actions one short)
+        let Some(i) = self.scene_index(key) else { return Ok(None) };
         self.episode.agents.push(Agent {
             key,
             id: p.id.clone(),
@@ -722,7 +741,6 @@ impl Environment {
             route_edges,
             off_route: false,
         });
-        let Some(i) = self.scene_index(key) else { return Ok(None) };
         let observation = self.observe(&[i]).pop().expect("one observation");
         Ok(Some(AgentStep { key, id: p.id, observation, done: false, new: true, end_reason: None, non_finite_action: None, context: None, off_route: false }))
     }

@@ -460,7 +460,8 @@ sg_status sg_set_route(int32_t handle, const char* const* edges, int32_t n_edges
 }
 
 sg_status sg_control(const int32_t* handles, const double* x, const double* y, const double* angle_deg,
-                     const double* speed, int32_t n, uint8_t* failed, int32_t* n_failed) {
+                     const double* speed, const int32_t* lane, const double* lane_pos, int32_t n,
+                     uint8_t* failed, int32_t* n_failed) {
     g.control_errors.assign(static_cast<size_t>(n < 0 ? 0 : n), std::string());
     *n_failed = 0;
     for (int32_t i = 0; i < n; ++i) {
@@ -470,7 +471,16 @@ sg_status sg_control(const int32_t* handles, const double* x, const double* y, c
         }
         const std::string& id = g.vehicles[handles[i]].id;
         try {
-            libsumo::Vehicle::moveToXY(id, "", -1, x[i], y[i], angle_deg[i], 2, 12.0);
+            bool moved = false;
+            if (valid_lane(lane[i]) && !g.lanes[lane[i]].internal && lane_pos[i] >= 0.0 && lane_pos[i] <= g.lanes[lane[i]].length) {
+                try {
+                    libsumo::Vehicle::moveTo(id, g.lanes[lane[i]].id, lane_pos[i]);
+                    moved = true;
+                } catch (const std::exception&) {
+                    // not on its route after all: the pose below
+                }
+            }
+            if (!moved) libsumo::Vehicle::moveToXY(id, "", -1, x[i], y[i], angle_deg[i], 2, 12.0);
             libsumo::Vehicle::setSpeed(id, speed[i]);
         } catch (const std::exception& e) {
             failed[i] = 1;

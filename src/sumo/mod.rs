@@ -118,6 +118,11 @@ pub struct ControlCommand {
     pub heading: f64,
     pub speed: f64,
     pub length: f64,
+    /// A lane of the edge the vehicle is on and where on it (SUMO's lane
+    /// position, m) its front starts the step: then SUMO moves it there and it
+    /// drives `speed` through the step (no map matching of the pose; its
+    /// lateral offset on the lane is 0). Otherwise, or on another edge, the pose.
+    pub on_lane: Option<(LaneIndex, f64)>,
 }
 
 /// A command SUMO refused (for example: no lane within reach of the pose).
@@ -690,6 +695,7 @@ impl Simulation {
         let mut handles = Vec::with_capacity(n);
         let (mut xs, mut ys, mut angles, mut speeds) =
             (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+        let (mut lanes, mut lane_pos) = (Vec::with_capacity(n), Vec::with_capacity(n));
         for c in commands {
             let (fx, fy) = front_from_centre(c.x, c.y, c.heading, c.length);
             handles.push(c.handle.0);
@@ -697,6 +703,9 @@ impl Simulation {
             ys.push(fy);
             angles.push(sumo_angle_from_heading(c.heading));
             speeds.push(c.speed.max(0.0));
+            let (lane, pos) = c.on_lane.map_or((-1, -1.0), |(l, p)| (l as i32, p));
+            lanes.push(lane);
+            lane_pos.push(pos);
         }
         let mut failed = vec![0u8; n];
         let mut n_failed = 0;
@@ -708,6 +717,8 @@ impl Simulation {
                 ys.as_ptr(),
                 angles.as_ptr(),
                 speeds.as_ptr(),
+                lanes.as_ptr(),
+                lane_pos.as_ptr(),
                 n as i32,
                 failed.as_mut_ptr(),
                 &mut n_failed,
