@@ -155,12 +155,13 @@ sg_status sg_set_route(int32_t handle, const char* const* edges, int32_t n_edges
 
 /* Moves n vehicles: moveToXY(keepRoute 2) to the front-bumper pose and
  * setSpeed. Where lane[i] >= 0 names a (non-internal) lane of the edge the
- * vehicle is on (the caller checks: asking libsumo about a vehicle off the road
- * can crash it), moveTo(lane, lane_pos[i]) instead, no map matching; the
+ * vehicle is on (the caller checks: asking libsumo about a vehicle off the
+ * road can crash it), moveTo(lane, lane_pos[i]) instead, no map matching; the
  * vehicle then drives its speed through the step, so lane_pos[i] is where the
- * front starts the step. moveToXY where libsumo refuses the moveTo. Every vehicle is tried; failed[i] is set to 1
- * where libsumo refused, and its message is kept for sg_control_error(i).
- * *n_failed counts them. The status is SG_OK unless an argument is bad. */
+ * front starts the step; moveToXY where libsumo refuses the moveTo. Every
+ * vehicle is tried; failed[i] is set to 1 where libsumo refused, and its
+ * message is kept for sg_control_error(i). *n_failed counts them. The status
+ * is SG_OK unless an argument is bad. */
 sg_status sg_control(const int32_t* handles, const double* x, const double* y,
                      const double* angle_deg, const double* speed,
                      const int32_t* lane, const double* lane_pos, int32_t n,

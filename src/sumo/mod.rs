@@ -120,8 +120,8 @@ pub struct ControlCommand {
     pub length: f64,
     /// A lane of the edge the vehicle is on and where on it (SUMO's lane
     /// position, m) its front starts the step: then SUMO moves it there and it
-    /// drives `speed` through the step (no map matching of the pose; its
-    /// lateral offset on the lane is 0). Otherwise, or on another edge, the pose.
+    /// drives `speed` through the step (no map matching of the pose; SUMO keeps
+    /// the lateral offset it had on the lane). Otherwise the pose.
     pub on_lane: Option<(LaneIndex, f64)>,
 }
 

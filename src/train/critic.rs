@@ -305,6 +305,20 @@ mod tests {
     }
 
     #[test]
+    fn dropout_zeroes_its_share_and_keeps_the_mean() {
+        tch::manual_seed(4);
+        let h = Tensor::ones(&[1000, 100], (Kind::Float, Device::Cpu));
+        let out = Vec::<f32>::from(&dropout(&h, 0.2, true).view([-1]));
+        let zeros = out.iter().filter(|&&v| v == 0.0).count() as f64 / out.len() as f64;
+        assert!((zeros - 0.2).abs() < 0.005, "{zeros}");
+        assert!(out.iter().all(|&v| v == 0.0 || (v - 1.25).abs() < 1e-6));
+        let mean = out.iter().map(|&v| v as f64).sum::<f64>() / out.len() as f64;
+        assert!((mean - 1.0).abs() < 0.01, "{mean}");
+        // not training: the input itself
+        assert_eq!(Vec::<f32>::from(&dropout(&h, 0.2, false).view([-1])), vec![1.0; 100_000]);
+    }
+
+    #[test]
     fn a_constant_shift_of_the_scores_changes_no_reward() {
         let scores: Vec<f64> = (0..50).map(|i| ((i * 37) % 11) as f64 * 0.3 - 1.0).collect();
         let (mut a, mut b) = (RewardScale::default(), RewardScale::default());
