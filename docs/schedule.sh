@@ -8,7 +8,8 @@
 # Hours on 2 cores (the critic's training bounds it; see the README's training benchmark).
 # A step that finished (WORK/<step>.done) is not run again, and an interrupted phase goes
 # on from its last checkpoint (`--resume`, which repeats the uninterrupted run exactly).
-# WORK/times.tsv has each step's wall time.
+# WORK/times.tsv has each step's wall time. Arguments go to both phases' `train`
+# (e.g. `--set gail.critic.epochs=10`), after the data paths.
 set -eu
 
 BIN=${BIN:-target/release}
@@ -27,7 +28,7 @@ TIMES="$WORK/times.tsv"
 DEMOS=$(realpath "$DATA/demos-0750am-0805am")
 set -- --set "data.demonstrations=\"$DEMOS\"" \
 	--set "gail.scenes.expert_store=\"$(realpath "$DATA/expert-0750am-0805am.csv")\"" \
-	--set "gail.evaluation.expert_store=\"$(realpath "$DATA/expert-0805am-0820am.csv")\""
+	--set "gail.evaluation.expert_store=\"$(realpath "$DATA/expert-0805am-0820am.csv")\"" "$@"
 
 # step NAME COMMAND...: runs it unless done, appends its wall time
 step() {

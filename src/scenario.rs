@@ -154,8 +154,7 @@ pub fn placement(road: &RoadNetwork, r: &ExpertRow) -> Placement {
 fn sumo_front(road: &RoadNetwork, r: &ExpertRow) -> Option<(LaneIndex, f64)> {
     let lane_id = r.lane.as_deref().filter(|l| !l.starts_with(':'))?;
     let index = road.lane_index(lane_id).ok()?;
-    let lane = road.lane(index);
-    Some((index, ((r.s + 0.5 * r.length) * lane.nominal_length / lane.centre.length()).clamp(0.0, lane.nominal_length)))
+    Some((index, road.lane(index).sumo_position(r.s + 0.5 * r.length)))
 }
 
 /// Who drives a window's cars after priming.

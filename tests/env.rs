@@ -346,3 +346,57 @@ fn placed_vehicles_are_in_sumo_where_they_were_put() {
     let far = Placement { id: "nowhere".into(), x: 5000.0, y: 5000.0, heading: 0.0, speed: 0.0, length: 4.5, width: 1.8, vclass: "passenger", on_lane: None };
     assert_eq!(env.place(vec![far]).unwrap().len(), 1);
 }
+
+#[test]
+fn sumo_has_a_controlled_vehicle_where_the_dynamics_put_it_keeping_and_changing_lanes() {
+    let _g = sumo_lock();
+    let (mut env, _) = Environment::open(config(Selection::Ids(vec!["main_1.3".into()]), 2)).unwrap();
+    for _ in 0..300 {
+        if !env.agents().is_empty() {
+            break;
+        }
+        env.step(&[]).unwrap();
+    }
+    assert!(!env.agents().is_empty(), "main_1.3 departed");
+    let (mut along_lane, mut by_pose, mut changes_left) = (0, 0, 0);
+    let mut previous = None;
+    for step in 0..60 {
+        // on up_1: straight on, a lane change to the left (heading out and back), straight on
+        let turn_rate = match step {
+            20..=29 => 0.15,
+            30..=39 => -0.15,
+            _ => 0.0,
+        };
+        let actions: Vec<Action> = env.agents().iter().map(|_| Action { accel: 0.0, turn_rate }).collect();
+        env.step(&actions).unwrap();
+        let me = env.agents().first().cloned().expect("still driven");
+        let i = env.scene_index(me.key).expect("in the scene");
+        let r = env.record(i).clone();
+        let s = me.state;
+        // SUMO's record is of the pose the dynamics integrated: same speed, same lane
+        // as the front's, the front at the same place along it
+        assert!((r.speed - s.speed).abs() < 1e-6, "step {step}: SUMO's speed {} vs {}", r.speed, s.speed);
+        let (front_x, front_y) = (s.x + 0.5 * me.length * s.heading.cos(), s.y + 0.5 * me.length * s.heading.sin());
+        let front = env.road().locate(front_x, front_y, s.heading, r.lane).expect("on the road");
+        assert_eq!(r.lane, Some(front.lane), "step {step}");
+        let lane = env.road().lane(front.lane);
+        assert!((r.lane_pos - lane.sumo_position(front.frenet.s)).abs() < 0.05, "step {step}: SUMO's lane position {} vs {}", r.lane_pos, lane.sumo_position(front.frenet.s));
+        assert!(r.x.hypot(r.y) > 0.0 && (r.x - s.x).hypot(r.y - s.y) < 0.8, "step {step}: SUMO has it {} m away", (r.x - s.x).hypot(r.y - s.y));
+        // either at its heading (placed by pose) or, keeping its lane, on the lane's
+        // (which tells the two apart where the headings differ)
+        let off_lane_heading = (s.heading - front.frenet.lane_heading).abs() > 1e-3;
+        if (r.heading - front.frenet.lane_heading).abs() < 1e-3 && off_lane_heading {
+            assert!(front.frenet.heading.abs() <= 0.1 && front.frenet.offset.abs() <= 0.3, "step {step}: along the lane while off its centre line");
+            along_lane += 1;
+        } else {
+            assert!((r.heading - s.heading).abs() < 1e-3, "step {step}: SUMO's heading {} vs {}", r.heading, s.heading);
+            by_pose += off_lane_heading as usize;
+        }
+        if previous.is_some_and(|p| env.road().lane(p).left == Some(front.lane)) {
+            changes_left += 1;
+        }
+        previous = Some(front.lane);
+    }
+    assert_eq!(changes_left, 1, "one lane change to the left");
+    assert!(along_lane >= 3 && by_pose >= 5, "both ways of placing it: {along_lane} along the lane, {by_pose} by pose");
+}

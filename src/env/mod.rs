@@ -592,37 +592,16 @@ impl Environment {
     /// being moved).
     fn drive(&mut self, actions: &[Action]) -> Result<HashMap<VehicleKey, String>> {
         let mut lost: HashMap<VehicleKey, String> = HashMap::new();
+        // the lane SUMO had each vehicle on when last read
+        let sumo_lane: HashMap<VehicleKey, LaneIndex> = self.records.iter().filter_map(|r| Some((VehicleKey(r.handle.0), r.lane?))).collect();
         for _ in 0..self.sumo_steps_per_policy_step {
             let t0 = Instant::now();
-            let mut commands = Vec::with_capacity(self.episode.agents.len());
             for (agent, action) in self.episode.agents.iter_mut().zip(actions) {
-                if lost.contains_key(&agent.key) {
-                    continue;
+                if !lost.contains_key(&agent.key) {
+                    agent.state = agent.state.advance(*action, self.sumo_dt, self.substeps_per_sumo_step);
                 }
-                agent.state = agent.state.advance(*action, self.sumo_dt, self.substeps_per_sumo_step);
-                commands.push(ControlCommand {
-                    handle: VehicleHandle(agent.key.0),
-                    x: agent.state.x,
-                    y: agent.state.y,
-                    heading: agent.state.heading,
-                    speed: agent.state.speed,
-                    length: agent.length,
-                    on_lane: None,
-                });
             }
-            for (key, p) in &self.episode.placements {
-                // SUMO drives the step (Euler: speed x step) from where the front
-                // starts it; not within a metre of the lane's end, where a car on
-                // the last edge of its route would arrive and leave (a placed car's
-                // route is its edge: moveToXY replaces it at the next edge), and only
-                // on the edge SUMO last had it on
-                let edge_now = self.scene_index(*key).and_then(|i| self.records[i].lane).map(|l| self.road.lane(l).edge);
-                let on_lane = p
-                    .on_lane
-                    .filter(|&(lane, front)| Some(self.road.lane(lane).edge) == edge_now && front <= self.road.lane(lane).nominal_length - 1.0)
-                    .map(|(lane, front)| (lane, front - p.speed.max(0.0) * self.sumo_dt));
-                commands.push(ControlCommand { handle: VehicleHandle(key.0), x: p.x, y: p.y, heading: p.heading, speed: p.speed, length: p.length, on_lane });
-            }
+            let commands = self.control_commands(&sumo_lane, &lost);
             for failure in self.sim_mut().control(&commands)? {
                 lost.insert(VehicleKey(failure.handle.0), failure.message);
             }
@@ -632,6 +611,32 @@ impl Environment {
             self.timings.sumo_step += t1.elapsed();
         }
         Ok(lost)
+    }
+
+    /// What SUMO is told of each controlled and placed vehicle (not of those
+    /// it could not place): the pose, and where it can move the vehicle along
+    /// its lane instead of matching the pose to the map (see `lane_start`). A
+    /// controlled vehicle goes along its lane while it keeps it (its front
+    /// within `MOVE_TO_OFFSET` of the centre line, heading within
+    /// `MOVE_TO_HEADING`): SUMO then shows it on the lane's heading, at the
+    /// lateral offset the last pose gave it.
+    fn control_commands(&self, sumo_lane: &HashMap<VehicleKey, LaneIndex>, lost: &HashMap<VehicleKey, String>) -> Vec<ControlCommand> {
+        let (road, dt) = (&self.road, self.sumo_dt);
+        let agents = self.episode.agents.iter().filter(|a| !lost.contains_key(&a.key)).map(|a| {
+            let s = &a.state;
+            let (sin, cos) = s.heading.sin_cos();
+            let now = sumo_lane.get(&a.key).copied();
+            let on_lane = road
+                .locate(s.x + 0.5 * a.length * cos, s.y + 0.5 * a.length * sin, s.heading, now)
+                .filter(|p| p.frenet.offset.abs() <= MOVE_TO_OFFSET && p.frenet.heading.abs() <= MOVE_TO_HEADING)
+                .and_then(|p| lane_start(road, now, p.lane, road.lane(p.lane).sumo_position(p.frenet.s), a.length, s.speed, dt));
+            ControlCommand { handle: VehicleHandle(a.key.0), x: s.x, y: s.y, heading: s.heading, speed: s.speed, length: a.length, on_lane }
+        });
+        let placed = self.episode.placements.iter().map(|(key, p)| {
+            let on_lane = p.on_lane.and_then(|(lane, front)| lane_start(road, sumo_lane.get(key).copied(), lane, front, p.length, p.speed, dt));
+            ControlCommand { handle: VehicleHandle(key.0), x: p.x, y: p.y, heading: p.heading, speed: p.speed, length: p.length, on_lane }
+        });
+        agents.chain(placed).collect()
     }
 
     /// Clips the actions into the box. A non-finite one is an error or, with
@@ -1185,6 +1190,28 @@ impl Environment {
             Err(e) => Err(e.into()),
         }
     }
+}
+
+/// How far from its lane's centre line (m) and its heading (rad) a controlled
+/// vehicle's front may be for SUMO to move it along the lane: a car that keeps
+/// its lane. One changing lanes is placed by its pose (moveToXY).
+const MOVE_TO_OFFSET: f64 = 0.3;
+const MOVE_TO_HEADING: f64 = 0.1;
+
+/// Where a vehicle of `length` whose front is to be at `front` (SUMO's
+/// position on `lane`) after the step starts the step, where SUMO can move it
+/// there along the lane (moveTo, no map matching; the step then drives it
+/// Euler's speed x dt): only on the edge SUMO had it on (`sumo_lane`'s;
+/// moveToXY changes edges), on a normal lane, not within a metre of the lane's
+/// end (a car on the last edge of its route would arrive there and leave), and
+/// all of it on the lane (SUMO lays the rest of a car moved to a lane's start
+/// over a lane before it of its own choosing: at a diverge, the other
+/// branch's, where it then reports collisions with cars 25 m away).
+fn lane_start(road: &RoadNetwork, sumo_lane: Option<LaneIndex>, lane: LaneIndex, front: f64, length: f64, speed: f64, dt: f64) -> Option<(LaneIndex, f64)> {
+    let l = road.lane(lane);
+    let on_its_edge = sumo_lane.is_some_and(|now| road.lane(now).edge == l.edge);
+    let start = front - speed.max(0.0) * dt;
+    (on_its_edge && !l.internal && start >= length && front <= l.nominal_length - 1.0).then_some((lane, start))
 }
 
 fn left_network_observation() -> Observation {

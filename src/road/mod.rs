@@ -68,6 +68,14 @@ pub struct Lane {
     pub width_right: f64,
 }
 
+impl Lane {
+    /// SUMO's lane position of arc length `s` along the drawn centre line:
+    /// SUMO scales positions to the lane's nominal length.
+    pub fn sumo_position(&self, s: f64) -> f64 {
+        (s * self.nominal_length / self.centre.length()).clamp(0.0, self.nominal_length)
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct Edge {
     pub id: String,
