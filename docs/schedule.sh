@@ -75,4 +75,6 @@ step rail1 train rail1 configs/rail.toml "$WORK/bc/policy.pt" "$@"
 step rail2 train rail2 configs/rail_finetune.toml "$WORK/rail1/policy.pt" "$@"
 step eval "$SG" eval --models "schedule=$WORK/rail2/policy.pt,shipped=configs/policies/us101_rail.pt,idm-mobil" \
 	--store "$DATA/expert-0805am-0820am.csv" --agents 1,10 --out "$WORK/eval" --workers "$WORKERS" --quiet
-echo "schedule: done; wall times in $TIMES, the comparison in $WORK/eval/summary.md" >&2
+"$SG" curves "$WORK/rail1/train_log.csv" "$WORK/rail2/train_log.csv" --out "$WORK/learning_curves.svg" \
+	--title "The paper's schedule: RAIL phase 1 (1000 iterations) and phase 2 (200)"
+echo "schedule: done; wall times in $TIMES, the comparison in $WORK/eval/summary.md, learning curves in $WORK/learning_curves.png" >&2

@@ -28,6 +28,7 @@ pub mod ffi;
 pub mod fonts;
 pub mod ngsim;
 pub mod output;
+pub mod plot;
 pub mod road;
 pub mod scenario;
 pub mod scene;

@@ -371,3 +371,22 @@ fn any_u64_seed_runs_and_reproduces() {
     let help = String::from_utf8_lossy(&sumo_gail().args(["run", "--help"]).output().unwrap().stdout).into_owned();
     assert!(help.contains("18446744073709551615"), "--help says what seeds may be");
 }
+
+#[test]
+fn curves_draws_the_shipped_training_logs_and_names_a_bad_one() {
+    let dir = scratch_dir("cli_curves");
+    let logs = ["docs/shipped_policy/rail_phase1_log.csv", "docs/shipped_policy/rail_phase2_log.csv"].map(|p| common::repo().join(p));
+    let out = sumo_gail().arg("curves").args(&logs).arg("--out").arg(dir.join("curves.png")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("1109 iterations in 2 log(s)"));
+    for f in ["curves.svg", "curves.png"] {
+        assert!(std::fs::metadata(dir.join(f)).unwrap().len() > 10_000, "{f}");
+    }
+    let bad = dir.join("bad_log.csv");
+    std::fs::write(&bad, "iteration,kl\n1,0.01\n2,fast\n").unwrap();
+    let out = sumo_gail().arg("curves").arg(&bad).arg("--out").arg(dir.join("bad.svg")).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad_log.csv, line 3: kl 'fast' is not a number"), "{err}");
+    assert!(!dir.join("bad.svg").exists(), "nothing written for a bad log");
+}

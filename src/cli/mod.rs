@@ -35,6 +35,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Train a driving policy from demonstrations (see configs/).
     Train(train::TrainArgs),
+    /// Draw learning curves from training logs (train_log.csv; the phases of one run in order).
+    Curves(train::CurvesArgs),
     /// An evaluation worker process of `eval --workers N` (started by eval, not by hand).
     #[command(hide = true)]
     EvalWorker,
@@ -62,6 +64,7 @@ pub fn main() -> ExitCode {
         Command::EvalWorker => eval::worker().map(|_| 0),
         Command::Bench(args) => bench::bench(args).map(|_| 0),
         Command::Train(args) => train::train(args),
+        Command::Curves(args) => train::curves(args).map(|_| 0),
         Command::RolloutWorker { config, overrides } => train::rollout_worker(config, &overrides).map(|_| 0),
     };
     let code = result.unwrap_or_else(|e| {

@@ -246,3 +246,27 @@ fn prepare_out(args: &TrainArgs) -> Result<()> {
     }
     Ok(())
 }
+
+#[derive(Args, Debug)]
+pub struct CurvesArgs {
+    /// The training logs (`train_log.csv` of each phase, in order: a phase resumed from the one before follows it).
+    #[arg(required = true)]
+    pub logs: Vec<PathBuf>,
+    /// The figure to write (SVG; a PNG beside it).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The figure's title.
+    #[arg(long, default_value = "PS-GAIL + RAIL learning curves")]
+    pub title: String,
+}
+
+/// `sumo-gail curves`: the learning curves of one or more phases.
+pub fn curves(args: CurvesArgs) -> Result<()> {
+    use sumo_gail::train::curves::{draw, TrainLog};
+    let logs = args.logs.iter().map(|p| TrainLog::read(p)).collect::<Result<Vec<_>, _>>()?;
+    let out = if args.out.extension().is_some_and(|e| e == "png") { args.out.with_extension("svg") } else { args.out.clone() };
+    draw(&logs, &args.title, &out)?;
+    let iterations: usize = logs.iter().map(|l| l.iterations().len()).sum();
+    println!("learning curves of {iterations} iterations in {} log(s): {} and {}", logs.len(), out.display(), out.with_extension("png").display());
+    Ok(())
+}

@@ -8,6 +8,7 @@ pub mod baseline;
 pub mod bc;
 pub mod config;
 pub mod critic;
+pub mod curves;
 pub mod gail;
 pub mod rollout;
 pub mod trpo;
