@@ -304,3 +304,45 @@ fn the_trainer_evaluates_its_policy_on_fixed_scenes() {
     assert!(first.parse::<f64>().is_ok_and(|e| e.is_finite() && e >= 0.0) && first != evals[0], "held out: {first}, training store: {}", evals[0]);
     assert_eq!(held.lines().nth(1).unwrap().split(',').nth(1), again.lines().nth(1).unwrap().split(',').nth(1), "training itself is the same");
 }
+
+/// Priming (the log replayed before the takeover) only has to give the
+/// features their history: 0.5 s of it yields the observations, and the
+/// steps after, that 5 s does for the same takeover frame, in the replayed
+/// background.
+#[test]
+fn half_a_second_of_priming_observes_what_five_seconds_do() {
+    use sumo_gail::dynamics::Action;
+    use sumo_gail::scenario::{self, Window};
+    let log = ExpertLog::load(&store("eval_prime")).unwrap();
+    let long = ScenarioConfig { prime: 5.0, horizon: 3.0, agents: 5, background: Background::Replay };
+    let short = ScenarioConfig { prime: 0.5, ..long.clone() };
+    let config = EvalConfig { scenario: long.clone(), scenes: 2, rollouts: 1, seed: 8, bootstrap: 10 };
+    let mut env = environment();
+    let mut run = |w: &Window, c: &ScenarioConfig| -> Vec<Vec<(String, Vec<f64>)>> {
+        let first = scenario::start(&mut env, &log, w, c, 3).unwrap();
+        let mut seen = vec![first.agents.iter().map(|a| (a.id.clone(), a.observation.features.to_vec())).collect::<Vec<_>>()];
+        for step in 0..20 {
+            let actions: Vec<Action> = env.agents().iter().enumerate().map(|(k, _)| Action { accel: 0.5 - 0.2 * k as f64, turn_rate: 0.01 * k as f64 }).collect();
+            let Some(r) = scenario::advance(&mut env, &log, w, c, step, &actions).unwrap() else { break };
+            seen.push(r.agents.iter().map(|a| (a.id.clone(), a.observation.features.to_vec())).collect());
+        }
+        seen
+    };
+    let windows = evaluation::scenes(&log, &config);
+    assert_eq!(windows.len(), 2);
+    for w in &windows {
+        let later = Window { start: w.start + 45, controlled: w.controlled.clone() };
+        let (a, b) = (run(w, &long), run(&later, &short));
+        assert_eq!(a.len(), 21);
+        assert!(!a[0].is_empty());
+        for (step, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert_eq!(x.len(), y.len(), "step {step}");
+            for ((id, f), (id2, g)) in x.iter().zip(y) {
+                assert_eq!(id, id2);
+                for (k, (u, v)) in f.iter().zip(g).enumerate() {
+                    assert!((u - v).abs() <= 1e-9 * u.abs().max(1.0), "window {} step {step} {id} feature {k}: {u} after 5 s of priming, {v} after 0.5 s", w.start);
+                }
+            }
+        }
+    }
+}
