@@ -84,10 +84,11 @@ results: build
 	DATA=$(OUT)/us101 WORK=$(OUT)/results docs/results/make.sh
 
 # The paper's whole training schedule (BC, RAIL phase 1 and 2, no early stop) and its
-# evaluation next to the shipped policy (docs/schedule.sh; hours; resumable).
+# evaluation next to the shipped policy (docs/schedule.sh; 2.5 hours, 1 at 10 critic epochs:
+# SCHEDULE_ARGS="--set gail.critic.epochs=10"; resumable).
 schedule: build
 	@[ -f $(OUT)/us101/demos-0750am-0805am.bin ] || $(MAKE) ngsim-demo
-	DATA=$(OUT)/us101 WORK=$(OUT)/schedule docs/schedule.sh
+	DATA=$(OUT)/us101 WORK=$(OUT)/schedule docs/schedule.sh $(SCHEDULE_ARGS)
 
 ngsim-demo: build
 	./target/release/ngsim_to_sumo generate --out $(OUT)/ngsim_generated

@@ -5,7 +5,8 @@
 # 200 iterations, batch 40,000, 100 cars), no early stop; then `sumo-gail eval` of the
 # result next to the shipped policy on the held-out period 08:05-08:20.
 #
-# Hours on 2 cores (the critic's training bounds it; see the README's training benchmark).
+# About 2.5 hours on 2 cores at the configs' 40 critic epochs, 1 hour at 10 (the critic bounds
+# every iteration; see the README's training benchmark).
 # A step that finished (WORK/<step>.done) is not run again, and an interrupted phase goes
 # on from its last checkpoint (`--resume`, which repeats the uninterrupted run exactly).
 # WORK/times.tsv has each step's wall time. Arguments go to both phases' `train`
