@@ -151,9 +151,27 @@ fn interrupted_run(name: &str, signals: &[i32]) -> (std::process::Output, std::p
     let temp = dir.join(format!(".metrics.json.{pid}.tmp"));
     wait_for(&temp, 60);
     std::thread::sleep(std::time::Duration::from_millis(500));
+    let pid = pid as i32;
+    if signals.len() > 1 {
+        // stopped while the signals arrive, so that they are all pending when it
+        // goes on: otherwise it may finish its outputs between two of them (a
+        // loaded machine can hold this process back between the calls)
+        // SAFETY: signalling and waiting for our own child process; waitpid with
+        // WUNTRACED only reports the stop, the child is reaped by `wait` below.
+        unsafe {
+            assert_eq!(libc::kill(pid, libc::SIGSTOP), 0);
+            let mut status = 0;
+            assert_eq!(libc::waitpid(pid, &mut status, libc::WUNTRACED), pid);
+            assert!(libc::WIFSTOPPED(status));
+        }
+    }
     for &s in signals {
         // SAFETY: sending a signal to our own child process.
-        assert_eq!(unsafe { libc::kill(pid as i32, s) }, 0);
+        assert_eq!(unsafe { libc::kill(pid, s) }, 0);
+    }
+    if signals.len() > 1 {
+        // SAFETY: as above.
+        assert_eq!(unsafe { libc::kill(pid, libc::SIGCONT) }, 0);
     }
     (child.wait_with_output().unwrap(), dir)
 }
