@@ -371,7 +371,7 @@ fn sumo_has_a_controlled_vehicle_where_the_dynamics_put_it_keeping_and_changing_
         env.step(&actions).unwrap();
         let me = env.agents().first().cloned().expect("still driven");
         let i = env.scene_index(me.key).expect("in the scene");
-        let r = env.record(i).clone();
+        let r = *env.record(i);
         let s = me.state;
         // SUMO's record is of the pose the dynamics integrated: same speed, same lane
         // as the front's, the front at the same place along it

@@ -14,6 +14,9 @@ use crate::plot::{draw_err, save, Figure, COLOURS};
 /// Iterations of the moving average.
 const WINDOW: usize = 25;
 
+/// A column over all phases: (iteration, value, moving average).
+type Series = Vec<(f64, f64, f64)>;
+
 #[derive(Debug, thiserror::Error)]
 pub enum CurvesError {
     #[error("{path}: {source}")]
@@ -119,7 +122,7 @@ struct Curves<'a> {
 
 impl Curves<'_> {
     /// A column over all phases as (iteration, value, moving average); None if no log has it.
-    fn series(&self, column: &str) -> Option<Vec<(f64, f64, f64)>> {
+    fn series(&self, column: &str) -> Option<Series> {
         let mut out = Vec::new();
         let mut any = false;
         for log in self.logs {
@@ -138,7 +141,7 @@ impl Curves<'_> {
     }
 
     fn panel<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, panel: &Panel) -> std::io::Result<()> {
-        let lines: Vec<(&str, Vec<(f64, f64, f64)>)> = panel.lines.iter().filter_map(|(label, column)| Some((*label, self.series(column)?))).collect();
+        let lines: Vec<(&str, Series)> = panel.lines.iter().filter_map(|(label, column)| Some((*label, self.series(column)?))).collect();
         let first = self.logs.first().map_or(0.0, |l| l.iterations()[0]);
         let last = self.logs.iter().flat_map(|l| l.iterations().last()).fold(first + 1.0, |a, &b| a.max(b));
         let finite = || lines.iter().flat_map(|(_, s)| s.iter().map(|p| p.1)).filter(|v| v.is_finite());
