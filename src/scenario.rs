@@ -8,7 +8,7 @@
 //! * `Reactive`: after priming, SUMO's own models drive every other vehicle
 //!   (on the route it took in the log), and vehicles that enter later are
 //!   inserted where and when the log has them: they react to the controlled cars.
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 use rand::seq::SliceRandom;
@@ -220,7 +220,9 @@ pub fn advance(env: &mut Environment, log: &ExpertLog, window: &Window, config: 
     }
     match config.background {
         Background::Replay => {
-            env.place(log.frames[f].iter().filter(|r| !window.controlled.contains(&r.vehicle)).map(|r| placement(env.road(), r)).collect())?;
+            // a set: a frame has hundreds of rows, a window up to 100 cars
+            let controlled: HashSet<&str> = window.controlled.iter().map(String::as_str).collect();
+            env.place(log.frames[f].iter().filter(|r| !controlled.contains(r.vehicle.as_str())).map(|r| placement(env.road(), r)).collect())?;
         }
         Background::Reactive => {
             for r in log.frames[f].iter().filter(|r| log.extent[&r.vehicle].0 == f) {
