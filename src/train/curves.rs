@@ -19,7 +19,8 @@ type Series = Vec<(f64, f64, f64)>;
 
 #[derive(Debug, thiserror::Error)]
 pub enum CurvesError {
-    #[error("{path}: {source}")]
+    // the cause follows in the error's chain
+    #[error("{path}")]
     Read { path: PathBuf, source: csv::Error },
     #[error("{path}: no `iteration` column (not a `sumo-gail train` log of the adversarial trainer)")]
     NotATrainLog { path: PathBuf },
@@ -27,7 +28,7 @@ pub enum CurvesError {
     Value { path: PathBuf, line: u64, column: String, value: String },
     #[error("{path}: no iterations")]
     Empty { path: PathBuf },
-    #[error("learning curves {path}: {source}")]
+    #[error("learning curves {path}")]
     Write { path: PathBuf, source: std::io::Error },
 }
 
