@@ -5,7 +5,7 @@
 //! transforms are carried inside the policy, so a policy file is all a user
 //! needs.
 use serde::{Deserialize, Serialize};
-use tch::nn::{self, Module, RNN};
+use tch::nn::{self, RNN};
 use tch::{Device, Kind, Tensor};
 
 use crate::dynamics::{Action, ActionBox};
@@ -165,6 +165,13 @@ pub struct GaussianPolicy {
     meta: PolicyMeta,
 }
 
+/// A linear layer's output in one fused call (libtorch's addmm), where tch's
+/// `Linear::forward` makes a transpose, a product and a sum: a rollout's policy
+/// forward at 100 cars was a fifth of its step.
+fn affine(layer: &nn::Linear, x: &Tensor) -> Tensor {
+    x.linear(&layer.ws, layer.bs.as_ref())
+}
+
 impl GaussianPolicy {
     /// A freshly initialised policy (weights seeded by `seed`).
     pub fn new(architecture: Architecture, normalization: Normalization, action_box: ActionBox, seed: u64) -> GaussianPolicy {
@@ -239,7 +246,7 @@ impl GaussianPolicy {
     fn trunk(&self, obs: &Tensor) -> Tensor {
         let mut x = self.normalize(obs);
         for l in &self.layers {
-            x = l.forward(&x).elu();
+            x = affine(l, &x).elu();
         }
         x
     }
@@ -249,10 +256,10 @@ impl GaussianPolicy {
     pub fn mean(&self, obs: &Tensor) -> Tensor {
         let x = self.trunk(obs);
         match &self.gru {
-            None => self.head.forward(&x),
+            None => affine(&self.head, &x),
             Some(g) => {
                 let (out, _) = g.seq(&x);
-                self.head.forward(&out)
+                affine(&self.head, &out)
             }
         }
     }
@@ -262,13 +269,13 @@ impl GaussianPolicy {
     pub fn step(&self, obs: &Tensor, state: Option<&Tensor>) -> (Tensor, Option<Tensor>) {
         let x = self.trunk(obs);
         match &self.gru {
-            None => (self.head.forward(&x), None),
+            None => (affine(&self.head, &x), None),
             Some(g) => {
                 let n = obs.size()[0];
                 let s = state.map(|s| s.shallow_clone()).unwrap_or_else(|| g.zero_state(n).0);
                 let next = g.step(&x, &nn::GRUState(s));
                 let h = next.value();
-                (self.head.forward(&h), Some(next.0))
+                (affine(&self.head, &h), Some(next.0))
             }
         }
     }
