@@ -141,7 +141,7 @@ pub fn extract(store: &Path, network_config: &Path, out: &Path) -> Result<DemoMe
     for frame in StoreReader::open(store)? {
         let (time, rows) = frame?;
         writer.meta.frames += 1;
-        let placements: Vec<Placement> = rows.iter().map(|r| placement(env.road(), r)).collect();
+        let placements: Vec<Placement> = rows.iter().map(|r| placement(env.road(), r, true)).collect();
         let refused = env.place(placements)?;
         writer.meta.not_placed += refused.len();
         env.step(&[])?;

@@ -8,6 +8,9 @@
 //! * `Reactive`: after priming, SUMO's own models drive every other vehicle
 //!   (on the route it took in the log), and vehicles that enter later are
 //!   inserted where and when the log has them: they react to the controlled cars.
+//!
+//! In a replayed background SUMO need not carry the replayed cars: they do not
+//! react, and the scene takes them from the log (`SumoCarries::Window`).
 use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
@@ -29,6 +32,24 @@ pub enum Background {
     Reactive,
 }
 
+/// Which cars of a replayed background SUMO carries. SUMO moves, steps,
+/// checks and reports every car it carries, each step: at 10 controlled cars
+/// among some 250 logged ones that was most of a rollout's time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SumoCarries {
+    /// Every logged car: SUMO's lane-based collision reports between a
+    /// controlled car and a replayed one count beside the box overlap, and
+    /// SUMO's own drivers (`Drivers::Sumo`) see every car.
+    #[default]
+    All,
+    /// The window's cars alone (controlled after priming): a replayed car is
+    /// in the scene only, at its logged pose, and a collision with it is a box
+    /// overlap. The features are the same otherwise (tested); a controlled car
+    /// that is done leaves (SUMO's models would drive it blind).
+    Window,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ScenarioConfig {
     /// Seconds of log replay before the controller takes over.
@@ -38,11 +59,21 @@ pub struct ScenarioConfig {
     /// Cars to control.
     pub agents: usize,
     pub background: Background,
+    /// What SUMO carries of a replayed background (a reactive one is all in SUMO).
+    #[serde(default)]
+    pub sumo_carries: SumoCarries,
 }
 
 impl Default for ScenarioConfig {
     fn default() -> Self {
-        ScenarioConfig { prime: 5.0, horizon: 20.0, agents: 1, background: Background::Replay }
+        ScenarioConfig { prime: 5.0, horizon: 20.0, agents: 1, background: Background::Replay, sumo_carries: SumoCarries::All }
+    }
+}
+
+impl ScenarioConfig {
+    /// Whether SUMO carries the logged cars that are not the window's.
+    fn sumo_carries_all(&self) -> bool {
+        self.background == Background::Reactive || self.sumo_carries == SumoCarries::All
     }
 }
 
@@ -70,7 +101,7 @@ impl ExpertLog {
     pub fn load(store: &Path) -> Result<ExpertLog, ScenarioError> {
         let mut log = ExpertLog { frames: Vec::new(), times: Vec::new(), extent: HashMap::new(), routes: HashMap::new() };
         for frame in StoreReader::open(store)? {
-            let (time, rows) = frame?;
+            let (time, mut rows) = frame?;
             let f = log.frames.len();
             for r in &rows {
                 log.extent.entry(r.vehicle.clone()).and_modify(|e| e.1 = f).or_insert((f, f));
@@ -81,6 +112,8 @@ impl ExpertLog {
                     }
                 }
             }
+            // by vehicle, for `row`'s binary search (a store lists them so already)
+            rows.sort_by(|a, b| a.vehicle.cmp(&b.vehicle));
             log.frames.push(rows);
             log.times.push(time);
         }
@@ -103,7 +136,8 @@ impl ExpertLog {
 
     /// The logged row of a vehicle at a frame.
     pub fn row(&self, frame: usize, vehicle: &str) -> Option<&ExpertRow> {
-        self.frames.get(frame)?.iter().find(|r| r.vehicle == vehicle)
+        let rows = self.frames.get(frame)?;
+        rows.binary_search_by(|r| r.vehicle.as_str().cmp(vehicle)).ok().map(|i| &rows[i])
     }
 
     /// A random window: a start frame and up to `config.agents` cars present
@@ -144,8 +178,8 @@ pub struct Window {
 /// Where a logged vehicle is at its row, for `Environment::place`: its pose,
 /// and its lane with SUMO's position of its front when the row is on a lane
 /// of `road` (not a junction's).
-pub fn placement(road: &RoadNetwork, r: &ExpertRow) -> Placement {
-    Placement { id: r.vehicle.clone(), x: r.x, y: r.y, heading: r.heading, speed: r.speed, length: r.length, width: r.width, vclass: vclass(r.class), on_lane: sumo_front(road, r) }
+pub fn placement(road: &RoadNetwork, r: &ExpertRow, in_sumo: bool) -> Placement {
+    Placement { id: r.vehicle.clone(), x: r.x, y: r.y, heading: r.heading, speed: r.speed, length: r.length, width: r.width, vclass: vclass(r.class), on_lane: sumo_front(road, r), in_sumo }
 }
 
 /// The row's lane and where its front is on it in SUMO's lane positions (the
@@ -176,10 +210,15 @@ pub fn start(env: &mut Environment, log: &ExpertLog, window: &Window, config: &S
 /// `start`, with the window's cars driven as `drivers` says. Also returns the
 /// window's cars and their keys (those on the road at the takeover).
 pub fn start_with(env: &mut Environment, log: &ExpertLog, window: &Window, config: &ScenarioConfig, seed: u64, drivers: Drivers) -> Result<(StepResult, Vec<(String, VehicleKey)>), ScenarioError> {
+    if drivers == Drivers::Sumo && !config.sumo_carries_all() {
+        return Err(EnvError::Invalid("SUMO's drivers need every replayed car in SUMO (sumo_carries = \"all\")".into()).into());
+    }
     env.reset(seed)?;
     let prime = (config.prime / 0.1).round() as usize;
+    let window_cars: HashSet<&str> = window.controlled.iter().map(String::as_str).collect();
     for f in window.start..window.start + prime {
-        env.place(log.frames[f].iter().map(|r| placement(env.road(), r)).collect())?;
+        let all = config.sumo_carries_all();
+        env.place(log.frames[f].iter().map(|r| placement(env.road(), r, all || window_cars.contains(r.vehicle.as_str()))).collect())?;
         env.step(&[])?;
     }
     let cars: Vec<(String, VehicleKey)> = window.controlled.iter().filter_map(|id| env.placed_key(id).map(|k| (id.clone(), k))).collect();
@@ -222,7 +261,8 @@ pub fn advance(env: &mut Environment, log: &ExpertLog, window: &Window, config: 
         Background::Replay => {
             // a set: a frame has hundreds of rows, a window up to 100 cars
             let controlled: HashSet<&str> = window.controlled.iter().map(String::as_str).collect();
-            env.place(log.frames[f].iter().filter(|r| !controlled.contains(r.vehicle.as_str())).map(|r| placement(env.road(), r)).collect())?;
+            let in_sumo = config.sumo_carries_all();
+            env.place(log.frames[f].iter().filter(|r| !controlled.contains(r.vehicle.as_str())).map(|r| placement(env.road(), r, in_sumo)).collect())?;
         }
         Background::Reactive => {
             for r in log.frames[f].iter().filter(|r| log.extent[&r.vehicle].0 == f) {

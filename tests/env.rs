@@ -2,7 +2,7 @@
 //! closed-loop IDM control, events, SUMO's traffic reacting, determinism.
 mod common;
 
-use common::{scratch_dir, sumo_lock, synthetic_config, synthetic_config_with_step};
+use common::{repo, scratch_dir, sumo_lock, synthetic_config, synthetic_config_with_step};
 use sumo_gail::control::{Controller, IdmController, IdmParams};
 use sumo_gail::dynamics::Action;
 use sumo_gail::env::{EndReason, EnvConfig, Environment, Placement, RunMetrics, Selection, StepResult};
@@ -306,7 +306,7 @@ fn placed_vehicles_are_in_sumo_where_they_were_put() {
             let side = |offset: f64| (c.x - offset * heading.sin(), c.y + offset * heading.cos());
             let p = side(if k % 2 == 0 { 0.4 } else { -0.4 });
             let on_lane = along_lane.then(|| (lane, (s + 0.5 * 4.5) * l.nominal_length / l.centre.length()));
-            let placement = Placement { id: id.into(), x: p.0, y: p.1, heading, speed: 20.0, length: 4.5, width: 1.8, vclass: "passenger", on_lane };
+            let placement = Placement { id: id.into(), x: p.0, y: p.1, heading, speed: 20.0, length: 4.5, width: 1.8, vclass: "passenger", on_lane, in_sumo: true };
             assert!(env.place(vec![placement]).unwrap().is_empty());
             env.step(&[]).unwrap();
             let key = env.placed_key(id).expect("placed");
@@ -314,7 +314,7 @@ fn placed_vehicles_are_in_sumo_where_they_were_put() {
             // SUMO's own record, not the scene's copy of the placement: at the pose,
             // or (moved along the lane after the first step's insertion) at the
             // lateral offset it had then
-            let r = env.record(i);
+            let r = env.record(i).expect("SUMO carries it");
             let at = if along_lane && k > 0 { side(0.4) } else { p };
             assert!((r.x - at.0).abs() < 0.05 && (r.y - at.1).abs() < 0.05, "{id} step {k}: SUMO has it at ({}, {}), expected ({}, {})", r.x, r.y, at.0, at.1);
             let v = &env.scene().vehicles()[i].state;
@@ -328,7 +328,7 @@ fn placed_vehicles_are_in_sumo_where_they_were_put() {
             let l = env.road().lane(lane);
             let front = l.nominal_length - 0.05;
             let (c, heading) = l.centre.point_at(front * l.centre.length() / l.nominal_length - 2.25);
-            let placement = Placement { id: id.into(), x: c.x, y: c.y, heading, speed: 20.0, length: 4.5, width: 1.8, vclass: "passenger", on_lane: Some((lane, front)) };
+            let placement = Placement { id: id.into(), x: c.x, y: c.y, heading, speed: 20.0, length: 4.5, width: 1.8, vclass: "passenger", on_lane: Some((lane, front)), in_sumo: true };
             assert!(env.place(vec![placement]).unwrap().is_empty());
             env.step(&[]).unwrap();
             let key = env.placed_key(id).expect("placed");
@@ -343,13 +343,57 @@ fn placed_vehicles_are_in_sumo_where_they_were_put() {
     let ids: Vec<String> = (0..env.scene().len()).map(|i| env.scene().vehicles()[i].state.key).collect::<Vec<_>>().into_iter().map(|k| env.vehicle_id(k).unwrap().to_string()).collect();
     assert!(!ids.iter().any(|id| id == "log.1"), "{ids:?}");
     // a placement no lane can carry is refused, not added
-    let far = Placement { id: "nowhere".into(), x: 5000.0, y: 5000.0, heading: 0.0, speed: 0.0, length: 4.5, width: 1.8, vclass: "passenger", on_lane: None };
+    let far = Placement { id: "nowhere".into(), x: 5000.0, y: 5000.0, heading: 0.0, speed: 0.0, length: 4.5, width: 1.8, vclass: "passenger", on_lane: None, in_sumo: true };
     assert_eq!(env.place(vec![far]).unwrap().len(), 1);
+}
+
+/// A placed vehicle SUMO does not carry is in the scene alone, at its pose,
+/// under the key SUMO gives it when it enters: it goes in and out of SUMO
+/// with its history, and neither the controller nor SUMO can drive it.
+#[test]
+fn placed_vehicles_outside_sumo_are_in_the_scene_alone_and_keep_their_key() {
+    let _g = sumo_lock();
+    let (mut env, _) = Environment::open(config(Selection::Ids(Vec::new()), 1)).unwrap();
+    let lane = env.road().lane_index("up_1").unwrap();
+    let at = |env: &Environment, s: f64, in_sumo: bool| {
+        let (c, heading) = env.road().lane(lane).centre.point_at(s);
+        Placement { id: "log.9".into(), x: c.x, y: c.y, heading, speed: 20.0, length: 4.5, width: 1.8, vclass: "passenger", on_lane: None, in_sumo }
+    };
+    let mut key = None;
+    for (k, in_sumo) in [false, false, true, true, false, false, true].into_iter().enumerate() {
+        let p = at(&env, 30.0 + 2.0 * k as f64, in_sumo);
+        assert!(env.place(vec![p.clone()]).unwrap().is_empty());
+        env.step(&[]).unwrap();
+        let here = env.placed_key("log.9").expect("placed");
+        assert_eq!(*key.get_or_insert(here), here, "step {k}: one key throughout");
+        let i = env.scene_index(here).expect("in the scene");
+        let v = env.scene().vehicles()[i].state;
+        assert!((v.x - p.x).abs() < 1e-9 && (v.y - p.y).abs() < 1e-9 && (v.speed - 20.0).abs() < 1e-9, "step {k}: at its pose");
+        assert_eq!(env.scene().vehicles()[i].position.map(|p| p.lane), Some(lane), "step {k}");
+        assert_eq!(env.record(i).is_some(), in_sumo, "step {k}: SUMO's record");
+        assert_eq!(env.simulation().vehicle_handle("log.9").is_ok(), in_sumo, "step {k}: in SUMO");
+        // the history goes on in and out of SUMO: 20 m/s held, no acceleration after the first step
+        if k > 0 {
+            assert!(env.observe(&[i])[0].features[sumo_gail::features::index::ACCEL].abs() < 1e-9, "step {k}");
+        }
+    }
+    env.place(vec![at(&env, 50.0, false)]).unwrap();
+    env.step(&[]).unwrap();
+    let err = env.take_over_placed("log.9", &[]).unwrap_err().to_string();
+    assert!(err.contains("log.9") && err.contains("outside SUMO"), "{err}");
+    let err = env.release_placed("log.9", &[]).unwrap_err().to_string();
+    assert!(err.contains("log.9"), "{err}");
+    // no longer placed: gone from the scene
+    env.place(Vec::new()).unwrap();
+    env.step(&[]).unwrap();
+    assert!(env.scene_index(key.unwrap()).is_none());
 }
 
 #[test]
 fn sumo_has_a_controlled_vehicle_where_the_dynamics_put_it_keeping_and_changing_lanes() {
     let _g = sumo_lock();
+    // among SUMO's own drivers: a car off its lane's centre line, changing
+    // lanes, goes by its pose
     let (mut env, _) = Environment::open(config(Selection::Ids(vec!["main_1.3".into()]), 2)).unwrap();
     for _ in 0..300 {
         if !env.agents().is_empty() {
@@ -358,45 +402,89 @@ fn sumo_has_a_controlled_vehicle_where_the_dynamics_put_it_keeping_and_changing_
         env.step(&[]).unwrap();
     }
     assert!(!env.agents().is_empty(), "main_1.3 departed");
-    let (mut along_lane, mut by_pose, mut changes_left) = (0, 0, 0);
+    let seen = drive_one_lane_change(&mut env, 0.8);
+    assert!(seen.along_lane >= 3 && seen.by_pose >= 5 && seen.neither == 0, "both ways of placing it: {seen:?}");
+    // libsumo holds one simulation per process
+    env.close().unwrap();
+    // alone in SUMO (a replayed background), nothing sees more than its lane and
+    // the position along it: along the lane all the way
+    let mut c = EnvConfig::new(repo().join("sumo_nets/us101/us101.sumocfg"));
+    c.selection = Selection::Ids(Vec::new());
+    c.quiet_sumo = true;
+    let (mut env, _) = Environment::open(c).unwrap();
+    let lane = env.road().lane_index("main_in_1").unwrap();
+    let (p, heading) = env.road().lane(lane).centre.point_at(40.0);
+    let car = Placement { id: "log.1".into(), x: p.x, y: p.y, heading, speed: 15.0, length: 4.5, width: 1.8, vclass: "passenger", on_lane: None, in_sumo: true };
+    env.place(vec![car]).unwrap();
+    env.step(&[]).unwrap();
+    assert!(env.take_over_placed("log.1", &[env.road().edges()[env.road().lane(lane).edge].id.clone()]).unwrap().is_some());
+    let seen = drive_one_lane_change(&mut env, 2.0);
+    // SUMO keeps the lateral offset it was inserted at while the car's own moves over a lane
+    let spread = |v: &[f64]| v.iter().cloned().fold(f64::MIN, f64::max) - v.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(seen.by_pose == 0 && spread(&seen.sumo_lateral) < 1e-6 && spread(&seen.offset) > 1.5, "along the lane all the way: {seen:?}");
+}
+
+/// Drives the one controlled car straight on, through a lane change to the
+/// left and straight on, checking each step that SUMO's record of it is the pose the
+/// dynamics integrated (same speed, the lane of its front, the front at the
+/// same place along it, its centre within `lateral` metres).
+fn drive_one_lane_change(env: &mut Environment, lateral: f64) -> Placing {
+    let mut seen = Placing::default();
+    let mut changes_left = 0;
     let mut previous = None;
     for step in 0..60 {
-        // on up_1: straight on, a lane change to the left (heading out and back), straight on
+        // straight on, a lane change to the left (heading out and back), straight on
         let turn_rate = match step {
             20..=29 => 0.15,
             30..=39 => -0.15,
             _ => 0.0,
         };
-        let actions: Vec<Action> = env.agents().iter().map(|_| Action { accel: 0.0, turn_rate }).collect();
+        // on a bend, the turn the lane takes besides
+        let bend = env.agents().iter().map(|a| env.road().locate(a.state.x, a.state.y, a.state.heading, None).map_or(0.0, |p| p.frenet.curvature * a.state.speed)).collect::<Vec<_>>();
+        let actions: Vec<Action> = bend.iter().map(|b| Action { accel: 0.0, turn_rate: turn_rate + b }).collect();
         env.step(&actions).unwrap();
         let me = env.agents().first().cloned().expect("still driven");
         let i = env.scene_index(me.key).expect("in the scene");
-        let r = *env.record(i);
+        let r = *env.record(i).expect("SUMO carries it");
         let s = me.state;
-        // SUMO's record is of the pose the dynamics integrated: same speed, same lane
-        // as the front's, the front at the same place along it
         assert!((r.speed - s.speed).abs() < 1e-6, "step {step}: SUMO's speed {} vs {}", r.speed, s.speed);
         let (front_x, front_y) = (s.x + 0.5 * me.length * s.heading.cos(), s.y + 0.5 * me.length * s.heading.sin());
         let front = env.road().locate(front_x, front_y, s.heading, r.lane).expect("on the road");
         assert_eq!(r.lane, Some(front.lane), "step {step}");
         let lane = env.road().lane(front.lane);
         assert!((r.lane_pos - lane.sumo_position(front.frenet.s)).abs() < 0.05, "step {step}: SUMO's lane position {} vs {}", r.lane_pos, lane.sumo_position(front.frenet.s));
-        assert!(r.x.hypot(r.y) > 0.0 && (r.x - s.x).hypot(r.y - s.y) < 0.8, "step {step}: SUMO has it {} m away", (r.x - s.x).hypot(r.y - s.y));
+        assert!(r.x.hypot(r.y) > 0.0 && (r.x - s.x).hypot(r.y - s.y) < lateral, "step {step}: SUMO has it {} m away", (r.x - s.x).hypot(r.y - s.y));
         // either at its heading (placed by pose) or, keeping its lane, on the lane's
         // (which tells the two apart where the headings differ)
-        let off_lane_heading = (s.heading - front.frenet.lane_heading).abs() > 1e-3;
-        if (r.heading - front.frenet.lane_heading).abs() < 1e-3 && off_lane_heading {
-            assert!(front.frenet.heading.abs() <= 0.1 && front.frenet.offset.abs() <= 0.3, "step {step}: along the lane while off its centre line");
-            along_lane += 1;
-        } else {
-            assert!((r.heading - s.heading).abs() < 1e-3, "step {step}: SUMO's heading {} vs {}", r.heading, s.heading);
-            by_pose += off_lane_heading as usize;
+        if (s.heading - front.frenet.lane_heading).abs() > 1e-3 {
+            if (r.heading - s.heading).abs() < 1e-3 {
+                seen.by_pose += 1;
+            } else if (r.heading - front.frenet.lane_heading).abs() < 1e-3 {
+                seen.along_lane += 1;
+            } else {
+                seen.neither += 1;
+            }
         }
+        seen.sumo_lateral.push(r.lateral);
+        seen.offset.push(env.road().locate(s.x, s.y, s.heading, None).map_or(0.0, |p| p.frenet.offset + env.road().lane(p.lane).width_right));
         if previous.is_some_and(|p| env.road().lane(p).left == Some(front.lane)) {
             changes_left += 1;
         }
         previous = Some(front.lane);
     }
     assert_eq!(changes_left, 1, "one lane change to the left");
-    assert!(along_lane >= 3 && by_pose >= 5, "both ways of placing it: {along_lane} along the lane, {by_pose} by pose");
+    seen
+}
+
+/// How SUMO showed a controlled car, step by step: on its own heading (placed
+/// by its pose), on the lane's (moved along it; told apart where the two
+/// differ), or neither (on a bend, a car moved along the lane points along
+/// its chord); SUMO's lateral offset and the car's own from the road's right edge.
+#[derive(Debug, Default)]
+struct Placing {
+    along_lane: usize,
+    by_pose: usize,
+    neither: usize,
+    sumo_lateral: Vec<f64>,
+    offset: Vec<f64>,
 }

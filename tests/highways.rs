@@ -81,7 +81,7 @@ fn drive(config: &Path, fraction: f64, seed: u64, exit_edge: Option<&str>, exit_
         let index_of: HashMap<_, _> = env.scene().vehicles().iter().enumerate().map(|(i, v)| (v.state.key, i)).collect();
         for agent in env.agents() {
             let Some(&i) = index_of.get(&agent.key) else { continue };
-            let lane = env.record(i).lane.map(|l| env.road().lane(l).id.clone());
+            let lane = env.record(i).and_then(|r| r.lane).map(|l| env.road().lane(l).id.clone());
             let flow = agent.id.split('.').next().unwrap_or_default();
             if exit_flows.contains(&flow) {
                 out.exiting.insert(agent.id.clone());
@@ -199,7 +199,7 @@ fn a_car_stranded_at_a_lane_end_goes_back_to_sumo_and_is_merged() {
             stranded.insert(a.key);
         }
         for (i, v) in env.scene().vehicles().iter().enumerate() {
-            if stranded.contains(&v.state.key) && env.record(i).lane.is_some_and(|l| env.road().lane(l).id.starts_with("down_")) {
+            if stranded.contains(&v.state.key) && env.record(i).and_then(|r| r.lane).is_some_and(|l| env.road().lane(l).id.starts_with("down_")) {
                 merged.insert(v.state.key);
             }
         }

@@ -17,7 +17,7 @@ fn frenet_projection_matches_sumos_lane_positions() {
     for _ in 0..600 {
         env.step(&[]).unwrap();
         for (i, v) in env.scene().vehicles().iter().enumerate() {
-            let record = env.record(i);
+            let record = env.record(i).expect("SUMO carries every vehicle of a run");
             let (Some(pos), Some(lane)) = (v.position, record.lane) else { continue };
             let lane_ref = env.road().lane(lane);
             // SUMO places a vehicle by its front bumper; compare where the centre is on the same lane.

@@ -349,7 +349,8 @@ fn finish_vehicle(id: u32, mut samples: Vec<TrueSample>, window: (i64, i64), mea
 fn observe(env: &mut Environment, global_time: i64, numbers: &mut HashMap<i32, u32>, last_lane: &mut HashMap<u32, u8>) -> Result<Vec<(u32, TrueSample)>> {
     let mut classes = Vec::with_capacity(env.scene().len());
     for i in 0..env.scene().len() {
-        let vtype = env.record(i).vtype;
+        // SUMO drives every car of the generator: each has a record
+        let vtype = env.record(i).expect("SUMO carries every vehicle").vtype;
         classes.push(match env.vehicle_type(vtype)? {
             "truck" => 3,
             "motorcycle" => 1,
@@ -380,7 +381,7 @@ fn observe(env: &mut Environment, global_time: i64, numbers: &mut HashMap<i32, u
     for (i, v) in scene.vehicles().iter().enumerate() {
         let s = &v.state;
         let id = present[i];
-        let record = *env.record(i);
+        let record = *env.record(i).expect("SUMO carries every vehicle");
         // On a junction lane: the lane it leads into.
         let lane = record
             .lane

@@ -10,7 +10,7 @@ use std::process::{Command, Output};
 
 use sumo_gail::env::{EnvConfig, Environment, Selection};
 use sumo_gail::evaluation::{self, EvalConfig, ModelReport};
-use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig};
+use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig, SumoCarries};
 
 
 fn ok(out: Output) -> String {
@@ -55,7 +55,7 @@ fn report(env: &mut Environment, log: &ExpertLog, config: &EvalConfig, model: &s
 fn the_log_scores_zero_and_constant_velocity_scores_what_the_store_says() {
     let path = store("eval_known");
     let log = ExpertLog::load(&path).unwrap();
-    let config = EvalConfig { scenario: ScenarioConfig { prime: 5.0, horizon: 10.0, agents: 2, background: Background::Replay }, scenes: 6, rollouts: 2, seed: 3, bootstrap: 200 };
+    let config = EvalConfig { scenario: ScenarioConfig { prime: 5.0, horizon: 10.0, agents: 2, background: Background::Replay, sumo_carries: SumoCarries::All }, scenes: 6, rollouts: 2, seed: 3, bootstrap: 200 };
     let mut env = environment();
 
     // the expert actions drive each car along its own log: centimetres at most
@@ -230,7 +230,7 @@ fn the_sumo_model_is_sumo_driving_the_cars() {
     use sumo_gail::scenario::{self, Drivers, Window};
     let path = store("eval_sumo");
     let log = ExpertLog::load(&path).unwrap();
-    let config = EvalConfig { scenario: ScenarioConfig { prime: 5.0, horizon: 8.0, agents: 2, background: Background::Reactive }, scenes: 3, rollouts: 1, seed: 4, bootstrap: 100 };
+    let config = EvalConfig { scenario: ScenarioConfig { prime: 5.0, horizon: 8.0, agents: 2, background: Background::Reactive, sumo_carries: SumoCarries::All }, scenes: 3, rollouts: 1, seed: 4, bootstrap: 100 };
     let mut env = environment();
     let (report, windows) = report(&mut env, &log, &config, evaluation::SUMO_MODEL);
     assert!(report.horizons.iter().all(|h| h.samples > 0), "the twins are measured at every horizon");
@@ -314,7 +314,7 @@ fn half_a_second_of_priming_observes_what_five_seconds_do() {
     use sumo_gail::dynamics::Action;
     use sumo_gail::scenario::{self, Window};
     let log = ExpertLog::load(&store("eval_prime")).unwrap();
-    let long = ScenarioConfig { prime: 5.0, horizon: 3.0, agents: 5, background: Background::Replay };
+    let long = ScenarioConfig { prime: 5.0, horizon: 3.0, agents: 5, background: Background::Replay, sumo_carries: SumoCarries::All };
     let short = ScenarioConfig { prime: 0.5, ..long.clone() };
     let config = EvalConfig { scenario: long.clone(), scenes: 2, rollouts: 1, seed: 8, bootstrap: 10 };
     let mut env = environment();
@@ -345,4 +345,67 @@ fn half_a_second_of_priming_observes_what_five_seconds_do() {
             }
         }
     }
+}
+
+/// SUMO need not carry the replayed cars: with only the window's cars in
+/// SUMO (`SumoCarries::Window`) the controlled cars observe what they do with
+/// every logged car in SUMO, feature by feature, but for the collisions that
+/// only SUMO's lane-based check reports between a controlled car and a
+/// replayed one (in the scene alone, a collision with a replayed car is a box
+/// overlap); and SUMO holds the window's cars alone.
+#[test]
+fn sumo_carrying_the_window_alone_observes_what_carrying_every_car_does() {
+    use sumo_gail::dynamics::Action;
+    use sumo_gail::features::index::IS_COLLIDING;
+    use sumo_gail::scenario::{self, Window};
+    let log = ExpertLog::load(&store("eval_carries")).unwrap();
+    let all = ScenarioConfig { prime: 0.5, horizon: 4.0, agents: 10, background: Background::Replay, sumo_carries: SumoCarries::All };
+    let window = ScenarioConfig { sumo_carries: SumoCarries::Window, ..all };
+    let config = EvalConfig { scenario: all, scenes: 3, rollouts: 1, seed: 5, bootstrap: 10 };
+    let mut env = environment();
+    type Seen = Vec<Vec<(String, Vec<f64>)>>;
+    let mut run = |w: &Window, c: &ScenarioConfig| -> (Seen, Vec<usize>, Vec<usize>) {
+        let first = scenario::start(&mut env, &log, w, c, 3).unwrap();
+        let mut seen = vec![first.agents.iter().map(|a| (a.id.clone(), a.observation.features.to_vec())).collect::<Vec<_>>()];
+        let (mut scene_sizes, mut in_sumo) = (Vec::new(), Vec::new());
+        for step in 0..40 {
+            // weaving: lane changes, and cars that meet the replayed ones
+            let actions: Vec<Action> = env.agents().iter().enumerate().map(|(k, _)| Action { accel: if k % 2 == 0 { 2.0 } else { -1.0 }, turn_rate: if (step / 10 + k) % 2 == 0 { 0.05 } else { -0.05 } }).collect();
+            let Some(r) = scenario::advance(&mut env, &log, w, c, step, &actions).unwrap() else { break };
+            seen.push(r.agents.iter().map(|a| (a.id.clone(), a.observation.features.to_vec())).collect());
+            scene_sizes.push(env.scene().len());
+            in_sumo.push((0..env.scene().len()).filter(|&i| env.record(i).is_some()).count());
+        }
+        (seen, scene_sizes, in_sumo)
+    };
+    let (mut compared, mut only_sumo_saw) = (0usize, 0usize);
+    for w in &evaluation::scenes(&log, &config) {
+        let ((a, sizes_a, sumo_a), (b, sizes_b, sumo_b)) = (run(w, &all), run(w, &window));
+        assert_eq!(a.len(), 41, "window {}", w.start);
+        assert_eq!(sizes_a, sizes_b, "window {}: the same vehicles in the scene", w.start);
+        assert_eq!(sumo_a, sizes_a, "window {}: SUMO carries every car", w.start);
+        assert!(sumo_b.iter().all(|&n| n <= w.controlled.len()) && sumo_b.iter().zip(&sizes_b).all(|(n, s)| n < s), "window {}: SUMO carries the window's {} cars alone: {sumo_b:?}", w.start, w.controlled.len());
+        for (step, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert_eq!(x.len(), y.len(), "step {step}");
+            for ((id, f), (id2, g)) in x.iter().zip(y) {
+                assert_eq!(id, id2);
+                for (k, (u, v)) in f.iter().zip(g).enumerate() {
+                    if k == IS_COLLIDING {
+                        assert!(*v <= *u, "window {} step {step} {id}: a collision SUMO carrying every car does not see", w.start);
+                        only_sumo_saw += (u != v) as usize;
+                    } else {
+                        assert!((u - v).abs() <= 1e-9 * u.abs().max(1.0), "window {} step {step} {id} feature {k}: {u} with every car in SUMO, {v} with the window's alone", w.start);
+                    }
+                }
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared >= 3 * 40 * 5, "{compared} observations compared");
+    // SUMO's own drivers would drive blind among cars it does not carry
+    let w = &evaluation::scenes(&log, &config)[0];
+    let err = scenario::start_with(&mut env, &log, w, &window, 3, scenario::Drivers::Sumo).unwrap_err().to_string();
+    assert!(err.contains("sumo_carries"), "{err}");
+    // SUMO's lane-based reports are the exception, not the rule
+    assert!(only_sumo_saw * 50 <= compared, "{only_sumo_saw} of {compared} observations collide only in SUMO's eyes");
 }

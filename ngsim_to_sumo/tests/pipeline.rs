@@ -407,14 +407,14 @@ fn scenarios_prime_on_the_log_then_control_with_either_background() {
     use sumo_gail::control::{IdmController, IdmParams};
     use sumo_gail::env::{EnvConfig, Environment, Selection};
     use sumo_gail::episode::run_scenario as run;
-    use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig};
+    use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig, SumoCarries};
 
     let gen = scratch("scenario_gen");
     let conv = scratch("scenario_conv");
     ok(&tool(&["generate", "--out", gen.to_str().unwrap(), "--duration", "60", "--warmup", "60", "--seed", "9"]));
     ok(&tool(&["convert", gen.join("trajectories-0750am-0805am.txt").to_str().unwrap(), "--out", conv.to_str().unwrap()]));
     let log = ExpertLog::load(&conv.join("expert-0750am-0805am.csv")).unwrap();
-    let mut config = ScenarioConfig { prime: 5.0, horizon: 10.0, agents: 3, background: Background::Replay };
+    let mut config = ScenarioConfig { prime: 5.0, horizon: 10.0, agents: 3, background: Background::Replay, sumo_carries: SumoCarries::All };
     let window = log.sample(&config, &mut rand_chacha::ChaCha8Rng::seed_from_u64(1)).expect("a window");
     assert_eq!(window.controlled.len(), 3);
 

@@ -12,7 +12,7 @@ use sumo_gail::evaluation::{self, EvalConfig, Model, ModelReport, SceneResults, 
 use sumo_gail::output::AtomicFile;
 use sumo_gail::policy::{load_controller, ControllerOptions};
 use sumo_gail::control::Controller;
-use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig, Window};
+use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig, SumoCarries, Window};
 
 use super::interrupt::Interrupt;
 
@@ -42,6 +42,11 @@ pub struct EvalArgs {
     /// The vehicles around the controlled ones: `replay` (the log) or `reactive` (SUMO's drivers).
     #[arg(long, value_enum, default_value_t = BackgroundChoice::Replay)]
     pub background: BackgroundChoice,
+    /// What SUMO carries of a replayed background: `all` the logged cars (SUMO's lane-based
+    /// collision reports count beside the box overlap) or the `window`'s cars alone (the others are
+    /// in the scene only: faster, and a collision with them is a box overlap). The `sumo` model runs with all.
+    #[arg(long, value_enum, default_value_t = CarriesChoice::All)]
+    pub sumo_carries: CarriesChoice,
     /// Controlled cars per scene; several (comma separated) evaluate each and draw the scaling curve.
     #[arg(long, value_delimiter = ',', default_value = "1")]
     pub agents: Vec<usize>,
@@ -88,6 +93,12 @@ pub struct WorkerRequest {
 pub enum BackgroundChoice {
     Replay,
     Reactive,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CarriesChoice {
+    All,
+    Window,
 }
 
 /// One model of an evaluation: the name its rows carry, what `--models` gave
@@ -200,9 +211,13 @@ fn base_config(args: &EvalArgs) -> Result<EvalConfig> {
         BackgroundChoice::Replay => Background::Replay,
         BackgroundChoice::Reactive => Background::Reactive,
     };
+    let sumo_carries = match args.sumo_carries {
+        CarriesChoice::All => SumoCarries::All,
+        CarriesChoice::Window => SumoCarries::Window,
+    };
     anyhow::ensure!(!args.agents.is_empty(), "--agents: give at least one number of cars");
     let config = EvalConfig {
-        scenario: ScenarioConfig { prime: args.prime, horizon: args.horizon, agents: args.agents[0], background },
+        scenario: ScenarioConfig { prime: args.prime, horizon: args.horizon, agents: args.agents[0], background, sumo_carries },
         scenes: args.scenes,
         rollouts: args.rollouts,
         seed: args.seed,

@@ -47,7 +47,7 @@ impl FcdWriter {
         let controlled: std::collections::HashSet<_> = env.agents().iter().map(|a| a.key).collect();
         for i in 0..env.scene().len() {
             let s = env.scene().vehicles()[i].state;
-            let record = *env.record(i);
+            let record = *env.record(i).context("a vehicle SUMO does not carry has no FCD row (run places none)")?;
             let controlled = controlled.contains(&s.key);
             let lane = record.lane.map(|l| env.road().lane(l).id.clone()).unwrap_or_default();
             let id = env.vehicle_id(s.key)?.to_string();

@@ -23,7 +23,7 @@ use crate::dynamics::{Action, ActionBox, UnicycleState, POLICY_STEP, SUBSTEPS_PE
 use crate::features::context::{driving_context, DrivingContext, RouteLane};
 use crate::features::FeatureLayout;
 use crate::features::{self, Events, Kinematics, MotionTracker, Observation, FEATURE_COUNT};
-use crate::road::{LaneIndex, LaneSpec, RoadError, RoadNetwork};
+use crate::road::{LaneIndex, LanePosition, LaneSpec, RoadError, RoadNetwork};
 use crate::scene::{Scene, VehicleKey, VehicleState};
 use crate::sumo::{ControlCommand, GuiLaunch, LaunchOptions, Simulation, SumoError, SumoReport, VehicleHandle, VehicleRecord};
 
@@ -254,7 +254,8 @@ pub struct Agent {
 }
 
 /// Where the caller puts a vehicle it drives itself (a replayed log) for the
-/// next step: centre pose, SI units. Unknown ids are added to SUMO.
+/// next step: centre pose, SI units. Unknown ids are added to SUMO, unless
+/// `in_sumo` says the scene alone holds it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Placement {
     pub id: String,
@@ -271,6 +272,10 @@ pub struct Placement {
     /// its pose to the map, which was half of a replayed scene's time. The scene
     /// keeps the pose.
     pub on_lane: Option<(LaneIndex, f64)>,
+    /// Whether SUMO carries it. A vehicle SUMO does not carry is in the scene
+    /// alone, at this pose (the features see it, a collision with it is a box
+    /// overlap), and costs SUMO nothing: no placement, no step, no read.
+    pub in_sumo: bool,
 }
 
 /// One controlled vehicle's outcome of a step.
@@ -327,6 +332,8 @@ pub struct Environment {
     substeps_per_sumo_step: usize,
     /// The config's own step length when SUMO runs at another (see `open`).
     config_step_length: Option<f64>,
+    /// Whether sumo-gui shows the simulation (see `keeps_lane`).
+    gui: bool,
     rng: ChaCha8Rng,
     scene: Scene,
     kinematics: Vec<Kinematics>,
@@ -349,11 +356,16 @@ struct EpisodeState {
     seen: HashSet<VehicleKey>,
     /// Ever controlled in this episode: a vehicle is taken over at most once.
     controlled_once: HashSet<VehicleKey>,
+    /// A vehicle was given to SUMO's drivers in this episode (released,
+    /// handed back or added to be driven by SUMO).
+    handed_to_sumo: bool,
     /// Ids of an `Ids` selection not seen yet.
     pending_ids: HashSet<String>,
     /// Vehicles the caller places (see `place`), by SUMO id, and their poses for the next step.
     placed: HashMap<String, VehicleKey>,
     placements: Vec<(VehicleKey, Placement)>,
+    /// The placed vehicles SUMO does not carry now (see `Placement::in_sumo`).
+    outside_sumo: HashSet<VehicleKey>,
     /// Vehicles handed to SUMO before an urban junction, with the lane they
     /// were on: taken back once past it.
     at_junction: HashMap<VehicleKey, LaneIndex>,
@@ -368,9 +380,11 @@ impl Default for EpisodeState {
             type_names: HashMap::new(),
             seen: HashSet::new(),
             controlled_once: HashSet::new(),
+            handed_to_sumo: false,
             pending_ids: HashSet::new(),
             placed: HashMap::new(),
             placements: Vec::new(),
+            outside_sumo: HashSet::new(),
             at_junction: HashMap::new(),
         }
     }
@@ -403,6 +417,7 @@ impl Environment {
         }
         let road = road_from_sim(&mut sim, &config)?;
         let mut env = Environment {
+            gui: config.gui.is_some(),
             config_step_length,
             rng: ChaCha8Rng::seed_from_u64(config.seed),
             config,
@@ -616,27 +631,36 @@ impl Environment {
     /// What SUMO is told of each controlled and placed vehicle (not of those
     /// it could not place): the pose, and where it can move the vehicle along
     /// its lane instead of matching the pose to the map (see `lane_start`). A
-    /// controlled vehicle goes along its lane while it keeps it (its front
-    /// within `MOVE_TO_OFFSET` of the centre line, heading within
-    /// `MOVE_TO_HEADING`): SUMO then shows it on the lane's heading, at the
-    /// lateral offset the last pose gave it.
+    /// controlled vehicle goes along its lane while it keeps it (`keeps_lane`):
+    /// SUMO then has it on that lane at the right position along it, shown on
+    /// the lane's heading at the lateral offset the last pose gave it (SUMO's
+    /// drivers, its collision check and its lane changes, sublane model aside,
+    /// read only the lane and the position along it).
     fn control_commands(&self, sumo_lane: &HashMap<VehicleKey, LaneIndex>, lost: &HashMap<VehicleKey, String>) -> Vec<ControlCommand> {
         let (road, dt) = (&self.road, self.sumo_dt);
+        let lateral_picture = self.gui || self.sumo_drives_any();
         let agents = self.episode.agents.iter().filter(|a| !lost.contains_key(&a.key)).map(|a| {
             let s = &a.state;
             let (sin, cos) = s.heading.sin_cos();
             let now = sumo_lane.get(&a.key).copied();
             let on_lane = road
                 .locate(s.x + 0.5 * a.length * cos, s.y + 0.5 * a.length * sin, s.heading, now)
-                .filter(|p| p.frenet.offset.abs() <= MOVE_TO_OFFSET && p.frenet.heading.abs() <= MOVE_TO_HEADING)
+                .filter(|p| keeps_lane(p, lateral_picture))
                 .and_then(|p| lane_start(road, now, p.lane, road.lane(p.lane).sumo_position(p.frenet.s), a.length, s.speed, dt));
             ControlCommand { handle: VehicleHandle(a.key.0), x: s.x, y: s.y, heading: s.heading, speed: s.speed, length: a.length, on_lane }
         });
-        let placed = self.episode.placements.iter().map(|(key, p)| {
+        let placed = self.episode.placements.iter().filter(|(key, _)| !self.episode.outside_sumo.contains(key)).map(|(key, p)| {
             let on_lane = p.on_lane.and_then(|(lane, front)| lane_start(road, sumo_lane.get(key).copied(), lane, front, p.length, p.speed, dt));
             ControlCommand { handle: VehicleHandle(key.0), x: p.x, y: p.y, heading: p.heading, speed: p.speed, length: p.length, on_lane }
         });
         agents.chain(placed).collect()
+    }
+
+    /// Whether SUMO drives a vehicle of its own in this episode (its drivers
+    /// perceive the others): one of the config's that was never controlled or
+    /// placed, or one handed to it.
+    fn sumo_drives_any(&self) -> bool {
+        self.episode.handed_to_sumo || self.records.iter().any(|r| !self.episode.controlled_once.contains(&VehicleKey(r.handle.0)))
     }
 
     /// Clips the actions into the box. A non-finite one is an error or, with
@@ -679,44 +703,93 @@ impl Environment {
     }
 
     /// Sets where the caller's own vehicles (a replayed log) are after the next
-    /// step. Vehicles not in SUMO yet are added; vehicles placed before but not
-    /// now are removed. Returns the placements that no lane can carry (nothing
-    /// is added for them).
+    /// step. Vehicles not placed before are added (to SUMO if `in_sumo`);
+    /// vehicles placed before but not now are removed; a vehicle SUMO carried
+    /// and now does not leaves SUMO (it keeps its key: its history goes on),
+    /// one it did not carry and now does enters it. Returns the placements that
+    /// no lane can carry (nothing is added for them).
     pub fn place(&mut self, placements: Vec<Placement>) -> Result<Vec<Placement>> {
         let mut refused = Vec::new();
-        let mut next: HashMap<String, VehicleKey> = HashMap::with_capacity(placements.len());
+        let mut placed_now: HashSet<VehicleKey> = HashSet::with_capacity(placements.len());
+        let mut outside = HashSet::new();
         self.episode.placements.clear();
         for p in placements {
-            let key = match self.episode.placed.get(&p.id) {
-                Some(&k) => k,
-                None => {
-                    let Some(pos) = self.road.locate(p.x, p.y, p.heading, None) else {
-                        refused.push(p);
-                        continue;
-                    };
-                    let edge = self.road.edges()[self.road.lane(pos.lane).edge].id.clone();
-                    let handle = self.sim_mut().add_vehicle(&p.id, &[edge], (p.length, p.width), p.vclass, None, p.speed)?;
-                    // SUMO's models must not change the logged speed or lane.
-                    self.sim_mut().take_over(handle)?;
-                    // never taken over by the selection: the caller drives it
-                    self.episode.controlled_once.insert(VehicleKey(handle.0));
-                    self.episode.seen.insert(VehicleKey(handle.0));
-                    VehicleKey(handle.0)
+            let known = self.episode.placed.get(&p.id).copied();
+            let carried = known.is_some_and(|k| !self.episode.outside_sumo.contains(&k));
+            let key = match (known, p.in_sumo) {
+                (Some(k), true) if carried => Some(k),
+                (_, true) => self.add_placed(&p)?,
+                (Some(k), false) => {
+                    if carried {
+                        self.remove_from_sumo(k)?;
+                    }
+                    Some(k)
                 }
+                (None, false) => match self.road.locate(p.x, p.y, p.heading, None) {
+                    Some(_) => Some(self.new_outside_key(&p.id)?),
+                    None => None,
+                },
             };
-            next.insert(p.id.clone(), key);
+            let Some(key) = key else {
+                refused.push(p);
+                continue;
+            };
+            if known.is_none() {
+                self.episode.placed.insert(p.id.clone(), key);
+            }
+            if !p.in_sumo {
+                outside.insert(key);
+            }
+            placed_now.insert(key);
             self.episode.placements.push((key, p));
         }
-        for (id, key) in std::mem::take(&mut self.episode.placed) {
-            if !next.contains_key(&id) && self.records.iter().any(|r| r.handle.0 == key.0) {
-                match self.sim_mut().remove(VehicleHandle(key.0)) {
-                    Ok(()) | Err(SumoError::Call { .. }) => {}
-                    Err(e) => return Err(e.into()),
-                }
+        let mut gone = Vec::new();
+        self.episode.placed.retain(|_, key| placed_now.contains(key) || {
+            gone.push(*key);
+            false
+        });
+        for key in gone {
+            if !self.episode.outside_sumo.contains(&key) {
+                self.remove_from_sumo(key)?;
             }
         }
-        self.episode.placed = next;
+        self.episode.outside_sumo = outside;
         Ok(refused)
+    }
+
+    /// Adds a placed vehicle to SUMO, on the edge its pose is on, out of
+    /// SUMO's models; None if no lane carries the pose.
+    fn add_placed(&mut self, p: &Placement) -> Result<Option<VehicleKey>> {
+        let Some(pos) = self.road.locate(p.x, p.y, p.heading, None) else { return Ok(None) };
+        let edge = self.road.edges()[self.road.lane(pos.lane).edge].id.clone();
+        let handle = self.sim_mut().add_vehicle(&p.id, &[edge], (p.length, p.width), p.vclass, None, p.speed)?;
+        // SUMO's models must not change the logged speed or lane.
+        self.sim_mut().take_over(handle)?;
+        let key = VehicleKey(handle.0);
+        // never taken over by the selection: the caller drives it
+        self.episode.controlled_once.insert(key);
+        self.episode.seen.insert(key);
+        Ok(Some(key))
+    }
+
+    /// The key of a placed vehicle SUMO does not carry: the handle SUMO would
+    /// give it, so that it keeps its history if it enters SUMO later.
+    fn new_outside_key(&mut self, id: &str) -> Result<VehicleKey> {
+        let key = VehicleKey(self.sim_mut().vehicle_key(id)?.0);
+        self.episode.controlled_once.insert(key);
+        self.episode.seen.insert(key);
+        Ok(key)
+    }
+
+    /// Takes a placed vehicle out of SUMO (if SUMO still has it).
+    fn remove_from_sumo(&mut self, key: VehicleKey) -> Result<()> {
+        if !self.records.iter().any(|r| r.handle.0 == key.0) {
+            return Ok(());
+        }
+        match self.sim_mut().remove(VehicleHandle(key.0)) {
+            Ok(()) | Err(SumoError::Call { .. }) => Ok(()),
+            Err(e) => Err(e.into()),
+        }
     }
 
     /// Hands a placed vehicle to the controller: from the next step on it acts
@@ -726,7 +799,7 @@ impl Environment {
     /// brake for that edge's end). Returns its observation in the current
     /// scene (`new`: it has not acted yet).
     pub fn take_over_placed(&mut self, id: &str, route: &[String]) -> Result<Option<AgentStep>> {
-        let Some(&key) = self.episode.placed.get(id) else { return Ok(None) };
+        let Some(key) = self.placed_in_sumo(id)? else { return Ok(None) };
         let route_edges = self.route_from_here(key, route);
         self.episode.placed.remove(id);
         let Some(at) = self.episode.placements.iter().position(|(k, _)| *k == key) else { return Ok(None) };
@@ -754,12 +827,23 @@ impl Environment {
     /// part from the vehicle's current edge on; just that edge if the route
     /// does not pass it).
     pub fn release_placed(&mut self, id: &str, route: &[String]) -> Result<()> {
-        let Some(key) = self.episode.placed.remove(id) else { return Ok(()) };
+        let Some(key) = self.placed_in_sumo(id)? else { return Ok(()) };
+        self.episode.placed.remove(id);
         self.episode.placements.retain(|(k, _)| *k != key);
         self.route_from_here(key, route);
+        self.episode.handed_to_sumo = true;
         match self.sim_mut().release(VehicleHandle(key.0)) {
             Ok(()) | Err(SumoError::Call { .. }) => Ok(()),
             Err(e) => Err(e.into()),
+        }
+    }
+
+    /// The key of a placed vehicle, if placed; an error if SUMO does not carry
+    /// it (neither the controller nor SUMO's models can drive it from there).
+    fn placed_in_sumo(&self, id: &str) -> Result<Option<VehicleKey>> {
+        match self.episode.placed.get(id) {
+            Some(key) if self.episode.outside_sumo.contains(key) => Err(EnvError::Invalid(format!("vehicle '{id}' is placed outside SUMO (Placement::in_sumo): it cannot be taken over or released"))),
+            other => Ok(other.copied()),
         }
     }
 
@@ -767,7 +851,7 @@ impl Environment {
     /// edge if the route does not pass it) and returns what it got (empty
     /// when it is on a junction or no lane, or SUMO refused: it keeps its own).
     fn route_from_here(&mut self, key: VehicleKey, route: &[String]) -> Vec<String> {
-        let current = self.scene_index(key).and_then(|i| self.records[i].lane).map(|l| self.road.edges()[self.road.lane(l).edge].id.clone());
+        let current = self.scene_index(key).and_then(|i| self.records.get(i)?.lane).map(|l| self.road.edges()[self.road.lane(l).edge].id.clone());
         let Some(edge) = current.filter(|e| !e.starts_with(':')) else { return Vec::new() };
         let rest: Vec<String> = match route.iter().position(|e| *e == edge) {
             Some(k) => route[k..].to_vec(),
@@ -787,6 +871,7 @@ impl Environment {
         let key = VehicleKey(handle.0);
         self.episode.controlled_once.insert(key);
         self.episode.seen.insert(key);
+        self.episode.handed_to_sumo = true;
         Ok(key)
     }
 
@@ -829,9 +914,10 @@ impl Environment {
         &self.road
     }
 
-    /// SUMO's own record of scene vehicle `i` (lane id, lane position, type).
-    pub fn record(&self, i: usize) -> &VehicleRecord {
-        &self.records[i]
+    /// SUMO's own record of scene vehicle `i` (lane id, lane position, type);
+    /// None for a placed vehicle SUMO does not carry (`Placement::in_sumo`).
+    pub fn record(&self, i: usize) -> Option<&VehicleRecord> {
+        self.records.get(i)
     }
 
     /// Simulated time, seconds.
@@ -956,6 +1042,7 @@ impl Environment {
                 }
                 s
             })
+            .chain(self.episode.placements.iter().filter(|(k, _)| self.episode.outside_sumo.contains(k)).map(|(key, p)| outside_state(*key, p)))
             .collect();
         self.scene = Scene::new(time, states, &self.road);
         self.kinematics = self.episode.tracker.update(&self.scene);
@@ -1169,7 +1256,9 @@ impl Environment {
     }
 
     /// A done vehicle goes back to SUMO's models, or out of the simulation if
-    /// it left the network (past its end, or where SUMO could not place it).
+    /// it left the network (past its end, or where SUMO could not place it) or
+    /// if SUMO does not carry the placed vehicles around it (its models would
+    /// drive it through them).
     fn hand_back(&mut self, agent: &Agent, left_network: bool) -> Result<()> {
         let handle = VehicleHandle(agent.key.0);
         if !self.records.iter().any(|r| r.handle == handle) {
@@ -1182,8 +1271,10 @@ impl Environment {
                 let _ = self.sim_mut().change_target(handle, target);
             }
         }
+        let blind = !self.episode.outside_sumo.is_empty();
+        self.episode.handed_to_sumo |= !(left_network || blind);
         let sim = self.sim_mut();
-        let result = if left_network { sim.remove(handle) } else { sim.release(handle) };
+        let result = if left_network || blind { sim.remove(handle) } else { sim.release(handle) };
         match result {
             // SUMO may have dropped the vehicle in the meantime: not an error.
             Ok(()) | Err(SumoError::Call { .. }) => Ok(()),
@@ -1193,10 +1284,25 @@ impl Environment {
 }
 
 /// How far from its lane's centre line (m) and its heading (rad) a controlled
-/// vehicle's front may be for SUMO to move it along the lane: a car that keeps
-/// its lane. One changing lanes is placed by its pose (moveToXY).
+/// vehicle's front may be for SUMO to move it along the lane where SUMO's
+/// lateral picture is seen (see `keeps_lane`).
 const MOVE_TO_OFFSET: f64 = 0.3;
 const MOVE_TO_HEADING: f64 = 0.1;
+
+/// Whether SUMO may move a controlled vehicle along the lane its front is
+/// nearest (moveTo) instead of by its pose (moveToXY: SUMO's map matching,
+/// 10-20 us a car where moveTo costs a few). Either way SUMO has it on that
+/// lane at the right position along it; moveTo shows it on the lane's heading,
+/// at the lateral offset the last pose gave it, and SUMO's lane changer treats
+/// it as one of its own cars (moveToXY's as remote-controlled). Where that
+/// picture is seen (`lateral_picture`: SUMO drives cars of its own, which react
+/// to it, or sumo-gui shows it) only a car close to its lane's centre line goes
+/// by moveTo, so that one changing lanes or leaving the road is seen as it
+/// goes, and the GUI changes nothing; with no one in SUMO to see it (a replayed
+/// background: every car controlled or placed) every car does.
+fn keeps_lane(front: &LanePosition, lateral_picture: bool) -> bool {
+    !lateral_picture || (front.frenet.offset.abs() <= MOVE_TO_OFFSET && front.frenet.heading.abs() <= MOVE_TO_HEADING)
+}
 
 /// Where a vehicle of `length` whose front is to be at `front` (SUMO's
 /// position on `lane`) after the step starts the step, where SUMO can move it
@@ -1212,6 +1318,14 @@ fn lane_start(road: &RoadNetwork, sumo_lane: Option<LaneIndex>, lane: LaneIndex,
     let on_its_edge = sumo_lane.is_some_and(|now| road.lane(now).edge == l.edge);
     let start = front - speed.max(0.0) * dt;
     (on_its_edge && !l.internal && start >= length && front <= l.nominal_length - 1.0).then_some((lane, start))
+}
+
+/// A placed vehicle SUMO does not carry, as the scene receives it: the
+/// caller's pose, on the lane the caller gives (as SUMO's lane is for the
+/// others), with no acceleration of its own (only a vehicle's first scene
+/// reads it: later ones derive it from the speeds).
+fn outside_state(key: VehicleKey, p: &Placement) -> VehicleState {
+    VehicleState { key, x: p.x, y: p.y, heading: p.heading, speed: p.speed, accel: 0.0, length: p.length, width: p.width, lane_hint: p.on_lane.map(|(lane, _)| lane), simulator_collision: false }
 }
 
 fn left_network_observation() -> Observation {

@@ -20,7 +20,7 @@ use crate::control::{ControlError, Controller};
 use crate::dynamics::Action;
 use crate::env::{AgentStep, Environment, RunMetrics, StepResult};
 use crate::episode::{self, Background, EpisodeError, Limits, LogErrors, Observer, Step, TruthError};
-use crate::scenario::{self, ExpertLog, ScenarioConfig, Window};
+use crate::scenario::{self, ExpertLog, ScenarioConfig, SumoCarries, Window};
 use crate::scene::VehicleKey;
 pub use stats::{bootstrap_rmse, Interval};
 
@@ -345,11 +345,13 @@ pub fn score_realism(reports: &mut [ModelReport], log: &[realism::Histogram]) {
 /// One rollout of one scene: its errors against the log, its emergent counts
 /// (and its samples into `samples`).
 fn rollout(env: &mut Environment, log: &ExpertLog, window: &Window, config: &EvalConfig, model: &mut Model, seed: u64, samples: &mut realism::Samples) -> Result<(Vec<TruthError>, EmergentCounter), EpisodeError> {
-    let horizon = (config.scenario.horizon / 0.1).round() as usize;
-    let background = Background::Log { log, window, config: &config.scenario };
-    let mut counter = EmergentCounter::default();
-    let mut replay = LogReplay::new(log, window, &config.scenario);
     let sumo_drives = matches!(model, Model::Sumo);
+    // SUMO's drivers see only the cars SUMO carries: all of them, for them
+    let scenario = if sumo_drives { ScenarioConfig { sumo_carries: SumoCarries::All, ..config.scenario } } else { config.scenario };
+    let horizon = (scenario.horizon / 0.1).round() as usize;
+    let background = Background::Log { log, window, config: &scenario };
+    let mut counter = EmergentCounter::default();
+    let mut replay = LogReplay::new(log, window, &scenario);
     let controller: &mut dyn Controller = match model {
         Model::Controller(c) => &mut **c,
         Model::Log | Model::Sumo => &mut replay,
@@ -357,14 +359,14 @@ fn rollout(env: &mut Environment, log: &ExpertLog, window: &Window, config: &Eva
     controller.reset(seed);
     if sumo_drives {
         // no agent acts: SUMO drives the window's cars, watched as twins of their logs
-        let (first, cars) = scenario::start_with(env, log, window, &config.scenario, seed, scenario::Drivers::Sumo)?;
-        let mut twins = Twins { log, window, config: &config.scenario, cars, errors: Vec::new(), counter: &mut counter, samples };
+        let (first, cars) = scenario::start_with(env, log, window, &scenario, seed, scenario::Drivers::Sumo)?;
+        let mut twins = Twins { log, window, config: &scenario, cars, errors: Vec::new(), counter: &mut counter, samples };
         let limits = Limits { steps: Some(horizon), without_agents: false, stop: None };
         episode::drive(env, background, controller, first, &limits, &mut [&mut twins])?;
         return Ok((twins.errors, counter));
     }
-    let first = scenario::start(env, log, window, &config.scenario, seed)?;
-    let mut errors = LogErrors::new(log, window, &config.scenario);
+    let first = scenario::start(env, log, window, &scenario, seed)?;
+    let mut errors = LogErrors::new(log, window, &scenario);
     let limits = Limits { steps: Some(horizon), without_agents: true, stop: None };
     episode::drive(env, background, controller, first, &limits, &mut [&mut errors, &mut counter, samples])?;
     Ok((errors.errors, counter))

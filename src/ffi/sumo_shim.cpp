@@ -48,7 +48,7 @@ struct State {
     std::vector<std::string> vclasses, vtypes;
     std::unordered_map<std::string, int32_t> vclass_index, vtype_index;
     std::vector<std::string> control_errors;
-    std::unordered_set<std::string> routes;
+    std::unordered_set<std::string> routes, types;  // added by sg_add_vehicle
     // In sumo-gui, libsumo's loaded / departed lists stay empty (its vehicle
     // listener is set up by Simulation::load, which the GUI does not call):
     // they are found by difference from the ids seen so far.
@@ -60,6 +60,7 @@ struct State {
         seen_loaded.clear();
         seen_departed.clear();
         routes.clear();
+        types.clear();
         lanes.clear();
         lane_index.clear();
         edges.clear();
@@ -370,6 +371,10 @@ sg_status sg_vehicle_handle(const char* id, int32_t* out) {
     })
 }
 
+sg_status sg_vehicle_key(const char* id, int32_t* out) {
+    GUARD({ *out = vehicle_handle(std::string(id)); })
+}
+
 sg_status sg_take_over(int32_t handle) {
     if (!valid_handle(handle)) return fail(SG_BAD_ARGUMENT, "unknown vehicle handle " + std::to_string(handle));
     GUARD({
@@ -400,11 +405,12 @@ sg_status sg_add_vehicle(const char* id, const char* const* edges, int32_t n_edg
     GUARD({
         const std::string vid(id);
         std::vector<std::string> route_edges(edges, edges + n_edges);
-        // One-edge routes are shared; longer ones belong to their vehicle.
-        const std::string route = n_edges == 1 ? "sg_route_" + route_edges[0] : "sg_route_of_" + vid;
+        // One-edge routes are shared; longer ones belong to their vehicle (one
+        // for each time it is added: a vehicle can leave and come back).
+        const std::string route = n_edges == 1 ? "sg_route_" + route_edges[0] : "sg_route_of_" + vid + "#" + std::to_string(g.routes.size());
         if (g.routes.insert(route).second) libsumo::Route::add(route, route_edges);
         const std::string type = "sg_type_" + vid;
-        libsumo::VehicleType::copy("DEFAULT_VEHTYPE", type);
+        if (g.types.insert(type).second) libsumo::VehicleType::copy("DEFAULT_VEHTYPE", type);
         libsumo::VehicleType::setLength(type, length);
         libsumo::VehicleType::setWidth(type, width);
         libsumo::VehicleType::setVehicleClass(type, vclass);

@@ -129,6 +129,9 @@ sg_status sg_read_vehicles(sg_vehicle_state* buf, int32_t cap, int32_t* n_out);
 sg_status sg_vehicle_id(int32_t handle, const char** out);
 /* The handle of a SUMO vehicle id that is in the network now. */
 sg_status sg_vehicle_handle(const char* id, int32_t* out);
+/* The handle an id has or will have once SUMO holds a vehicle of that id,
+ * whether or not it holds one now (the same for the whole simulation). */
+sg_status sg_vehicle_key(const char* id, int32_t* out);
 
 /* Takes a vehicle away from SUMO's driver models (speed mode 0, lane-change
  * mode 0) or gives it back (SUMO's defaults). */

@@ -582,6 +582,18 @@ impl Simulation {
         }
     }
 
+    /// The handle a vehicle id has, or will have when SUMO holds a vehicle of
+    /// that id, whether or not it holds one now: a stable key for a vehicle
+    /// that goes in and out of SUMO (see `Environment::place`).
+    pub fn vehicle_key(&mut self, id: &str) -> Result<VehicleHandle> {
+        self.ensure_open()?;
+        let c = CString::new(id).map_err(|_| SumoError::UnknownVehicle(id.into()))?;
+        let mut h = -1;
+        // SAFETY: the C string outlives the call and the out-pointer points to a live local; the shim catches every exception.
+        let s = unsafe { ffi::sg_vehicle_key(c.as_ptr(), &mut h) };
+        self.check("vehicle key", s).map(|_| VehicleHandle(h))
+    }
+
     fn vehicle_call(&mut self, call: &'static str, handle: VehicleHandle, f: unsafe extern "C" fn(i32) -> ffi::sg_status) -> Result<()> {
         self.ensure_open()?;
         // SAFETY: the shim writes only through the out-pointer, which points to a live local; it catches every exception.

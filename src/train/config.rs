@@ -9,7 +9,7 @@ use super::critic::CriticConfig;
 use super::trpo::TrpoConfig;
 use super::TrainError;
 use crate::policy::Architecture;
-use crate::scenario::Background;
+use crate::scenario::{Background, SumoCarries};
 
 /// The training method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -262,6 +262,9 @@ pub enum SceneConfig {
         /// Seconds of log replay before control.
         #[serde(default = "default_prime")]
         prime: f64,
+        /// What SUMO carries of a replayed background: "all" or "window".
+        #[serde(default)]
+        sumo_carries: SumoCarries,
     },
     /// A SUMO scenario's own traffic.
     Sumo {

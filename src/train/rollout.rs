@@ -141,13 +141,13 @@ pub fn open_scenes(config: &TrainConfig) -> Result<(Scenes, Environment), TrainE
     let g = config.gail.as_ref().ok_or_else(|| TrainError::Config { file: config.source.clone().unwrap_or_default(), message: "the [gail] section is missing".into() })?;
     let bad = |m: String| TrainError::Config { file: "[gail.scenes]".into(), message: m };
     match &g.scenes {
-        SceneConfig::Ngsim { expert_store, network, background, prime } => {
+        SceneConfig::Ngsim { expert_store, network, background, prime, sumo_carries } => {
             let log = ExpertLog::load(expert_store).map_err(|e| bad(e.to_string()))?;
             let mut c = EnvConfig::new(network);
             c.selection = Selection::Ids(Vec::new());
             c.quiet_sumo = true;
             let (env, _) = Environment::open(c).map_err(|e| bad(e.to_string()))?;
-            let sc = ScenarioConfig { prime: *prime, horizon: g.horizon as f64 * 0.1, agents: g.agents, background: *background };
+            let sc = ScenarioConfig { prime: *prime, horizon: g.horizon as f64 * 0.1, agents: g.agents, background: *background, sumo_carries: *sumo_carries };
             let held_out = g.evaluation.expert_store.as_ref().map(|p| ExpertLog::load(p).map_err(|e| bad(format!("[gail.evaluation] expert_store: {e}")))).transpose()?;
             Ok((Scenes::Ngsim { log, held_out, config: sc }, env))
         }
@@ -457,8 +457,13 @@ fn spawn(config: &Path, overrides: &[String]) -> Result<Worker, TrainError> {
 /// does on some inputs.
 pub const ABORT_ONCE_VARIABLE: &str = "SUMO_GAIL_WORKER_ABORT_ONCE";
 
-/// The worker's side: answers requests on stdin until it closes.
+/// The worker's side: answers requests on stdin until it closes. Its scenes
+/// and features run on this thread alone (rayon's pool is this thread): the
+/// step's parallel parts are too small to share, handing each to a sleeping
+/// pool thread and back cost more than it saved, and the workers already
+/// use every core.
 pub fn serve(config: &TrainConfig) -> Result<(), TrainError> {
+    rayon::ThreadPoolBuilder::new().num_threads(1).use_current_thread().build_global().map_err(env_error)?;
     let (scenes, mut env) = open_scenes(config)?;
     let abort_once = std::env::var_os(ABORT_ONCE_VARIABLE).map(PathBuf::from);
     let mut loaded: Option<(PathBuf, GaussianPolicy)> = None;
