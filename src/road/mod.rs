@@ -236,8 +236,13 @@ impl RoadNetwork {
     /// point. None when no lane centre is within reach (off the network).
     pub fn locate(&self, x: f64, y: f64, heading: f64, hint: Option<LaneIndex>) -> Option<LanePosition> {
         let mut best: Option<(f64, LanePosition)> = None;
+        // candidates ranked without their curvature; the winner gets it
+        let with_curvature = |mut pos: LanePosition| {
+            pos.frenet.curvature = self.lanes[pos.lane].centre.curvature_at(pos.frenet.s);
+            pos
+        };
         let consider = |lane: LaneIndex, best: &mut Option<(f64, LanePosition)>| {
-            let pos = self.project_on(lane, x, y, heading);
+            let pos = LanePosition { lane, frenet: self.lanes[lane].centre.project_flat(x, y, heading) };
             let score = self.fit_score(&pos);
             if best.as_ref().map_or(true, |(b, _)| score < *b) {
                 *best = Some((score, pos));
@@ -252,14 +257,14 @@ impl RoadNetwork {
             if let Some((score, pos)) = best {
                 // Inside one of those lanes: done.
                 if score <= 0.5 * self.lanes[pos.lane].width {
-                    return Some(pos);
+                    return Some(with_curvature(pos));
                 }
             }
         }
         for lane in self.grid.lanes_near(x, y) {
             consider(lane, &mut best);
         }
-        best.filter(|(score, _)| *score <= MAX_LOCATE_DISTANCE).map(|(_, p)| p)
+        best.filter(|(score, _)| *score <= MAX_LOCATE_DISTANCE).map(|(_, p)| with_curvature(p))
     }
 
     /// Whether a lane ends while another lane of its edge goes on (a dropped
@@ -482,6 +487,30 @@ pub(crate) mod tests {
         // far from every lane: off the network
         assert!(net.locate(50.0, 60.0, 0.0, None).is_none());
         assert!(net.locate(5000.0, 0.0, 0.0, None).is_none());
+    }
+
+    /// Candidates are ranked without their curvature: the winner still gets
+    /// the whole projection, on a bend too, hinted or not.
+    #[test]
+    fn locate_gives_the_whole_projection_of_the_lane_it_picks() {
+        let mut bend = straight("a_0", "a", 0, 0.0, 0.0, 100.0, vec![]);
+        bend.shape = (0..=20).map(|k| {
+            let a = k as f64 * 0.05;
+            [50.0 * a.sin(), 50.0 - 50.0 * a.cos()]
+        }).collect();
+        let mut inner = bend.clone();
+        inner.id = "a_1".into();
+        inner.index_in_edge = 1;
+        inner.shape = (0..=20).map(|k| {
+            let a = k as f64 * 0.05;
+            [46.5 * a.sin(), 50.0 - 46.5 * a.cos()]
+        }).collect();
+        let net = RoadNetwork::new(&[bend, inner]).unwrap();
+        for (x, y, hint) in [(20.0, 4.5, None), (30.0, 9.0, Some(0)), (30.0, 11.5, Some(0)), (40.0, 16.0, Some(1))] {
+            let p = net.locate(x, y, 0.3, hint).unwrap();
+            assert_eq!(p, net.project_on(p.lane, x, y, 0.3), "({x}, {y})");
+            assert!(p.frenet.curvature > 0.01, "a left-hand bend: {}", p.frenet.curvature);
+        }
     }
 
     #[test]

@@ -142,6 +142,14 @@ impl Polyline {
     /// Projects a pose (x, y, heading) onto the centre line. Poses before the
     /// start or past the end project onto the extension of the end segments.
     pub fn project(&self, x: f64, y: f64, heading: f64) -> FrenetPose {
+        let mut pose = self.project_flat(x, y, heading);
+        pose.curvature = self.curvature_at(pose.s);
+        pose
+    }
+
+    /// `project` without the curvature (0): for ranking candidate lanes, where
+    /// the curvature of each costs as much as the rest of its projection.
+    pub fn project_flat(&self, x: f64, y: f64, heading: f64) -> FrenetPose {
         let q = Vector2::new(x, y);
         let last = self.lengths.len() - 1;
         let mut best = (f64::INFINITY, 0usize, 0.0f64);
@@ -164,8 +172,7 @@ impl Polyline {
         let rel = q - self.points[i];
         let offset = d.x * rel.y - d.y * rel.x;
         let lane_heading = self.heading_at(i, t.clamp(0.0, self.lengths[i]));
-        let curvature = self.curvature_at(self.cumulative[i] + t);
-        FrenetPose { s: self.cumulative[i] + t, offset, heading: wrap_angle(heading - lane_heading), curvature, lane_heading }
+        FrenetPose { s: self.cumulative[i] + t, offset, heading: wrap_angle(heading - lane_heading), curvature: 0.0, lane_heading }
     }
 
     /// The part of the line between arc lengths s0 < s1 (clamped to the line):
