@@ -216,8 +216,8 @@ pub fn start_with(env: &mut Environment, log: &ExpertLog, window: &Window, confi
     env.reset(seed)?;
     let prime = (config.prime / 0.1).round() as usize;
     let window_cars: HashSet<&str> = window.controlled.iter().map(String::as_str).collect();
+    let all = config.sumo_carries_all();
     for f in window.start..window.start + prime {
-        let all = config.sumo_carries_all();
         env.place(log.frames[f].iter().map(|r| placement(env.road(), r, all || window_cars.contains(r.vehicle.as_str()))).collect())?;
         env.step(&[])?;
     }

@@ -332,8 +332,6 @@ pub struct Environment {
     substeps_per_sumo_step: usize,
     /// The config's own step length when SUMO runs at another (see `open`).
     config_step_length: Option<f64>,
-    /// Whether sumo-gui shows the simulation (see `keeps_lane`).
-    gui: bool,
     rng: ChaCha8Rng,
     scene: Scene,
     kinematics: Vec<Kinematics>,
@@ -417,7 +415,6 @@ impl Environment {
         }
         let road = road_from_sim(&mut sim, &config)?;
         let mut env = Environment {
-            gui: config.gui.is_some(),
             config_step_length,
             rng: ChaCha8Rng::seed_from_u64(config.seed),
             config,
@@ -631,14 +628,10 @@ impl Environment {
     /// What SUMO is told of each controlled and placed vehicle (not of those
     /// it could not place): the pose, and where it can move the vehicle along
     /// its lane instead of matching the pose to the map (see `lane_start`). A
-    /// controlled vehicle goes along its lane while it keeps it (`keeps_lane`):
-    /// SUMO then has it on that lane at the right position along it, shown on
-    /// the lane's heading at the lateral offset the last pose gave it (SUMO's
-    /// drivers, its collision check and its lane changes, sublane model aside,
-    /// read only the lane and the position along it).
+    /// controlled vehicle goes along its lane while it keeps it (`keeps_lane`).
     fn control_commands(&self, sumo_lane: &HashMap<VehicleKey, LaneIndex>, lost: &HashMap<VehicleKey, String>) -> Vec<ControlCommand> {
         let (road, dt) = (&self.road, self.sumo_dt);
-        let lateral_picture = self.gui || self.sumo_drives_any();
+        let lateral_picture = self.sumo_drives_any();
         let agents = self.episode.agents.iter().filter(|a| !lost.contains_key(&a.key)).map(|a| {
             let s = &a.state;
             let (sin, cos) = s.heading.sin_cos();
@@ -743,11 +736,8 @@ impl Environment {
             placed_now.insert(key);
             self.episode.placements.push((key, p));
         }
-        let mut gone = Vec::new();
-        self.episode.placed.retain(|_, key| placed_now.contains(key) || {
-            gone.push(*key);
-            false
-        });
+        let gone: Vec<VehicleKey> = self.episode.placed.values().copied().filter(|k| !placed_now.contains(k)).collect();
+        self.episode.placed.retain(|_, key| placed_now.contains(key));
         for key in gone {
             if !self.episode.outside_sumo.contains(&key) {
                 self.remove_from_sumo(key)?;
@@ -1294,12 +1284,13 @@ const MOVE_TO_HEADING: f64 = 0.1;
 /// 10-20 us a car where moveTo costs a few). Either way SUMO has it on that
 /// lane at the right position along it; moveTo shows it on the lane's heading,
 /// at the lateral offset the last pose gave it, and SUMO's lane changer treats
-/// it as one of its own cars (moveToXY's as remote-controlled). Where that
-/// picture is seen (`lateral_picture`: SUMO drives cars of its own, which react
-/// to it, or sumo-gui shows it) only a car close to its lane's centre line goes
-/// by moveTo, so that one changing lanes or leaving the road is seen as it
-/// goes, and the GUI changes nothing; with no one in SUMO to see it (a replayed
-/// background: every car controlled or placed) every car does.
+/// it as one of its own cars (moveToXY's as remote-controlled). Where SUMO
+/// drives cars of its own, which react to it (`lateral_picture`), only a car
+/// close to its lane's centre line goes by moveTo, so that one changing lanes
+/// or leaving the road is seen as it goes; with no one in SUMO to see it (a
+/// replayed background: every car controlled or placed) every car on its edge
+/// does, and sumo-gui shows such cars on their lanes' headings. The GUI
+/// itself changes nothing.
 fn keeps_lane(front: &LanePosition, lateral_picture: bool) -> bool {
     !lateral_picture || (front.frenet.offset.abs() <= MOVE_TO_OFFSET && front.frenet.heading.abs() <= MOVE_TO_HEADING)
 }
