@@ -117,6 +117,12 @@ pub fn scan(scene: &Scene, ego: usize, scratch: &mut Vec<usize>, layout: Feature
             let half = (o.radius / dist) * (0.5 * PI) + 0.01;
             (((centre - half) / step).ceil() as i64 - 1, ((centre + half) / step).floor() as i64 - 1)
         };
+        // no part of the box is nearer than its bounding circle: where every
+        // beam of the span already hit something that near, it can change none
+        let nearest = dist - o.radius;
+        if (first..=last).all(|b| reading.range[b.rem_euclid(BEAMS as i64) as usize] <= nearest) {
+            continue;
+        }
         for b in first..=last {
             let b = b.rem_euclid(BEAMS as i64) as usize;
             let (dx, dy) = beams[b];
