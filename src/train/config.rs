@@ -567,6 +567,13 @@ mod tests {
         assert!(err.contains("lstm") && err.contains("gru"), "{err}");
         let err = load(&BC.replace("method = \"bc\"", "method = \"gail\"")).unwrap_err();
         assert!(err.contains("needs a [gail] section"), "{err}");
+        // what SUMO carries of a replayed background: the training configs' choice, and a typo
+        let psgail = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/psgail.toml");
+        let scenes = |o: &[String]| TrainConfig::load_with(&psgail, o).map(|c| c.gail.unwrap().scenes).map_err(|e| e.to_string());
+        assert!(matches!(scenes(&[]).unwrap(), SceneConfig::Ngsim { sumo_carries: SumoCarries::Window, .. }));
+        assert!(matches!(scenes(&["gail.scenes.sumo_carries=all".into()]).unwrap(), SceneConfig::Ngsim { sumo_carries: SumoCarries::All, .. }));
+        let err = scenes(&["gail.scenes.sumo_carries=windows".into()]).unwrap_err();
+        assert!(err.contains("windows") && err.contains("window"), "{err}");
     }
 
     #[test]
