@@ -48,6 +48,11 @@ pub enum SumoCarries {
     /// overlap. The features are the same otherwise (tested); a controlled car
     /// that is done leaves (SUMO's models would drive it blind).
     Window,
+    /// No car at all: the controlled cars too are in the scene alone, located
+    /// by it, and a collision among them is a box overlap; SUMO only keeps the
+    /// time. The features are those of `Window` otherwise (tested). No driving
+    /// context (SUMO's route lanes) for rule-based drivers: an error.
+    Nothing,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -74,6 +79,11 @@ impl ScenarioConfig {
     /// Whether SUMO carries the logged cars that are not the window's.
     fn sumo_carries_all(&self) -> bool {
         self.background == Background::Reactive || self.sumo_carries == SumoCarries::All
+    }
+
+    /// Whether SUMO carries the window's cars.
+    fn sumo_carries_window(&self) -> bool {
+        self.sumo_carries_all() || self.sumo_carries == SumoCarries::Window
     }
 }
 
@@ -216,9 +226,9 @@ pub fn start_with(env: &mut Environment, log: &ExpertLog, window: &Window, confi
     env.reset(seed)?;
     let prime = (config.prime / 0.1).round() as usize;
     let window_cars: HashSet<&str> = window.controlled.iter().map(String::as_str).collect();
-    let all = config.sumo_carries_all();
+    let (all, window_too) = (config.sumo_carries_all(), config.sumo_carries_window());
     for f in window.start..window.start + prime {
-        env.place(log.frames[f].iter().map(|r| placement(env.road(), r, all || window_cars.contains(r.vehicle.as_str()))).collect())?;
+        env.place(log.frames[f].iter().map(|r| placement(env.road(), r, all || (window_too && window_cars.contains(r.vehicle.as_str())))).collect())?;
         env.step(&[])?;
     }
     let cars: Vec<(String, VehicleKey)> = window.controlled.iter().filter_map(|id| env.placed_key(id).map(|k| (id.clone(), k))).collect();

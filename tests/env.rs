@@ -379,12 +379,30 @@ fn placed_vehicles_outside_sumo_are_in_the_scene_alone_and_keep_their_key() {
     }
     env.place(vec![at(&env, 50.0, false)]).unwrap();
     env.step(&[]).unwrap();
-    let err = env.take_over_placed("log.9", &[]).unwrap_err().to_string();
-    assert!(err.contains("log.9") && err.contains("outside SUMO"), "{err}");
+    // SUMO's drivers cannot take it; the controller can, outside SUMO
     let err = env.release_placed("log.9", &[]).unwrap_err().to_string();
-    assert!(err.contains("log.9"), "{err}");
-    // no longer placed: gone from the scene
-    env.place(Vec::new()).unwrap();
+    assert!(err.contains("log.9") && err.contains("outside SUMO"), "{err}");
+    let first = env.take_over_placed("log.9", &[]).unwrap().expect("an agent");
+    assert_eq!((first.key, first.new), (key.unwrap(), true));
+    for k in 0..10 {
+        env.place(Vec::new()).unwrap();
+        let r = env.step(&[Action { accel: 1.0, turn_rate: 0.0 }]).unwrap();
+        let me = &r.agents[0];
+        assert!(!me.done, "step {k}: {:?}", me.end_reason);
+        let i = env.scene_index(me.key).expect("in the scene");
+        assert!(env.record(i).is_none() && env.simulation().vehicle_handle("log.9").is_err(), "step {k}: not in SUMO");
+        let v = env.scene().vehicles()[i];
+        assert_eq!(v.position.map(|p| p.lane), Some(lane), "step {k}: located on its lane by the scene");
+        assert!((v.state.speed - (20.0 + 0.1 * (k + 1) as f64)).abs() < 1e-9, "step {k}: the dynamics' speed {}", v.state.speed);
+        assert!((me.observation.features[sumo_gail::features::index::ACCEL] - 1.0).abs() < 1e-6 || k == 0, "step {k}");
+    }
+    // driving it elsewhere than its lane's end: done when it would leave, and gone
+    let mut steps = 0;
+    while !env.agents().is_empty() && steps < 400 {
+        env.step(&[Action { accel: 0.0, turn_rate: 0.0 }]).unwrap();
+        steps += 1;
+    }
+    assert!(env.agents().is_empty(), "it left the network");
     env.step(&[]).unwrap();
     assert!(env.scene_index(key.unwrap()).is_none());
 }

@@ -347,20 +347,21 @@ fn half_a_second_of_priming_observes_what_five_seconds_do() {
     }
 }
 
-/// SUMO need not carry the replayed cars: with only the window's cars in
-/// SUMO (`SumoCarries::Window`) the controlled cars observe what they do with
-/// every logged car in SUMO, feature by feature, but for the collisions that
-/// only SUMO's lane-based check reports between a controlled car and a
-/// replayed one (in the scene alone, a collision with a replayed car is a box
-/// overlap); and SUMO holds the window's cars alone.
+/// SUMO need not carry a replayed scene: with only the window's cars in SUMO
+/// (`SumoCarries::Window`) the controlled cars observe what they do with every
+/// logged car in SUMO, feature by feature, but for the collisions that only
+/// SUMO's lane-based check reports between a controlled car and a replayed one
+/// (in the scene alone, a collision is a box overlap); with nothing in SUMO
+/// (`Nothing`), what they do with the window's cars in it, collisions aside.
 #[test]
-fn sumo_carrying_the_window_alone_observes_what_carrying_every_car_does() {
+fn sumo_carrying_less_of_a_replayed_scene_observes_what_carrying_every_car_does() {
     use sumo_gail::dynamics::Action;
     use sumo_gail::features::index::IS_COLLIDING;
     use sumo_gail::scenario::{self, Window};
     let log = ExpertLog::load(&store("eval_carries")).unwrap();
     let all = ScenarioConfig { prime: 0.5, horizon: 4.0, agents: 10, background: Background::Replay, sumo_carries: SumoCarries::All };
     let window = ScenarioConfig { sumo_carries: SumoCarries::Window, ..all };
+    let nothing = ScenarioConfig { sumo_carries: SumoCarries::Nothing, ..all };
     let config = EvalConfig { scenario: all, scenes: 3, rollouts: 1, seed: 5, bootstrap: 10 };
     let mut env = environment();
     type Seen = Vec<Vec<(String, Vec<f64>)>>;
@@ -381,6 +382,22 @@ fn sumo_carrying_the_window_alone_observes_what_carrying_every_car_does() {
     let (mut compared, mut only_sumo_saw) = (0usize, 0usize);
     for w in &evaluation::scenes(&log, &config) {
         let ((a, sizes_a, sumo_a), (b, sizes_b, sumo_b)) = (run(w, &all), run(w, &window));
+        let (c, sizes_c, sumo_c) = run(w, &nothing);
+        assert_eq!(sizes_c, sizes_b, "window {}: the same vehicles in the scene, none in SUMO", w.start);
+        assert!(sumo_c.iter().all(|&n| n == 0), "window {}: {sumo_c:?}", w.start);
+        let mut differ = 0;
+        for (x, y) in b.iter().zip(&c) {
+            assert_eq!(x.iter().map(|o| &o.0).collect::<Vec<_>>(), y.iter().map(|o| &o.0).collect::<Vec<_>>(), "window {}", w.start);
+            for ((id, f), (_, g)) in x.iter().zip(y) {
+                for (k, (u, v)) in f.iter().zip(g).enumerate() {
+                    if k != IS_COLLIDING && (u - v).abs() > 1e-9 * u.abs().max(1.0) {
+                        eprintln!("window {} {id} feature {k}: {u} with the window in SUMO, {v} with nothing", w.start);
+                        differ += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(differ, 0, "window {}: features differ with nothing in SUMO", w.start);
         assert_eq!(a.len(), 41, "window {}", w.start);
         assert_eq!(sizes_a, sizes_b, "window {}: the same vehicles in the scene", w.start);
         assert_eq!(sumo_a, sizes_a, "window {}: SUMO carries every car", w.start);
@@ -406,6 +423,12 @@ fn sumo_carrying_the_window_alone_observes_what_carrying_every_car_does() {
     let w = &evaluation::scenes(&log, &config)[0];
     let err = scenario::start_with(&mut env, &log, w, &window, 3, scenario::Drivers::Sumo).unwrap_err().to_string();
     assert!(err.contains("sumo_carries"), "{err}");
+    // a rule-based driver reads SUMO's route lanes: not of cars SUMO does not carry
+    env.set_observation(sumo_gail::features::FeatureLayout::default(), true);
+    let first = scenario::start(&mut env, &log, w, &nothing, 3).unwrap();
+    let idle = vec![Action { accel: 0.0, turn_rate: 0.0 }; first.agents.len()];
+    let err = scenario::advance(&mut env, &log, w, &nothing, 0, &idle).unwrap_err().to_string();
+    assert!(err.contains("driving context") && err.contains(&w.controlled[0]), "{err}");
     // SUMO's lane-based reports are the exception, not the rule
     assert!(only_sumo_saw * 50 <= compared, "{only_sumo_saw} of {compared} observations collide only in SUMO's eyes");
 }

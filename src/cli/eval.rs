@@ -44,7 +44,8 @@ pub struct EvalArgs {
     pub background: BackgroundChoice,
     /// What SUMO carries of a replayed background: `all` the logged cars (SUMO's lane-based
     /// collision reports count beside the box overlap) or the `window`'s cars alone (the others are
-    /// in the scene only: faster, and a collision with them is a box overlap). The `sumo` model runs with all.
+    /// in the scene only: faster, and a collision with them is a box overlap) or `nothing` (the controlled cars
+    /// too; not for rule-based drivers, which read SUMO's route lanes). The `sumo` model runs with all.
     #[arg(long, value_enum, default_value_t = CarriesChoice::All)]
     pub sumo_carries: CarriesChoice,
     /// Controlled cars per scene; several (comma separated) evaluate each and draw the scaling curve.
@@ -99,6 +100,7 @@ pub enum BackgroundChoice {
 pub enum CarriesChoice {
     All,
     Window,
+    Nothing,
 }
 
 /// One model of an evaluation: the name its rows carry, what `--models` gave
@@ -214,6 +216,7 @@ fn base_config(args: &EvalArgs) -> Result<EvalConfig> {
     let sumo_carries = match args.sumo_carries {
         CarriesChoice::All => SumoCarries::All,
         CarriesChoice::Window => SumoCarries::Window,
+        CarriesChoice::Nothing => SumoCarries::Nothing,
     };
     anyhow::ensure!(!args.agents.is_empty(), "--agents: give at least one number of cars");
     let config = EvalConfig {

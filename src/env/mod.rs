@@ -251,6 +251,11 @@ pub struct Agent {
     /// driven off them (SUMO then routes it along the edge it is on).
     pub route_edges: Vec<String>,
     pub off_route: bool,
+    /// Whether SUMO carries it; one taken over outside SUMO (a placed vehicle
+    /// of `Placement::in_sumo` false) is in the scene alone, at the pose the
+    /// dynamics integrate, on the lane it was last located on.
+    pub in_sumo: bool,
+    last_lane: Option<LaneIndex>,
 }
 
 /// Where the caller puts a vehicle it drives itself (a replayed log) for the
@@ -534,7 +539,7 @@ impl Environment {
             .map(|a| match (index_of.get(&a.key), lost.remove(&a.key)) {
                 (_, Some(message)) => Err(EndReason::Unplaceable(message)),
                 (None, None) => Err(EndReason::RemovedBySumo),
-                (Some(&i), None) if self.records[i].lane.is_none() => Err(EndReason::PlacedOnNoLane),
+                (Some(&i), None) if self.records.get(i).is_some_and(|r| r.lane.is_none()) => Err(EndReason::PlacedOnNoLane),
                 (Some(&i), None) => self.network_exit(i).map_or(Ok(i), Err),
             })
             .collect()
@@ -556,7 +561,9 @@ impl Environment {
             let (observation, done, end_reason) = match slot {
                 Ok(i) => {
                     let o = observed.next().expect("one observation per present agent");
-                    let handed = self.stranded(&mut agent, i).or_else(|| self.before_junction(i));
+                    agent.last_lane = self.scene.vehicles()[i].position.map(|p| p.lane);
+                    // SUMO cannot take a car it does not carry through a junction
+                    let handed = self.stranded(&mut agent, i).or_else(|| if agent.in_sumo { self.before_junction(i) } else { None });
                     let done = handed.is_some() || (self.config.end_on_collision && o.events.collision) || (self.config.end_on_off_road && o.events.off_road);
                     (o, done, handed)
                 }
@@ -632,7 +639,7 @@ impl Environment {
     fn control_commands(&self, sumo_lane: &HashMap<VehicleKey, LaneIndex>, lost: &HashMap<VehicleKey, String>) -> Vec<ControlCommand> {
         let (road, dt) = (&self.road, self.sumo_dt);
         let lateral_picture = self.sumo_drives_any();
-        let agents = self.episode.agents.iter().filter(|a| !lost.contains_key(&a.key)).map(|a| {
+        let agents = self.episode.agents.iter().filter(|a| a.in_sumo && !lost.contains_key(&a.key)).map(|a| {
             let s = &a.state;
             let (sin, cos) = s.heading.sin_cos();
             let now = sumo_lane.get(&a.key).copied();
@@ -789,7 +796,8 @@ impl Environment {
     /// brake for that edge's end). Returns its observation in the current
     /// scene (`new`: it has not acted yet).
     pub fn take_over_placed(&mut self, id: &str, route: &[String]) -> Result<Option<AgentStep>> {
-        let Some(key) = self.placed_in_sumo(id)? else { return Ok(None) };
+        let Some(&key) = self.episode.placed.get(id) else { return Ok(None) };
+        let outside = self.episode.outside_sumo.remove(&key);
         let route_edges = self.route_from_here(key, route);
         self.episode.placed.remove(id);
         let Some(at) = self.episode.placements.iter().position(|(k, _)| *k == key) else { return Ok(None) };
@@ -808,6 +816,8 @@ impl Environment {
             standing_at_end: 0,
             route_edges,
             off_route: false,
+            in_sumo: !outside,
+            last_lane: self.scene.vehicles()[i].position.map(|p| p.lane),
         });
         let observation = self.observe(&[i]).pop().expect("one observation");
         Ok(Some(AgentStep { key, id: p.id, observation, done: false, new: true, end_reason: None, non_finite_action: None, context: None, off_route: false }))
@@ -829,11 +839,19 @@ impl Environment {
     }
 
     /// The key of a placed vehicle, if placed; an error if SUMO does not carry
-    /// it (neither the controller nor SUMO's models can drive it from there).
+    /// it (SUMO's models cannot drive it from there).
     fn placed_in_sumo(&self, id: &str) -> Result<Option<VehicleKey>> {
         match self.episode.placed.get(id) {
-            Some(key) if self.episode.outside_sumo.contains(key) => Err(EnvError::Invalid(format!("vehicle '{id}' is placed outside SUMO (Placement::in_sumo): it cannot be taken over or released"))),
+            Some(key) if self.episode.outside_sumo.contains(key) => Err(EnvError::Invalid(format!("vehicle '{id}' is placed outside SUMO (Placement::in_sumo): SUMO cannot drive it"))),
             other => Ok(other.copied()),
+        }
+    }
+
+    /// The lane of scene vehicle `i`: SUMO's for one it carries, the scene's own otherwise.
+    fn lane_of(&self, i: usize) -> Option<LaneIndex> {
+        match self.records.get(i) {
+            Some(r) => r.lane,
+            None => self.scene.vehicles()[i].position.map(|p| p.lane),
         }
     }
 
@@ -841,12 +859,17 @@ impl Environment {
     /// edge if the route does not pass it) and returns what it got (empty
     /// when it is on a junction or no lane, or SUMO refused: it keeps its own).
     fn route_from_here(&mut self, key: VehicleKey, route: &[String]) -> Vec<String> {
-        let current = self.scene_index(key).and_then(|i| self.records.get(i)?.lane).map(|l| self.road.edges()[self.road.lane(l).edge].id.clone());
+        let at = self.scene_index(key);
+        let current = at.and_then(|i| self.lane_of(i)).map(|l| self.road.edges()[self.road.lane(l).edge].id.clone());
         let Some(edge) = current.filter(|e| !e.starts_with(':')) else { return Vec::new() };
         let rest: Vec<String> = match route.iter().position(|e| *e == edge) {
             Some(k) => route[k..].to_vec(),
             None => vec![edge],
         };
+        if at.is_some_and(|i| i >= self.records.len()) {
+            // outside SUMO: the route is the agent's own
+            return rest;
+        }
         match self.sim_mut().set_route(VehicleHandle(key.0), &rest) {
             Ok(()) => rest,
             Err(_) => Vec::new(),
@@ -1033,6 +1056,7 @@ impl Environment {
                 s
             })
             .chain(self.episode.placements.iter().filter(|(k, _)| self.episode.outside_sumo.contains(k)).map(|(key, p)| outside_state(*key, p)))
+            .chain(self.episode.agents.iter().filter(|a| !a.in_sumo).map(outside_agent_state))
             .collect();
         self.scene = Scene::new(time, states, &self.road);
         self.kinematics = self.episode.tracker.update(&self.scene);
@@ -1065,7 +1089,7 @@ impl Environment {
         let mut back = Vec::new();
         self.episode.at_junction.retain(|key, handed_on| {
             let Some(&i) = index_of.get(key) else { return false };
-            let Some(lane) = self.records[i].lane else { return true };
+            let Some(lane) = self.records.get(i).and_then(|r| r.lane) else { return true };
             let l = self.road.lane(lane);
             let v = &self.scene.vehicles()[i];
             // past the junction, out of the turn: on the lane's centre and along it
@@ -1180,6 +1204,8 @@ impl Environment {
             standing_at_end: 0,
             route_edges,
             off_route: false,
+            in_sumo: true,
+            last_lane: r.lane,
         });
         Ok(())
     }
@@ -1190,7 +1216,7 @@ impl Environment {
         if agent.off_route || agent.route_edges.is_empty() {
             return false;
         }
-        let Some(lane) = self.records[i].lane else { return false };
+        let Some(lane) = self.lane_of(i) else { return false };
         let l = self.road.lane(lane);
         if l.internal || agent.route_edges.contains(&self.road.edges()[l.edge].id) {
             return false;
@@ -1224,6 +1250,9 @@ impl Environment {
             return Ok(vec![None; at.len()]);
         }
         for (k, i) in at.iter().enumerate() {
+            if !self.episode.agents[from + k].in_sumo {
+                return Err(EnvError::Invalid(format!("vehicle '{}' is driven outside SUMO: a driving context needs SUMO's route lanes (carry the window's cars in SUMO)", self.episode.agents[from + k].id)));
+            }
             let Some(lane) = i.and_then(|i| self.records[i].lane) else { continue };
             let l = self.road.lane(lane);
             // on a junction lane SUMO's best lanes describe the edge to come: keep the last edge's
@@ -1317,6 +1346,13 @@ fn lane_start(road: &RoadNetwork, sumo_lane: Option<LaneIndex>, lane: LaneIndex,
 /// reads it: later ones derive it from the speeds).
 fn outside_state(key: VehicleKey, p: &Placement) -> VehicleState {
     VehicleState { key, x: p.x, y: p.y, heading: p.heading, speed: p.speed, accel: 0.0, length: p.length, width: p.width, lane_hint: p.on_lane.map(|(lane, _)| lane), simulator_collision: false }
+}
+
+/// A controlled vehicle SUMO does not carry, as the scene receives it: the
+/// pose the dynamics integrated, on the lane it was last located on.
+fn outside_agent_state(a: &Agent) -> VehicleState {
+    let s = &a.state;
+    VehicleState { key: a.key, x: s.x, y: s.y, heading: s.heading, speed: s.speed, accel: 0.0, length: a.length, width: a.width, lane_hint: a.last_lane, simulator_collision: false }
 }
 
 fn left_network_observation() -> Observation {

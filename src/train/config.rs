@@ -262,7 +262,7 @@ pub enum SceneConfig {
         /// Seconds of log replay before control.
         #[serde(default = "default_prime")]
         prime: f64,
-        /// What SUMO carries of a replayed background: "all" or "window".
+        /// What SUMO carries of a replayed background: "all", "window" or "nothing".
         #[serde(default)]
         sumo_carries: SumoCarries,
     },
@@ -570,10 +570,10 @@ mod tests {
         // what SUMO carries of a replayed background: the training configs' choice, and a typo
         let psgail = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/psgail.toml");
         let scenes = |o: &[String]| TrainConfig::load_with(&psgail, o).map(|c| c.gail.unwrap().scenes).map_err(|e| e.to_string());
-        assert!(matches!(scenes(&[]).unwrap(), SceneConfig::Ngsim { sumo_carries: SumoCarries::Window, .. }));
+        assert!(matches!(scenes(&[]).unwrap(), SceneConfig::Ngsim { sumo_carries: SumoCarries::Nothing, .. }));
         assert!(matches!(scenes(&["gail.scenes.sumo_carries=all".into()]).unwrap(), SceneConfig::Ngsim { sumo_carries: SumoCarries::All, .. }));
         let err = scenes(&["gail.scenes.sumo_carries=windows".into()]).unwrap_err();
-        assert!(err.contains("windows") && err.contains("window"), "{err}");
+        assert!(err.contains("windows") && err.contains("nothing"), "{err}");
     }
 
     #[test]
