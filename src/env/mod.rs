@@ -928,7 +928,7 @@ impl Environment {
     }
 
     /// SUMO's own record of scene vehicle `i` (lane id, lane position, type);
-    /// None for a placed vehicle SUMO does not carry (`Placement::in_sumo`).
+    /// None for a vehicle SUMO does not carry (`Placement::in_sumo`, `Agent::in_sumo`).
     pub fn record(&self, i: usize) -> Option<&VehicleRecord> {
         self.records.get(i)
     }
