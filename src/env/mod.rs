@@ -649,7 +649,7 @@ impl Environment {
                 .and_then(|p| lane_start(road, now, p.lane, road.lane(p.lane).sumo_position(p.frenet.s), a.length, s.speed, dt));
             ControlCommand { handle: VehicleHandle(a.key.0), x: s.x, y: s.y, heading: s.heading, speed: s.speed, length: a.length, on_lane }
         });
-        let placed = self.episode.placements.iter().filter(|(key, _)| !self.episode.outside_sumo.contains(key)).map(|(key, p)| {
+        let placed = self.episode.placements.iter().filter(|(_, p)| p.in_sumo).map(|(key, p)| {
             let on_lane = p.on_lane.and_then(|(lane, front)| lane_start(road, sumo_lane.get(key).copied(), lane, front, p.length, p.speed, dt));
             ControlCommand { handle: VehicleHandle(key.0), x: p.x, y: p.y, heading: p.heading, speed: p.speed, length: p.length, on_lane }
         });
@@ -866,7 +866,7 @@ impl Environment {
             Some(k) => route[k..].to_vec(),
             None => vec![edge],
         };
-        if at.is_some_and(|i| i >= self.records.len()) {
+        if at.is_some_and(|i| self.records.get(i).is_none()) {
             // outside SUMO: the route is the agent's own
             return rest;
         }
@@ -1055,7 +1055,7 @@ impl Environment {
                 }
                 s
             })
-            .chain(self.episode.placements.iter().filter(|(k, _)| self.episode.outside_sumo.contains(k)).map(|(key, p)| outside_state(*key, p)))
+            .chain(self.episode.placements.iter().filter(|(_, p)| !p.in_sumo).map(|(key, p)| outside_state(*key, p)))
             .chain(self.episode.agents.iter().filter(|a| !a.in_sumo).map(outside_agent_state))
             .collect();
         self.scene = Scene::new(time, states, &self.road);
@@ -1251,7 +1251,7 @@ impl Environment {
         }
         for (k, i) in at.iter().enumerate() {
             if !self.episode.agents[from + k].in_sumo {
-                return Err(EnvError::Invalid(format!("vehicle '{}' is driven outside SUMO: a driving context needs SUMO's route lanes (carry the window's cars in SUMO)", self.episode.agents[from + k].id)));
+                return Err(EnvError::Invalid(format!("vehicle '{}' is driven outside SUMO: a driving context needs SUMO's route lanes (sumo_carries \"window\" or \"all\")", self.episode.agents[from + k].id)));
             }
             let Some(lane) = i.and_then(|i| self.records[i].lane) else { continue };
             let l = self.road.lane(lane);
