@@ -18,16 +18,18 @@ impl Interrupt {
     /// Installs the handlers for this process.
     pub fn install() -> Result<Interrupt> {
         let signal = Arc::new(AtomicUsize::new(0));
-        let received = Arc::new(AtomicBool::new(false));
         for sig in [SIGINT, SIGTERM] {
-            // Registered first, so it sees the flag as the previous signal left it.
-            signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, Arc::clone(&received)).context("installing a signal handler")?;
-            signal_hook::flag::register(sig, Arc::clone(&received)).context("installing a signal handler")?;
             let first = Arc::clone(&signal);
-            // SAFETY: the action only does an atomic compare-exchange, which is async-signal-safe.
+            // One compare-exchange decides which signal came first, even when two
+            // arrive at once in two threads (a flag set by one handler and read by
+            // another could be missed by both); any later one ends the process.
+            // SAFETY: the action only does an atomic compare-exchange and, for a
+            // later signal, `_exit`, both async-signal-safe.
             unsafe {
                 signal_hook::low_level::register(sig, move || {
-                    let _ = first.compare_exchange(0, sig as usize, Ordering::SeqCst, Ordering::SeqCst);
+                    if first.compare_exchange(0, sig as usize, Ordering::SeqCst, Ordering::SeqCst).is_err() {
+                        signal_hook::low_level::exit(128 + sig);
+                    }
                 })
             }
             .context("installing a signal handler")?;
