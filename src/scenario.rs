@@ -38,9 +38,7 @@ pub enum Background {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SumoCarries {
-    /// Every logged car: SUMO's lane-based collision reports between a
-    /// controlled car and a replayed one count beside the box overlap, and
-    /// SUMO's own drivers (`Drivers::Sumo`) see every car.
+    /// Every logged car: SUMO's own drivers (`Drivers::Sumo`) see every car.
     #[default]
     All,
     /// The window's cars alone (controlled after priming): a replayed car is

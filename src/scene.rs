@@ -24,8 +24,6 @@ pub struct VehicleState {
     pub width: f64,
     /// The lane the simulator puts the vehicle on, a hint for locating it.
     pub lane_hint: Option<LaneIndex>,
-    /// Reported in collision by the simulator itself this step.
-    pub simulator_collision: bool,
 }
 
 impl VehicleState {
@@ -359,7 +357,6 @@ pub(crate) mod tests {
             length: 4.0,
             width: 2.0,
             lane_hint: None,
-            simulator_collision: false,
         }
     }
 

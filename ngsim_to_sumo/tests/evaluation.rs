@@ -349,14 +349,12 @@ fn half_a_second_of_priming_observes_what_five_seconds_do() {
 
 /// SUMO need not carry a replayed scene: with only the window's cars in SUMO
 /// (`SumoCarries::Window`) the controlled cars observe what they do with every
-/// logged car in SUMO, feature by feature, but for the collisions that only
-/// SUMO's lane-based check reports between a controlled car and a replayed one
-/// (in the scene alone, a collision is a box overlap); with nothing in SUMO
-/// (`Nothing`), what they do with the window's cars in it, collisions aside.
+/// logged car in SUMO, feature by feature, the collision flag included (a
+/// collision is a box overlap, never SUMO's lane-based report); with nothing
+/// in SUMO (`Nothing`), what they do with the window's cars in it.
 #[test]
 fn sumo_carrying_less_of_a_replayed_scene_observes_what_carrying_every_car_does() {
     use sumo_gail::dynamics::Action;
-    use sumo_gail::features::index::IS_COLLIDING;
     use sumo_gail::scenario::{self, Window};
     let log = ExpertLog::load(&store("eval_carries")).unwrap();
     let all = ScenarioConfig { prime: 0.5, horizon: 4.0, agents: 10, background: Background::Replay, sumo_carries: SumoCarries::All };
@@ -379,7 +377,7 @@ fn sumo_carrying_less_of_a_replayed_scene_observes_what_carrying_every_car_does(
         }
         (seen, scene_sizes, in_sumo)
     };
-    let (mut compared, mut only_sumo_saw) = (0usize, 0usize);
+    let mut compared = 0usize;
     for w in &evaluation::scenes(&log, &config) {
         let ((a, sizes_a, sumo_a), (b, sizes_b, sumo_b)) = (run(w, &all), run(w, &window));
         let (c, sizes_c, sumo_c) = run(w, &nothing);
@@ -390,7 +388,7 @@ fn sumo_carrying_less_of_a_replayed_scene_observes_what_carrying_every_car_does(
             assert_eq!(x.iter().map(|o| &o.0).collect::<Vec<_>>(), y.iter().map(|o| &o.0).collect::<Vec<_>>(), "window {}", w.start);
             for ((id, f), (_, g)) in x.iter().zip(y) {
                 for (k, (u, v)) in f.iter().zip(g).enumerate() {
-                    if k != IS_COLLIDING && (u - v).abs() > 1e-9 * u.abs().max(1.0) {
+                    if (u - v).abs() > 1e-9 * u.abs().max(1.0) {
                         eprintln!("window {} {id} feature {k}: {u} with the window in SUMO, {v} with nothing", w.start);
                         differ += 1;
                     }
@@ -406,13 +404,9 @@ fn sumo_carrying_less_of_a_replayed_scene_observes_what_carrying_every_car_does(
             assert_eq!(x.len(), y.len(), "step {step}");
             for ((id, f), (id2, g)) in x.iter().zip(y) {
                 assert_eq!(id, id2);
+                // the collision flag too: a collision is a box overlap whoever carries the cars
                 for (k, (u, v)) in f.iter().zip(g).enumerate() {
-                    if k == IS_COLLIDING {
-                        assert!(*v <= *u, "window {} step {step} {id}: a collision SUMO carrying every car does not see", w.start);
-                        only_sumo_saw += (u != v) as usize;
-                    } else {
-                        assert!((u - v).abs() <= 1e-9 * u.abs().max(1.0), "window {} step {step} {id} feature {k}: {u} with every car in SUMO, {v} with the window's alone", w.start);
-                    }
+                    assert!((u - v).abs() <= 1e-9 * u.abs().max(1.0), "window {} step {step} {id} feature {k}: {u} with every car in SUMO, {v} with the window's alone", w.start);
                 }
                 compared += 1;
             }
@@ -429,6 +423,4 @@ fn sumo_carrying_less_of_a_replayed_scene_observes_what_carrying_every_car_does(
     let idle = vec![Action { accel: 0.0, turn_rate: 0.0 }; first.agents.len()];
     let err = scenario::advance(&mut env, &log, w, &nothing, 0, &idle).unwrap_err().to_string();
     assert!(err.contains("driving context") && err.contains(&w.controlled[0]), "{err}");
-    // SUMO's lane-based reports are the exception, not the rule
-    assert!(only_sumo_saw * 50 <= compared, "{only_sumo_saw} of {compared} observations collide only in SUMO's eyes");
 }

@@ -342,7 +342,6 @@ pub struct Environment {
     kinematics: Vec<Kinematics>,
     /// SUMO's records, in scene order.
     records: Vec<VehicleRecord>,
-    collisions: Vec<(VehicleHandle, VehicleHandle)>,
     /// Everything one episode accumulates: `reset` starts a new one.
     episode: EpisodeState,
     timings: StepTimings,
@@ -431,7 +430,6 @@ impl Environment {
             scene: Scene::empty(0.0),
             kinematics: Vec::new(),
             records: Vec::new(),
-            collisions: Vec::new(),
             episode: EpisodeState::default(),
             timings: StepTimings::default(),
             report: SumoReport::default(),
@@ -1016,14 +1014,11 @@ impl Environment {
     fn refresh_scene(&mut self) -> Result<()> {
         let t0 = Instant::now();
         let mut records = std::mem::take(&mut self.records);
-        let mut collisions = std::mem::take(&mut self.collisions);
         let sim = self.sim_mut();
         sim.read_vehicles(&mut records)?;
-        sim.collisions(&mut collisions)?;
         let time = sim.time()?;
         let t1 = Instant::now();
         self.timings.read += t1 - t0;
-        let colliding: HashSet<i32> = collisions.iter().flat_map(|(a, b)| [a.0, b.0]).collect();
         let controlled: HashMap<VehicleKey, &Agent> = self.episode.agents.iter().map(|a| (a.key, a)).collect();
         let placed: HashMap<VehicleKey, &Placement> = self.episode.placements.iter().map(|(k, p)| (*k, p)).collect();
         let states: Vec<VehicleState> = records
@@ -1040,7 +1035,6 @@ impl Environment {
                     length: r.length,
                     width: r.width,
                     lane_hint: r.lane,
-                    simulator_collision: colliding.contains(&r.handle.0),
                 };
                 if let Some(a) = controlled.get(&key) {
                     s.x = a.state.x;
@@ -1062,7 +1056,6 @@ impl Environment {
         self.kinematics = self.episode.tracker.update(&self.scene);
         self.timings.scene += t1.elapsed();
         self.records = records;
-        self.collisions = collisions;
         Ok(())
     }
 
@@ -1345,14 +1338,14 @@ fn lane_start(road: &RoadNetwork, sumo_lane: Option<LaneIndex>, lane: LaneIndex,
 /// others), with no acceleration of its own (only a vehicle's first scene
 /// reads it: later ones derive it from the speeds).
 fn outside_state(key: VehicleKey, p: &Placement) -> VehicleState {
-    VehicleState { key, x: p.x, y: p.y, heading: p.heading, speed: p.speed, accel: 0.0, length: p.length, width: p.width, lane_hint: p.on_lane.map(|(lane, _)| lane), simulator_collision: false }
+    VehicleState { key, x: p.x, y: p.y, heading: p.heading, speed: p.speed, accel: 0.0, length: p.length, width: p.width, lane_hint: p.on_lane.map(|(lane, _)| lane) }
 }
 
 /// A controlled vehicle SUMO does not carry, as the scene receives it: the
 /// pose the dynamics integrated, on the lane it was last located on.
 fn outside_agent_state(a: &Agent) -> VehicleState {
     let s = &a.state;
-    VehicleState { key: a.key, x: s.x, y: s.y, heading: s.heading, speed: s.speed, accel: 0.0, length: a.length, width: a.width, lane_hint: a.last_lane, simulator_collision: false }
+    VehicleState { key: a.key, x: s.x, y: s.y, heading: s.heading, speed: s.speed, accel: 0.0, length: a.length, width: a.width, lane_hint: a.last_lane }
 }
 
 fn left_network_observation() -> Observation {

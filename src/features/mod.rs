@@ -257,8 +257,11 @@ pub fn observe(scene: &Scene, road: &RoadNetwork, kinematics: &[Kinematics], ego
     f[index::LIDAR_RANGE..index::LIDAR_RANGE + BEAMS].copy_from_slice(&reading.range);
     f[index::LIDAR_RANGE_RATE..index::LIDAR_RANGE_RATE + BEAMS].copy_from_slice(&reading.range_rate);
 
-    // 19: collision, by exact box overlap (or SUMO's word)
-    let collision = reading.overlap || s.simulator_collision;
+    // 19: collision, by exact box overlap. Not SUMO's lane-based reports: SUMO
+    // puts a car between two lanes on one of them, and reports a car beside it
+    // on that lane as a collision (2/3 of the logged data's collision steps
+    // when SUMO carried it, none of them boxes that touch).
+    let collision = reading.overlap;
     f[index::IS_COLLIDING] = flag(collision);
     f[index::OUT_OF_LANE] = flag(ml < OUT_OF_LANE_MARKER || mr < OUT_OF_LANE_MARKER);
     f[20] = flag(s.speed < 0.0);
