@@ -16,6 +16,7 @@ use clap::Args;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
+use sumo_gail::angle::wrap_angle;
 use sumo_gail::env::{EnvConfig, Environment, Selection};
 use sumo_gail::ngsim::cad::{from_network, read_centerlines, FOOT};
 use sumo_gail::ngsim::records::{Layout, NgsimRow, NgsimWriter};
@@ -257,15 +258,29 @@ fn car_like(samples: &mut [TrueSample]) {
         let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
         let (dx, dy) = (xs[b] - xs[a], ys[b] - ys[a]);
         let dist = dx.hypot(dy);
-        // standing (under 1 cm per step): the heading is held
+        // standing (under 1 cm per step): the heading is held; moving, it turns
+        // towards the direction of motion no faster than the tightest curve a
+        // car can steer allows over the distance it went. Where SUMO's lane
+        // shapes do not meet (the diverge junction starts its lanes a metre off
+        // the weaving section's ends) a creeping car is moved sideways faster
+        // than forward: its direction of motion swings by up to 90 degrees, and a
+        // truck's box with it across its neighbour's lane (measured: the logged
+        // data's box overlaps were these, not collisions SUMO had). It starts
+        // from SUMO's angle: the lane's direction where a car enters.
         if dist > 0.01 * (b - a) as f64 {
-            heading = dy.atan2(dx);
+            let turn = wrap_angle(dy.atan2(dx) - heading);
+            let most = MAX_CURVATURE * dist / (b - a) as f64;
+            heading = wrap_angle(heading + turn.clamp(-most, most));
         }
         let s = &mut samples[i];
         s.speed = if b > a { dist / ((b - a) as f64 * 0.1) } else { s.speed };
         (s.x, s.y, s.heading) = (xs[i], ys[i], heading);
     }
 }
+
+/// The tightest curve a car's heading follows in the truth, 1/m (a turning
+/// radius of 5 m, a small car's).
+const MAX_CURVATURE: f64 = 0.2;
 
 /// Width of the Gaussian that makes SUMO's tracks car-like, s.
 const CAR_LIKE_SIGMA: f64 = 0.5;
@@ -559,6 +574,8 @@ mod tests {
     #[test]
     fn a_straight_drive_stays_as_it_is() {
         let mut track: Vec<TrueSample> = (0..40).map(|t| sample(t, 1.5 * t as f64, 0.5 * t as f64)).collect();
+        // SUMO's angle: the lane's direction
+        track.iter_mut().for_each(|s| s.heading = 0.5f64.atan2(1.5));
         let before = track.clone();
         car_like(&mut track);
         for (a, b) in track.iter().zip(&before) {
@@ -584,5 +601,31 @@ mod tests {
         for (k, s) in track.iter().enumerate() {
             assert!((s.y - y(k as f64 * 0.1)).abs() < 0.2, "{k}: {} {}", s.y, y(k as f64 * 0.1));
         }
+    }
+
+    #[test]
+    fn a_creeping_car_moved_sideways_turns_no_tighter_than_a_car_can() {
+        // standing 2 s along x, then SUMO moves it 1 m sideways while it creeps 0.5 m
+        // forward (a junction whose lanes do not meet): its direction of motion
+        // swings to 63 degrees, its heading by at most 0.2 rad per metre travelled
+        let mut track: Vec<TrueSample> = (0..60).map(|k| sample(k, 0.0, 0.0)).collect();
+        for (k, s) in track.iter_mut().enumerate().skip(20) {
+            let f = ((k - 20) as f64 / 20.0).min(1.0);
+            (s.x, s.y) = (0.5 * f, 1.0 * f);
+        }
+        for s in &mut track[..20] {
+            s.heading = 0.0;
+        }
+        car_like(&mut track);
+        let path: f64 = track.windows(2).map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y)).sum();
+        let most = track.iter().fold(0.0f64, |m, s| m.max(s.heading.abs()));
+        assert!(most > 0.05 && most <= MAX_CURVATURE * path + 1e-9, "heading up to {most} over {path} m");
+        // moving on, it turns as the road does again
+        let mut turning: Vec<TrueSample> = (0..80).map(|k| sample(k, k as f64 * 1.5, 0.0)).collect();
+        for (k, s) in turning.iter_mut().enumerate().skip(40) {
+            s.y = (k - 40) as f64 * 0.3;
+        }
+        car_like(&mut turning);
+        assert!((turning[75].heading - 0.3f64.atan2(1.5)).abs() < 1e-6, "{}", turning[75].heading);
     }
 }
