@@ -42,10 +42,10 @@ pub struct EvalArgs {
     /// The vehicles around the controlled ones: `replay` (the log) or `reactive` (SUMO's drivers).
     #[arg(long, value_enum, default_value_t = BackgroundChoice::Replay)]
     pub background: BackgroundChoice,
-    /// What SUMO carries of a replayed background: `all` the logged cars (SUMO's lane-based
-    /// collision reports count beside the box overlap) or the `window`'s cars alone (the others are
-    /// in the scene only: faster, and a collision with them is a box overlap) or `nothing` (the controlled cars
-    /// too; not for rule-based drivers, which read SUMO's route lanes). The `sumo` model runs with all.
+    /// What SUMO carries of a replayed background: `all` the logged cars, or the `window`'s cars
+    /// alone (the others are in the scene only: faster), or `nothing` (the controlled cars too; not
+    /// for rule-based drivers, which read SUMO's route lanes). The `sumo` model runs with all. A
+    /// collision is a box overlap in all three.
     #[arg(long, value_enum, default_value_t = CarriesChoice::All)]
     pub sumo_carries: CarriesChoice,
     /// Controlled cars per scene; several (comma separated) evaluate each and draw the scaling curve.
@@ -505,11 +505,11 @@ fn write_rows(out: &mut csv::Writer<AtomicFile>, agents: usize, reports: &[Model
             row(&r.model, "position_mean_abs_legacy", format!("{:.1}", h.horizon), h.position_mean_abs_legacy, String::new(), String::new())?;
         }
         let e = &r.emergent;
+        let i = &e.intervals;
+        for (metric, v) in [("collision_rate", i.collision_rate), ("off_road_rate", i.off_road_rate), ("hard_brake_rate", i.hard_brake_rate), ("collided_share", i.collided_share)] {
+            row(&r.model, metric, String::new(), v.value, number(v.low), number(v.high))?;
+        }
         for (metric, v) in [
-            ("collision_rate", e.collision_rate),
-            ("off_road_rate", e.off_road_rate),
-            ("hard_brake_rate", e.hard_brake_rate),
-            ("collided_share", e.collided_share),
             ("off_road_share", e.off_road_share),
             ("hard_brake_share", e.hard_brake_share),
             ("collisions_per_km", e.collisions_per_km),

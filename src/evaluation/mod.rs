@@ -22,7 +22,7 @@ use crate::env::{AgentStep, Environment, RunMetrics, StepResult};
 use crate::episode::{self, Background, EpisodeError, Limits, LogErrors, Observer, Step, TruthError};
 use crate::scenario::{self, ExpertLog, ScenarioConfig, SumoCarries, Window};
 use crate::scene::VehicleKey;
-pub use stats::{bootstrap_rmse, Interval};
+pub use stats::{bootstrap_ratio, bootstrap_rmse, Interval};
 
 /// The name of the model that replays the log's own expert actions.
 pub const LOG_MODEL: &str = "log";
@@ -70,7 +70,7 @@ pub fn scenes(log: &ExpertLog, config: &EvalConfig) -> Vec<Window> {
 }
 
 /// One metric with its confidence interval.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct Estimate {
     pub value: f64,
     pub low: f64,
@@ -115,6 +115,18 @@ pub struct Emergent {
     pub agent_steps: usize,
     pub vehicles: usize,
     pub km: f64,
+    /// The targets' rates with their 95 % bootstrap intervals over scenes
+    /// (their values are the rates above).
+    pub intervals: EmergentIntervals,
+}
+
+/// 95 % bootstrap intervals over scenes of the emergent rates.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct EmergentIntervals {
+    pub collision_rate: Estimate,
+    pub off_road_rate: Estimate,
+    pub hard_brake_rate: Estimate,
+    pub collided_share: Estimate,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -175,6 +187,20 @@ struct EmergentTotals {
 }
 
 impl EmergentTotals {
+    /// The rates' intervals over these scenes' totals (one per scene).
+    fn intervals(scenes: &[EmergentTotals], resamples: usize, rng: &mut ChaCha8Rng) -> EmergentIntervals {
+        let mut by = |part: &dyn Fn(&EmergentTotals) -> (usize, usize)| -> Estimate {
+            let units: Vec<(f64, f64)> = scenes.iter().map(|t| part(t)).map(|(n, d)| (n as f64, d as f64)).collect();
+            bootstrap_ratio(&units, resamples, rng).into()
+        };
+        EmergentIntervals {
+            collision_rate: by(&|t| (t.steps[0], t.agent_steps)),
+            off_road_rate: by(&|t| (t.steps[1], t.agent_steps)),
+            hard_brake_rate: by(&|t| (t.steps[2], t.agent_steps)),
+            collided_share: by(&|t| (t.ever[0], t.vehicles)),
+        }
+    }
+
     fn add(&mut self, c: &EmergentCounter) {
         let m = &c.metrics;
         self.agent_steps += m.agent_steps;
@@ -216,6 +242,7 @@ impl EmergentTotals {
             agent_steps: self.agent_steps,
             vehicles: self.vehicles,
             km,
+            intervals: EmergentIntervals::default(),
         }
     }
 }
@@ -277,14 +304,15 @@ pub fn evaluate(env: &mut Environment, log: &ExpertLog, windows: &[Window], conf
 pub struct SceneResults {
     /// Each scene's index and its errors over its rollouts.
     pub scenes: Vec<(usize, Vec<TruthError>)>,
-    totals: EmergentTotals,
+    /// Each scene's index and its emergent counts over its rollouts.
+    totals: Vec<(usize, EmergentTotals)>,
     histograms: Vec<realism::Histogram>,
 }
 
 impl SceneResults {
     pub fn merge(&mut self, other: SceneResults) {
         self.scenes.extend(other.scenes);
-        self.totals.merge(&other.totals);
+        self.totals.extend(other.totals);
         if self.histograms.is_empty() {
             self.histograms = other.histograms;
         } else {
@@ -303,14 +331,16 @@ pub fn run_scenes(env: &mut Environment, log: &ExpertLog, scenes: &[(usize, Wind
     let mut samples = realism::Samples::default();
     for (s, window) in scenes {
         let mut scene_errors = Vec::new();
+        let mut totals = EmergentTotals::default();
         for r in 0..config.rollouts {
             let seed = config.rollout_seed(*s, r);
             let (errors, counter) = rollout(env, log, window, config, &mut model, seed, &mut samples)?;
             scene_errors.extend(errors);
-            out.totals.add(&counter);
+            totals.add(&counter);
             progress();
         }
         out.scenes.push((*s, scene_errors));
+        out.totals.push((*s, totals));
     }
     out.histograms = samples.histograms;
     Ok(out)
@@ -323,11 +353,18 @@ pub fn report(name: &str, mut results: SceneResults, config: &EvalConfig) -> Mod
     let per_scene: Vec<Vec<TruthError>> = results.scenes.iter().map(|(_, e)| e.clone()).collect();
     let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive(config.seed, 0xb007));
     let horizons = horizon_rows(&per_scene, horizon, config.bootstrap, &mut rng);
+    results.totals.sort_by_key(|(s, _)| *s);
+    let scene_totals: Vec<EmergentTotals> = results.totals.into_iter().map(|(_, t)| t).collect();
+    let mut all = EmergentTotals::default();
+    for t in &scene_totals {
+        all.merge(t);
+    }
+    let emergent = Emergent { intervals: EmergentTotals::intervals(&scene_totals, config.bootstrap, &mut rng), ..all.report() };
     let histograms = if results.histograms.is_empty() { realism::Samples::default().histograms } else { results.histograms };
     ModelReport {
         model: name.to_string(),
         horizons,
-        emergent: results.totals.report(),
+        emergent,
         distributions: histograms,
         realism: None,
         scenes: per_scene.len(),

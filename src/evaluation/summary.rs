@@ -14,6 +14,23 @@ fn estimate(e: Option<Estimate>, digits: usize) -> String {
     }
 }
 
+/// A rate with its interval, "-" parts where nothing happened in any scene.
+fn rate_interval(e: Estimate) -> String {
+    if e.high == 0.0 {
+        rate(e.value)
+    } else {
+        format!("{} ({}-{})", rate(e.value), rate(e.low), rate(e.high))
+    }
+}
+
+fn share_interval(e: Estimate) -> String {
+    if e.high == 0.0 {
+        "0.0 %".into()
+    } else {
+        format!("{:.1} % ({:.1}-{:.1})", 100.0 * e.value, 100.0 * e.low, 100.0 * e.high)
+    }
+}
+
 fn rate(v: f64) -> String {
     if v == 0.0 {
         "0".into()
@@ -54,13 +71,13 @@ pub fn markdown(reports: &[ModelReport], config: &EvalConfig) -> String {
         let e = &r.emergent;
         let _ = write!(
             row,
-            " {} | {} | {} | {} | {} | {:.1} % | {:.1} % | {} |",
+            " {} | {} | {} | {} | {} | {} | {:.1} % | {} |",
             estimate(end.map(|h| h.speed_rmse), 2),
             estimate(end.map(|h| h.lane_offset_rmse), 2),
-            rate(e.collision_rate),
-            rate(e.off_road_rate),
-            rate(e.hard_brake_rate),
-            100.0 * e.collided_share,
+            rate_interval(e.intervals.collision_rate),
+            rate_interval(e.intervals.off_road_rate),
+            rate_interval(e.intervals.hard_brake_rate),
+            share_interval(e.intervals.collided_share),
             100.0 * e.off_road_share,
             r.realism.as_ref().map_or("-".into(), |x| format!("{:.3}", x.composite)),
         );
