@@ -259,6 +259,11 @@ pub enum SceneConfig {
         network: PathBuf,
         #[serde(default = "default_background")]
         background: Background,
+        /// With a replayed `background`: the share of episodes whose background
+        /// is reactive instead (SUMO's drivers, reacting to the policy's cars),
+        /// drawn per episode from its seed. The held-out evaluation stays replayed.
+        #[serde(default)]
+        reactive_share: f64,
         /// Seconds of log replay before control.
         #[serde(default = "default_prime")]
         prime: f64,
@@ -479,7 +484,10 @@ impl GailConfig {
             c.at_least("gail.evaluation.agents", self.evaluation.agents, 1);
         }
         match &self.scenes {
-            SceneConfig::Ngsim { prime, .. } => c.within("gail.scenes.prime", *prime, 0.0, 3600.0, "[]"),
+            SceneConfig::Ngsim { prime, reactive_share, .. } => {
+                c.within("gail.scenes.prime", *prime, 0.0, 3600.0, "[]");
+                c.within("gail.scenes.reactive_share", *reactive_share, 0.0, 1.0, "[]");
+            }
             SceneConfig::Sumo { warmup, .. } => c.within("gail.scenes.warmup", *warmup, 0.0, 1e6, "[]"),
         }
         let k = &self.critic;
@@ -574,6 +582,11 @@ mod tests {
         assert!(matches!(scenes(&["gail.scenes.sumo_carries=all".into()]).unwrap(), SceneConfig::Ngsim { sumo_carries: SumoCarries::All, .. }));
         let err = scenes(&["gail.scenes.sumo_carries=windows".into()]).unwrap_err();
         assert!(err.contains("windows") && err.contains("nothing"), "{err}");
+        // a share of reactive episodes: 0 unless asked for, a share, named when out of range
+        assert!(matches!(scenes(&[]).unwrap(), SceneConfig::Ngsim { reactive_share, .. } if reactive_share == 0.0));
+        assert!(matches!(scenes(&["gail.scenes.reactive_share=0.5".into()]).unwrap(), SceneConfig::Ngsim { reactive_share, .. } if reactive_share == 0.5));
+        let err = scenes(&["gail.scenes.reactive_share=1.5".into()]).unwrap_err();
+        assert!(err.contains("gail.scenes.reactive_share = 1.5"), "{err}");
     }
 
     #[test]

@@ -14,7 +14,7 @@ use std::process::{Child, ChildStdin, Command, Stdio};
 use std::sync::mpsc::{self, Receiver};
 use std::time::Duration;
 
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -24,7 +24,7 @@ use crate::env::{EnvConfig, Environment, Selection, StepResult};
 use crate::episode::{self, Background, Ended, EpisodeError, Limits, LogErrors, Observer, Step};
 use crate::features::Events;
 use crate::policy::{GaussianPolicy, PolicyController};
-use crate::scenario::{self, ExpertLog, ScenarioConfig};
+use crate::scenario::{self, Background as ScenarioBackground, ExpertLog, ScenarioConfig};
 use crate::scene::VehicleKey;
 
 /// How long a worker may take for one request before it counts as hung.
@@ -132,7 +132,7 @@ pub enum Response {
 /// Episode sources.
 pub enum Scenes {
     /// Windows of the training store, and of the evaluation's held-out one when the config names one.
-    Ngsim { log: ExpertLog, held_out: Option<ExpertLog>, config: ScenarioConfig },
+    Ngsim { log: ExpertLog, held_out: Option<ExpertLog>, config: ScenarioConfig, reactive_share: f64 },
     Sumo,
 }
 
@@ -141,7 +141,7 @@ pub fn open_scenes(config: &TrainConfig) -> Result<(Scenes, Environment), TrainE
     let g = config.gail.as_ref().ok_or_else(|| TrainError::Config { file: config.source.clone().unwrap_or_default(), message: "the [gail] section is missing".into() })?;
     let bad = |m: String| TrainError::Config { file: "[gail.scenes]".into(), message: m };
     match &g.scenes {
-        SceneConfig::Ngsim { expert_store, network, background, prime, sumo_carries } => {
+        SceneConfig::Ngsim { expert_store, network, background, prime, sumo_carries, reactive_share } => {
             let log = ExpertLog::load(expert_store).map_err(|e| bad(e.to_string()))?;
             let mut c = EnvConfig::new(network);
             c.selection = Selection::Ids(Vec::new());
@@ -149,7 +149,7 @@ pub fn open_scenes(config: &TrainConfig) -> Result<(Scenes, Environment), TrainE
             let (env, _) = Environment::open(c).map_err(|e| bad(e.to_string()))?;
             let sc = ScenarioConfig { prime: *prime, horizon: g.horizon as f64 * 0.1, agents: g.agents, background: *background, sumo_carries: *sumo_carries };
             let held_out = g.evaluation.expert_store.as_ref().map(|p| ExpertLog::load(p).map_err(|e| bad(format!("[gail.evaluation] expert_store: {e}")))).transpose()?;
-            Ok((Scenes::Ngsim { log, held_out, config: sc }, env))
+            Ok((Scenes::Ngsim { log, held_out, config: sc, reactive_share: *reactive_share }, env))
         }
         SceneConfig::Sumo { sumo_config, warmup } => {
             let mut c = EnvConfig::new(sumo_config);
@@ -186,9 +186,9 @@ pub fn episode(env: &mut Environment, scenes: &Scenes, policy: &GaussianPolicy, 
     let started = std::time::Instant::now();
     let start_seconds;
     match scenes {
-        Scenes::Ngsim { log, held_out, config } => {
+        Scenes::Ngsim { log, held_out, config, reactive_share } => {
             let log = if job.held_out { held_out.as_ref().unwrap_or(log) } else { log };
-            let config = ScenarioConfig { agents: job.agents, ..*config };
+            let config = ScenarioConfig { agents: job.agents, background: episode_background(config.background, *reactive_share, &job), ..*config };
             let Some(window) = log.sample(&config, &mut rng) else { return Ok(Episode { trajectories: Vec::new(), error_sum, error_count, timings: RolloutTimings::default() }) };
             let first = scenario::start(env, log, &window, &config, job.seed).map_err(env_error)?;
             controller.reset(job.seed);
@@ -210,6 +210,19 @@ pub fn episode(env: &mut Environment, scenes: &Scenes, policy: &GaussianPolicy, 
     }
     let timings = RolloutTimings::from_steps(&env.take_timings(), start_seconds, started.elapsed().as_secs_f64() - start_seconds);
     Ok(Episode { trajectories: recorder.trajectories, error_sum, error_count, timings })
+}
+
+/// The background of one episode: a replayed one turns reactive in a
+/// `reactive_share` of the training episodes, drawn from the job's seed on a
+/// stream of its own (the window and the cars are drawn as without it).
+fn episode_background(configured: ScenarioBackground, reactive_share: f64, job: &Job) -> ScenarioBackground {
+    if configured == ScenarioBackground::Replay && !job.held_out && reactive_share > 0.0 {
+        let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive(job.seed, 0x2eac7));
+        if rng.gen_bool(reactive_share.min(1.0)) {
+            return ScenarioBackground::Reactive;
+        }
+    }
+    configured
 }
 
 /// Records each controlled car's transitions: what it saw, the policy's raw
@@ -497,6 +510,20 @@ pub fn serve(config: &TrainConfig) -> Result<(), TrainError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_share_of_training_episodes_turns_reactive_by_their_seeds_alone() {
+        let job = |seed: u64, held_out: bool| Job { seed, agents: 10, mean_action: false, held_out };
+        let reactive = |share: f64, held_out: bool| (0..400).filter(|&s| episode_background(ScenarioBackground::Replay, share, &job(s, held_out)) == ScenarioBackground::Reactive).count();
+        assert_eq!(reactive(0.0, false), 0);
+        assert_eq!(reactive(1.0, false), 400);
+        assert_eq!(reactive(1.0, true), 0, "the held-out evaluation stays replayed");
+        let half = reactive(0.5, false);
+        assert!((160..=240).contains(&half), "{half} of 400");
+        // the same seed, the same draw; a reactive config stays reactive
+        assert_eq!(episode_background(ScenarioBackground::Replay, 0.5, &job(7, false)), episode_background(ScenarioBackground::Replay, 0.5, &job(7, false)));
+        assert_eq!(episode_background(ScenarioBackground::Reactive, 0.0, &job(7, false)), ScenarioBackground::Reactive);
+    }
 
     #[test]
     fn a_failed_step_reaches_the_trainer_with_its_cause() {
