@@ -221,24 +221,8 @@ struct Measurement<'a> {
 /// the track is continued by point reflection, which keeps a straight drive
 /// straight) and heading and speed are taken from it, so
 /// that the truth is a path a car can drive: its heading is where it goes.
-/// It stays within about 0.1 m of SUMO's positions where SUMO's motion is a
-/// car's (`pursue`).
+/// It stays within about 0.1 m of SUMO's positions.
 fn car_like(samples: &mut [TrueSample]) {
-    let (xs, ys) = smooth_path(samples);
-    // SUMO's angle where the car enters: the lane's direction
-    let pose = pursue(&xs, &ys, samples.first().map_or(0.0, |s| s.heading));
-    let n = samples.len();
-    for i in 0..n {
-        let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
-        let dist = (pose[b].0 - pose[a].0).hypot(pose[b].1 - pose[a].1);
-        let s = &mut samples[i];
-        s.speed = if b > a { dist / ((b - a) as f64 * 0.1) } else { s.speed };
-        (s.x, s.y, s.heading) = pose[i];
-    }
-}
-
-/// SUMO's positions smoothed with a Gaussian of `CAR_LIKE_SIGMA`.
-fn smooth_path(samples: &[TrueSample]) -> (Vec<f64>, Vec<f64>) {
     let n = samples.len();
     let reach = (3.0 * CAR_LIKE_SIGMA / 0.1).round() as usize;
     let weights: Vec<f64> = (0..=reach).map(|k| (-0.5 * (k as f64 * 0.1 / CAR_LIKE_SIGMA).powi(2)).exp()).collect();
@@ -268,56 +252,31 @@ fn smooth_path(samples: &[TrueSample]) -> (Vec<f64>, Vec<f64>) {
             })
             .collect()
     };
-    (smooth(&|s| s.x), smooth(&|s| s.y))
-}
-
-/// The poses (x, y, heading) of a car that drives the path `xs`, `ys` from
-/// `heading` as a driver steers: pure pursuit of a point 0.3 s ahead on it,
-/// the heading turning no tighter than a 5 m radius over the distance gone,
-/// the car moving along its heading, so the truth is a path the dynamics can
-/// drive. Where SUMO moves a creeping car sideways faster than forward (its
-/// lane changes run at a fixed lateral speed; the diverge junction starts its
-/// lanes a metre off the weaving section's ends), the direction of SUMO's
-/// motion swings by up to 90 degrees; taken as the heading, it swung a
-/// truck's box across the next lane (measured: half the generated data's box
-/// overlaps). The car instead catches up with SUMO's path over a few metres.
-fn pursue(xs: &[f64], ys: &[f64], heading: f64) -> Vec<(f64, f64, f64)> {
-    let n = xs.len();
-    let mut arc = vec![0.0; n];
-    for i in 1..n {
-        arc[i] = arc[i - 1] + (xs[i] - xs[i - 1]).hypot(ys[i] - ys[i - 1]);
-    }
-    let (mut x, mut y) = (xs[0], ys[0]);
-    let mut heading = heading;
-    let mut ahead = 0;
-    let mut pose = Vec::with_capacity(n);
+    let (xs, ys) = (smooth(&|s| s.x), smooth(&|s| s.y));
+    let mut heading = samples.first().map_or(0.0, |s| s.heading);
     for i in 0..n {
-        if i > 0 {
-            let step = arc[i] - arc[i - 1];
-            // standing (under 1 cm per step): the heading is held
-            if step > 0.01 {
-                let speed = step / 0.1;
-                let look = LOOKAHEAD_MIN.max(speed * LOOKAHEAD_SECONDS);
-                ahead = ahead.max(i);
-                while ahead + 1 < n && arc[ahead] - arc[i] < look {
-                    ahead += 1;
-                }
-                let turn = wrap_angle((ys[ahead] - y).atan2(xs[ahead] - x) - heading);
-                let most = MAX_CURVATURE * step;
-                heading = wrap_angle(heading + turn.clamp(-most, most));
-                x += step * heading.cos();
-                y += step * heading.sin();
-            }
+        let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+        let (dx, dy) = (xs[b] - xs[a], ys[b] - ys[a]);
+        let dist = dx.hypot(dy);
+        // standing (under 1 cm per step): the heading is held; moving, it turns
+        // towards the direction of motion no faster than the tightest curve a
+        // car can steer allows over the distance it went. Where SUMO's lane
+        // shapes do not meet (the diverge junction starts its lanes a metre off
+        // the weaving section's ends) a creeping car is moved sideways faster
+        // than forward: its direction of motion swings by up to 90 degrees, and a
+        // truck's box with it across its neighbour's lane (measured: the logged
+        // data's box overlaps were these, not collisions SUMO had). It starts
+        // from SUMO's angle: the lane's direction where a car enters.
+        if dist > 0.01 * (b - a) as f64 {
+            let turn = wrap_angle(dy.atan2(dx) - heading);
+            let most = MAX_CURVATURE * dist / (b - a) as f64;
+            heading = wrap_angle(heading + turn.clamp(-most, most));
         }
-        pose.push((x, y, heading));
+        let s = &mut samples[i];
+        s.speed = if b > a { dist / ((b - a) as f64 * 0.1) } else { s.speed };
+        (s.x, s.y, s.heading) = (xs[i], ys[i], heading);
     }
-    pose
 }
-
-/// How far ahead on SUMO's smoothed path the truth's car steers to: 0.3 s
-/// of driving, at least 2 m.
-const LOOKAHEAD_SECONDS: f64 = 0.3;
-const LOOKAHEAD_MIN: f64 = 2.0;
 
 /// The tightest curve a car's heading follows in the truth, 1/m (a turning
 /// radius of 5 m, a small car's).
@@ -667,6 +626,6 @@ mod tests {
             s.y = (k - 40) as f64 * 0.3;
         }
         car_like(&mut turning);
-        assert!((turning[75].heading - 0.3f64.atan2(1.5)).abs() < 0.01, "{}", turning[75].heading);
+        assert!((turning[75].heading - 0.3f64.atan2(1.5)).abs() < 1e-6, "{}", turning[75].heading);
     }
 }
