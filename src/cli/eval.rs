@@ -515,6 +515,7 @@ fn write_rows(out: &mut csv::Writer<AtomicFile>, agents: usize, reports: &[Model
             ("collisions_per_km", e.collisions_per_km),
             ("off_road_per_km", e.off_road_per_km),
             ("hard_brakes_per_km", e.hard_brakes_per_km),
+            ("struck_from_behind_share", e.struck_from_behind_share),
         ] {
             row(&r.model, metric, String::new(), v, String::new(), String::new())?;
         }

@@ -112,6 +112,10 @@ pub struct Emergent {
     pub collisions_per_km: f64,
     pub off_road_per_km: f64,
     pub hard_brakes_per_km: f64,
+    /// Of the collision steps, the share in which the car was struck from
+    /// behind (every box it overlaps behind it): in a replayed background, by
+    /// a car that follows its log and cannot react.
+    pub struck_from_behind_share: f64,
     pub agent_steps: usize,
     pub vehicles: usize,
     pub km: f64,
@@ -149,6 +153,7 @@ struct EmergentCounter {
     metrics: RunMetrics,
     ever: HashMap<VehicleKey, [bool; 3]>,
     metres: f64,
+    struck_steps: usize,
 }
 
 impl EmergentCounter {
@@ -159,6 +164,7 @@ impl EmergentCounter {
             let e = a.events();
             let ever = self.ever.entry(a.key).or_default();
             *ever = [ever[0] || e.collision, ever[1] || e.off_road, ever[2] || e.hard_brake];
+            self.struck_steps += e.struck_from_behind as usize;
             self.metres += a.observation.features[crate::features::index::SPEED] * 0.1;
         }
     }
@@ -184,6 +190,8 @@ struct EmergentTotals {
     vehicles: usize,
     ever: [usize; 3],
     metres: f64,
+    #[serde(default)]
+    struck_steps: usize,
 }
 
 impl EmergentTotals {
@@ -213,12 +221,14 @@ impl EmergentTotals {
             }
         }
         self.metres += c.metres;
+        self.struck_steps += c.struck_steps;
     }
 
     fn merge(&mut self, o: &EmergentTotals) {
         self.agent_steps += o.agent_steps;
         self.vehicles += o.vehicles;
         self.metres += o.metres;
+        self.struck_steps += o.struck_steps;
         for k in 0..3 {
             self.steps[k] += o.steps[k];
             self.onsets[k] += o.onsets[k];
@@ -239,6 +249,7 @@ impl EmergentTotals {
             collisions_per_km: per(self.onsets[0], km),
             off_road_per_km: per(self.onsets[1], km),
             hard_brakes_per_km: per(self.onsets[2], km),
+            struck_from_behind_share: per(self.struck_steps, self.steps[0] as f64),
             agent_steps: self.agent_steps,
             vehicles: self.vehicles,
             km,
@@ -503,7 +514,9 @@ mod tests {
         for step in 0..100 {
             let collision = (10..20).contains(&step) || (50..55).contains(&step);
             let hard_brake = step == 30;
-            let agents = vec![car(1, false, 10.0, Events { collision, ..Default::default() }), car(2, false, 10.0, Events { hard_brake, ..Default::default() })];
+            // struck from behind in the first collision only
+            let struck_from_behind = (10..20).contains(&step);
+            let agents = vec![car(1, false, 10.0, Events { collision, struck_from_behind, ..Default::default() }), car(2, false, 10.0, Events { hard_brake, ..Default::default() })];
             c.count(&StepResult { time: 0.1 * (step + 1) as f64, agents });
         }
         let mut totals = EmergentTotals::default();
@@ -514,5 +527,6 @@ mod tests {
         assert_eq!((e.collided_share, e.hard_brake_share, e.off_road_share), (0.5, 0.5, 0.0));
         assert!((e.km - 0.2).abs() < 1e-9, "{e:?}");
         assert!((e.collisions_per_km - 2.0 / 0.2).abs() < 1e-9 && (e.hard_brakes_per_km - 1.0 / 0.2).abs() < 1e-9, "{e:?}");
+        assert!((e.struck_from_behind_share - 10.0 / 15.0).abs() < 1e-12, "{e:?}");
     }
 }

@@ -59,7 +59,7 @@ pub fn markdown(reports: &[ModelReport], config: &EvalConfig) -> String {
         let _ = write!(header, " position RMSE {t} s [m] |");
     }
     let last = config.scenario.horizon;
-    let _ = write!(header, " speed RMSE {last} s [m/s] | lane offset RMSE {last} s [m] | collision / step | off-road / step | hard brake / step | cars collided | cars off road | realism |");
+    let _ = write!(header, " speed RMSE {last} s [m/s] | lane offset RMSE {last} s [m] | collision / step | struck from behind | off-road / step | hard brake / step | cars collided | cars off road | realism |");
     let _ = writeln!(out, "{header}");
     let _ = writeln!(out, "|{}", "---|".repeat(header.matches('|').count() - 1));
     for r in reports {
@@ -71,10 +71,11 @@ pub fn markdown(reports: &[ModelReport], config: &EvalConfig) -> String {
         let e = &r.emergent;
         let _ = write!(
             row,
-            " {} | {} | {} | {} | {} | {} | {:.1} % | {} |",
+            " {} | {} | {} | {:.0} % | {} | {} | {} | {:.1} % | {} |",
             estimate(end.map(|h| h.speed_rmse), 2),
             estimate(end.map(|h| h.lane_offset_rmse), 2),
             rate_interval(e.intervals.collision_rate),
+            100.0 * e.struck_from_behind_share,
             rate_interval(e.intervals.off_road_rate),
             rate_interval(e.intervals.hard_brake_rate),
             share_interval(e.intervals.collided_share),

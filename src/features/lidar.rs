@@ -21,6 +21,9 @@ pub struct LidarReading {
     /// Whether another vehicle's box overlaps the ego's (found on the way:
     /// the scan visits every neighbour anyway).
     pub overlap: bool,
+    /// Whether every box that overlaps the ego's has its centre behind the
+    /// ego's rear half (the ego was struck from behind; false without overlap).
+    pub struck_from_behind: bool,
 }
 
 /// Angle of beam `b` (0-based: b = k - 1) relative to the heading.
@@ -82,7 +85,8 @@ fn ray_box_span(ox: f64, oy: f64, dx: f64, dy: f64, f: &Footprint) -> Option<(f6
 
 /// Scans around vehicle `ego` of the scene. `scratch` is reused between calls.
 pub fn scan(scene: &Scene, ego: usize, scratch: &mut Vec<usize>, layout: FeatureLayout) -> LidarReading {
-    let mut reading = LidarReading { range: [MAX_RANGE; BEAMS], range_rate: [0.0; BEAMS], overlap: false };
+    let mut reading = LidarReading { range: [MAX_RANGE; BEAMS], range_rate: [0.0; BEAMS], overlap: false, struck_from_behind: false };
+    let mut hit_ahead_or_beside = false;
     let footprints = scene.footprints();
     let e = &footprints[ego];
     scene.near(e.x, e.y, MAX_RANGE + scene.max_radius(), scratch);
@@ -102,8 +106,10 @@ pub fn scan(scene: &Scene, ego: usize, scratch: &mut Vec<usize>, layout: Feature
         if dist - o.radius > MAX_RANGE {
             continue;
         }
-        if !reading.overlap && dist <= e.radius + o.radius && boxes_overlap(e, o) {
+        if dist <= e.radius + o.radius && boxes_overlap(e, o) {
             reading.overlap = true;
+            // along the ego's heading: behind its centre by more than half its half-length
+            hit_ahead_or_beside |= rx * e.cos + ry * e.sin >= -0.5 * e.half_length;
         }
         // Only the beams inside the angular span of the other box's bounding
         // circle can hit it; test those exactly. The span is over-estimated
@@ -134,6 +140,7 @@ pub fn scan(scene: &Scene, ego: usize, scratch: &mut Vec<usize>, layout: Feature
             }
         }
     }
+    reading.struck_from_behind = reading.overlap && !hit_ahead_or_beside;
     reading
 }
 
@@ -307,6 +314,27 @@ mod tests {
         assert!(r.overlap);
         // ahead (beam 10): the other's rear is at 20 m, inside the ego's box: it leaves at 24
         assert_abs_diff_eq!(r.range[9], 4.0, epsilon = 1e-9);
+    }
+
+    #[test]
+    fn a_car_is_struck_from_behind_only_when_every_box_it_overlaps_is_behind_it() {
+        let road = road();
+        let struck = |others: &[(f64, f64)]| {
+            let mut cars = vec![car(0, 20.0, 0.0, 0.0, 10.0)];
+            cars.extend(others.iter().enumerate().map(|(k, &(x, y))| car(k as i32 + 1, x, y, 0.0, 10.0)));
+            let scene = Scene::new(0.0, cars, &road);
+            let r = scan(&scene, 0, &mut Vec::new(), FeatureLayout::V1);
+            let other = scan(&scene, 1, &mut Vec::new(), FeatureLayout::V1);
+            (r.overlap, r.struck_from_behind, other.struck_from_behind)
+        };
+        // 4 m cars: one 3 m behind overlaps the ego's rear (it hit a car ahead)
+        assert_eq!(struck(&[(17.0, 0.0)]), (true, true, false));
+        // the ego's front in another's rear (that one is struck), a car beside it, no overlap at all
+        assert_eq!(struck(&[(23.0, 0.0)]), (true, false, true));
+        assert_eq!(struck(&[(20.5, 1.5)]), (true, false, false));
+        assert_eq!(struck(&[(12.0, 0.0)]), (false, false, false));
+        // struck from behind and touching a car beside: not struck alone
+        assert_eq!(struck(&[(17.0, 0.0), (20.5, 1.5)]).1, false);
     }
 
 }

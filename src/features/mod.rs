@@ -186,8 +186,12 @@ const OFF_NETWORK_EDGE: f64 = -10.0;
 /// What happened to a vehicle in a step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Events {
-    /// Its box overlaps another vehicle's, or SUMO reported it in a collision.
+    /// Its box overlaps another vehicle's.
     pub collision: bool,
+    /// In collision, and every box it overlaps is behind it (it was struck
+    /// from behind: in a replayed background, by a car that cannot react).
+    #[serde(default)]
+    pub struck_from_behind: bool,
     /// Its centre is more than 0.1 m beyond a road edge (or no lane carries it).
     pub off_road: bool,
     /// Its acceleration is at or below -3 m/s^2.
@@ -289,6 +293,7 @@ pub fn observe(scene: &Scene, road: &RoadNetwork, kinematics: &[Kinematics], ego
 
     let events = Events {
         collision,
+        struck_from_behind: reading.struck_from_behind,
         off_road: rl.min(rr) < OFF_ROAD_EDGE,
         hard_brake: kin.accel <= HARD_BRAKE,
         left_network: false,

@@ -641,7 +641,7 @@ mod tests {
     #[test]
     fn rail_penalties_binary_and_smooth() {
         let binary = RailConfig { enabled: true, penalty: 100.0, smooth: false };
-        let both = Events { collision: true, off_road: true, hard_brake: true, left_network: false };
+        let both = Events { collision: true, off_road: true, hard_brake: true, ..Events::default() };
         assert_eq!(binary.penalty(&both, -3.5, -0.5), 100.0, "the maximum of the active penalties");
         assert_eq!(binary.penalty(&Events { hard_brake: true, ..Events::default() }, -3.5, 2.0), 50.0);
         assert_eq!(binary.penalty(&Events::default(), 0.0, 2.0), 0.0);
