@@ -6,8 +6,10 @@ use crate::env::AgentStep;
 
 mod idm;
 mod mobil;
+mod safe_speed;
 pub use idm::{curve_speed, IdmController, IdmParams};
 pub use mobil::{IdmMobilController, MobilParams};
+pub use safe_speed::{safe_accel, SafeSpeed, SafeSpeedParams};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ControlError {

@@ -5,14 +5,17 @@ use std::path::{Path, PathBuf};
 
 use super::baseline::{self, BaselineError, MixtureController, StaticGaussianController};
 use super::{GaussianPolicy, PolicyController, TorchScriptController};
-use crate::control::{self, ConstantVelocity, ControlError, Controller, DriverParams};
+use crate::control::{self, ConstantVelocity, ControlError, Controller, DriverParams, SafeSpeed, SafeSpeedParams};
 
 /// The built-in drivers' names.
 pub const BUILTIN: [&str; 3] = ["idm-mobil", "idm", "constant-velocity"];
 
+/// A spec starting with this is the rest's controller in the safe-speed envelope.
+pub const SAFE_PREFIX: &str = "safe:";
+
 #[derive(Debug, thiserror::Error)]
 pub enum SpecError {
-    #[error("unknown controller '{0}' (built in: {list}; or the path of a policy file)", list = BUILTIN.join(", "))]
+    #[error("unknown controller '{0}' (built in: {list}; or the path of a policy file; `safe:` before either for the safe-speed envelope)", list = BUILTIN.join(", "))]
     Unknown(String),
     #[error("loading the policy '{path}': {own}; as TorchScript: {torchscript}")]
     Policy { path: PathBuf, own: String, torchscript: String },
@@ -34,7 +37,12 @@ pub struct ControllerOptions {
 /// The controller a spec names: a `.json` file is a fitted baseline (the
 /// static Gaussian); another file path (or a name ending in `.pt`) is a
 /// policy file, else TorchScript; anything else is a built-in name.
+/// `safe:SPEC` is SPEC's controller inside the safe-speed envelope
+/// (`control::SafeSpeed`).
 pub fn load_controller(spec: &str, options: &ControllerOptions) -> Result<Box<dyn Controller>, SpecError> {
+    if let Some(inner) = spec.strip_prefix(SAFE_PREFIX) {
+        return Ok(Box::new(SafeSpeed::new(load_controller(inner, options)?, SafeSpeedParams::default())));
+    }
     let path = Path::new(spec);
     if spec.ends_with(".json") {
         // a fitted baseline
