@@ -141,8 +141,14 @@ fn eval_writes_its_tables_the_same_for_the_same_seed_and_names_bad_models() {
     ok(run_in(&b, "log,constant-velocity,idm-mobil", "2", "2"));
     let csv = std::fs::read_to_string(a.join("eval.csv")).unwrap();
     assert_eq!(csv, std::fs::read_to_string(b.join("eval.csv")).unwrap(), "same seed, same numbers, with or without workers");
-    // 3 models x (50 horizons x 4 error rows + 9 emergent rows + 9 quantities x 3 realism rows + 4 scores) + the header
-    assert_eq!(csv.lines().count(), 1 + 3 * (50 * 4 + 9 + 9 * 3 + 4), "{}", &csv[..300]);
+    // 3 models x (50 horizons x 4 error rows + 10 emergent rows + 9 quantities x 3 realism rows + 4 scores) + the header
+    assert_eq!(csv.lines().count(), 1 + 3 * (50 * 4 + 10 + 9 * 3 + 4), "{}", &csv[..300]);
+    // the targets' rates carry their intervals over scenes: low <= value <= high
+    for metric in ["collision_rate", "off_road_rate", "hard_brake_rate", "collided_share"] {
+        let prefix = format!("2,constant-velocity,{metric},,");
+        let row: Vec<f64> = csv.lines().find_map(|l| l.strip_prefix(&prefix)).unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+        assert!(row.len() == 3 && row[1] <= row[0] && row[0] <= row[2], "{metric}: {row:?}");
+    }
     let composite = |model: &str| -> f64 {
         let prefix = format!("2,{model},realism_composite,,");
         csv.lines().find_map(|l| l.strip_prefix(&prefix)).and_then(|rest| rest.split(',').next()).unwrap().parse().unwrap()
