@@ -6,6 +6,7 @@
 #   make bench-peers   the same, then the peer programs of ../shared/peers on the same scene
 #   make nets    regenerate the committed networks with netconvert
 #   make ngsim-demo   the NGSIM pipeline on generated NGSIM-format data (45 min of traffic)
+#   make levers   issue 14's lever experiments (docs/fidelity/experiments.md)
 #   make results   docs/results.md: every model trained and evaluated (about an hour; SCALE=paper for the paper's schedule)
 
 # xvfb + xauth: the GUI tests' virtual display; fonts-dejavu-core: render's time stamp
@@ -17,7 +18,7 @@ OUT ?= out
 PEERS ?= ../shared/peers
 PEERS_RUN ?= /tmp/sumo-gail-peers
 
-.PHONY: deps build demo demo-gif us101-demo-demand test bench bench-peers nets ngsim-demo results schedule clean
+.PHONY: deps build demo demo-gif us101-demo-demand test bench bench-peers nets ngsim-demo ngsim-free results schedule levers clean
 
 # Installs only what is missing, so the second run costs nothing.
 deps:
@@ -36,7 +37,7 @@ build: deps
 # react to them. A car that collides is handed back to SUMO.
 demo: build
 	mkdir -p $(OUT)
-	./target/release/sumo-gail run sumo_nets/us101/demo/us101-0805am-0820am.sumocfg --policy configs/policies/us101_rail.pt \
+	./target/release/sumo-gail run sumo_nets/us101/demo/us101-0805am-0820am.sumocfg --policy configs/policies/us101_rail_reactive.pt \
 		--control-fraction 0.33 --end-on-collision --seed 42 --fcd-out $(OUT)/us101_fcd.csv --metrics-out $(OUT)/us101_metrics.json
 	@echo "trajectories: $(OUT)/us101_fcd.csv   metrics: $(OUT)/us101_metrics.json"
 
@@ -89,6 +90,23 @@ results: build
 schedule: build
 	@[ -f $(OUT)/us101/demos-0750am-0805am.bin ] || $(MAKE) ngsim-demo
 	DATA=$(OUT)/us101 WORK=$(OUT)/schedule docs/schedule.sh $(SCHEDULE_ARGS)
+
+# Issue 14's lever experiments (docs/fidelity/levers.sh: each lever fine-tunes the schedule's
+# policy and its trainer state for the same budget and is evaluated in both backgrounds; about
+# an hour, plus the schedule's hour when out/schedule has none), then their tables
+# (docs/fidelity/table.sh) for docs/fidelity/experiments.md.
+levers: build
+	@[ -f $(OUT)/us101/demos-0750am-0805am.bin ] || $(MAKE) ngsim-demo
+	@[ -f $(OUT)/us101_free/demos-0750am-0805am.bin ] || $(MAKE) ngsim-free
+	@[ -f $(OUT)/schedule/rail2/policy.pt ] || $(MAKE) schedule SCHEDULE_ARGS="--set gail.critic.epochs=10 --set gail.trpo.fvp_subsample=0.2"
+	DATA=$(OUT)/us101 FREE=$(OUT)/us101_free WORK=$(OUT)/levers BASE=$(OUT)/schedule/rail2/policy.pt docs/fidelity/levers.sh
+	docs/fidelity/table.sh $(OUT)/levers
+
+# Free-flow US-101 traffic (45 % of the demand, no queue), through the same pipeline.
+ngsim-free: build
+	./target/release/ngsim_to_sumo generate --out $(OUT)/ngsim_free_generated --demand 0.45 --seed 11
+	./target/release/ngsim_to_sumo convert $(OUT)/ngsim_free_generated/trajectories-*.txt --out $(OUT)/us101_free
+	./target/release/ngsim_to_sumo demos $(OUT)/us101_free/expert-0750am-0805am.csv --out $(OUT)/us101_free/demos-0750am-0805am
 
 ngsim-demo: build
 	./target/release/ngsim_to_sumo generate --out $(OUT)/ngsim_generated

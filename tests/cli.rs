@@ -60,7 +60,7 @@ fn the_shipped_policy_drives_the_demo_scene() {
     let dir = scratch_dir("cli_demo");
     let metrics = dir.join("metrics.json");
     let repo = common::repo();
-    let policy = repo.join("configs/policies/us101_rail.pt");
+    let policy = repo.join("configs/policies/us101_rail_reactive.pt");
     let meta = sumo_gail::policy::GaussianPolicy::load(&policy).unwrap().meta().clone();
     assert_eq!(meta.training.method, "rail");
     let out = sumo_gail()
