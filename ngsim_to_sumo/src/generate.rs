@@ -264,8 +264,8 @@ fn car_like(samples: &mut [TrueSample]) {
         // shapes do not meet (the diverge junction starts its lanes a metre off
         // the weaving section's ends) a creeping car is moved sideways faster
         // than forward: its direction of motion swings by up to 90 degrees, and a
-        // truck's box with it across its neighbour's lane (measured: the logged
-        // data's box overlaps were these, not collisions SUMO had). It starts
+        // truck's box with it across its neighbour's lane (measured: half of the
+        // generated store's box overlaps, none of them in SUMO's truth). It starts
         // from SUMO's angle: the lane's direction where a car enters.
         if dist > 0.01 * (b - a) as f64 {
             let turn = wrap_angle(dy.atan2(dx) - heading);

@@ -113,8 +113,8 @@ pub struct Emergent {
     pub off_road_per_km: f64,
     pub hard_brakes_per_km: f64,
     /// Of the collision steps, the share in which the car was struck from
-    /// behind (every box it overlaps behind it): in a replayed background, by
-    /// a car that follows its log and cannot react.
+    /// behind (`Events::struck_from_behind`): in a replayed background, by a
+    /// car that follows its log and cannot react.
     pub struck_from_behind_share: f64,
     pub agent_steps: usize,
     pub vehicles: usize,

@@ -14,7 +14,7 @@ fn estimate(e: Option<Estimate>, digits: usize) -> String {
     }
 }
 
-/// A rate with its interval, "-" parts where nothing happened in any scene.
+/// A rate with its interval; the rate alone where no scene had any.
 fn rate_interval(e: Estimate) -> String {
     if e.high == 0.0 {
         rate(e.value)

@@ -21,8 +21,9 @@ pub struct LidarReading {
     /// Whether another vehicle's box overlaps the ego's (found on the way:
     /// the scan visits every neighbour anyway).
     pub overlap: bool,
-    /// Whether every box that overlaps the ego's has its centre behind the
-    /// ego's rear half (the ego was struck from behind; false without overlap).
+    /// Whether every box that overlaps the ego's has its centre more than a
+    /// quarter of the ego's length behind the ego's (the ego was struck from
+    /// behind; false without overlap).
     pub struck_from_behind: bool,
 }
 
@@ -108,7 +109,7 @@ pub fn scan(scene: &Scene, ego: usize, scratch: &mut Vec<usize>, layout: Feature
         }
         if dist <= e.radius + o.radius && boxes_overlap(e, o) {
             reading.overlap = true;
-            // along the ego's heading: behind its centre by more than half its half-length
+            // along the ego's heading, more than a quarter of its length behind its centre
             hit_ahead_or_beside |= rx * e.cos + ry * e.sin >= -0.5 * e.half_length;
         }
         // Only the beams inside the angular span of the other box's bounding

@@ -188,8 +188,8 @@ const OFF_NETWORK_EDGE: f64 = -10.0;
 pub struct Events {
     /// Its box overlaps another vehicle's.
     pub collision: bool,
-    /// In collision, and every box it overlaps is behind it (it was struck
-    /// from behind: in a replayed background, by a car that cannot react).
+    /// In collision, and every box it overlaps is behind it (`LidarReading::
+    /// struck_from_behind`): in a replayed background, by a car that cannot react.
     #[serde(default)]
     pub struck_from_behind: bool,
     /// Its centre is more than 0.1 m beyond a road edge (or no lane carries it).
