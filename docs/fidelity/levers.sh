@@ -37,6 +37,7 @@ settings() {
 	binary_penalty) echo "--set gail.rail.smooth=false" ;;
 	agents_100) echo "--set gail.agents=100 --set gail.max_agents=100 --set gail.batch=40000" ;;
 	longer) echo "--set gail.iterations=120" ;;
+	reactive_longer) echo "--set gail.scenes.background=\"reactive\" --set gail.iterations=120" ;;
 	*) echo "levers: unknown lever $1" >&2; exit 2 ;;
 	esac
 }
@@ -81,7 +82,7 @@ baselines() {
 }
 
 if [ $# -eq 0 ]; then
-	set -- baselines control reactive mixed penalty_x5 binary_penalty free_flow agents_100 longer
+	set -- baselines control reactive mixed penalty_x5 binary_penalty free_flow agents_100 longer reactive_longer
 fi
 for l in "$@"; do
 	if [ "$l" = baselines ]; then baselines; else lever "$l"; fi
