@@ -17,8 +17,11 @@ for background in replay reactive; do
 		echo
 		echo "| model | collision / step | cars collided | struck from behind | off-road / step | hard brake / step | position RMSE 20 s [m] | realism |"
 		echo "|---|---|---|---|---|---|---|---|"
-		for f in "$WORK"/*/eval_"$background"/eval.csv; do
+		first_done=
+		# the baselines first, then every other folder
+		for f in "$WORK"/baselines/eval_"$background"/eval.csv "$WORK"/*/eval_"$background"/eval.csv; do
 			[ -f "$f" ] || continue
+			case $f in "$WORK"/baselines/*) [ -n "${first_done:-}" ] && continue; first_done=1 ;; esac
 			lever=$(basename "$(dirname "$(dirname "$f")")")
 			awk -F, -v agents="$agents" -v lever="$lever" -v levers="$levers" '
 				function rate(v) { return v == 0 ? "0" : (v < 0.001 ? sprintf("%.1e", v) : sprintf("%.4f", v)) }
