@@ -10,6 +10,14 @@ WORK=${1:-out/levers}
 # a levers folder (its baselines give the log row once) or another (the log row of each folder)
 levers=0
 [ -d "$WORK/baselines" ] && levers=1
+# the folders of evaluations: the baselines first
+folders() {
+	[ "$levers" = 1 ] && echo "$WORK/baselines"
+	for d in "$WORK"/*/; do
+		d=${d%/}
+		[ "$d" = "$WORK/baselines" ] || echo "$d"
+	done
+}
 for background in replay reactive; do
 	for agents in 10 100; do
 		echo
@@ -17,11 +25,9 @@ for background in replay reactive; do
 		echo
 		echo "| model | collision / step | cars collided | struck from behind | off-road / step | hard brake / step | position RMSE 20 s [m] | realism |"
 		echo "|---|---|---|---|---|---|---|---|"
-		first_done=
-		# the baselines first, then every other folder
-		for f in "$WORK"/baselines/eval_"$background"/eval.csv "$WORK"/*/eval_"$background"/eval.csv; do
+		for d in $(folders); do
+			f="$d/eval_$background/eval.csv"
 			[ -f "$f" ] || continue
-			case $f in "$WORK"/baselines/*) [ -n "${first_done:-}" ] && continue; first_done=1 ;; esac
 			lever=$(basename "$(dirname "$(dirname "$f")")")
 			awk -F, -v agents="$agents" -v lever="$lever" -v levers="$levers" '
 				function rate(v) { return v == 0 ? "0" : (v < 0.001 ? sprintf("%.1e", v) : sprintf("%.4f", v)) }

@@ -195,18 +195,24 @@ struct EmergentTotals {
 }
 
 impl EmergentTotals {
-    /// The rates' intervals over these scenes' totals (one per scene).
-    fn intervals(scenes: &[EmergentTotals], resamples: usize, rng: &mut ChaCha8Rng) -> EmergentIntervals {
+    /// The emergent metrics of these scenes' totals (one per scene), the
+    /// rates with their intervals over the scenes.
+    fn over_scenes(scenes: &[EmergentTotals], resamples: usize, rng: &mut ChaCha8Rng) -> Emergent {
+        let mut all = EmergentTotals::default();
+        for t in scenes {
+            all.merge(t);
+        }
         let mut by = |part: &dyn Fn(&EmergentTotals) -> (usize, usize)| -> Estimate {
             let units: Vec<(f64, f64)> = scenes.iter().map(|t| part(t)).map(|(n, d)| (n as f64, d as f64)).collect();
             bootstrap_ratio(&units, resamples, rng).into()
         };
-        EmergentIntervals {
+        let intervals = EmergentIntervals {
             collision_rate: by(&|t| (t.steps[0], t.agent_steps)),
             off_road_rate: by(&|t| (t.steps[1], t.agent_steps)),
             hard_brake_rate: by(&|t| (t.steps[2], t.agent_steps)),
             collided_share: by(&|t| (t.ever[0], t.vehicles)),
-        }
+        };
+        Emergent { intervals, ..all.report() }
     }
 
     fn add(&mut self, c: &EmergentCounter) {
@@ -313,17 +319,21 @@ pub fn evaluate(env: &mut Environment, log: &ExpertLog, windows: &[Window], conf
 /// process boundaries (`eval --workers`) and merges.
 #[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
 pub struct SceneResults {
-    /// Each scene's index and its errors over its rollouts.
-    pub scenes: Vec<(usize, Vec<TruthError>)>,
-    /// Each scene's index and its emergent counts over its rollouts.
-    totals: Vec<(usize, EmergentTotals)>,
+    scenes: Vec<SceneResult>,
     histograms: Vec<realism::Histogram>,
+}
+
+/// One scene over its rollouts: its index, its errors against the log and its emergent counts.
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+struct SceneResult {
+    index: usize,
+    errors: Vec<TruthError>,
+    totals: EmergentTotals,
 }
 
 impl SceneResults {
     pub fn merge(&mut self, other: SceneResults) {
         self.scenes.extend(other.scenes);
-        self.totals.extend(other.totals);
         if self.histograms.is_empty() {
             self.histograms = other.histograms;
         } else {
@@ -341,17 +351,15 @@ pub fn run_scenes(env: &mut Environment, log: &ExpertLog, scenes: &[(usize, Wind
     let mut out = SceneResults::default();
     let mut samples = realism::Samples::default();
     for (s, window) in scenes {
-        let mut scene_errors = Vec::new();
-        let mut totals = EmergentTotals::default();
+        let mut scene = SceneResult { index: *s, errors: Vec::new(), totals: EmergentTotals::default() };
         for r in 0..config.rollouts {
             let seed = config.rollout_seed(*s, r);
             let (errors, counter) = rollout(env, log, window, config, &mut model, seed, &mut samples)?;
-            scene_errors.extend(errors);
-            totals.add(&counter);
+            scene.errors.extend(errors);
+            scene.totals.add(&counter);
             progress();
         }
-        out.scenes.push((*s, scene_errors));
-        out.totals.push((*s, totals));
+        out.scenes.push(scene);
     }
     out.histograms = samples.histograms;
     Ok(out)
@@ -360,17 +368,11 @@ pub fn run_scenes(env: &mut Environment, log: &ExpertLog, scenes: &[(usize, Wind
 /// The model's report from all its scenes' results.
 pub fn report(name: &str, mut results: SceneResults, config: &EvalConfig) -> ModelReport {
     let horizon = (config.scenario.horizon / 0.1).round() as usize;
-    results.scenes.sort_by_key(|(s, _)| *s);
-    let per_scene: Vec<Vec<TruthError>> = results.scenes.iter().map(|(_, e)| e.clone()).collect();
+    results.scenes.sort_by_key(|s| s.index);
+    let (per_scene, scene_totals): (Vec<Vec<TruthError>>, Vec<EmergentTotals>) = results.scenes.into_iter().map(|s| (s.errors, s.totals)).unzip();
     let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive(config.seed, 0xb007));
     let horizons = horizon_rows(&per_scene, horizon, config.bootstrap, &mut rng);
-    results.totals.sort_by_key(|(s, _)| *s);
-    let scene_totals: Vec<EmergentTotals> = results.totals.into_iter().map(|(_, t)| t).collect();
-    let mut all = EmergentTotals::default();
-    for t in &scene_totals {
-        all.merge(t);
-    }
-    let emergent = Emergent { intervals: EmergentTotals::intervals(&scene_totals, config.bootstrap, &mut rng), ..all.report() };
+    let emergent = EmergentTotals::over_scenes(&scene_totals, config.bootstrap, &mut rng);
     let histograms = if results.histograms.is_empty() { realism::Samples::default().histograms } else { results.histograms };
     ModelReport {
         model: name.to_string(),

@@ -506,18 +506,6 @@ const char* sg_control_error(int32_t index) {
     return g.control_errors[index].c_str();
 }
 
-sg_status sg_collisions(sg_collision* buf, int32_t cap, int32_t* n_out) {
-    GUARD({
-        const std::vector<libsumo::TraCICollision> cs = libsumo::Simulation::getCollisions();
-        *n_out = static_cast<int32_t>(cs.size());
-        if (static_cast<int32_t>(cs.size()) > cap) return fail(SG_BAD_ARGUMENT, "collision buffer too small");
-        for (size_t i = 0; i < cs.size(); ++i) {
-            buf[i].collider = vehicle_handle(cs[i].collider);
-            buf[i].victim = vehicle_handle(cs[i].victim);
-        }
-    })
-}
-
 int32_t sg_lane_count(void) { return static_cast<int32_t>(g.lanes.size()); }
 
 sg_status sg_lane_id(int32_t lane, const char** out) {

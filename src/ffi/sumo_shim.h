@@ -69,12 +69,6 @@ typedef struct sg_best_lane {
     int32_t next[SG_BEST_LANE_NEXT];
 } sg_best_lane;
 
-/* A colliding pair reported by SUMO in the last step. */
-typedef struct sg_collision {
-    int32_t collider;
-    int32_t victim;
-} sg_collision;
-
 const char* sg_last_error(void);
 
 /* Loads a simulation from command-line style arguments (without the program
@@ -170,8 +164,6 @@ sg_status sg_control(const int32_t* handles, const double* x, const double* y,
                      const int32_t* lane, const double* lane_pos, int32_t n,
                      uint8_t* failed, int32_t* n_failed);
 const char* sg_control_error(int32_t index);
-
-sg_status sg_collisions(sg_collision* buf, int32_t cap, int32_t* n_out);
 
 /* The lane table, built at load time from every lane SUMO reports (internal
  * junction lanes included). */

@@ -172,7 +172,7 @@ impl LaunchOptions {
         self
     }
 
-    /// The full argument list. Collisions are reported, never resolved by
+    /// The full argument list. SUMO's collisions are warnings in its log, never resolved by
     /// teleporting or removing a vehicle, and a gap below minGap is not a
     /// collision: sumo-gail decides what a collision is (box overlap).
     /// Warnings go to the simulation's log file only: `--no-warnings` takes
@@ -245,7 +245,6 @@ pub struct Simulation {
     /// Set once closed: closing again (Drop after `close`) does nothing.
     closed: bool,
     buffer: Vec<ffi::sg_vehicle_state>,
-    collision_buffer: Vec<ffi::sg_collision>,
     /// SUMO's log file (temporary: its text goes into the report at close).
     log: PathBuf,
     departures: report::Departures,
@@ -326,7 +325,6 @@ impl Simulation {
             broken: false,
             closed: false,
             buffer: Vec::new(),
-            collision_buffer: Vec::new(),
             log,
             departures: report::Departures::default(),
             _not_send_sync: PhantomData,
@@ -744,25 +742,6 @@ impl Simulation {
             // SAFETY: an index the shim just reported as failed; it returns its own string (empty, never null, otherwise).
             .map(|(i, _)| ControlFailure { handle: commands[i].handle, message: unsafe { copy_str(ffi::sg_control_error(i as i32)) } })
             .collect())
-    }
-
-    /// Colliding pairs SUMO reported for the last step.
-    pub fn collisions(&mut self, out: &mut Vec<(VehicleHandle, VehicleHandle)>) -> Result<()> {
-        self.ensure_open()?;
-        out.clear();
-        loop {
-            let mut n = 0;
-            let cap = self.collision_buffer.len() as i32;
-            // SAFETY: the buffer holds as many elements as the capacity passed; the shim writes no more (it reports a larger need instead).
-            let s = unsafe { ffi::sg_collisions(self.collision_buffer.as_mut_ptr(), cap, &mut n) };
-            if s == ffi::sg_status::SG_BAD_ARGUMENT && n > cap {
-                self.collision_buffer.resize(n as usize + 16, ffi::sg_collision::default());
-                continue;
-            }
-            self.check("getCollisions", s)?;
-            out.extend(self.collision_buffer[..n as usize].iter().map(|c| (VehicleHandle(c.collider), VehicleHandle(c.victim))));
-            return Ok(());
-        }
     }
 
     /// Every lane of the network (internal junction lanes included), indexed by `LaneIndex`.
