@@ -251,3 +251,35 @@ fn a_car_that_misses_its_exit_is_off_route_not_lost() {
     assert!(off.is_subset(&left_at_the_end), "they drive on to the network's end: {:?}", off.difference(&left_at_the_end).collect::<Vec<_>>());
     assert_eq!(m.collisions, 0, "{m:?}");
 }
+
+/// A driver that always steers left as hard as the action box allows, at 20 m/s.
+struct Drifter;
+
+impl Controller for Drifter {
+    fn name(&self) -> &str {
+        "drifter"
+    }
+    fn act(&mut self, agents: &[&sumo_gail::env::AgentStep]) -> Result<Vec<sumo_gail::dynamics::Action>, sumo_gail::control::ControlError> {
+        let speed = sumo_gail::features::index::SPEED;
+        Ok(agents.iter().map(|a| sumo_gail::dynamics::Action { accel: 0.5 * (20.0 - a.observation.features[speed]), turn_rate: 0.15 }).collect())
+    }
+}
+
+/// The lateral envelope (`lateral:` in a policy spec) turns a car back before
+/// it drifts off the road: the drifter alone leaves the road with most of its
+/// cars, inside the envelope with none, on every test network.
+#[test]
+fn the_lateral_envelope_keeps_a_drifting_driver_on_the_road() {
+    let _g = sumo_lock();
+    for name in ["merge_end", "offramp", "cloverleaf", "lane_drop"] {
+        let config = repo().join(format!("sumo_nets/highway_cases/{name}.sumocfg"));
+        let alone = run_case(&config, 0.3, &mut Drifter, |_, _| ());
+        // off the road, or off every lane where SUMO puts it (removed)
+        let lost = alone.off_road + alone.placed_on_no_lane;
+        assert!(lost > alone.controlled_vehicles / 2, "{name}: the drifter alone should leave the road: {alone:?}");
+        let mut guarded = sumo_gail::control::Lateral::new(Box::new(Drifter), Default::default());
+        let m = run_case(&config, 0.3, &mut guarded, |_, _| ());
+        assert!(m.controlled_vehicles > 20 && m.agent_steps > 10_000, "{name}: {m:?}");
+        assert_eq!((m.off_road_steps, m.placed_on_no_lane), (0, 0), "{name}: inside the envelope no car leaves the road: {m:?}");
+    }
+}

@@ -6,9 +6,11 @@ use crate::env::AgentStep;
 
 mod idm;
 mod mobil;
+mod lateral;
 mod safe_speed;
 pub use idm::{curve_speed, IdmController, IdmParams};
 pub use mobil::{IdmMobilController, MobilParams};
+pub use lateral::{lateral_room, turn_rate_limits, Lateral, LateralParams};
 pub use safe_speed::{safe_accel, SafeSpeed, SafeSpeedParams};
 
 #[derive(Debug, thiserror::Error)]

@@ -5,17 +5,19 @@ use std::path::{Path, PathBuf};
 
 use super::baseline::{self, BaselineError, MixtureController, StaticGaussianController};
 use super::{GaussianPolicy, PolicyController, TorchScriptController};
-use crate::control::{self, ConstantVelocity, ControlError, Controller, DriverParams, SafeSpeed, SafeSpeedParams};
+use crate::control::{self, ConstantVelocity, ControlError, Controller, DriverParams, Lateral, LateralParams, SafeSpeed, SafeSpeedParams};
 
 /// The built-in drivers' names.
 pub const BUILTIN: [&str; 3] = ["idm-mobil", "idm", "constant-velocity"];
 
 /// A spec starting with this is the rest's controller in the safe-speed envelope.
 pub const SAFE_PREFIX: &str = "safe:";
+/// A spec starting with this is the rest's controller in the lateral envelope.
+pub const LATERAL_PREFIX: &str = "lateral:";
 
 #[derive(Debug, thiserror::Error)]
 pub enum SpecError {
-    #[error("unknown controller '{0}' (built in: {list}; or the path of a policy file; `safe:` before either for the safe-speed envelope)", list = BUILTIN.join(", "))]
+    #[error("unknown controller '{0}' (built in: {list}; or the path of a policy file; `safe:` or `lateral:` before either for the safe-speed or the lateral envelope)", list = BUILTIN.join(", "))]
     Unknown(String),
     #[error("loading the policy '{path}': {own}; as TorchScript: {torchscript}")]
     Policy { path: PathBuf, own: String, torchscript: String },
@@ -38,10 +40,14 @@ pub struct ControllerOptions {
 /// static Gaussian); another file path (or a name ending in `.pt`) is a
 /// policy file, else TorchScript; anything else is a built-in name.
 /// `safe:SPEC` is SPEC's controller inside the safe-speed envelope
-/// (`control::SafeSpeed`).
+/// (`control::SafeSpeed`), `lateral:SPEC` inside the lateral one
+/// (`control::Lateral`); they nest (`safe:lateral:SPEC`).
 pub fn load_controller(spec: &str, options: &ControllerOptions) -> Result<Box<dyn Controller>, SpecError> {
     if let Some(inner) = spec.strip_prefix(SAFE_PREFIX) {
         return Ok(Box::new(SafeSpeed::new(load_controller(inner, options)?, SafeSpeedParams::default())));
+    }
+    if let Some(inner) = spec.strip_prefix(LATERAL_PREFIX) {
+        return Ok(Box::new(Lateral::new(load_controller(inner, options)?, LateralParams::default())));
     }
     let path = Path::new(spec);
     if spec.ends_with(".json") {

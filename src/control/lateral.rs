@@ -1,0 +1,253 @@
+//! A lateral envelope around another controller. The learned drivers' own
+//! collisions are mostly sideways (drifting into a neighbour, a lane change
+//! into an occupied gap) and they leave the road where its curves are tighter
+//! than their training road's; the action box turns at most 0.15 rad/s, so a
+//! drift started too late cannot be stopped in time. The envelope caps the
+//! turn rate toward a side at what still lets the drift stop before the
+//! nearest neighbour beside the car or the road edge on that side (turning
+//! back at the box's full rate), holds the heading within 0.1 rad of the
+//! lane's, and keeps the car slow enough in a tight curve that following it
+//! leaves a fifth of the turn rate for corrections. Elsewhere the inner
+//! controller's action passes unchanged. (IDM's curve law, braking ahead of
+//! every curve, was tried in its place: the learned drivers then stopped at
+//! the cloverleaf's loop and left the road more; docs/fidelity/experiments.md.)
+use super::{ControlError, Controller};
+use crate::dynamics::Action;
+use crate::env::AgentStep;
+use crate::features::index::{CURVATURE, HEADING, LIDAR_RANGE, ROAD_EDGE_LEFT, ROAD_EDGE_RIGHT, SPEED};
+use crate::features::lidar::{beam_angle, BEAMS, MAX_RANGE};
+use crate::features::FeatureLayout;
+
+/// The policy step, s.
+const STEP: f64 = 0.1;
+/// How far ahead the drift is judged at the commanded acceleration, s.
+const SPEED_HORIZON: f64 = 1.0;
+/// The largest heading relative to the lane the envelope lets a car take, rad
+/// (6 degrees: a lane change at 20 m/s moving sideways at 2 m/s).
+const MAX_HEADING: f64 = 0.1;
+/// The share of the box's turn rate a curve may take at most, the rest kept
+/// for correcting a drift.
+const CURVE_SHARE: f64 = 0.8;
+/// The action box's highest acceleration, m/s².
+const MAX_ACCEL: f64 = 4.0;
+
+/// How the envelope judges room.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LateralParams {
+    /// The highest turn rate, rad/s (the action box's).
+    pub max_turn_rate: f64,
+    /// Side clearance kept to a neighbour's box, m.
+    pub neighbour_margin: f64,
+    /// How far the car's centre may come to the road edge, m (the evaluation
+    /// counts off road 0.1 m beyond it).
+    pub edge_margin: f64,
+    /// A neighbour counts as beside when the beam's hit lies within this much
+    /// of the ego's centre along its heading, beyond half its length, m.
+    pub beside_reach: f64,
+}
+
+impl Default for LateralParams {
+    fn default() -> Self {
+        LateralParams { max_turn_rate: crate::dynamics::ActionBox::default().turn_rate.1, neighbour_margin: 0.3, edge_margin: 0.3, beside_reach: 2.0 }
+    }
+}
+
+/// Room to the left and the right, m: how far the ego's side can move before
+/// it touches a neighbour's box beside it (from the lidar beams' hits) or its
+/// centre comes within the margin of the road edge.
+pub fn lateral_room(features: &[f64], layout: FeatureLayout, p: &LateralParams) -> (f64, f64) {
+    let (half_length, half_width) = (0.5 * features[3], 0.5 * features[4]);
+    let mut left = features[ROAD_EDGE_LEFT] - p.edge_margin;
+    let mut right = features[ROAD_EDGE_RIGHT] - p.edge_margin;
+    for b in 0..BEAMS {
+        let range = features[LIDAR_RANGE + b];
+        if range >= MAX_RANGE {
+            continue;
+        }
+        let angle = beam_angle(b, layout);
+        let (along, across) = (range * angle.cos(), range * angle.sin());
+        if along.abs() > half_length + p.beside_reach {
+            continue;
+        }
+        let gap = across.abs() - half_width - p.neighbour_margin;
+        if across > 0.0 {
+            left = left.min(gap);
+        } else {
+            right = right.min(gap);
+        }
+    }
+    (left, right)
+}
+
+/// The turn rate range, rad/s, that keeps a car at `speed` (drifting as if at
+/// `drift_speed`, at least `speed`) with heading `heading` relative to its
+/// lane (curvature `curvature`, both positive to the left) able to stop its
+/// drift within `room` on each side after this step, and its heading within
+/// `MAX_HEADING` of the lane's.
+/// Drifting toward a side at heading psi and turning back at `rate` (the box's
+/// turn rate, plus or minus what the lane's curve turns), the 0.1 s steps
+/// cover at most v psi dt + v psi^2 / (2 rate) more: the largest heading
+/// allowed after this step is the root of that bound at the room left.
+pub fn turn_rate_limits(speed: f64, drift_speed: f64, heading: f64, curvature: f64, room: (f64, f64), max_turn: f64) -> (f64, f64) {
+    let curve = speed.max(0.0) * curvature;
+    let v = drift_speed.max(speed).max(0.0);
+    // turning back, the lane's curve helps or hinders at the speed to come
+    let (back_left, back_right) = (max_turn + v * curvature, max_turn - v * curvature);
+    let allowed = |room: f64, toward: f64, back_rate: f64| -> f64 {
+        let after_step = room - v * toward.sin() * STEP;
+        if v < 1e-3 {
+            return MAX_HEADING;
+        }
+        if after_step <= 0.0 {
+            return 0.0;
+        }
+        let (a, b) = (v / (2.0 * back_rate.max(1e-3)), v * STEP);
+        ((-b + (b * b + 4.0 * a * after_step).sqrt()) / (2.0 * a)).min(MAX_HEADING)
+    };
+    // the relative heading after the step: psi + (omega - v kappa) dt
+    let upper = ((allowed(room.0, heading, back_left) - heading) / STEP + curve).clamp(-max_turn, max_turn);
+    let lower = ((-allowed(room.1, -heading, back_right) - heading) / STEP + curve).clamp(-max_turn, max_turn);
+    if upper < lower {
+        // no room either side: hold the middle
+        let mid = 0.5 * (upper + lower);
+        (mid, mid)
+    } else {
+        (lower, upper)
+    }
+}
+
+pub struct Lateral {
+    inner: Box<dyn Controller>,
+    name: String,
+    params: LateralParams,
+}
+
+impl Lateral {
+    pub fn new(inner: Box<dyn Controller>, params: LateralParams) -> Lateral {
+        let name = format!("lateral:{}", inner.name());
+        Lateral { inner, name, params }
+    }
+
+    fn guard(&self, action: &mut Action, agent: &AgentStep, layout: FeatureLayout) {
+        let f = &agent.observation.features;
+        let speed = f[SPEED];
+        let room = lateral_room(f, layout, &self.params);
+        // a car speeding up drifts faster than its speed now says: judge by
+        // the speed a second ahead at the commanded acceleration
+        let drift_speed = speed + action.accel.clamp(0.0, MAX_ACCEL) * SPEED_HORIZON;
+        let (lower, upper) = turn_rate_limits(speed, drift_speed, f[HEADING], f[CURVATURE], room, self.params.max_turn_rate);
+        action.turn_rate = action.turn_rate.clamp(lower, upper);
+        // where the lane curves so tightly that following it takes most of the
+        // box's turn rate, no turn is left to correct a drift: no faster there
+        let curve_speed = CURVE_SHARE * self.params.max_turn_rate / f[CURVATURE].abs().max(1e-9);
+        action.accel = action.accel.min((curve_speed - speed) / STEP);
+    }
+}
+
+impl Controller for Lateral {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn reset(&mut self, seed: u64) {
+        self.inner.reset(seed);
+    }
+    fn wants_context(&self) -> bool {
+        self.inner.wants_context()
+    }
+    fn feature_layout(&self) -> FeatureLayout {
+        self.inner.feature_layout()
+    }
+    fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
+        let mut actions = self.inner.act(agents)?;
+        let layout = self.inner.feature_layout();
+        for (action, agent) in actions.iter_mut().zip(agents) {
+            self.guard(action, agent, layout);
+        }
+        Ok(actions)
+    }
+    // no raw_actions: the inner's raw samples are not what acted (no training through it)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::features::FEATURE_COUNT;
+
+    /// A 4.5 x 1.8 m car in the middle of a 3.6 m lane with a lane each side.
+    fn car_features() -> [f64; FEATURE_COUNT] {
+        let mut f = [0.0; FEATURE_COUNT];
+        f[3] = 4.5;
+        f[4] = 1.8;
+        f[SPEED] = 20.0;
+        f[ROAD_EDGE_LEFT] = 5.4;
+        f[ROAD_EDGE_RIGHT] = 5.4;
+        for b in 0..BEAMS {
+            f[LIDAR_RANGE + b] = MAX_RANGE;
+        }
+        f
+    }
+
+    #[test]
+    fn room_is_the_nearest_of_the_road_edge_and_a_neighbour_beside() {
+        let p = LateralParams::default();
+        let mut f = car_features();
+        let (l, r) = lateral_room(&f, FeatureLayout::V2, &p);
+        assert!((l - (5.4 - p.edge_margin)).abs() < 1e-12 && (r - l).abs() < 1e-12, "{l} {r}");
+        // layout 2: beam 15 (index 14) points left; a box side 2.5 m to the left
+        f[LIDAR_RANGE + 14] = 2.5;
+        let (l, r) = lateral_room(&f, FeatureLayout::V2, &p);
+        assert!((l - (2.5 - 0.9 - p.neighbour_margin)).abs() < 1e-9, "{l}");
+        assert!((r - (5.4 - p.edge_margin)).abs() < 1e-12);
+        // a car 30 m ahead (beam 10, index 9) is not beside
+        f[LIDAR_RANGE + 9] = 30.0;
+        assert_eq!(lateral_room(&f, FeatureLayout::V2, &p), (l, r));
+        // in layout 1 the same beam index points right
+        let (l1, r1) = lateral_room(&f, FeatureLayout::V1, &p);
+        assert!((r1 - (2.5 - 0.9 - p.neighbour_margin)).abs() < 1e-9 && l1 > 5.0, "{l1} {r1}");
+    }
+
+    /// Drives the relative-heading model with the limits applied, turning as
+    /// hard toward the left as allowed, and returns the largest leftward drift.
+    fn drift_when_pushing_left(speed: f64, heading: f64, room: f64, curvature: f64) -> f64 {
+        let max_turn = 0.15;
+        let (mut psi, mut y, mut most) = (heading, 0.0f64, 0.0f64);
+        for _ in 0..600 {
+            let (_, upper) = turn_rate_limits(speed, speed, psi, curvature, (room - y, 10.0 + y), max_turn);
+            y += speed * psi.sin() * STEP;
+            psi += (upper - speed * curvature) * STEP;
+            most = most.max(y);
+        }
+        most
+    }
+
+    #[test]
+    fn a_car_pushing_toward_a_side_stops_before_it() {
+        for (speed, heading, room) in [(20.0, 0.0, 1.0), (30.0, 0.03, 1.5), (10.0, 0.1, 0.8), (5.0, 0.0, 0.2)] {
+            let most = drift_when_pushing_left(speed, heading, room, 0.0);
+            // within one step's integration error of the room
+            assert!(most <= room + speed * 0.015 * STEP, "v {speed} psi {heading}: drifted {most} into {room}");
+            assert!(most > 0.5 * room, "v {speed}: the envelope should let it use its room, drifted {most} of {room}");
+        }
+        // in a left curve the lane turns toward the drift: the same holds
+        let most = drift_when_pushing_left(15.0, 0.02, 1.0, 0.005);
+        assert!(most <= 1.0 + 15.0 * 0.015 * STEP, "{most}");
+    }
+
+    #[test]
+    fn with_room_on_both_sides_nothing_is_capped() {
+        let (lower, upper) = turn_rate_limits(25.0, 25.0, 0.0, 0.0, (3.0, 3.0), 0.15);
+        assert_eq!((lower, upper), (-0.15, 0.15));
+        // no room left at all: turn away as hard as the box allows
+        let (lower, upper) = turn_rate_limits(25.0, 25.0, 0.05, 0.0, (-0.1, 3.0), 0.15);
+        assert_eq!((lower, upper), (-0.15, -0.15));
+        // standing still: any turn (a turn without speed moves nothing sideways)
+        assert_eq!(turn_rate_limits(0.0, 0.0, 0.0, 0.0, (0.5, 0.5), 0.15), (-0.15, 0.15));
+        // but a car about to speed up is judged at the speed it will have
+        let (_, standing) = turn_rate_limits(0.0, 0.0, 0.05, 0.0, (0.05, 3.0), 0.15);
+        let (_, starting) = turn_rate_limits(0.0, 4.0, 0.05, 0.0, (0.05, 3.0), 0.15);
+        assert!(starting < 0.0 && standing == 0.15, "{standing} {starting}");
+        // however much room there is, the heading stays within MAX_HEADING of the lane's
+        let (lower, upper) = turn_rate_limits(20.0, 20.0, MAX_HEADING, 0.0, (50.0, 50.0), 0.15);
+        assert!(upper.abs() < 1e-12 && lower == -0.15, "{lower} {upper}");
+    }
+}
