@@ -1,5 +1,5 @@
 # sumo-gail: everything a fresh Debian bookworm machine (as root) needs, then the jobs.
-#   make demo    the shipped learned policy driving in SUMO (installs the Debian packages first)
+#   make demo    the shipped learned driver in SUMO (installs the Debian packages first)
 #   make demo-gif   the README's animation of that run (docs/demo.gif)
 #   make test    the whole test suite, against the real SUMO
 #   make bench   coupled agent-steps/s vs SUMO alone on the congested US-101-like scene
@@ -32,12 +32,14 @@ deps:
 build: deps
 	$(CARGO) build --release --workspace
 
-# The shipped learned policy (RAIL, trained on generated US-101 data) drives a
-# third of the cars of 5 minutes of US-101 traffic; SUMO's drivers the rest and
-# react to them. A car that collides is handed back to SUMO.
+# The shipped driver (the learned RAIL policy, trained on generated US-101 data,
+# inside the safe-speed and lateral envelopes) drives a third of the cars of 5
+# minutes of US-101 traffic; SUMO's drivers the rest and react to them. A car
+# that collides is handed back to SUMO.
+DRIVER ?= safe:lateral:configs/policies/us101_rail_reactive.pt
 demo: build
 	mkdir -p $(OUT)
-	./target/release/sumo-gail run sumo_nets/us101/demo/us101-0805am-0820am.sumocfg --policy configs/policies/us101_rail_reactive.pt \
+	./target/release/sumo-gail run sumo_nets/us101/demo/us101-0805am-0820am.sumocfg --policy $(DRIVER) \
 		--control-fraction 0.33 --end-on-collision --seed 42 --fcd-out $(OUT)/us101_fcd.csv --metrics-out $(OUT)/us101_metrics.json
 	@echo "trajectories: $(OUT)/us101_fcd.csv   metrics: $(OUT)/us101_metrics.json"
 
