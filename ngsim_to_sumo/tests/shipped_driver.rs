@@ -67,8 +67,10 @@ fn the_shipped_driver_stays_within_its_measured_rates_on_every_scene() {
     }
 }
 
-/// (agents, model, metric) -> (value, low, high) of a check table.
-fn table(path: &Path) -> HashMap<(String, String, String), (f64, Option<f64>, Option<f64>)> {
+/// A check table: (agents, model, metric) -> (value, low, high).
+type Table = HashMap<(String, String, String), (f64, Option<f64>, Option<f64>)>;
+
+fn table(path: &Path) -> Table {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut rows = HashMap::new();
     for line in text.lines().skip(1) {
@@ -95,7 +97,7 @@ fn the_committed_check_is_reproduced_within_its_intervals() {
             let (now, ..) = fresh.get(key).unwrap_or_else(|| panic!("{background}: {key:?} missing"));
             let ok = match (low, high) {
                 (Some(lo), Some(hi)) => *lo - 1e-9 <= *now && *now <= *hi + 1e-9,
-                // no interval (the realism composite, a rate that is zero): within 1 % or 1e-6
+                // no interval (the realism composite): within 1 % or 1e-6
                 _ => (now - value).abs() <= 0.01 * value.abs() + 1e-6,
             };
             assert!(ok, "{background} {key:?}: {now} against the committed {value} ({low:?}-{high:?})");

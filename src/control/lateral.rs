@@ -28,8 +28,6 @@ const MAX_HEADING: f64 = 0.1;
 /// The share of the box's turn rate a curve may take at most, the rest kept
 /// for correcting a drift.
 const CURVE_SHARE: f64 = 0.8;
-/// The action box's highest acceleration, m/s².
-const MAX_ACCEL: f64 = 4.0;
 
 /// How the envelope judges room.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -134,7 +132,8 @@ impl Lateral {
         let room = lateral_room(f, layout, &self.params);
         // a car speeding up drifts faster than its speed now says: judge by
         // the speed a second ahead at the commanded acceleration
-        let drift_speed = speed + action.accel.clamp(0.0, MAX_ACCEL) * SPEED_HORIZON;
+        let max_accel = crate::dynamics::ActionBox::default().accel.1;
+        let drift_speed = speed + action.accel.clamp(0.0, max_accel) * SPEED_HORIZON;
         let (lower, upper) = turn_rate_limits(speed, drift_speed, f[HEADING], f[CURVATURE], room, self.params.max_turn_rate);
         action.turn_rate = action.turn_rate.clamp(lower, upper);
         // where the lane curves so tightly that following it takes most of the
