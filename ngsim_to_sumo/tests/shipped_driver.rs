@@ -35,16 +35,16 @@ fn run(config: &str, seed: u64, dir: &Path) -> serde_json::Value {
 /// Per scene, over seeds 1-3: at most this share of the controlled cars
 /// collide and at most this many off-road steps per agent-step. These are the
 /// rates measured with `docs/fidelity/networks.sh` (docs/fidelity/experiments.md,
-/// "5. Envelopes": 17.4, 15.1, 19.5, 18.3 and 11.8 % of the cars; 0, 7.7e-4, 0,
-/// 0.0137 and 9.4e-4 per step) with room for another machine's numerics, not
+/// "5. Envelopes": 10.0, 10.5, 15.9, 13.3 and 7.9 % of the cars; 0, 0.0029, 0,
+/// 4.7e-4 and 8.0e-4 per step) with room for another machine's numerics, not
 /// the targets (2 %, 0.001), which the driver reaches on the held-out
 /// US-101 windows of reactive traffic but not on these scenes.
 const BOUNDS: [(&str, f64, f64); 5] = [
-    ("sumo_nets/us101/demo/us101-0805am-0820am.sumocfg", 0.22, 0.0005),
-    ("sumo_nets/highway_cases/merge_end.sumocfg", 0.20, 0.002),
-    ("sumo_nets/highway_cases/offramp.sumocfg", 0.25, 0.0005),
-    ("sumo_nets/highway_cases/cloverleaf.sumocfg", 0.24, 0.02),
-    ("sumo_nets/highway_cases/lane_drop.sumocfg", 0.16, 0.002),
+    ("sumo_nets/us101/demo/us101-0805am-0820am.sumocfg", 0.14, 0.0005),
+    ("sumo_nets/highway_cases/merge_end.sumocfg", 0.15, 0.004),
+    ("sumo_nets/highway_cases/offramp.sumocfg", 0.21, 0.0005),
+    ("sumo_nets/highway_cases/cloverleaf.sumocfg", 0.18, 0.002),
+    ("sumo_nets/highway_cases/lane_drop.sumocfg", 0.12, 0.002),
 ];
 
 #[test]

@@ -11,7 +11,7 @@ mod safe_speed;
 pub use idm::{curve_speed, IdmController, IdmParams};
 pub use mobil::{IdmMobilController, MobilParams};
 pub use lateral::{lateral_room, turn_rate_limits, Lateral, LateralParams};
-pub use safe_speed::{safe_accel, SafeSpeed, SafeSpeedParams};
+pub use safe_speed::{free_road, safe_accel, SafeSpeed, SafeSpeedParams};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ControlError {

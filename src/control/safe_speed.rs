@@ -1,9 +1,12 @@
 //! A safe-speed envelope around another controller: its acceleration is
 //! capped where keeping it would leave the car unable to stop behind its
 //! leader if the leader braked hard (Krauss's safe speed, the rule SUMO's own
-//! drivers follow). Elsewhere the inner controller's action passes unchanged,
-//! so a learned driver keeps its own speeds, gaps and lane changes and only
-//! its rear-end collisions are taken away; cut-ins and side-swipes are not.
+//! drivers follow), and on a free road (no leader near or closing) it brakes
+//! no harder than gently: the learned drivers, off their congested training
+//! road, brake hard for nothing and are run into from behind. Elsewhere the
+//! inner controller's action passes unchanged, so a learned driver keeps its
+//! own speeds, gaps and lane changes; cut-ins and side-swipes are not taken
+//! away.
 use super::{ControlError, Controller};
 use crate::dynamics::Action;
 use crate::env::AgentStep;
@@ -17,19 +20,40 @@ pub struct SafeSpeedParams {
     pub decel: f64,
     /// s.
     pub reaction: f64,
+    /// The hardest braking on a free road, m/s², positive.
+    pub free_decel: f64,
+    /// A road is free when the leader is farther than this time gap (s)
+    /// plus `FREE_GAP`, and not slower by more than `FREE_CLOSING`.
+    pub free_headway: f64,
 }
 
 impl Default for SafeSpeedParams {
     /// SUMO's passenger-car deceleration; a reaction time below Krauss's 1 s,
     /// so that the envelope binds only at gaps tighter than drivers keep.
+    /// The free road's braking: 1.5 m/s², a comfortable deceleration.
     fn default() -> Self {
-        SafeSpeedParams { decel: 4.5, reaction: 0.5 }
+        SafeSpeedParams { decel: 4.5, reaction: 0.5, free_decel: 1.5, free_headway: 3.0 }
     }
 }
 
 /// The policy step, s: the cap is the acceleration that reaches the safe
 /// speed in one step.
 const STEP: f64 = 0.1;
+
+/// m: the free road's gap beyond its time gap.
+const FREE_GAP: f64 = 5.0;
+/// m/s: a leader slower than the car by more than this is not a free road.
+const FREE_CLOSING: f64 = 2.0;
+
+/// Whether a car at `speed` has a free road: no leader, or one far ahead
+/// (`free_headway` s at 1 m/s or more, plus 5 m) that it does not close on
+/// faster than 2 m/s.
+pub fn free_road(speed: f64, leader: Option<(f64, f64)>, p: &SafeSpeedParams) -> bool {
+    match leader {
+        Some((gap, leader_speed)) => gap > p.free_headway * speed.max(1.0) + FREE_GAP && leader_speed >= speed - FREE_CLOSING,
+        None => true,
+    }
+}
 
 /// The highest acceleration that keeps a car at `speed` with a bumper `gap`
 /// to a leader at `leader_speed` at or under its safe speed after one step.
@@ -68,8 +92,14 @@ impl Controller for SafeSpeed {
     fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
         let mut actions = self.inner.act(agents)?;
         for (action, agent) in actions.iter_mut().zip(agents) {
-            if let Some((gap, leader_speed)) = agent.observation.leader {
-                let speed = agent.observation.features[SPEED];
+            let speed = agent.observation.features[SPEED];
+            let leader = agent.observation.leader;
+            // (what the inner asks on a free road is floored, a nested lateral
+            // envelope's curve speed included: hard braking there did more harm)
+            if free_road(speed, leader, &self.params) {
+                action.accel = action.accel.max(-self.params.free_decel);
+            }
+            if let Some((gap, leader_speed)) = leader {
                 action.accel = action.accel.min(safe_accel(speed, gap, leader_speed, &self.params));
             }
         }
@@ -81,6 +111,18 @@ impl Controller for SafeSpeed {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_free_road_is_one_without_a_near_or_much_slower_leader() {
+        let p = SafeSpeedParams::default();
+        assert!(free_road(20.0, None, &p));
+        // 20 m/s: free beyond 3 s x 20 + 5 = 65 m, if the leader is not 2 m/s slower
+        assert!(free_road(20.0, Some((70.0, 19.0)), &p));
+        assert!(!free_road(20.0, Some((60.0, 25.0)), &p));
+        assert!(!free_road(20.0, Some((90.0, 17.0)), &p), "closing at 3 m/s");
+        // standing: the time gap counts at 1 m/s
+        assert!(free_road(0.0, Some((9.0, 0.0)), &p) && !free_road(0.0, Some((7.0, 0.0)), &p));
+    }
 
     #[test]
     fn the_cap_binds_only_where_a_hard_brake_ahead_could_not_be_answered() {
