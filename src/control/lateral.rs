@@ -11,7 +11,7 @@
 //! controller's action passes unchanged. (IDM's curve law, braking ahead of
 //! every curve, was tried in its place: the learned drivers then stopped at
 //! the cloverleaf's loop and left the road more; docs/fidelity/experiments.md.)
-use super::{ControlError, Controller};
+use super::envelope::{Envelope, Guard};
 use crate::dynamics::Action;
 use crate::env::AgentStep;
 use crate::features::index::{CURVATURE, HEADING, LIDAR_RANGE, ROAD_EDGE_LEFT, ROAD_EDGE_RIGHT, SPEED};
@@ -114,57 +114,26 @@ pub fn turn_rate_limits(speed: f64, drift_speed: f64, heading: f64, curvature: f
     }
 }
 
-pub struct Lateral {
-    inner: Box<dyn Controller>,
-    name: String,
-    params: LateralParams,
-}
+/// The lateral envelope around a controller.
+pub type Lateral = Envelope<LateralParams>;
 
-impl Lateral {
-    pub fn new(inner: Box<dyn Controller>, params: LateralParams) -> Lateral {
-        let name = format!("lateral:{}", inner.name());
-        Lateral { inner, name, params }
-    }
-
+impl Guard for LateralParams {
+    const PREFIX: &'static str = "lateral";
     fn guard(&self, action: &mut Action, agent: &AgentStep, layout: FeatureLayout) {
         let f = &agent.observation.features;
         let speed = f[SPEED];
-        let room = lateral_room(f, layout, &self.params);
+        let room = lateral_room(f, layout, self);
         // a car speeding up drifts faster than its speed now says: judge by
         // the speed a second ahead at the commanded acceleration
         let max_accel = crate::dynamics::ActionBox::default().accel.1;
         let drift_speed = speed + action.accel.clamp(0.0, max_accel) * SPEED_HORIZON;
-        let (lower, upper) = turn_rate_limits(speed, drift_speed, f[HEADING], f[CURVATURE], room, self.params.max_turn_rate);
+        let (lower, upper) = turn_rate_limits(speed, drift_speed, f[HEADING], f[CURVATURE], room, self.max_turn_rate);
         action.turn_rate = action.turn_rate.clamp(lower, upper);
         // where the lane curves so tightly that following it takes most of the
         // box's turn rate, no turn is left to correct a drift: no faster there
-        let curve_speed = CURVE_SHARE * self.params.max_turn_rate / f[CURVATURE].abs().max(1e-9);
+        let curve_speed = CURVE_SHARE * self.max_turn_rate / f[CURVATURE].abs().max(1e-9);
         action.accel = action.accel.min((curve_speed - speed) / STEP);
     }
-}
-
-impl Controller for Lateral {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn reset(&mut self, seed: u64) {
-        self.inner.reset(seed);
-    }
-    fn wants_context(&self) -> bool {
-        self.inner.wants_context()
-    }
-    fn feature_layout(&self) -> FeatureLayout {
-        self.inner.feature_layout()
-    }
-    fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
-        let mut actions = self.inner.act(agents)?;
-        let layout = self.inner.feature_layout();
-        for (action, agent) in actions.iter_mut().zip(agents) {
-            self.guard(action, agent, layout);
-        }
-        Ok(actions)
-    }
-    // no raw_actions: the inner's raw samples are not what acted (no training through it)
 }
 
 #[cfg(test)]

@@ -6,10 +6,12 @@ use crate::env::AgentStep;
 
 mod idm;
 mod mobil;
+mod envelope;
 mod lateral;
 mod safe_speed;
 pub use idm::{curve_speed, IdmController, IdmParams};
 pub use mobil::{IdmMobilController, MobilParams};
+pub use envelope::{Envelope, Guard};
 pub use lateral::{lateral_room, turn_rate_limits, Lateral, LateralParams};
 pub use safe_speed::{free_road, safe_accel, SafeSpeed, SafeSpeedParams};
 

@@ -7,10 +7,11 @@
 //! inner controller's action passes unchanged, so a learned driver keeps its
 //! own speeds, gaps and lane changes; cut-ins and side-swipes are not taken
 //! away.
-use super::{ControlError, Controller};
+use super::envelope::{Envelope, Guard};
 use crate::dynamics::Action;
 use crate::env::AgentStep;
 use crate::features::index::SPEED;
+use crate::features::FeatureLayout;
 
 /// The envelope's assumptions: how hard both cars can brake and how long the
 /// driver takes to react.
@@ -63,49 +64,23 @@ pub fn safe_accel(speed: f64, gap: f64, leader_speed: f64, p: &SafeSpeedParams) 
     (safe.max(0.0) - speed) / STEP
 }
 
-pub struct SafeSpeed {
-    inner: Box<dyn Controller>,
-    name: String,
-    params: SafeSpeedParams,
-}
+/// The safe-speed envelope around a controller.
+pub type SafeSpeed = Envelope<SafeSpeedParams>;
 
-impl SafeSpeed {
-    pub fn new(inner: Box<dyn Controller>, params: SafeSpeedParams) -> SafeSpeed {
-        let name = format!("safe:{}", inner.name());
-        SafeSpeed { inner, name, params }
-    }
-}
-
-impl Controller for SafeSpeed {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn reset(&mut self, seed: u64) {
-        self.inner.reset(seed);
-    }
-    fn wants_context(&self) -> bool {
-        self.inner.wants_context()
-    }
-    fn feature_layout(&self) -> crate::features::FeatureLayout {
-        self.inner.feature_layout()
-    }
-    fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
-        let mut actions = self.inner.act(agents)?;
-        for (action, agent) in actions.iter_mut().zip(agents) {
-            let speed = agent.observation.features[SPEED];
-            let leader = agent.observation.leader;
-            // (what the inner asks on a free road is floored, a nested lateral
-            // envelope's curve speed included: hard braking there did more harm)
-            if free_road(speed, leader, &self.params) {
-                action.accel = action.accel.max(-self.params.free_decel);
-            }
-            if let Some((gap, leader_speed)) = leader {
-                action.accel = action.accel.min(safe_accel(speed, gap, leader_speed, &self.params));
-            }
+impl Guard for SafeSpeedParams {
+    const PREFIX: &'static str = "safe";
+    fn guard(&self, action: &mut Action, agent: &AgentStep, _layout: FeatureLayout) {
+        let speed = agent.observation.features[SPEED];
+        let leader = agent.observation.leader;
+        // (what the inner asks on a free road is floored, a nested lateral
+        // envelope's curve speed included: hard braking there did more harm)
+        if free_road(speed, leader, self) {
+            action.accel = action.accel.max(-self.free_decel);
         }
-        Ok(actions)
+        if let Some((gap, leader_speed)) = leader {
+            action.accel = action.accel.min(safe_accel(speed, gap, leader_speed, self));
+        }
     }
-    // no raw_actions: the inner's raw samples are not what acted (no training through it)
 }
 
 #[cfg(test)]
