@@ -36,7 +36,7 @@ build: deps
 # inside the safe-speed and lateral envelopes) drives a third of the cars of 5
 # minutes of US-101 traffic; SUMO's drivers the rest and react to them. A car
 # that collides is handed back to SUMO.
-DRIVER ?= safe:lateral:configs/policies/us101_rail_reactive.pt
+DRIVER ?= route:safe:lateral:configs/policies/us101_rail_reactive.pt
 demo: build
 	mkdir -p $(OUT)
 	./target/release/sumo-gail run sumo_nets/us101/demo/us101-0805am-0820am.sumocfg --policy $(DRIVER) \

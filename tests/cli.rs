@@ -67,7 +67,7 @@ fn the_shipped_policy_drives_the_demo_scene() {
         .arg("run")
         .arg(repo.join("sumo_nets/us101/demo/us101-0805am-0820am.sumocfg"))
         .arg("--policy")
-        .arg(format!("safe:lateral:{}", policy.display()))
+        .arg(format!("route:safe:lateral:{}", policy.display()))
         .args(["--control-fraction", "0.33", "--end-on-collision", "--seed", "42", "--steps", "1200", "--quiet"])
         .arg("--metrics-out")
         .arg(&metrics)

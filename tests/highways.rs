@@ -75,9 +75,14 @@ fn idm_mobil() -> IdmMobilController {
 /// Runs a case to its end under IDM + MOBIL. `exit_edge` / `exit_flows`: where
 /// the cars of those flows must go; `dead_end`: the lane that ends.
 fn drive(config: &Path, fraction: f64, seed: u64, exit_edge: Option<&str>, exit_flows: &[&str], dead_end: Option<&str>) -> Outcome {
+    drive_with(&mut idm_mobil(), config, fraction, seed, exit_edge, exit_flows, dead_end)
+}
+
+/// `drive` under another controller.
+fn drive_with(controller: &mut dyn Controller, config: &Path, fraction: f64, seed: u64, exit_edge: Option<&str>, exit_flows: &[&str], dead_end: Option<&str>) -> Outcome {
     let mut out = Outcome::default();
     let mut last_lane: HashMap<String, String> = HashMap::new();
-    out.metrics = run_seeded(config, fraction, seed, &mut idm_mobil(), |env, _| {
+    out.metrics = run_seeded(config, fraction, seed, controller, |env, _| {
         let index_of: HashMap<_, _> = env.scene().vehicles().iter().enumerate().map(|(i, v)| (v.state.key, i)).collect();
         for agent in env.agents() {
             let Some(&i) = index_of.get(&agent.key) else { continue };
@@ -207,6 +212,38 @@ fn a_car_stranded_at_a_lane_end_goes_back_to_sumo_and_is_merged() {
     assert!(metrics.stranded > 0 && metrics.stranded == stranded.len(), "{metrics:?}");
     assert_eq!(merged, stranded, "SUMO merged every car it was given");
     assert_eq!(metrics.collisions, 0, "{metrics:?}");
+}
+
+/// The route envelope (`route:` in a policy spec) gives a driver that never
+/// changes lane (IDM) the changes the road forces: out of the lane that ends
+/// before its end, over to the exit its route takes; and its cars, which
+/// alone stand at the lane's end until SUMO is handed them, need no help.
+#[test]
+fn the_route_envelope_makes_the_lane_changes_the_road_forces() {
+    let _g = sumo_lock();
+    let cases: [(&str, Option<&str>, &[&str], Option<&str>); 3] = [
+        ("merge_end", None, &[], Some("accel_0")),
+        ("offramp", Some("exit"), &["exit_left", "exit_right"], None),
+        ("lane_drop", None, &[], Some("up_0")),
+    ];
+    for (name, exit_edge, exit_flows, dead_end) in cases {
+        let config = repo().join(format!("sumo_nets/highway_cases/{name}.sumocfg"));
+        let idm = || Box::new(sumo_gail::control::IdmController::new(DriverParams::default().idm));
+        let alone = drive_with(&mut *idm(), &config, 0.3, 1, exit_edge, exit_flows, dead_end);
+        let missed_alone = alone.exiting.difference(&alone.exited).count();
+        assert!(alone.metrics.stranded > 0 || missed_alone > 0, "{name}: IDM alone should miss what the road forces: {:?}", alone.metrics);
+        let mut routed = sumo_gail::control::Route::new(idm(), DriverParams::default().idm, DriverParams::default().mobil);
+        let o = drive_with(&mut routed, &config, 0.3, 1, exit_edge, exit_flows, dead_end);
+        let m = &o.metrics;
+        let what = format!("{name}: {m:?}");
+        assert!(m.controlled_vehicles > 20, "{what}");
+        assert_eq!((m.stranded, m.placed_on_no_lane, m.off_road_steps), (0, 0, 0), "{what}");
+        assert!(o.lane_less.is_empty() && o.stranded.is_empty(), "{what}: {:?} {:?}", o.lane_less, o.stranded);
+        let missed: Vec<&String> = o.exiting.difference(&o.exited).collect();
+        assert!(missed.is_empty(), "{what}: missed the exit: {missed:?} (IDM alone missed {missed_alone})");
+        assert!(exit_edge.is_none() || !o.exiting.is_empty(), "{what}");
+        assert_eq!(m.collisions, 0, "{what}");
+    }
 }
 
 /// Not a highway: a grid with traffic lights. The controlled cars go to SUMO

@@ -8,7 +8,7 @@
 set -eu
 BIN=${BIN:-target/release}
 WORK=${1:-out/fidelity/check}
-DRIVER=${DRIVER:-safe:lateral:configs/policies/us101_rail_reactive.pt}
+DRIVER=${DRIVER:-route:safe:lateral:configs/policies/us101_rail_reactive.pt}
 mkdir -p "$WORK"
 [ -f "$WORK/conv/expert-0750am-0805am.csv" ] || {
 	"$BIN/ngsim_to_sumo" generate --out "$WORK/gen" --duration 300 --seed 21 > /dev/null

@@ -11,7 +11,7 @@ use std::process::Command;
 use common::{repo, scratch};
 
 /// The driver `make demo` runs.
-const DRIVER: &str = "safe:lateral:configs/policies/us101_rail_reactive.pt";
+const DRIVER: &str = "route:safe:lateral:configs/policies/us101_rail_reactive.pt";
 
 fn sumo_gail() -> Command {
     let mut c = Command::new(Path::new(env!("CARGO_BIN_EXE_ngsim_to_sumo")).with_file_name("sumo-gail"));
@@ -33,18 +33,20 @@ fn run(config: &str, seed: u64, dir: &Path) -> serde_json::Value {
 }
 
 /// Per scene, over seeds 1-3: at most this share of the controlled cars
-/// collide and at most this many off-road steps per agent-step. These are the
-/// rates measured with `docs/fidelity/networks.sh` (docs/fidelity/experiments.md,
-/// "5. Envelopes": 10.0, 10.5, 15.9, 13.3 and 7.9 % of the cars; 0, 0.0029, 0,
-/// 4.7e-4 and 8.0e-4 per step) with room for another machine's numerics, not
-/// the issue's targets (2 %, 0.001), which the driver reaches on the held-out
-/// US-101 windows of reactive traffic but not on these scenes.
+/// collide and at most this many off-road steps per agent-step. Measured with
+/// `docs/fidelity/networks.sh` (docs/fidelity/experiments.md, "6. The route
+/// envelope"): 1.1, 0, 0.6, 0 and 0 % of the cars; 0, 9.3e-5, 0, 0.0018 and
+/// 8.7e-5 per step. The bounds are the issue's targets (2 % of the cars within
+/// a 20 s window, here over whole runs of minutes; 0.001 off-road steps) with
+/// room for another machine's numerics, except the cloverleaf's off road:
+/// its measured rate, above the target (cars bound for the loop reach its
+/// diverge too fast for the action box's turn rate; README, "The shipped policy").
 const BOUNDS: [(&str, f64, f64); 5] = [
-    ("sumo_nets/us101/demo/us101-0805am-0820am.sumocfg", 0.14, 0.0005),
-    ("sumo_nets/highway_cases/merge_end.sumocfg", 0.15, 0.004),
-    ("sumo_nets/highway_cases/offramp.sumocfg", 0.21, 0.0005),
-    ("sumo_nets/highway_cases/cloverleaf.sumocfg", 0.18, 0.002),
-    ("sumo_nets/highway_cases/lane_drop.sumocfg", 0.12, 0.002),
+    ("sumo_nets/us101/demo/us101-0805am-0820am.sumocfg", 0.03, 0.001),
+    ("sumo_nets/highway_cases/merge_end.sumocfg", 0.03, 0.001),
+    ("sumo_nets/highway_cases/offramp.sumocfg", 0.03, 0.001),
+    ("sumo_nets/highway_cases/cloverleaf.sumocfg", 0.03, 0.004),
+    ("sumo_nets/highway_cases/lane_drop.sumocfg", 0.03, 0.001),
 ];
 
 #[test]

@@ -86,6 +86,8 @@ pub struct IdmMobilController {
     idm: IdmController,
     mobil: MobilParams,
     drivers: HashMap<VehicleKey, DriverState>,
+    /// The controlled cars the last `act` asked to let a merging car in.
+    yielding: Vec<VehicleKey>,
 }
 
 /// Which side a lane is on: +1 left, -1 right.
@@ -99,7 +101,7 @@ fn side(context: &DrivingContext, direction: i32) -> Option<&LaneView> {
 
 impl IdmMobilController {
     pub fn new(idm: IdmParams, mobil: MobilParams) -> Self {
-        IdmMobilController { idm: IdmController::new(idm), mobil, drivers: HashMap::new() }
+        IdmMobilController { idm: IdmController::new(idm), mobil, drivers: HashMap::new(), yielding: Vec::new() }
     }
 
     pub fn idm(&self) -> &IdmController {
@@ -171,6 +173,17 @@ impl IdmMobilController {
         } else {
             None
         }
+    }
+
+    /// Whether the last `act` asked this car to let a merging car in.
+    pub(super) fn is_yielding(&self, key: VehicleKey) -> bool {
+        self.yielding.contains(&key)
+    }
+
+    /// Whether the road forces a change on the ego now: one is needed and the
+    /// place where it must be made is within `urgency_distance`.
+    pub(super) fn change_forced(&self, c: &DrivingContext) -> bool {
+        self.needed(c).is_some() && self.urgency(c) > 0.0
     }
 
     /// How urgent a needed change is: 0 far from where it must be done,
@@ -322,6 +335,7 @@ impl Controller for IdmMobilController {
             .collect();
         // the state of cars no longer controlled goes (one taken back after a junction starts afresh)
         self.drivers = next;
+        self.yielding = courtesies.into_keys().collect();
         Ok(actions)
     }
 }

@@ -8,11 +8,13 @@ mod idm;
 mod mobil;
 mod envelope;
 mod lateral;
+mod route;
 mod safe_speed;
 pub use idm::{curve_speed, IdmController, IdmParams};
 pub use mobil::{IdmMobilController, MobilParams};
 pub use envelope::{Envelope, Guard};
 pub use lateral::{lateral_room, turn_rate_limits, Lateral, LateralParams};
+pub use route::{lane_end_accel, Route};
 pub use safe_speed::{free_road, safe_accel, SafeSpeed, SafeSpeedParams};
 
 #[derive(Debug, thiserror::Error)]

@@ -3,7 +3,10 @@
 //! leader if the leader braked hard (Krauss's safe speed, the rule SUMO's own
 //! drivers follow), and on a free road (no leader near or closing) it brakes
 //! no harder than gently: the learned drivers, off their congested training
-//! road, brake hard for nothing and are run into from behind. Elsewhere the
+//! road, brake hard for nothing and are run into from behind. Nor does it let
+//! a car go faster than a fifth over its lane's limit (the learned drivers do
+//! not see the limit: off their training road they sped up on a 22 m/s ramp to
+//! 33 m/s); above that it slows gently. Elsewhere the
 //! inner controller's action passes unchanged, so a learned driver keeps its
 //! own speeds, gaps and lane changes; cut-ins and side-swipes are not taken
 //! away.
@@ -26,14 +29,18 @@ pub struct SafeSpeedParams {
     /// A road is free when the leader is farther than this time gap (s)
     /// plus `FREE_GAP`, and not slower by more than `FREE_CLOSING`.
     pub free_headway: f64,
+    /// The highest speed as a multiple of the lane's limit.
+    pub limit_factor: f64,
 }
 
 impl Default for SafeSpeedParams {
     /// SUMO's passenger-car deceleration; a reaction time below Krauss's 1 s,
     /// so that the envelope binds only at gaps tighter than drivers keep.
     /// The free road's braking: 1.5 m/s², a comfortable deceleration.
+    /// The speed: 1.2 times the limit, two standard deviations of SUMO's
+    /// passenger cars' speed factor above it.
     fn default() -> Self {
-        SafeSpeedParams { decel: 4.5, reaction: 0.5, free_decel: 1.5, free_headway: 3.0 }
+        SafeSpeedParams { decel: 4.5, reaction: 0.5, free_decel: 1.5, free_headway: 3.0, limit_factor: 1.2 }
     }
 }
 
@@ -54,6 +61,12 @@ pub fn free_road(speed: f64, leader: Option<(f64, f64)>, p: &SafeSpeedParams) ->
         Some((gap, leader_speed)) => gap > p.free_headway * speed.max(1.0) + FREE_GAP && leader_speed >= speed - FREE_CLOSING,
         None => true,
     }
+}
+
+/// The highest acceleration that keeps a car at `speed` at or under
+/// `limit_factor` times the lane's `limit`; above it, gentle braking.
+pub fn limit_accel(speed: f64, limit: f64, p: &SafeSpeedParams) -> f64 {
+    ((p.limit_factor * limit - speed) / STEP).max(-p.free_decel)
 }
 
 /// The highest acceleration that keeps a car at `speed` with a bumper `gap`
@@ -77,6 +90,9 @@ impl Guard for SafeSpeedParams {
         if free_road(speed, leader, self) {
             action.accel = action.accel.max(-self.free_decel);
         }
+        if let Some(limit) = agent.observation.lane_speed_limit {
+            action.accel = action.accel.min(limit_accel(speed, limit, self));
+        }
         if let Some((gap, leader_speed)) = leader {
             action.accel = action.accel.min(safe_accel(speed, gap, leader_speed, self));
         }
@@ -97,6 +113,15 @@ mod tests {
         assert!(!free_road(20.0, Some((90.0, 17.0)), &p), "closing at 3 m/s");
         // standing: the time gap counts at 1 m/s
         assert!(free_road(0.0, Some((9.0, 0.0)), &p) && !free_road(0.0, Some((7.0, 0.0)), &p));
+    }
+
+    #[test]
+    fn no_faster_than_a_fifth_over_the_limit_and_above_it_gentle_braking() {
+        let p = SafeSpeedParams::default();
+        // a 20 m/s lane: 24 m/s at most
+        assert!(limit_accel(20.0, 20.0, &p) > 10.0);
+        assert!((limit_accel(23.9, 20.0, &p) - 1.0).abs() < 1e-9, "reaches 24 m/s in the step");
+        assert_eq!(limit_accel(30.0, 20.0, &p), -p.free_decel);
     }
 
     #[test]

@@ -70,6 +70,9 @@ pub struct Steering {
     pub heading: f64,
     /// The lane's curvature there, 1/m.
     pub curvature: f64,
+    /// Relative to another lane than the one the car is located on (where
+    /// lanes overlap at a diverge, the one its route takes).
+    pub route_lane: bool,
 }
 
 /// Everything a rule-based driver decides from, besides its own state.
@@ -135,7 +138,7 @@ const STEER_PATH: f64 = 80.0;
 /// goes) and the lanes after it, joined into one centre line. Following it
 /// takes a car through a diverge onto its exit.
 fn steering(road: &RoadNetwork, pos: crate::road::LanePosition, x: f64, y: f64, heading: f64, route: &[RouteLane]) -> Steering {
-    let of = |p: crate::road::FrenetPose| Steering { offset: p.offset, heading: p.heading, curvature: p.curvature };
+    let of = |p: crate::road::FrenetPose, route_lane: bool| Steering { offset: p.offset, heading: p.heading, curvature: p.curvature, route_lane };
     let wanted: Vec<LaneIndex> = route.iter().flat_map(|r| std::iter::once(r.lane).chain(r.next.iter().copied())).collect();
     let on_route = |l: LaneIndex| wanted.contains(&l) || (road.lane(l).internal && road.lane(l).successors.iter().any(|n| wanted.contains(n)));
     // where lanes overlap (a diverge), the one the route takes, if the car is on it too
@@ -163,8 +166,8 @@ fn steering(road: &RoadNetwork, pos: crate::road::LanePosition, x: f64, y: f64, 
     }
     points.dedup_by(|a, b| (a[0] - b[0]).hypot(a[1] - b[1]) < 0.05);
     match crate::road::Polyline::new(&points) {
-        Ok(path) if points.len() >= 2 => of(path.project(x, y, heading)),
-        _ => of(here),
+        Ok(path) if points.len() >= 2 => of(path.project(x, y, heading), start != pos.lane),
+        _ => of(here, start != pos.lane),
     }
 }
 

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use super::baseline::{self, BaselineError, MixtureController, StaticGaussianController};
 use super::{GaussianPolicy, PolicyController, TorchScriptController};
-use crate::control::{self, ConstantVelocity, ControlError, Controller, DriverParams, Lateral, LateralParams, SafeSpeed, SafeSpeedParams};
+use crate::control::{self, ConstantVelocity, ControlError, Controller, DriverParams, Lateral, LateralParams, Route, SafeSpeed, SafeSpeedParams};
 
 /// The built-in drivers' names.
 pub const BUILTIN: [&str; 3] = ["idm-mobil", "idm", "constant-velocity"];
@@ -14,10 +14,12 @@ pub const BUILTIN: [&str; 3] = ["idm-mobil", "idm", "constant-velocity"];
 pub const SAFE_PREFIX: &str = "safe:";
 /// A spec starting with this is the rest's controller in the lateral envelope.
 pub const LATERAL_PREFIX: &str = "lateral:";
+/// A spec starting with this is the rest's controller in the route envelope.
+pub const ROUTE_PREFIX: &str = "route:";
 
 #[derive(Debug, thiserror::Error)]
 pub enum SpecError {
-    #[error("unknown controller '{0}' (built in: {list}; or the path of a policy file; `safe:` or `lateral:` before either for the safe-speed or the lateral envelope)", list = BUILTIN.join(", "))]
+    #[error("unknown controller '{0}' (built in: {list}; or the path of a policy file; `safe:`, `lateral:` or `route:` before either for the safe-speed, the lateral or the route envelope)", list = BUILTIN.join(", "))]
     Unknown(String),
     #[error("loading the policy '{path}': {own}; as TorchScript: {torchscript}")]
     Policy { path: PathBuf, own: String, torchscript: String },
@@ -41,13 +43,23 @@ pub struct ControllerOptions {
 /// policy file, else TorchScript; anything else is a built-in name.
 /// `safe:SPEC` is SPEC's controller inside the safe-speed envelope
 /// (`control::SafeSpeed`), `lateral:SPEC` inside the lateral one
-/// (`control::Lateral`); they nest (`safe:lateral:SPEC`).
+/// (`control::Lateral`), `route:SPEC` inside the route one (`control::Route`,
+/// IDM + MOBIL's parameters from `driver_params`); they nest
+/// (`route:safe:lateral:SPEC`).
 pub fn load_controller(spec: &str, options: &ControllerOptions) -> Result<Box<dyn Controller>, SpecError> {
     if let Some(inner) = spec.strip_prefix(SAFE_PREFIX) {
         return Ok(Box::new(SafeSpeed::new(load_controller(inner, options)?, SafeSpeedParams::default())));
     }
     if let Some(inner) = spec.strip_prefix(LATERAL_PREFIX) {
         return Ok(Box::new(Lateral::new(load_controller(inner, options)?, LateralParams::default())));
+    }
+    let params = || match &options.driver_params {
+        Some(file) => DriverParams::load(file),
+        None => Ok(DriverParams::default()),
+    };
+    if let Some(inner) = spec.strip_prefix(ROUTE_PREFIX) {
+        let p = params()?;
+        return Ok(Box::new(Route::new(load_controller(inner, options)?, p.idm, p.mobil)));
     }
     let path = Path::new(spec);
     if spec.ends_with(".json") {
@@ -66,13 +78,28 @@ pub fn load_controller(spec: &str, options: &ControllerOptions) -> Result<Box<dy
             },
         };
     }
-    let params = match &options.driver_params {
-        Some(file) => DriverParams::load(file)?,
-        None => DriverParams::default(),
-    };
     match spec {
         "constant-velocity" => Ok(Box::new(ConstantVelocity)),
-        "idm" | "idm-mobil" => Ok(control::builtin_with(spec, params)?),
+        "idm" | "idm-mobil" => Ok(control::builtin_with(spec, params()?)?),
         other => Err(SpecError::Unknown(other.to_string())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn envelopes_nest_in_the_order_written() {
+        let c = load_controller("route:safe:lateral:idm", &ControllerOptions::default()).unwrap();
+        assert_eq!(c.name(), "route:safe:lateral:idm");
+        assert!(c.wants_context(), "the route envelope decides from the driving context");
+        let plain = load_controller("safe:constant-velocity", &ControllerOptions::default()).unwrap();
+        assert!(!plain.wants_context());
+        assert!(matches!(load_controller("route:nothing", &ControllerOptions::default()), Err(SpecError::Unknown(n)) if n == "nothing"));
+        // the route envelope's MOBIL reads the driver parameters: a bad file is an error naming it
+        let options = ControllerOptions { driver_params: Some("/nonexistent/driver.toml".into()), ..Default::default() };
+        let err = load_controller("route:safe:constant-velocity", &options).err().expect("a missing parameters file");
+        assert!(err.to_string().contains("/nonexistent/driver.toml"), "{err}");
     }
 }

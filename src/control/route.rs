@@ -1,0 +1,191 @@
+//! A route envelope around another controller (`route:SPEC`). A learned
+//! driver's 66 features show neither its route nor where its lane ends, so
+//! on a network with ramps it drives past the end of an acceleration lane
+//! (SUMO then puts it on no lane) and misses its exit. Where the road forces
+//! a lane change (its lane ends, or its route leaves by another lane, within
+//! MOBIL's urgency distance), IDM + MOBIL's strategic change drives the car
+//! until it is made; elsewhere the inner controller drives, and no car is let
+//! closer to its lane's end than it could still stop at. MOBIL here makes no
+//! discretionary changes: the inner's lane choice stays its own, but a change
+//! the inner starts into a gap that is not safe (the car would be too fast
+//! for its new leader, or its new follower for it: the learned drivers' own
+//! collisions on the test networks were mostly these) is steered back.
+use super::mobil::IdmMobilController;
+use super::{safe_accel, ControlError, Controller, IdmParams, MobilParams, SafeSpeedParams};
+use crate::dynamics::Action;
+use crate::env::AgentStep;
+use crate::features::context::{LaneView, Steering};
+use crate::features::index::SPEED;
+use crate::features::FeatureLayout;
+
+/// m: how far before a lane's end the front of a car stops at the latest.
+const END_MARGIN: f64 = 1.0;
+/// s: a drift is judged by where it takes the car this far ahead.
+const DRIFT_HORIZON: f64 = 1.5;
+/// m/s²: the hardest braking a change the inner chose may ask of the car or
+/// its new follower (MOBIL's safe deceleration; a forced change: MOBIL's
+/// forced one).
+const CHANGE_DECEL: f64 = 2.5;
+/// m: the smallest bumper gap a change may leave ahead or behind.
+const CHANGE_GAP: f64 = 2.0;
+
+pub struct Route {
+    inner: Box<dyn Controller>,
+    strategic: IdmMobilController,
+    name: String,
+    /// How hard a car may brake for its lane's end (the safe-speed model's).
+    stop: SafeSpeedParams,
+    /// m/s²: what a forced change may ask (MOBIL's `forced_decel`).
+    forced_decel: f64,
+}
+
+impl Route {
+    pub fn new(inner: Box<dyn Controller>, idm: IdmParams, mobil: MobilParams) -> Route {
+        let name = format!("route:{}", inner.name());
+        // an infinite threshold: no change is ever worth it by choice alone
+        let strategic = IdmMobilController::new(idm, MobilParams { threshold: f64::INFINITY, ..mobil });
+        Route { inner, strategic, name, stop: SafeSpeedParams::default(), forced_decel: mobil.forced_decel }
+    }
+}
+
+/// The highest acceleration that lets a car at `speed`, `half_length` m from
+/// front to centre, still stop `END_MARGIN` m before an end `lane_end` m ahead
+/// of its centre.
+pub fn lane_end_accel(speed: f64, half_length: f64, lane_end: f64, p: &SafeSpeedParams) -> f64 {
+    safe_accel(speed, lane_end - half_length - END_MARGIN, 0.0, p)
+}
+
+/// The side (+1 left, -1 right) whose lane marking the car's side crosses
+/// within `DRIFT_HORIZON` at its offset and heading relative to its lane, if any.
+pub fn drifting_toward(speed: f64, steer: &Steering, lane_width: f64, half_width: f64) -> Option<i32> {
+    let ahead = steer.offset + speed.max(0.0) * steer.heading.sin() * DRIFT_HORIZON;
+    let marking = 0.5 * lane_width - half_width;
+    (ahead.abs() > marking).then(|| if ahead > 0.0 { 1 } else { -1 })
+}
+
+/// Whether a car at `speed` may move into `target`: enough gap to its new
+/// leader and follower, neither braking harder than `decel` (m/s², positive)
+/// for a step to be at its safe speed (Krauss's, as `safe_accel`) behind the
+/// other: a change is made only at a speed already about safe for it.
+pub fn change_is_safe(speed: f64, target: &LaneView, decel: f64, p: &SafeSpeedParams) -> bool {
+    let leader_ok = target.leader.map_or(true, |l| l.gap > CHANGE_GAP && safe_accel(speed, l.gap, l.speed, p) >= -decel);
+    let follower_ok = target.follower.map_or(true, |f| f.gap > CHANGE_GAP && safe_accel(f.speed, f.gap, speed, p) >= -decel);
+    leader_ok && follower_ok
+}
+
+impl Controller for Route {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn reset(&mut self, seed: u64) {
+        self.inner.reset(seed);
+        self.strategic.reset(seed);
+    }
+    fn wants_context(&self) -> bool {
+        true
+    }
+    fn feature_layout(&self) -> FeatureLayout {
+        self.inner.feature_layout()
+    }
+    fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
+        let mut actions = self.inner.act(agents)?;
+        // MOBIL keeps its state (a change under way) for every agent, so a
+        // forced change it starts is carried through
+        let strategic = self.strategic.act(agents)?;
+        for ((action, forced), agent) in actions.iter_mut().zip(strategic).zip(agents) {
+            let Some(c) = agent.context.as_ref() else { continue };
+            let f = &agent.observation.features;
+            let speed = f[SPEED];
+            // a forced change may brake harder (MOBIL's forced braking), not more
+            let mut decel = CHANGE_DECEL;
+            if self.strategic.change_forced(c) {
+                *action = forced;
+                decel = self.forced_decel;
+            } else {
+                if let Some(end) = c.own.lane_end {
+                    action.accel = action.accel.min(lane_end_accel(speed, 0.5 * f[3], end, &self.stop));
+                }
+                // asked to let a car whose lane ends merge in: hold back as MOBIL would
+                if self.strategic.is_yielding(agent.key) {
+                    action.accel = action.accel.min(forced.accel);
+                }
+                // where lanes overlap at a diverge and the car is located on
+                // the one its route does not take, its features follow that
+                // lane: keep to the route's (as MOBIL steers)
+                if c.steer.route_lane {
+                    action.turn_rate = forced.turn_rate;
+                }
+            }
+            // a drift toward a lane with no safe gap: back to the own lane's centre
+            if let Some(side) = drifting_toward(speed, &c.steer, c.own.width, 0.5 * f[4]) {
+                let target = if side > 0 { c.left.as_ref() } else { c.right.as_ref() };
+                if target.is_some_and(|t| !change_is_safe(speed, t, decel, &self.stop)) {
+                    let back = self.strategic.idm().turn_rate(speed, c.steer.offset, c.steer.heading, c.steer.curvature);
+                    action.turn_rate = if side > 0 { action.turn_rate.min(back) } else { action.turn_rate.max(back) };
+                }
+            }
+        }
+        Ok(actions)
+    }
+    // no raw_actions: the inner's raw samples are not what acted
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_car_is_let_no_closer_to_its_lane_end_than_it_can_stop_at() {
+        let p = SafeSpeedParams::default();
+        // far from the end: free to drive on
+        assert!(lane_end_accel(20.0, 2.25, 150.0, &p) > 10.0);
+        // 20 m/s with 30 m to the end: must brake at once
+        assert!(lane_end_accel(20.0, 2.25, 30.0, &p) < -4.0);
+        // standing with the front at the margin: not a step further
+        assert!(lane_end_accel(0.0, 2.25, 2.25 + END_MARGIN, &p).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_drift_is_judged_by_where_it_takes_the_car() {
+        // a 3.6 m lane, a 1.8 m car: the side crosses the marking beyond 0.9 m off centre
+        let steer = |offset: f64, heading: f64| Steering { offset, heading, curvature: 0.0, route_lane: false };
+        assert_eq!(drifting_toward(20.0, &steer(0.0, 0.0), 3.6, 0.9), None);
+        assert_eq!(drifting_toward(20.0, &steer(0.5, 0.0), 3.6, 0.9), None);
+        // 20 m/s heading 0.02 rad left: 0.6 m more in 1.5 s
+        assert_eq!(drifting_toward(20.0, &steer(0.5, 0.02), 3.6, 0.9), Some(1));
+        assert_eq!(drifting_toward(20.0, &steer(-0.5, -0.02), 3.6, 0.9), Some(-1));
+        // standing, a heading moves nothing
+        assert_eq!(drifting_toward(0.0, &steer(0.5, 0.05), 3.6, 0.9), None);
+    }
+
+    #[test]
+    fn a_change_needs_a_gap_the_car_and_its_new_follower_can_keep() {
+        use crate::features::context::Neighbour;
+        use crate::scene::VehicleKey;
+        let p = SafeSpeedParams::default();
+        let lane = |leader: Option<(f64, f64)>, follower: Option<(f64, f64)>| LaneView {
+            lane: 0,
+            leader: leader.map(|(gap, speed)| Neighbour { key: VehicleKey(1), gap, speed }),
+            follower: follower.map(|(gap, speed)| Neighbour { key: VehicleKey(2), gap, speed }),
+            route_remaining: f64::INFINITY,
+            route_offset: 0,
+            lane_end: None,
+            speed_limit: 30.0,
+            width: 3.6,
+            beyond_alongside: None,
+        };
+        assert!(change_is_safe(20.0, &lane(None, None), CHANGE_DECEL, &p));
+        // 22 m/s into a gap 15 m behind a car at 10 m/s: not safe
+        assert!(!change_is_safe(22.0, &lane(Some((15.0, 10.0)), None), CHANGE_DECEL, &p));
+        // 40 m behind a car at 20 m/s, a follower 30 m back at 20 m/s: safe
+        assert!(change_is_safe(20.0, &lane(Some((40.0, 20.0)), Some((30.0, 20.0))), CHANGE_DECEL, &p));
+        // a follower 10 m back closing at 25 m/s on a car at 15 m/s: not safe
+        assert!(!change_is_safe(15.0, &lane(None, Some((10.0, 25.0))), CHANGE_DECEL, &p));
+        // a forced change may ask more: 40 m behind a car at 15 m/s the safe
+        // speed is 22.05 m/s; at 22.4 m/s a step's braking of 3.5 m/s² reaches it
+        assert!(!change_is_safe(22.4, &lane(Some((40.0, 15.0)), None), CHANGE_DECEL, &p));
+        assert!(change_is_safe(22.4, &lane(Some((40.0, 15.0)), None), 4.5, &p));
+        // too close whatever the speeds
+        assert!(!change_is_safe(10.0, &lane(Some((1.0, 10.0)), None), CHANGE_DECEL, &p));
+    }
+}
