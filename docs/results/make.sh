@@ -88,7 +88,10 @@ single="constant-velocity,idm-mobil,sumo,static-gaussian=$WORK/static_gaussian/s
 single="$single,mixture-regression=$WORK/mixture_regression/mixture_regression.json"
 single="$single,bc-mlp=$WORK/bc_mlp/policy.pt,bc-gru=$WORK/bc_gru/policy.pt,gail-mlp=$WORK/gail_mlp/policy.pt"
 single="$single,gail-gru=$WORK/gail_gru/policy.pt,ps-gail=$WORK/psgail/policy.pt,rail=$WORK/rail/policy.pt"
-multi="idm-mobil,bc-mlp=$WORK/bc_mlp/policy.pt,gail-mlp=$WORK/gail_mlp/policy.pt,ps-gail=$WORK/psgail/policy.pt,rail=$WORK/rail/policy.pt"
+# the shipped driver (README, "The shipped policy"): not trained here
+SHIPPED=${SHIPPED:-route:safe:lateral:configs/policies/us101_rail_reactive.pt}
+single="$single,shipped=$SHIPPED"
+multi="idm-mobil,bc-mlp=$WORK/bc_mlp/policy.pt,gail-mlp=$WORK/gail_mlp/policy.pt,ps-gail=$WORK/psgail/policy.pt,rail=$WORK/rail/policy.pt,shipped=$SHIPPED"
 
 evaluate() {
 	name=$1; shift
