@@ -30,7 +30,9 @@ pub struct RunArgs {
     /// What drives the chosen vehicles: `idm-mobil` (IDM speed, MOBIL and route lane changes, the
     /// curve law), `idm` (the same without lane changes), or a policy file (`sumo-gail train`
     /// writes them; TorchScript modules work too); `safe:` before any of them adds the safe-speed
-    /// envelope, `lateral:` the lateral one (README, "Controllers").
+    /// envelope, `lateral:` the lateral one, `route:` the route one (they nest; the shipped
+    /// driver is `route:safe:lateral:configs/policies/us101_rail_reactive.pt`; README,
+    /// "Controllers").
     #[arg(long, default_value = "idm-mobil")]
     pub policy: String,
 

@@ -96,7 +96,9 @@ impl Controller for Route {
             let Some(c) = agent.context.as_ref() else { continue };
             let f = &agent.observation.features;
             let speed = f[SPEED];
-            // a forced change may brake harder (MOBIL's forced braking), not more
+            // how hard a change may make the car or its new follower brake:
+            // MOBIL's safe braking for one the inner chose, its forced braking
+            // for one the road forces
             let mut decel = CHANGE_DECEL;
             if self.strategic.change_forced(c) {
                 *action = forced;
