@@ -156,6 +156,15 @@ fn a_lane_drop_is_merged_away_from() {
     check("lane_drop", None, &[], Some("up_0"));
 }
 
+/// The test networks: (name, the edge the exiting flows must reach, those
+/// flows, the lane that ends).
+const CASES: [(&str, Option<&str>, &[&str], Option<&str>); 4] = [
+    ("merge_end", None, &[], Some("accel_0")),
+    ("offramp", Some("exit"), &["exit_left", "exit_right"], None),
+    ("cloverleaf", Some("loop"), &["loop"], None),
+    ("lane_drop", None, &[], Some("up_0")),
+];
+
 /// Seed 1 above; here seeds 2-8 with a third of the cars controlled, where
 /// SUMO's drivers (who never yield to ours) are most of the traffic: still no
 /// collision, no off-road step, no car on no lane, every exit taken. A car
@@ -165,13 +174,7 @@ fn a_lane_drop_is_merged_away_from() {
 #[test]
 fn every_seed_is_clean_with_a_third_of_the_cars_controlled() {
     let _g = sumo_lock();
-    let cases: [(&str, Option<&str>, &[&str], Option<&str>); 4] = [
-        ("merge_end", None, &[], Some("accel_0")),
-        ("offramp", Some("exit"), &["exit_left", "exit_right"], None),
-        ("cloverleaf", Some("loop"), &["loop"], None),
-        ("lane_drop", None, &[], Some("up_0")),
-    ];
-    for (name, exit_edge, exit_flows, dead_end) in cases {
+    for (name, exit_edge, exit_flows, dead_end) in CASES {
         let config = repo().join(format!("sumo_nets/highway_cases/{name}.sumocfg"));
         for seed in 2..=8 {
             let o = drive(&config, 0.3, seed, exit_edge, exit_flows, dead_end);
@@ -221,12 +224,7 @@ fn a_car_stranded_at_a_lane_end_goes_back_to_sumo_and_is_merged() {
 #[test]
 fn the_route_envelope_makes_the_lane_changes_the_road_forces() {
     let _g = sumo_lock();
-    let cases: [(&str, Option<&str>, &[&str], Option<&str>); 3] = [
-        ("merge_end", None, &[], Some("accel_0")),
-        ("offramp", Some("exit"), &["exit_left", "exit_right"], None),
-        ("lane_drop", None, &[], Some("up_0")),
-    ];
-    for (name, exit_edge, exit_flows, dead_end) in cases {
+    for (name, exit_edge, exit_flows, dead_end) in CASES {
         let config = repo().join(format!("sumo_nets/highway_cases/{name}.sumocfg"));
         let idm = || Box::new(sumo_gail::control::IdmController::new(DriverParams::default().idm));
         let alone = drive_with(&mut *idm(), &config, 0.3, 1, exit_edge, exit_flows, dead_end);
