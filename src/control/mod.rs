@@ -15,7 +15,7 @@ pub use mobil::{IdmMobilController, MobilParams};
 pub use envelope::{Envelope, Guard};
 pub use lateral::{lateral_room, turn_rate_limits, Lateral, LateralParams};
 pub use route::{lane_end_accel, Route};
-pub use safe_speed::{free_road, safe_accel, SafeSpeed, SafeSpeedParams};
+pub use safe_speed::{free_road, limit_accel, safe_accel, SafeSpeed, SafeSpeedParams};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ControlError {

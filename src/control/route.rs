@@ -9,9 +9,12 @@
 //! discretionary changes: the inner's lane choice stays its own, but a change
 //! the inner starts into a gap that is not safe (the car would be too fast
 //! for its new leader, or its new follower for it: the learned drivers' own
-//! collisions on the test networks were mostly these) is steered back.
+//! collisions on the test networks were mostly these) is steered back. A
+//! follower closing in that would run into the car unless it braked (a
+//! replayed car does not) has the car speed up out of its way, as far as the
+//! road ahead allows, and keeps it from braking hard in front of it.
 use super::mobil::IdmMobilController;
-use super::{safe_accel, ControlError, Controller, IdmParams, MobilParams, SafeSpeedParams};
+use super::{limit_accel, safe_accel, ControlError, Controller, IdmParams, MobilParams, SafeSpeedParams};
 use crate::dynamics::Action;
 use crate::env::AgentStep;
 use crate::features::context::{LaneView, Steering};
@@ -28,6 +31,17 @@ const DRIFT_HORIZON: f64 = 1.5;
 const CHANGE_DECEL: f64 = 2.5;
 /// m: the smallest bumper gap a change may leave ahead or behind.
 const CHANGE_GAP: f64 = 2.0;
+/// m: the gap a follower closing in is to be kept at, at the least.
+const REAR_MARGIN: f64 = 0.5;
+/// m/s²: the speeding up that gets a car out of a follower's way: at most
+/// this, and only when the follower, keeping its speed, needs more than
+/// `REAR_TRIGGER` of it (a follower that brakes for the car never asks it).
+const REAR_MAX: f64 = 2.0;
+const REAR_TRIGGER: f64 = 0.5;
+/// m/s²: the hardest braking with a follower closing in, and how much
+/// speeding up it must need to count (1 m/s faster 10 m back).
+const REAR_BRAKE: f64 = 2.5;
+const REAR_NOTICE: f64 = 0.05;
 
 pub struct Route {
     inner: Box<dyn Controller>,
@@ -37,6 +51,10 @@ pub struct Route {
     stop: SafeSpeedParams,
     /// m/s²: what a forced change may ask (MOBIL's `forced_decel`).
     forced_decel: f64,
+    /// How close a car speeding up out of a follower's way may come to its
+    /// leader: Krauss's safe speed at SUMO's 1 s reaction, a gap it can keep
+    /// without braking hard.
+    comfort: SafeSpeedParams,
 }
 
 impl Route {
@@ -44,7 +62,8 @@ impl Route {
         let name = format!("route:{}", inner.name());
         // an infinite threshold: no change is ever worth it by choice alone
         let strategic = IdmMobilController::new(idm, MobilParams { threshold: f64::INFINITY, ..mobil });
-        Route { inner, strategic, name, stop: SafeSpeedParams::default(), forced_decel: mobil.forced_decel }
+        let stop = SafeSpeedParams::default();
+        Route { inner, strategic, name, stop, forced_decel: mobil.forced_decel, comfort: SafeSpeedParams { reaction: 1.0, ..stop } }
     }
 }
 
@@ -61,6 +80,28 @@ pub fn drifting_toward(speed: f64, steer: &Steering, lane_width: f64, half_width
     let ahead = steer.offset + speed.max(0.0) * steer.heading.sin() * DRIFT_HORIZON;
     let marking = 0.5 * lane_width - half_width;
     (ahead.abs() > marking).then(|| if ahead > 0.0 { 1 } else { -1 })
+}
+
+/// The lowest acceleration for a car at `speed` with a follower at
+/// `follower = (gap, speed)` closing in without braking: the one that keeps
+/// it `REAR_MARGIN` m away (the speed difference gone before the gap is; at
+/// most `REAR_MAX`) where that is over `REAR_TRIGGER`; below, no braking
+/// harder than `REAR_BRAKE` (a car speeding up and braking hard by turns in
+/// front of a closing follower is how it is run into). None when no
+/// follower closes in enough to matter (`REAR_NOTICE`).
+pub fn rear_accel(speed: f64, follower: Option<(f64, f64)>) -> Option<f64> {
+    let (gap, follower_speed) = follower?;
+    let closing = follower_speed - speed;
+    if closing <= 0.0 {
+        return None;
+    }
+    let room = gap - REAR_MARGIN;
+    let needed = if room > 0.0 { closing * closing / (2.0 * room) } else { f64::INFINITY };
+    if needed > REAR_TRIGGER {
+        Some(needed.min(REAR_MAX))
+    } else {
+        (needed > REAR_NOTICE).then_some(-REAR_BRAKE)
+    }
 }
 
 /// Whether a car at `speed` may move into `target`: enough gap to its new
@@ -118,6 +159,18 @@ impl Controller for Route {
                     action.turn_rate = forced.turn_rate;
                 }
             }
+            // a follower about to run into the car (one that does not brake:
+            // a replayed car), with room ahead: out of its way
+            if let Some(mut floor) = rear_accel(speed, c.own.follower.map(|f| (f.gap, f.speed))) {
+                if let Some(l) = c.own.leader {
+                    floor = floor.min(safe_accel(speed, l.gap - self.stop.min_gap, l.speed, &self.comfort));
+                }
+                if let Some(end) = c.own.lane_end {
+                    floor = floor.min(lane_end_accel(speed, 0.5 * f[3], end, &self.stop));
+                }
+                floor = floor.min(limit_accel(speed, c.own.speed_limit, &self.stop));
+                action.accel = action.accel.max(floor);
+            }
             // a drift toward a lane with no safe gap: back to the own lane's centre
             if let Some(side) = drifting_toward(speed, &c.steer, c.own.width, 0.5 * f[4]) {
                 let target = if side > 0 { c.left.as_ref() } else { c.right.as_ref() };
@@ -145,6 +198,23 @@ mod tests {
         assert!(lane_end_accel(20.0, 2.25, 30.0, &p) < -4.0);
         // standing with the front at the margin: not a step further
         assert!(lane_end_accel(0.0, 2.25, 2.25 + END_MARGIN, &p).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_car_gets_out_of_the_way_of_a_follower_closing_in() {
+        // no follower, or one not closing: nothing
+        assert_eq!(rear_accel(10.0, None), None);
+        assert_eq!(rear_accel(10.0, Some((5.0, 10.0))), None);
+        // 1 m/s faster 20.5 m back: 1 / (2 x 20) = 0.025 m/s², not worth noticing
+        assert_eq!(rear_accel(10.0, Some((20.5, 11.0))), None);
+        // 1 m/s faster 5.5 m back: 0.1 m/s² to match it; under the trigger: only no hard braking
+        assert_eq!(rear_accel(10.0, Some((5.5, 11.0))), Some(-REAR_BRAKE));
+        // 2 m/s faster 2.5 m back: 4 / (2 x 2) = 1 m/s² matches it 0.5 m apart
+        assert!((rear_accel(10.0, Some((2.5, 12.0))).unwrap() - 1.0).abs() < 1e-12);
+        // 5 m/s faster 3 m back needs 5 m/s²: at most REAR_MAX
+        assert_eq!(rear_accel(10.0, Some((3.0, 15.0))), Some(REAR_MAX));
+        // already touching
+        assert_eq!(rear_accel(10.0, Some((0.2, 11.0))), Some(REAR_MAX));
     }
 
     #[test]
