@@ -35,9 +35,11 @@ const CHANGE_GAP: f64 = 2.0;
 const REAR_MARGIN: f64 = 0.5;
 /// m/s²: the speeding up that gets a car out of a follower's way: at most
 /// this, and only when the follower, keeping its speed, needs more than
-/// `REAR_TRIGGER` of it (a follower that brakes for the car never asks it).
+/// `REAR_TRIGGER` of it (a follower that brakes for the car never asks it;
+/// at 0.5 m/s² SUMO's drivers, who brake late, set it off often enough to
+/// add jerk and error in reactive traffic).
 const REAR_MAX: f64 = 2.0;
-const REAR_TRIGGER: f64 = 0.5;
+const REAR_TRIGGER: f64 = 1.0;
 /// m/s²: the hardest braking with a follower closing in, and how much
 /// speeding up it must need to count (1 m/s faster 10 m back).
 const REAR_BRAKE: f64 = 2.5;
@@ -209,8 +211,8 @@ mod tests {
         assert_eq!(rear_accel(10.0, Some((20.5, 11.0))), None);
         // 1 m/s faster 5.5 m back: 0.1 m/s² to match it; under the trigger: only no hard braking
         assert_eq!(rear_accel(10.0, Some((5.5, 11.0))), Some(-REAR_BRAKE));
-        // 2 m/s faster 2.5 m back: 4 / (2 x 2) = 1 m/s² matches it 0.5 m apart
-        assert!((rear_accel(10.0, Some((2.5, 12.0))).unwrap() - 1.0).abs() < 1e-12);
+        // 3 m/s faster 3 m back: 9 / (2 x 2.5) = 1.8 m/s² matches it 0.5 m apart
+        assert!((rear_accel(10.0, Some((3.0, 13.0))).unwrap() - 1.8).abs() < 1e-12);
         // 5 m/s faster 3 m back needs 5 m/s²: at most REAR_MAX
         assert_eq!(rear_accel(10.0, Some((3.0, 15.0))), Some(REAR_MAX));
         // already touching
