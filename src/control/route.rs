@@ -12,7 +12,7 @@
 //! collisions on the test networks were mostly these) is steered back. A
 //! follower closing in that would run into the car unless it braked (a
 //! replayed car does not) has the car speed up out of its way, as far as the
-//! road ahead allows, and keeps it from braking hard in front of it.
+//! road ahead allows.
 use super::mobil::IdmMobilController;
 use super::{limit_accel, safe_accel, ControlError, Controller, IdmParams, MobilParams, SafeSpeedParams};
 use crate::dynamics::Action;
@@ -40,10 +40,6 @@ const REAR_MARGIN: f64 = 0.5;
 /// add jerk and error in reactive traffic).
 const REAR_MAX: f64 = 2.0;
 const REAR_TRIGGER: f64 = 1.0;
-/// m/s²: the hardest braking with a follower closing in, and how much
-/// speeding up it must need to count (1 m/s faster 10 m back).
-const REAR_BRAKE: f64 = 2.5;
-const REAR_NOTICE: f64 = 0.05;
 
 pub struct Route {
     inner: Box<dyn Controller>,
@@ -87,10 +83,9 @@ pub fn drifting_toward(speed: f64, steer: &Steering, lane_width: f64, half_width
 /// The lowest acceleration for a car at `speed` with a follower at
 /// `follower = (gap, speed)` closing in without braking: the one that keeps
 /// it `REAR_MARGIN` m away (the speed difference gone before the gap is; at
-/// most `REAR_MAX`) where that is over `REAR_TRIGGER`; below, no braking
-/// harder than `REAR_BRAKE` (a car speeding up and braking hard by turns in
-/// front of a closing follower is how it is run into). None when no
-/// follower closes in enough to matter (`REAR_NOTICE`).
+/// most `REAR_MAX`), where that is over `REAR_TRIGGER`. (Also keeping the
+/// car from braking harder than 2.5 m/s² with any follower closing in was
+/// tried: at merges it then braked too little for a car coming alongside.)
 pub fn rear_accel(speed: f64, follower: Option<(f64, f64)>) -> Option<f64> {
     let (gap, follower_speed) = follower?;
     let closing = follower_speed - speed;
@@ -99,11 +94,7 @@ pub fn rear_accel(speed: f64, follower: Option<(f64, f64)>) -> Option<f64> {
     }
     let room = gap - REAR_MARGIN;
     let needed = if room > 0.0 { closing * closing / (2.0 * room) } else { f64::INFINITY };
-    if needed > REAR_TRIGGER {
-        Some(needed.min(REAR_MAX))
-    } else {
-        (needed > REAR_NOTICE).then_some(-REAR_BRAKE)
-    }
+    (needed > REAR_TRIGGER).then(|| needed.min(REAR_MAX))
 }
 
 /// Whether a car at `speed` may move into `target`: enough gap to its new
@@ -207,10 +198,8 @@ mod tests {
         // no follower, or one not closing: nothing
         assert_eq!(rear_accel(10.0, None), None);
         assert_eq!(rear_accel(10.0, Some((5.0, 10.0))), None);
-        // 1 m/s faster 20.5 m back: 1 / (2 x 20) = 0.025 m/s², not worth noticing
-        assert_eq!(rear_accel(10.0, Some((20.5, 11.0))), None);
-        // 1 m/s faster 5.5 m back: 0.1 m/s² to match it; under the trigger: only no hard braking
-        assert_eq!(rear_accel(10.0, Some((5.5, 11.0))), Some(-REAR_BRAKE));
+        // 2 m/s faster 4.5 m back: 4 / (2 x 4) = 0.5 m/s² to match it, under the trigger
+        assert_eq!(rear_accel(10.0, Some((4.5, 12.0))), None);
         // 3 m/s faster 3 m back: 9 / (2 x 2.5) = 1.8 m/s² matches it 0.5 m apart
         assert!((rear_accel(10.0, Some((3.0, 13.0))).unwrap() - 1.8).abs() < 1e-12);
         // 5 m/s faster 3 m back needs 5 m/s²: at most REAR_MAX
