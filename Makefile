@@ -33,7 +33,7 @@ build: deps
 	$(CARGO) build --release --workspace
 
 # The shipped driver (the learned RAIL policy, trained on generated US-101 data,
-# inside the safe-speed and lateral envelopes) drives a third of the cars of 5
+# inside the route, safe-speed and lateral envelopes) drives a third of the cars of 5
 # minutes of US-101 traffic; SUMO's drivers the rest and react to them. A car
 # that collides is handed back to SUMO.
 DRIVER ?= route:safe:lateral:configs/policies/us101_rail_reactive.pt
