@@ -136,9 +136,15 @@ impl IdmController {
     /// The speed to cruise at: the lane's desired speed, and no more than the
     /// curves ahead allow.
     pub fn cruise_speed(&self, c: &DrivingContext, _v: f64) -> f64 {
+        self.desired_speed(c.own.speed_limit).min(self.curve_speed_ahead(c))
+    }
+
+    /// The highest speed now from which every curve ahead along the route
+    /// can be taken (`curve_speed` with this driver's parameters).
+    pub fn curve_speed_ahead(&self, c: &DrivingContext) -> f64 {
         let p = &self.params;
         let turn = ActionBox::default().turn_rate.1 * p.turn_rate_share;
-        self.desired_speed(c.own.speed_limit).min(curve_speed(&c.curvature_ahead, p.lateral_accel, turn, p.curve_decel))
+        curve_speed(&c.curvature_ahead, p.lateral_accel, turn, p.curve_decel)
     }
 
     /// The action of one vehicle: IDM and lane centering, with the curve law

@@ -12,7 +12,7 @@
 //! collisions on the test networks were mostly these) is steered back. A
 //! follower closing in that would run into the car unless it braked (a
 //! replayed car does not) has the car speed up out of its way, as far as the
-//! road ahead allows.
+//! road ahead allows (its leader, its lane's end, the limit, the curves).
 use super::mobil::IdmMobilController;
 use super::{limit_accel, safe_accel, ControlError, Controller, IdmParams, MobilParams, SafeSpeedParams};
 use crate::dynamics::Action;
@@ -31,6 +31,8 @@ const DRIFT_HORIZON: f64 = 1.5;
 const CHANGE_DECEL: f64 = 2.5;
 /// m: the smallest bumper gap a change may leave ahead or behind.
 const CHANGE_GAP: f64 = 2.0;
+/// s: the policy step.
+const STEP: f64 = 0.1;
 /// m: the gap a follower closing in is to be kept at, at the least.
 const REAR_MARGIN: f64 = 0.5;
 /// m/s²: the speeding up that gets a car out of a follower's way: at most
@@ -162,6 +164,8 @@ impl Controller for Route {
                     floor = floor.min(lane_end_accel(speed, 0.5 * f[3], end, &self.stop));
                 }
                 floor = floor.min(limit_accel(speed, c.own.speed_limit, &self.stop));
+                // nor into a curve faster than it can be taken (IDM's curve law)
+                floor = floor.min((self.strategic.idm().curve_speed_ahead(c) - speed) / STEP);
                 action.accel = action.accel.max(floor);
             }
             // a drift toward a lane with no safe gap: back to the own lane's centre
