@@ -12,14 +12,12 @@
 //! every curve, was tried in its place: the learned drivers then stopped at
 //! the cloverleaf's loop and left the road more; docs/fidelity/experiments.md.)
 use super::envelope::{Envelope, Guard};
-use crate::dynamics::Action;
+use crate::dynamics::{Action, POLICY_STEP as STEP};
 use crate::env::AgentStep;
 use crate::features::index::{CURVATURE, HEADING, LIDAR_RANGE, ROAD_EDGE_LEFT, ROAD_EDGE_RIGHT, SPEED};
 use crate::features::lidar::{beam_angle, BEAMS, MAX_RANGE};
 use crate::features::FeatureLayout;
 
-/// The policy step, s.
-const STEP: f64 = 0.1;
 /// How far ahead the drift is judged at the commanded acceleration, s.
 const SPEED_HORIZON: f64 = 1.0;
 /// The largest heading relative to the lane the envelope lets a car take, rad

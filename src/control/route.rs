@@ -15,7 +15,7 @@
 //! road ahead allows (its leader, its lane's end, the limit, the curves).
 use super::mobil::IdmMobilController;
 use super::{limit_accel, safe_accel, ControlError, Controller, IdmParams, MobilParams, SafeSpeedParams};
-use crate::dynamics::Action;
+use crate::dynamics::{Action, POLICY_STEP as STEP};
 use crate::env::AgentStep;
 use crate::features::context::{LaneView, Steering};
 use crate::features::index::SPEED;
@@ -31,8 +31,6 @@ const DRIFT_HORIZON: f64 = 1.5;
 const CHANGE_DECEL: f64 = 2.5;
 /// m: the smallest bumper gap a change may leave ahead or behind.
 const CHANGE_GAP: f64 = 2.0;
-/// s: the policy step.
-const STEP: f64 = 0.1;
 /// m: the gap a follower closing in is to be kept at, at the least.
 const REAR_MARGIN: f64 = 0.5;
 /// m/s²: the speeding up that gets a car out of a follower's way: at most

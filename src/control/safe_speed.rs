@@ -15,7 +15,7 @@
 //! own speeds, gaps and lane changes; cut-ins and side-swipes are not taken
 //! away.
 use super::envelope::{Envelope, Guard};
-use crate::dynamics::Action;
+use crate::dynamics::{Action, POLICY_STEP as STEP};
 use crate::env::AgentStep;
 use crate::features::index::SPEED;
 use crate::features::FeatureLayout;
@@ -55,9 +55,6 @@ impl Default for SafeSpeedParams {
     }
 }
 
-/// The policy step, s: the cap is the acceleration that reaches the safe
-/// speed in one step.
-const STEP: f64 = 0.1;
 
 /// m: the free road's gap beyond its time gap.
 const FREE_GAP: f64 = 5.0;
