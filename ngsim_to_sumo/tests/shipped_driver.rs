@@ -34,19 +34,19 @@ fn run(config: &str, seed: u64, dir: &Path) -> serde_json::Value {
 
 /// Per scene, over seeds 1-3: at most this share of the controlled cars
 /// collide and at most this many off-road steps per agent-step. Measured with
-/// `docs/fidelity/networks.sh` (docs/fidelity/experiments.md, "7. Braking
-/// and being run into"): 0.4, 0, 0, 0 and 1.3 % of the cars; 0, 0, 0, 0.0022
-/// and 4.0e-4 per step. The bounds are the issue's targets (2 % of the cars
-/// within a 20 s window, here over whole runs of minutes; 0.001 off-road
+/// `docs/fidelity/networks.sh` (docs/fidelity/experiments.md, "8. The
+/// cloverleaf's loop"): 0.4, 1.3, 0, 0 and 1.3 % of the cars; 0, 1.7e-4, 0,
+/// 9.7e-4 and 3.4e-4 per step. The bounds are the issue's targets (2 % of the
+/// cars within a 20 s window, here over whole runs of minutes; 0.001 off-road
 /// steps) with room for another machine's numerics, except the cloverleaf's
-/// off road: above the target (0.0010-0.0022 over seeds 1-3 as the envelopes
-/// changed; cars bound for the loop reach its diverge too fast for the action
-/// box's turn rate; README, "The shipped policy").
+/// off road: at the target over these seeds, 0.0011 over seeds 1-8 (cars bound
+/// for the loop reach its diverge too fast for the action box's turn rate;
+/// README, "The shipped policy").
 const BOUNDS: [(&str, f64, f64); 5] = [
     ("sumo_nets/us101/demo/us101-0805am-0820am.sumocfg", 0.03, 0.001),
     ("sumo_nets/highway_cases/merge_end.sumocfg", 0.03, 0.001),
     ("sumo_nets/highway_cases/offramp.sumocfg", 0.03, 0.001),
-    ("sumo_nets/highway_cases/cloverleaf.sumocfg", 0.03, 0.004),
+    ("sumo_nets/highway_cases/cloverleaf.sumocfg", 0.03, 0.002),
     ("sumo_nets/highway_cases/lane_drop.sumocfg", 0.03, 0.001),
 ];
 

@@ -5,7 +5,9 @@
 //! drift started too late cannot be stopped in time. The envelope caps the
 //! turn rate toward a side at what still lets the drift stop before the
 //! nearest neighbour beside the car or the road edge on that side (turning
-//! back at the box's full rate), holds the heading within 0.1 rad of the
+//! back at the box's full rate), moves a car already past the road edge's
+//! margin (one that lagged in a curve) back out of it instead of on along
+//! it, holds the heading within 0.1 rad of the
 //! lane's, and keeps the car slow enough in a tight curve that following it
 //! leaves a fifth of the turn rate for corrections. Elsewhere the inner
 //! controller's action passes unchanged. (IDM's curve law, braking ahead of
@@ -23,6 +25,9 @@ const SPEED_HORIZON: f64 = 1.0;
 /// The largest heading relative to the lane the envelope lets a car take, rad
 /// (6 degrees: a lane change at 20 m/s moving sideways at 2 m/s).
 const MAX_HEADING: f64 = 0.1;
+/// m/s: how fast a car that has come within the margin of the road edge
+/// moves back out of it, sideways.
+const RETURN_SPEED: f64 = 0.6;
 /// The share of the box's turn rate a curve may take at most, the rest kept
 /// for correcting a drift.
 const CURVE_SHARE: f64 = 0.8;
@@ -79,30 +84,33 @@ pub fn lateral_room(features: &[f64], layout: FeatureLayout, p: &LateralParams) 
 /// `drift_speed`, at least `speed`) with heading `heading` relative to its
 /// lane (curvature `curvature`, both positive to the left) able to stop its
 /// drift within `room` on each side after this step, and its heading within
-/// `MAX_HEADING` of the lane's.
+/// `MAX_HEADING` of the lane's; on a side already past its room, back out
+/// of it at `RETURN_SPEED` where `back_out` says so, else only not further.
 /// Drifting toward a side at heading psi and turning back at `rate` (the box's
 /// turn rate, plus or minus what the lane's curve turns), the 0.1 s steps
 /// cover at most v psi dt + v psi^2 / (2 rate) more: the largest heading
 /// allowed after this step is the root of that bound at the room left.
-pub fn turn_rate_limits(speed: f64, drift_speed: f64, heading: f64, curvature: f64, room: (f64, f64), max_turn: f64) -> (f64, f64) {
+pub fn turn_rate_limits(speed: f64, drift_speed: f64, heading: f64, curvature: f64, room: (f64, f64), back_out: (bool, bool), max_turn: f64) -> (f64, f64) {
     let curve = speed.max(0.0) * curvature;
     let v = drift_speed.max(speed).max(0.0);
     // turning back, the lane's curve helps or hinders at the speed to come
     let (back_left, back_right) = (max_turn + v * curvature, max_turn - v * curvature);
-    let allowed = |room: f64, toward: f64, back_rate: f64| -> f64 {
+    let allowed = |room: f64, toward: f64, back_rate: f64, back_out: bool| -> f64 {
         let after_step = room - v * toward.sin() * STEP;
         if v < 1e-3 {
             return MAX_HEADING;
         }
         if after_step <= 0.0 {
-            return 0.0;
+            // already past the margin: on along it, or where the road edge
+            // is that side's limit (a curve it lagged in), back out of it
+            return if back_out { -(RETURN_SPEED / v).min(MAX_HEADING) } else { 0.0 };
         }
         let (a, b) = (v / (2.0 * back_rate.max(1e-3)), v * STEP);
         ((-b + (b * b + 4.0 * a * after_step).sqrt()) / (2.0 * a)).min(MAX_HEADING)
     };
     // the relative heading after the step: psi + (omega - v kappa) dt
-    let upper = ((allowed(room.0, heading, back_left) - heading) / STEP + curve).clamp(-max_turn, max_turn);
-    let lower = ((-allowed(room.1, -heading, back_right) - heading) / STEP + curve).clamp(-max_turn, max_turn);
+    let upper = ((allowed(room.0, heading, back_left, back_out.0) - heading) / STEP + curve).clamp(-max_turn, max_turn);
+    let lower = ((-allowed(room.1, -heading, back_right, back_out.1) - heading) / STEP + curve).clamp(-max_turn, max_turn);
     if upper < lower {
         // no room either side: hold the middle
         let mid = 0.5 * (upper + lower);
@@ -125,7 +133,11 @@ impl Guard for LateralParams {
         // the speed a second ahead at the commanded acceleration
         let max_accel = crate::dynamics::ActionBox::default().accel.1;
         let drift_speed = speed + action.accel.clamp(0.0, max_accel) * SPEED_HORIZON;
-        let (lower, upper) = turn_rate_limits(speed, drift_speed, f[HEADING], f[CURVATURE], room, self.max_turn_rate);
+        // past the road edge's margin the car moves back; past a
+        // neighbour's it only stops closing (moving away from a replayed car
+        // that drifts into it took cars off the road)
+        let back_out = (f[ROAD_EDGE_LEFT] < self.edge_margin, f[ROAD_EDGE_RIGHT] < self.edge_margin);
+        let (lower, upper) = turn_rate_limits(speed, drift_speed, f[HEADING], f[CURVATURE], room, back_out, self.max_turn_rate);
         action.turn_rate = action.turn_rate.clamp(lower, upper);
         // where the lane curves so tightly that following it takes most of the
         // box's turn rate, no turn is left to correct a drift: no faster there
@@ -178,7 +190,7 @@ mod tests {
         let max_turn = 0.15;
         let (mut psi, mut y, mut most) = (heading, 0.0f64, 0.0f64);
         for _ in 0..600 {
-            let (_, upper) = turn_rate_limits(speed, speed, psi, curvature, (room - y, 10.0 + y), max_turn);
+            let (_, upper) = turn_rate_limits(speed, speed, psi, curvature, (room - y, 10.0 + y), (false, false), max_turn);
             y += speed * psi.sin() * STEP;
             psi += (upper - speed * curvature) * STEP;
             most = most.max(y);
@@ -200,20 +212,42 @@ mod tests {
     }
 
     #[test]
+    fn a_car_past_the_margin_moves_back_out_of_it() {
+        // parallel to its lane in the cloverleaf's loop (R = 55 m, turning
+        // right), 0.4 m past the margin on the outside, pushing outward as
+        // hard as allowed: it comes back inside at about RETURN_SPEED
+        let (speed, curvature, max_turn) = (6.6, -1.0 / 55.0, 0.15);
+        let (mut psi, mut y) = (0.0f64, 0.4f64);
+        let mut lowest = y;
+        for _ in 0..30 {
+            let (_, upper) = turn_rate_limits(speed, speed, psi, curvature, (-y, 10.0 + y), (true, false), max_turn);
+            y += speed * psi.sin() * STEP;
+            psi += (upper - speed * curvature) * STEP;
+            lowest = lowest.min(y);
+        }
+        assert!(lowest < 0.0, "3 s on it is still {lowest} m past the margin");
+        // and no faster sideways than RETURN_SPEED (the heading it is let take back)
+        assert!(psi.abs() <= (RETURN_SPEED / speed).min(MAX_HEADING) + max_turn * STEP, "{psi}");
+        // past a neighbour's margin instead: it only stops closing
+        let (_, upper) = turn_rate_limits(speed, speed, 0.0, curvature, (-0.4, 10.0), (false, false), max_turn);
+        assert!((upper - speed * curvature).abs() < 1e-12, "{upper}");
+    }
+
+    #[test]
     fn with_room_on_both_sides_nothing_is_capped() {
-        let (lower, upper) = turn_rate_limits(25.0, 25.0, 0.0, 0.0, (3.0, 3.0), 0.15);
+        let (lower, upper) = turn_rate_limits(25.0, 25.0, 0.0, 0.0, (3.0, 3.0), (false, false), 0.15);
         assert_eq!((lower, upper), (-0.15, 0.15));
         // no room left at all: turn away as hard as the box allows
-        let (lower, upper) = turn_rate_limits(25.0, 25.0, 0.05, 0.0, (-0.1, 3.0), 0.15);
+        let (lower, upper) = turn_rate_limits(25.0, 25.0, 0.05, 0.0, (-0.1, 3.0), (false, false), 0.15);
         assert_eq!((lower, upper), (-0.15, -0.15));
         // standing still: any turn (a turn without speed moves nothing sideways)
-        assert_eq!(turn_rate_limits(0.0, 0.0, 0.0, 0.0, (0.5, 0.5), 0.15), (-0.15, 0.15));
+        assert_eq!(turn_rate_limits(0.0, 0.0, 0.0, 0.0, (0.5, 0.5), (false, false), 0.15), (-0.15, 0.15));
         // but a car about to speed up is judged at the speed it will have
-        let (_, standing) = turn_rate_limits(0.0, 0.0, 0.05, 0.0, (0.05, 3.0), 0.15);
-        let (_, starting) = turn_rate_limits(0.0, 4.0, 0.05, 0.0, (0.05, 3.0), 0.15);
+        let (_, standing) = turn_rate_limits(0.0, 0.0, 0.05, 0.0, (0.05, 3.0), (false, false), 0.15);
+        let (_, starting) = turn_rate_limits(0.0, 4.0, 0.05, 0.0, (0.05, 3.0), (false, false), 0.15);
         assert!(starting < 0.0 && standing == 0.15, "{standing} {starting}");
         // however much room there is, the heading stays within MAX_HEADING of the lane's
-        let (lower, upper) = turn_rate_limits(20.0, 20.0, MAX_HEADING, 0.0, (50.0, 50.0), 0.15);
+        let (lower, upper) = turn_rate_limits(20.0, 20.0, MAX_HEADING, 0.0, (50.0, 50.0), (false, false), 0.15);
         assert!(upper.abs() < 1e-12 && lower == -0.15, "{lower} {upper}");
     }
 }
