@@ -1,7 +1,8 @@
 //! sumo-gail: learned human drivers co-simulated with SUMO.
 //!
 //! Layers, each using only those above it in this list ([`seed`], [`angle`],
-//! [`output`], [`fonts`] and [`compute`] are small helpers every layer may use):
+//! [`output`], [`fonts`], [`compute`] and [`process`] (child processes answering JSON
+//! lines) are small helpers every layer may use):
 //! - [`ffi`]: the C shim over libsumo and its bindgen output;
 //! - [`sumo`]: the safe handle on one SUMO simulation (SUMO's frame is converted here;
 //!   SUMO's account of the demand and its messages come back at close);
@@ -33,6 +34,7 @@ pub mod road;
 pub mod scenario;
 pub mod scene;
 pub mod policy;
+pub mod process;
 pub mod render;
 pub mod seed;
 pub mod sumo;

@@ -8,10 +8,9 @@
 //! load and the episodes to run); the worker answers one JSON `Response` line
 //! on its stdout.
 use std::collections::HashMap;
-use std::io::{BufRead, BufReader, Write};
+use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::mpsc::{self, Receiver};
+use std::process::{Command, Stdio};
 use std::time::Duration;
 
 use rand::{Rng, SeedableRng};
@@ -24,6 +23,7 @@ use crate::env::{EnvConfig, Environment, Selection, StepResult};
 use crate::episode::{self, Background, Ended, EpisodeError, Limits, LogErrors, Observer, Step};
 use crate::features::Events;
 use crate::policy::{GaussianPolicy, PolicyController};
+use crate::process::ChildProcess;
 use crate::scenario::{self, Background as ScenarioBackground, ExpertLog, ScenarioConfig};
 use crate::scene::VehicleKey;
 
@@ -333,16 +333,10 @@ impl Rollouts {
     }
 }
 
-struct Worker {
-    child: Child,
-    stdin: ChildStdin,
-    lines: Receiver<std::io::Result<String>>,
-}
-
 pub struct WorkerPool {
     config: PathBuf,
     overrides: Vec<String>,
-    workers: Vec<Worker>,
+    workers: Vec<ChildProcess>,
     dir: PathBuf,
     version: u64,
     /// Workers that died and were replaced.
@@ -390,33 +384,22 @@ impl WorkerPool {
 
     /// Writes a request to worker `w`; Err describes why it could not be.
     fn send(&mut self, w: usize, request: &Request) -> Result<(), String> {
-        let worker = &mut self.workers[w];
-        let line = serde_json::to_string(request).expect("requests serialise");
-        writeln!(worker.stdin, "{line}").and_then(|_| worker.stdin.flush()).map_err(|e| format!("could not be written to ({e})"))
+        self.workers[w].send(&serde_json::to_string(request).expect("requests serialise"))
     }
 
     /// Worker `w`'s answer to its request; Err describes why it failed (died, hung, said so).
     fn receive(&mut self, w: usize) -> Result<Vec<Episode>, String> {
-        let worker = &mut self.workers[w];
-        match worker.lines.recv_timeout(WORKER_TIMEOUT) {
-            Ok(Ok(answer)) => match serde_json::from_str::<Response>(&answer) {
-                Ok(Response::Episodes(e)) => Ok(e),
-                Ok(Response::Failed(why)) => Err(format!("failed: {why}")),
-                Err(e) => Err(format!("answered something unreadable ({e})")),
-            },
-            Ok(Err(e)) => Err(format!("could not be read from ({e})")),
-            Err(mpsc::RecvTimeoutError::Timeout) => Err(format!("gave no answer in {} s", WORKER_TIMEOUT.as_secs())),
-            Err(mpsc::RecvTimeoutError::Disconnected) => {
-                let status = worker.child.try_wait().ok().flatten().map_or("still running".to_string(), |s| s.to_string());
-                Err(format!("died ({status})"))
-            }
+        let answer = self.workers[w].receive(WORKER_TIMEOUT)?;
+        match serde_json::from_str::<Response>(&answer) {
+            Ok(Response::Episodes(e)) => Ok(e),
+            Ok(Response::Failed(why)) => Err(format!("failed: {why}")),
+            Err(e) => Err(format!("answered something unreadable ({e})")),
         }
     }
 
     fn replace(&mut self, w: usize, why: &str) -> Result<(), TrainError> {
         eprintln!("warning: rollout worker {w} {why}; starting a new one and running its episodes again");
-        let _ = self.workers[w].child.kill();
-        let _ = self.workers[w].child.wait();
+        self.workers[w].kill();
         self.workers[w] = spawn(&self.config, &self.overrides)?;
         self.replaced += 1;
         Ok(())
@@ -424,22 +407,14 @@ impl WorkerPool {
 
     /// Process ids of the workers (for tests and diagnostics).
     pub fn pids(&self) -> Vec<u32> {
-        self.workers.iter().map(|w| w.child.id()).collect()
+        self.workers.iter().map(ChildProcess::id).collect()
     }
 }
 
-impl Drop for WorkerPool {
-    fn drop(&mut self) {
-        for w in &mut self.workers {
-            let _ = w.child.kill();
-            let _ = w.child.wait();
-        }
-    }
-}
-
-fn spawn(config: &Path, overrides: &[String]) -> Result<Worker, TrainError> {
+fn spawn(config: &Path, overrides: &[String]) -> Result<ChildProcess, TrainError> {
     let exe = std::env::var_os("SUMO_GAIL_WORKER_EXE").map(PathBuf::from).or_else(|| std::env::current_exe().ok()).unwrap_or_else(|| PathBuf::from("sumo-gail"));
-    let mut child = Command::new(&exe)
+    let mut command = Command::new(&exe);
+    command
         .arg("rollout-worker")
         .arg("--config")
         .arg(config)
@@ -447,22 +422,8 @@ fn spawn(config: &Path, overrides: &[String]) -> Result<Worker, TrainError> {
         // a worker's policy runs on a handful of cars: OpenBLAS's own threads
         // would only spin on the cores the simulations need
         .env("OPENBLAS_NUM_THREADS", "1")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .map_err(|e| TrainError::Io { file: exe.clone(), message: format!("cannot start a rollout worker: {e}") })?;
-    let stdin = child.stdin.take().expect("piped stdin");
-    let stdout = child.stdout.take().expect("piped stdout");
-    let (tx, lines) = mpsc::channel();
-    std::thread::spawn(move || {
-        for line in BufReader::new(stdout).lines() {
-            if tx.send(line).is_err() {
-                break;
-            }
-        }
-    });
-    Ok(Worker { child, stdin, lines })
+        .stderr(Stdio::inherit());
+    ChildProcess::spawn(command).map_err(|e| TrainError::Io { file: exe.clone(), message: format!("cannot start a rollout worker: {e}") })
 }
 
 /// Fault injection for tests: when this variable names a file that does not
