@@ -194,6 +194,13 @@ pub struct EnvConfig {
     pub live_sumo_warnings: bool,
     /// Run inside sumo-gui (see `crate::sumo::gui`).
     pub gui: Option<GuiLaunch>,
+    /// Vehicles the selection never takes (a sweep's system under test,
+    /// which SUMO drives): this vType's and these ids.
+    pub never_control_type: Option<String>,
+    pub never_control_ids: Vec<String>,
+    /// SUMO driver parameters (`Simulation::set_vtype_parameter`'s names) set
+    /// at the start on every vType but `never_control_type`: the background.
+    pub background_parameters: Vec<(String, f64)>,
 }
 
 impl EnvConfig {
@@ -228,6 +235,9 @@ impl EnvConfig {
             quiet_sumo: false,
             live_sumo_warnings: false,
             gui: None,
+            never_control_type: None,
+            never_control_ids: Vec::new(),
+            background_parameters: Vec::new(),
         }
     }
 }
@@ -418,6 +428,7 @@ impl Environment {
             (sumo_dt, k) = check_scenario(&mut sim, &config)?;
         }
         let road = road_from_sim(&mut sim, &config)?;
+        set_background_parameters(&mut sim, &config)?;
         let mut env = Environment {
             config_step_length,
             rng: ChaCha8Rng::seed_from_u64(config.seed),
@@ -1143,6 +1154,16 @@ impl Environment {
                 self.scene.vehicles()[i].position.is_some() && !self.episode.controlled_once.contains(&key)
             })
             .collect();
+        let mut eligible = eligible;
+        if self.config.never_control_type.is_some() || !self.config.never_control_ids.is_empty() {
+            let mut kept = Vec::with_capacity(eligible.len());
+            for i in eligible {
+                if !self.never_controlled(i)? {
+                    kept.push(i);
+                }
+            }
+            eligible = kept;
+        }
         Ok(match self.config.selection.clone() {
             Selection::All => eligible,
             Selection::Count(n) => {
@@ -1177,6 +1198,20 @@ impl Environment {
                 chosen
             }
         })
+    }
+
+    /// Whether scene vehicle `i` is one the selection must leave to SUMO.
+    fn never_controlled(&mut self, i: usize) -> Result<bool> {
+        if let Some(t) = self.config.never_control_type.clone() {
+            if self.vehicle_type(self.records[i].vtype)? == t {
+                return Ok(true);
+            }
+        }
+        if self.config.never_control_ids.is_empty() {
+            return Ok(false);
+        }
+        let id = self.vehicle_id(VehicleKey(self.records[i].handle.0))?.to_string();
+        Ok(self.config.never_control_ids.contains(&id))
     }
 
     fn take_over(&mut self, i: usize) -> Result<()> {
@@ -1382,6 +1417,23 @@ fn check_scenario(sim: &mut Simulation, config: &EnvConfig) -> Result<(f64, usiz
 
 /// The road network of a SUMO .net.xml, read through SUMO itself (one short
 /// simulation without demand; needs no other simulation open in the process).
+/// Sets `background_parameters` on every vType SUMO knows at the start but
+/// the system under test's.
+fn set_background_parameters(sim: &mut Simulation, config: &EnvConfig) -> Result<()> {
+    if config.background_parameters.is_empty() {
+        return Ok(());
+    }
+    for vtype in sim.vtype_ids()? {
+        if config.never_control_type.as_deref() == Some(vtype.as_str()) {
+            continue;
+        }
+        for (param, value) in &config.background_parameters {
+            sim.set_vtype_parameter(&vtype, param, *value)?;
+        }
+    }
+    Ok(())
+}
+
 pub fn road_of_network(net_file: &Path) -> Result<RoadNetwork> {
     let net = net_file.canonicalize().map_err(|_| SumoError::ConfigMissing(net_file.to_path_buf()))?;
     let config = std::env::temp_dir().join(format!("sumo-gail-net-{}.sumocfg", std::process::id()));

@@ -30,6 +30,7 @@ use rayon::prelude::*;
 pub mod context;
 pub mod lidar;
 pub mod motion;
+pub mod safety;
 
 pub use lidar::{boxes_overlap, LidarReading, BEAMS, MAX_RANGE};
 pub use motion::{Kinematics, MotionTracker};

@@ -316,6 +316,38 @@ sg_status sg_vtype_ids(const char** out) {
     })
 }
 
+sg_status sg_vtype_set(const char* type, const char* param, double value) {
+    GUARD({
+        const std::string t(type);
+        const std::string p(param);
+        if (p == "tau") {
+            libsumo::VehicleType::setTau(t, value);
+        } else if (p == "sigma") {
+            libsumo::VehicleType::setImperfection(t, value);
+        } else if (p == "speedFactor") {
+            libsumo::VehicleType::setSpeedFactor(t, value);
+        } else if (p == "speedDev") {
+            libsumo::VehicleType::setSpeedDeviation(t, value);
+        } else if (p == "accel") {
+            libsumo::VehicleType::setAccel(t, value);
+        } else if (p == "decel") {
+            libsumo::VehicleType::setDecel(t, value);
+        } else if (p == "minGap") {
+            libsumo::VehicleType::setMinGap(t, value);
+        } else {
+            return fail(SG_BAD_ARGUMENT, "unknown vType parameter '" + p + "'");
+        }
+    })
+}
+
+sg_status sg_version(const char** out) {
+    GUARD({
+        static std::string v;
+        v = libsumo::Simulation::getVersion().second;
+        *out = v.c_str();
+    })
+}
+
 sg_status sg_read_vehicles(sg_vehicle_state* buf, int32_t cap, int32_t* n_out) {
     GUARD({
         const std::vector<std::string> ids = libsumo::Vehicle::getIDList();

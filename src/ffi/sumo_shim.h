@@ -114,6 +114,12 @@ sg_status sg_pending(const char** out);
 sg_status sg_vehicle_known(const char* id, int32_t* out);
 /* Every vType id SUMO knows now, newline-separated. */
 sg_status sg_vtype_ids(const char** out);
+/* Sets a driver parameter of vType `type` for the vehicles created from it
+ * later: "tau", "sigma" (imperfection), "speedFactor", "speedDev", "accel",
+ * "decel", "minGap". Another name is SG_BAD_ARGUMENT. */
+sg_status sg_vtype_set(const char* type, const char* param, double value);
+/* SUMO's version string (e.g. "SUMO 1.15.0"). */
+sg_status sg_version(const char** out);
 
 /* Fills buf with every vehicle in the network, in SUMO's order. If cap is too
  * small nothing is written, *n_out holds the number needed and the status is

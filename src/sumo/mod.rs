@@ -384,6 +384,32 @@ impl Simulation {
         Ok(self.id_list("VehicleType.getIDList", ffi::sg_vtype_ids)?.lines().map(String::from).collect())
     }
 
+    /// Sets driver parameter `param` ("tau", "sigma", "speedFactor",
+    /// "speedDev", "accel", "decel", "minGap") of vType `vtype` for the
+    /// vehicles SUMO creates from it from now on.
+    pub fn set_vtype_parameter(&mut self, vtype: &str, param: &str, value: f64) -> Result<()> {
+        self.ensure_open()?;
+        let call = "VehicleType.set";
+        let (t, p) = match (CString::new(vtype), CString::new(param)) {
+            (Ok(t), Ok(p)) => (t, p),
+            _ => return Err(SumoError::Call { call, message: "NUL in a vType or parameter name".into() }),
+        };
+        // SAFETY: both C strings outlive the call; the shim catches every exception.
+        let s = unsafe { ffi::sg_vtype_set(t.as_ptr(), p.as_ptr(), value) };
+        self.check(call, s)
+    }
+
+    /// SUMO's version ("SUMO 1.15.0" on Debian bookworm).
+    pub fn version(&mut self) -> Result<String> {
+        self.ensure_open()?;
+        let mut p = std::ptr::null();
+        // SAFETY: the out-pointer points to a live local; the shim catches every exception.
+        let s = unsafe { ffi::sg_version(&mut p) };
+        self.check("getVersion", s)?;
+        // SAFETY: the shim returned SG_OK and a pointer to its own string.
+        Ok(unsafe { copy_str(p) })
+    }
+
     /// Closes libsumo's simulation once; later calls (Drop after `close`) do nothing.
     fn close_inner(&mut self) -> Result<()> {
         if self.closed {
