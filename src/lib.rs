@@ -14,8 +14,9 @@
 //! - [`episode`]: the one episode loop, which hands every step to observers;
 //! - [`train`]: behavioural cloning and the adversarial trainer; [`evaluation`]: models
 //!   against the log (RMSE by horizon, emergent metrics) and against each other;
+//!   [`sweep`]: batch safety-validation sweeps (plans, samplers, cells, results, reports);
 //! - [`render`]: top-down animations of a run's FCD output on the network's lanes;
-//! - the `sumo-gail` binary's `cli` module: run, render, bench, train.
+//! - the `sumo-gail` binary's `cli` module: run, render, bench, train, eval, sweep.
 pub mod angle;
 pub mod compute;
 pub mod control;
@@ -38,4 +39,5 @@ pub mod process;
 pub mod render;
 pub mod seed;
 pub mod sumo;
+pub mod sweep;
 pub mod train;

@@ -11,6 +11,7 @@ mod gui;
 mod interrupt;
 mod render;
 mod run;
+mod sweep;
 mod train;
 
 #[derive(Parser)]
@@ -35,11 +36,19 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Train a driving policy from demonstrations (see configs/).
     Train(train::TrainArgs),
+    /// Batch safety-validation sweep of a plan (models x scenarios x parameters), crash-isolated and resumable; `sweep merge|report|replay` on its results.
+    Sweep(sweep::SweepArgs),
     /// Draw learning curves from training logs (train_log.csv; the phases of one run in order).
     Curves(train::CurvesArgs),
     /// An evaluation worker process of `eval --workers N` (started by eval, not by hand).
     #[command(hide = true)]
     EvalWorker,
+    /// One cell of a sweep (started by `sweep`, not by hand).
+    #[command(hide = true)]
+    SweepCell {
+        #[arg(long)]
+        sumo_log: std::path::PathBuf,
+    },
     /// A rollout worker process of `train --workers N` (started by the trainer, not by hand).
     #[command(hide = true)]
     RolloutWorker {
@@ -65,6 +74,8 @@ pub fn main() -> ExitCode {
         Command::Bench(args) => bench::bench(args).map(|_| 0),
         Command::Train(args) => train::train(args),
         Command::Curves(args) => train::curves(args).map(|_| 0),
+        Command::Sweep(args) => sweep::sweep(args),
+        Command::SweepCell { sumo_log } => sweep::cell_worker(sumo_log).map(|_| 0),
         Command::RolloutWorker { config, overrides } => train::rollout_worker(config, &overrides).map(|_| 0),
     };
     let code = result.unwrap_or_else(|e| {

@@ -20,7 +20,7 @@ mod torchscript;
 pub use file::weights_checksum;
 pub use torchscript::TorchScriptController;
 pub use controller::PolicyController;
-pub use spec::{load_controller, ControllerOptions, SpecError, BUILTIN};
+pub use spec::{load_controller, spec_file, ControllerOptions, SpecError, BUILTIN};
 
 pub const ACTIONS: i64 = 2;
 /// z-scored observations are clipped to this many standard deviations.

@@ -38,6 +38,16 @@ pub struct ControllerOptions {
     pub driver_params: Option<PathBuf>,
 }
 
+/// The policy or baseline file a spec names, if any (its envelopes' prefixes
+/// taken off): what a sweep's provenance hashes.
+pub fn spec_file(spec: &str) -> Option<&Path> {
+    let mut inner = spec;
+    while let Some(rest) = [SAFE_PREFIX, LATERAL_PREFIX, ROUTE_PREFIX].iter().find_map(|p| inner.strip_prefix(p)) {
+        inner = rest;
+    }
+    Some(Path::new(inner)).filter(|p| p.is_file())
+}
+
 /// The controller a spec names: a `.json` file is a fitted baseline (the
 /// static Gaussian); another file path (or a name ending in `.pt`) is a
 /// policy file, else TorchScript; anything else is a built-in name.

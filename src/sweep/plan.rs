@@ -1,0 +1,526 @@
+//! A sweep's plan (`sumo-gail sweep plan.toml`): the models, the scenarios,
+//! the parameters to vary and their distributions, the sampler and what
+//! counts as a failure. Read and checked once (`Plan::load`); everything
+//! after works on the checked form. Paths in it are relative to the
+//! directory the sweep runs from, as on `sumo-gail run`'s command line.
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::SweepError;
+
+/// The plan as written.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlanFile {
+    name: String,
+    #[serde(default)]
+    seed: u64,
+    models: Vec<Model>,
+    scenarios: Vec<Scenario>,
+    #[serde(default)]
+    ego: Option<Ego>,
+    #[serde(default)]
+    parameters: BTreeMap<String, DimensionFile>,
+    sampler: Sampler,
+    #[serde(default)]
+    failure: Failure,
+    /// Seeds per parameter point (replicates).
+    #[serde(default = "one")]
+    seeds: usize,
+    /// s of wall time a cell may take before it is stopped and failed.
+    #[serde(default = "default_timeout")]
+    cell_timeout: f64,
+}
+
+fn one() -> usize {
+    1
+}
+
+fn default_timeout() -> f64 {
+    600.0
+}
+
+/// A driver to validate the scenarios with: `driver` is a controller spec as
+/// `sumo-gail run --policy` takes it (a policy file, `idm-mobil`, envelopes).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Model {
+    pub name: String,
+    pub driver: String,
+}
+
+/// A SUMO scenario run for `steps` 0.1 s steps after `warmup` s of SUMO
+/// alone, the model driving each vehicle (the ego's aside) with probability
+/// `control_fraction` unless a parameter chooses them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub name: String,
+    pub sumocfg: PathBuf,
+    pub steps: usize,
+    #[serde(default)]
+    pub warmup: f64,
+    #[serde(default = "all")]
+    pub control_fraction: f64,
+}
+
+fn all() -> f64 {
+    1.0
+}
+
+/// The system under test: the vehicles of this vType, or this one vehicle.
+/// Its safety measures decide a cell's failure (without an ego, the
+/// controlled vehicles' do). By default SUMO drives it (its own model is what
+/// is validated) and the models drive a share of the others; with `driven =
+/// true` the models drive the ego (a policy is what is validated) and SUMO
+/// the rest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ego {
+    #[serde(default)]
+    pub vtype: Option<String>,
+    #[serde(default)]
+    pub id: Option<String>,
+    #[serde(default)]
+    pub driven: bool,
+}
+
+/// When a cell fails: a collision of a subject, a TTC or a PET under its threshold.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Failure {
+    #[serde(default = "yes")]
+    pub collision: bool,
+    #[serde(default)]
+    pub ttc_below: Option<f64>,
+    #[serde(default)]
+    pub pet_below: Option<f64>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Default for Failure {
+    fn default() -> Self {
+        Failure { collision: true, ttc_below: None, pet_below: None }
+    }
+}
+
+/// How the parameter points are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Sampler {
+    /// Every combination of the dimensions' values.
+    Grid,
+    /// `points` independent draws.
+    Random { points: usize },
+    /// `points` of the Halton sequence (low discrepancy).
+    Halton { points: usize },
+    /// Cross-entropy search for failures: `generations` of `per_generation`
+    /// points each per model and scenario, each generation drawn from a
+    /// proposal fitted to the previous ones' most severe `elite` share.
+    CrossEntropy {
+        generations: usize,
+        per_generation: usize,
+        #[serde(default = "default_elite")]
+        elite: f64,
+        /// Weight of the new fit against the old proposal.
+        #[serde(default = "default_smoothing")]
+        smoothing: f64,
+    },
+}
+
+fn default_elite() -> f64 {
+    0.2
+}
+
+fn default_smoothing() -> f64 {
+    0.7
+}
+
+/// A parameter's distribution as written: exactly one of `values`, `range`
+/// (uniform; `steps` points on a grid) or `normal` (clamped to `range` if given).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DimensionFile {
+    #[serde(default)]
+    values: Option<Vec<Value>>,
+    #[serde(default)]
+    range: Option<[f64; 2]>,
+    #[serde(default)]
+    steps: Option<usize>,
+    #[serde(default)]
+    normal: Option<NormalFile>,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NormalFile {
+    mean: f64,
+    sd: f64,
+}
+
+/// A parameter's value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Value {
+    Bool(bool),
+    Number(f64),
+    Text(String),
+}
+
+impl Value {
+    pub fn number(&self) -> Option<f64> {
+        match self {
+            Value::Number(x) => Some(*x),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Bool(b) => write!(f, "{b}"),
+            Value::Number(x) => write!(f, "{x}"),
+            Value::Text(t) => write!(f, "{t}"),
+        }
+    }
+}
+
+/// What can be varied.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Parameter {
+    /// SUMO's `--scale`: the demand, as a multiple of the scenario's.
+    DemandScale,
+    /// The share of vehicles (the ego's aside) the model drives.
+    ControlFraction,
+    /// The vType whose vehicles the model drives (instead of a share).
+    ControlType,
+    /// Whether a learned model samples its actions (true) or acts with its mean.
+    Stochastic,
+    /// The background's SUMO driver parameters, on every vType but the ego's.
+    Tau,
+    Sigma,
+    SpeedFactor,
+}
+
+impl Parameter {
+    pub const ALL: [Parameter; 7] = [Parameter::DemandScale, Parameter::ControlFraction, Parameter::ControlType, Parameter::Stochastic, Parameter::Tau, Parameter::Sigma, Parameter::SpeedFactor];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Parameter::DemandScale => "demand_scale",
+            Parameter::ControlFraction => "control_fraction",
+            Parameter::ControlType => "control_type",
+            Parameter::Stochastic => "stochastic",
+            Parameter::Tau => "tau",
+            Parameter::Sigma => "sigma",
+            Parameter::SpeedFactor => "speed_factor",
+        }
+    }
+
+    fn parse(name: &str) -> Option<Parameter> {
+        Parameter::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    /// The values it may take: Err says why `v` is not one.
+    fn check(self, v: &Value) -> Result<(), String> {
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        match (self, v) {
+            (Parameter::ControlType, Value::Text(t)) if !t.is_empty() => Ok(()),
+            (Parameter::Stochastic, Value::Bool(_)) => Ok(()),
+            (Parameter::ControlFraction, Value::Number(x)) if (0.0..=1.0).contains(x) => Ok(()),
+            (Parameter::Sigma, Value::Number(x)) if (0.0..=1.0).contains(x) => Ok(()),
+            (Parameter::DemandScale | Parameter::Tau | Parameter::SpeedFactor, Value::Number(x)) if positive(*x) => Ok(()),
+            (Parameter::ControlType, _) => Err("a vType id".into()),
+            (Parameter::Stochastic, _) => Err("true or false".into()),
+            (Parameter::ControlFraction | Parameter::Sigma, _) => Err("a number from 0 to 1".into()),
+            _ => Err("a number above 0".into()),
+        }
+    }
+
+    fn numeric(self) -> bool {
+        !matches!(self, Parameter::ControlType | Parameter::Stochastic)
+    }
+}
+
+/// A parameter's distribution, checked.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum Distribution {
+    /// One of these, each as likely.
+    Values(Vec<Value>),
+    /// Uniform on [lo, hi]; on a grid, `steps` evenly spaced points.
+    Uniform { lo: f64, hi: f64, steps: Option<usize> },
+    /// Normal, clamped to [lo, hi].
+    Normal { mean: f64, sd: f64, lo: f64, hi: f64 },
+}
+
+impl Distribution {
+    /// The value at quantile `u` in [0, 1) (the samplers draw in the unit cube).
+    pub fn at(&self, u: f64) -> Value {
+        let u = u.clamp(0.0, 1.0 - 1e-12);
+        match self {
+            Distribution::Values(v) => v[((u * v.len() as f64) as usize).min(v.len() - 1)].clone(),
+            Distribution::Uniform { lo, hi, .. } => Value::Number(lo + u * (hi - lo)),
+            Distribution::Normal { mean, sd, lo, hi } => Value::Number((mean + sd * super::sampler::normal_quantile(u.max(1e-12))).clamp(*lo, *hi)),
+        }
+    }
+
+    /// The grid's points, if it has a finite grid.
+    pub fn grid(&self) -> Option<Vec<Value>> {
+        match self {
+            Distribution::Values(v) => Some(v.clone()),
+            Distribution::Uniform { lo, hi, steps: Some(n) } if *n == 1 => Some(vec![Value::Number(0.5 * (lo + hi))]),
+            Distribution::Uniform { lo, hi, steps: Some(n) } => Some((0..*n).map(|i| Value::Number(lo + (hi - lo) * i as f64 / (*n - 1) as f64)).collect()),
+            _ => None,
+        }
+    }
+}
+
+/// The checked plan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Plan {
+    pub name: String,
+    pub seed: u64,
+    pub models: Vec<Model>,
+    pub scenarios: Vec<Scenario>,
+    pub ego: Option<Ego>,
+    /// In `Parameter` order.
+    pub parameters: Vec<(Parameter, Distribution)>,
+    pub sampler: Sampler,
+    pub failure: Failure,
+    pub seeds: usize,
+    pub cell_timeout: f64,
+    /// SHA-256 of the plan file's bytes: results of different plans never mix.
+    pub hash: String,
+}
+
+impl Plan {
+    pub fn load(path: &Path) -> Result<Plan, SweepError> {
+        let bytes = std::fs::read(path).map_err(|e| SweepError::Io { file: path.to_path_buf(), message: e.to_string() })?;
+        Plan::parse(&String::from_utf8_lossy(&bytes), path)
+    }
+
+    /// Parses and checks `text` (`path` names it in errors).
+    pub fn parse(text: &str, path: &Path) -> Result<Plan, SweepError> {
+        let bad = |message: String| SweepError::Plan { file: path.to_path_buf(), message };
+        let file: PlanFile = toml::from_str(text).map_err(|e| bad(e.to_string()))?;
+        let plan = Plan {
+            hash: super::results::sha256_hex(text.as_bytes()),
+            parameters: dimensions(&file.parameters).map_err(bad)?,
+            name: file.name,
+            seed: file.seed,
+            models: file.models,
+            scenarios: file.scenarios,
+            ego: file.ego,
+            sampler: file.sampler,
+            failure: file.failure,
+            seeds: file.seeds,
+            cell_timeout: file.cell_timeout,
+        };
+        plan.check().map_err(bad)?;
+        Ok(plan)
+    }
+
+    fn check(&self) -> Result<(), String> {
+        if self.name.trim().is_empty() {
+            return Err("`name` is empty".into());
+        }
+        unique("models", self.models.iter().map(|m| m.name.as_str()))?;
+        unique("scenarios", self.scenarios.iter().map(|s| s.name.as_str()))?;
+        for s in &self.scenarios {
+            if s.steps == 0 {
+                return Err(format!("scenario '{}': `steps` must be 1 or more", s.name));
+            }
+            if !(s.warmup.is_finite() && s.warmup >= 0.0) {
+                return Err(format!("scenario '{}': `warmup` must be 0 or more seconds", s.name));
+            }
+            if !(0.0..=1.0).contains(&s.control_fraction) {
+                return Err(format!("scenario '{}': `control_fraction` must lie in [0, 1]", s.name));
+            }
+            if !s.sumocfg.is_file() {
+                return Err(format!("scenario '{}': '{}' is not a file", s.name, s.sumocfg.display()));
+            }
+        }
+        if let Some(ego) = &self.ego {
+            if ego.vtype.is_some() == ego.id.is_some() {
+                return Err("[ego] names exactly one of `vtype` and `id`".into());
+            }
+            if ego.driven && self.parameters.iter().any(|(p, _)| matches!(p, Parameter::ControlFraction | Parameter::ControlType)) {
+                return Err("[ego] `driven = true`: the models drive the ego alone, so `control_fraction` and `control_type` choose nothing".into());
+            }
+        }
+        if self.seeds == 0 {
+            return Err("`seeds` must be 1 or more".into());
+        }
+        if !(self.cell_timeout.is_finite() && self.cell_timeout > 0.0) {
+            return Err("`cell_timeout` must be a positive number of seconds".into());
+        }
+        for threshold in [self.failure.ttc_below, self.failure.pet_below].into_iter().flatten() {
+            if !(threshold.is_finite() && threshold > 0.0) {
+                return Err(format!("[failure] thresholds must be positive seconds; got {threshold}"));
+            }
+        }
+        if !self.failure.collision && self.failure.ttc_below.is_none() && self.failure.pet_below.is_none() {
+            return Err("[failure] counts nothing: set `collision`, `ttc_below` or `pet_below`".into());
+        }
+        let has = |p: Parameter| self.parameters.iter().any(|(q, _)| *q == p);
+        if has(Parameter::ControlFraction) && has(Parameter::ControlType) {
+            return Err("`control_fraction` and `control_type` both choose the controlled vehicles: vary one".into());
+        }
+        self.check_sampler()
+    }
+
+    fn check_sampler(&self) -> Result<(), String> {
+        match self.sampler {
+            Sampler::Grid => {
+                if let Some((p, _)) = self.parameters.iter().find(|(_, d)| d.grid().is_none()) {
+                    return Err(format!("the grid sampler needs `values` or `range` with `steps` for '{}'", p.name()));
+                }
+            }
+            Sampler::Random { points } | Sampler::Halton { points } if points == 0 => return Err("[sampler] `points` must be 1 or more".into()),
+            Sampler::Random { .. } | Sampler::Halton { .. } => {}
+            Sampler::CrossEntropy { generations, per_generation, elite, smoothing } => {
+                if generations == 0 || per_generation < 2 {
+                    return Err("[sampler] cross-entropy needs 1 or more `generations` of 2 or more points".into());
+                }
+                if !(elite > 0.0 && elite < 1.0) || !(smoothing > 0.0 && smoothing <= 1.0) {
+                    return Err("[sampler] `elite` must lie in (0, 1) and `smoothing` in (0, 1]".into());
+                }
+                if self.parameters.is_empty() {
+                    return Err("[sampler] cross-entropy needs parameters to search".into());
+                }
+                if self.seeds != 1 {
+                    return Err("[sampler] cross-entropy draws a new point for every cell: `seeds` must be 1".into());
+                }
+                if let Some((p, _)) = self.parameters.iter().find(|(_, d)| matches!(d, Distribution::Values(_))) {
+                    return Err(format!("[sampler] cross-entropy searches ranges and normals; '{}' has `values`", p.name()));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The parameter points' count for the non-adaptive samplers.
+    pub fn points(&self) -> Option<usize> {
+        match self.sampler {
+            Sampler::Grid => Some(self.parameters.iter().map(|(_, d)| d.grid().map_or(1, |g| g.len())).product()),
+            Sampler::Random { points } | Sampler::Halton { points } => Some(points),
+            Sampler::CrossEntropy { .. } => None,
+        }
+    }
+}
+
+fn unique<'a>(what: &str, names: impl Iterator<Item = &'a str>) -> Result<(), String> {
+    let mut seen = std::collections::HashSet::new();
+    let mut any = false;
+    for n in names {
+        any = true;
+        if n.trim().is_empty() || n.contains(',') {
+            return Err(format!("{what}: the name '{n}' is empty or has a comma"));
+        }
+        if !seen.insert(n) {
+            return Err(format!("{what}: the name '{n}' is used twice"));
+        }
+    }
+    if !any {
+        return Err(format!("the plan names no {what}"));
+    }
+    Ok(())
+}
+
+fn dimensions(written: &BTreeMap<String, DimensionFile>) -> Result<Vec<(Parameter, Distribution)>, String> {
+    let mut out = Vec::new();
+    for (name, d) in written {
+        let p = Parameter::parse(name).ok_or_else(|| format!("unknown parameter '{name}' (known: {})", Parameter::ALL.map(Parameter::name).join(", ")))?;
+        let dist = match (&d.values, d.range, d.normal) {
+            (Some(values), None, None) if d.steps.is_none() => {
+                if values.is_empty() {
+                    return Err(format!("parameter '{name}': `values` is empty"));
+                }
+                for v in values {
+                    p.check(v).map_err(|want| format!("parameter '{name}': {v} is not {want}"))?;
+                }
+                Distribution::Values(values.clone())
+            }
+            (None, Some([lo, hi]), None) => {
+                if !(lo < hi) || !p.numeric() {
+                    return Err(format!("parameter '{name}': `range` needs a numeric parameter and lo < hi"));
+                }
+                for x in [lo, hi] {
+                    p.check(&Value::Number(x)).map_err(|want| format!("parameter '{name}': {x} is not {want}"))?;
+                }
+                if d.steps == Some(0) {
+                    return Err(format!("parameter '{name}': `steps` must be 1 or more"));
+                }
+                Distribution::Uniform { lo, hi, steps: d.steps }
+            }
+            (None, range, Some(NormalFile { mean, sd })) if d.steps.is_none() => {
+                let [lo, hi] = range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
+                if !(sd > 0.0 && mean.is_finite()) || !p.numeric() {
+                    return Err(format!("parameter '{name}': `normal` needs a numeric parameter, a finite mean and sd > 0"));
+                }
+                // the clamp must keep every value legal
+                let (lo, hi) = (lo.max(if p == Parameter::ControlFraction || p == Parameter::Sigma { 0.0 } else { 1e-6 }), if p == Parameter::ControlFraction || p == Parameter::Sigma { hi.min(1.0) } else { hi });
+                if !(lo < hi) {
+                    return Err(format!("parameter '{name}': the clamp [{lo}, {hi}] is empty"));
+                }
+                Distribution::Normal { mean, sd, lo, hi }
+            }
+            _ => return Err(format!("parameter '{name}': give exactly one of `values`, `range` (with `steps` for a grid) or `normal` (with an optional `range` clamp)")),
+        };
+        out.push((p, dist));
+    }
+    out.sort_by_key(|(p, _)| *p);
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(extra: &str) -> Result<Plan, SweepError> {
+        let cfg = concat!(env!("CARGO_MANIFEST_DIR"), "/sumo_nets/highway_cases/merge_end.sumocfg");
+        let text = format!(
+            "name = \"t\"\nseed = 3\n[[models]]\nname = \"idm\"\ndriver = \"idm-mobil\"\n[[scenarios]]\nname = \"merge\"\nsumocfg = \"{cfg}\"\nsteps = 100\n{extra}"
+        );
+        Plan::parse(&text, Path::new("plan.toml"))
+    }
+
+    #[test]
+    fn a_grid_plan_is_read_and_counted() {
+        let p = plan("[sampler]\nkind = \"grid\"\n[parameters.demand_scale]\nvalues = [0.5, 1.0]\n[parameters.tau]\nrange = [0.5, 1.5]\nsteps = 3\n").unwrap();
+        assert_eq!(p.points(), Some(6));
+        assert_eq!(p.parameters[0].0, Parameter::DemandScale);
+        assert_eq!(p.parameters[1].1.grid().unwrap(), vec![Value::Number(0.5), Value::Number(1.0), Value::Number(1.5)]);
+        assert_eq!(p.hash.len(), 64);
+    }
+
+    #[test]
+    fn bad_plans_say_what_is_wrong() {
+        let err = |extra: &str| plan(extra).unwrap_err().to_string();
+        assert!(err("[sampler]\nkind = \"grid\"\n[parameters.speed]\nvalues = [1.0]\n").contains("unknown parameter 'speed'"));
+        assert!(err("[sampler]\nkind = \"grid\"\n[parameters.tau]\nrange = [0.5, 1.5]\n").contains("needs `values` or `range` with `steps` for 'tau'"));
+        assert!(err("[sampler]\nkind = \"random\"\npoints = 4\n[parameters.control_fraction]\nvalues = [0.5, 2.0]\n").contains("2 is not a number from 0 to 1"));
+        assert!(err("[sampler]\nkind = \"sobol\"\n").contains("plan.toml"));
+        assert!(err("[sampler]\nkind = \"grid\"\n[ego]\nvtype = \"a\"\nid = \"b\"\n").contains("exactly one of `vtype` and `id`"));
+        assert!(err("[sampler]\nkind = \"cross-entropy\"\ngenerations = 2\nper_generation = 4\n").contains("needs parameters"));
+        assert!(err("[sampler]\nkind = \"grid\"\n[failure]\ncollision = false\n").contains("counts nothing"));
+    }
+
+    #[test]
+    fn distributions_map_the_unit_interval() {
+        let u = Distribution::Uniform { lo: 1.0, hi: 3.0, steps: None };
+        assert_eq!(u.at(0.25), Value::Number(1.5));
+        let v = Distribution::Values(vec![Value::Bool(false), Value::Bool(true)]);
+        assert_eq!((v.at(0.49), v.at(0.5), v.at(1.0)), (Value::Bool(false), Value::Bool(true), Value::Bool(true)));
+        let n = Distribution::Normal { mean: 1.0, sd: 0.1, lo: 0.9, hi: 2.0 };
+        assert!((n.at(0.5).number().unwrap() - 1.0).abs() < 1e-9);
+        assert_eq!(n.at(0.0001).number(), Some(0.9), "clamped");
+    }
+}
