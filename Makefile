@@ -7,6 +7,7 @@
 #   make nets    regenerate the committed networks with netconvert
 #   make ngsim-demo   the NGSIM pipeline on generated NGSIM-format data (45 min of traffic)
 #   make levers   issue 14's lever experiments (docs/fidelity/experiments.md)
+#   make sweep-example   the README's sweep (docs/sweeps.md): report and figures in docs/sweeps/
 #   make results   docs/results.md: every model trained and evaluated (about an hour; SCALE=paper for the paper's schedule)
 
 # xvfb + xauth: the GUI tests' virtual display; fonts-dejavu-core: render's time stamp
@@ -18,7 +19,7 @@ OUT ?= out
 PEERS ?= ../shared/peers
 PEERS_RUN ?= /tmp/sumo-gail-peers
 
-.PHONY: deps build demo demo-gif us101-demo-demand test bench bench-peers nets ngsim-demo ngsim-free results schedule levers clean
+.PHONY: deps build demo demo-gif us101-demo-demand test bench bench-peers nets ngsim-demo ngsim-free results schedule levers sweep-example clean
 
 # Installs only what is missing, so the second run costs nothing.
 deps:
@@ -122,6 +123,14 @@ nets:
 	cd sumo_nets/us101_like && netconvert -c us101_like.netccfg
 	cd sumo_nets/highway_cases && for n in merge_end offramp cloverleaf lane_drop; do netconvert -c $$n.netccfg; done
 	cd sumo_nets/urban_grid && netgenerate -c urban_grid.netgcfg
+
+# The README's sweep example (docs/sweeps.md): 72 cells of US-101 with an automated ego car,
+# the learned drivers' share and the demand varied; its report and figures in docs/sweeps/
+# (about a minute on 2 cores). Resumable: run it again after a stop.
+sweep-example: build
+	./target/release/sumo-gail sweep configs/sweeps/us101-share-demand.toml --jobs 2 --out $(OUT)/sweeps/us101-share-demand \
+		$$([ -f $(OUT)/sweeps/us101-share-demand/results.jsonl ] && echo --resume)
+	./target/release/sumo-gail sweep report $(OUT)/sweeps/us101-share-demand/results.jsonl --top 8 --out docs/sweeps/us101-share-demand
 
 clean:
 	$(CARGO) clean
