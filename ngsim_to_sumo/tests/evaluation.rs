@@ -430,3 +430,42 @@ fn sumo_carrying_less_of_a_replayed_scene_observes_what_carrying_every_car_does(
     let err = scenario::advance(&mut env, &log, w, &nothing, 0, &idle).unwrap_err().to_string();
     assert!(err.contains("driving context") && err.contains(&w.controlled[0]), "{err}");
 }
+
+#[test]
+fn a_sweep_runs_windows_of_a_store_in_both_backgrounds_and_replays_one() {
+    let store = store("sweep_store");
+    let dir = scratch("sweep_store_run");
+    let scenario = |name: &str, background: &str| {
+        format!(
+            "[[scenarios]]\nname = \"{name}\"\nsteps = 60\n[scenarios.store]\nfile = \"{}\"\nnetwork = \"{}\"\nbackground = \"{background}\"\nagents = 2\n",
+            store.display(),
+            repo().join("sumo_nets/us101/us101.sumocfg").display()
+        )
+    };
+    let text = format!(
+        "name = \"store\"\nseed = 2\n[[models]]\nname = \"idm\"\ndriver = \"idm-mobil\"\n{}{}[parameters.sigma]\nvalues = [0.0, 0.9]\n[sampler]\nkind = \"grid\"\n",
+        scenario("replay", "replay"),
+        scenario("reactive", "reactive")
+    );
+    let plan = dir.join("plan.toml");
+    std::fs::write(&plan, &text).unwrap();
+    let sumo_gail = || Command::new(Path::new(env!("CARGO_BIN_EXE_ngsim_to_sumo")).with_file_name("sumo-gail"));
+    let out = dir.join("out");
+    ok(sumo_gail().arg("sweep").arg(&plan).arg("--out").arg(&out).args(["--quiet", "--jobs", "2"]).output().unwrap());
+    let results = out.join("results.jsonl");
+    let lines: Vec<serde_json::Value> = std::fs::read_to_string(&results).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(lines.len(), 4);
+    for r in &lines {
+        let o = &r["outcome"];
+        assert_eq!(r["status"], "ok", "{r}");
+        // the window's two cars are the subjects, driven for at most the 60 steps
+        assert!(o["controlled_vehicles"].as_u64().unwrap() == 2 && o["subjects"].as_u64().unwrap() == 2, "{o}");
+        assert!((1..=60).contains(&o["steps"].as_u64().unwrap()), "{o}");
+    }
+    let replay = ok(sumo_gail().args(["sweep", "replay"]).arg(&results).arg("3").output().unwrap());
+    assert!(replay.contains("bit for bit"), "{replay}");
+    // what only a SUMO scenario has is refused for a store's windows
+    std::fs::write(&plan, text.replace("[parameters.sigma]\nvalues = [0.0, 0.9]", "[parameters.demand_scale]\nvalues = [1.0]")).unwrap();
+    let refused = sumo_gail().arg("sweep").arg(&plan).output().unwrap();
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("'demand_scale' has no meaning in a store's window"), "{}", String::from_utf8_lossy(&refused.stderr));
+}

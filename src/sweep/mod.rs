@@ -19,7 +19,10 @@ use crate::episode::{self, Background, EpisodeError, Limits, Observer, Step};
 use crate::features::safety;
 use crate::policy::{load_controller, ControllerOptions, SpecError};
 use crate::scene::VehicleKey;
-use plan::{Ego, Failure, Model, Parameter, Plan, Scenario, Value};
+use crate::scenario::{ExpertLog, ScenarioConfig};
+use plan::{Ego, Failure, Model, Parameter, Plan, Scenario, StoreScenario, Value};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use sampler::PlannedCell;
 
 #[derive(Debug, thiserror::Error)]
@@ -85,9 +88,18 @@ impl CellJob {
 
     /// The environment this cell runs: its seed, warm-up, demand scale,
     /// controlled vehicles (the ego alone when the models drive it, else
-    /// never the ego), background driver parameters.
+    /// never the ego), background driver parameters. A store's window runs on
+    /// its network alone, the scenario placing the cars.
     pub fn env_config(&self) -> EnvConfig {
-        let mut config = EnvConfig::new(&self.scenario.sumocfg);
+        if let Some(store) = &self.scenario.store {
+            let mut config = EnvConfig::new(&store.network);
+            config.seed = self.seed;
+            config.quiet_sumo = true;
+            config.selection = Selection::Ids(Vec::new());
+            config.background_parameters = self.background_parameters();
+            return config;
+        }
+        let mut config = EnvConfig::new(self.scenario.sumocfg.as_deref().expect("a checked scenario has a sumocfg or a store"));
         config.seed = self.seed;
         config.warmup = self.scenario.warmup;
         config.quiet_sumo = true;
@@ -99,11 +111,7 @@ impl CellJob {
         if let Some(scale) = self.number(Parameter::DemandScale) {
             config.sumo_args.extend(["--scale".to_string(), format!("{scale}")]);
         }
-        for (p, sumo_name) in [(Parameter::Tau, "tau"), (Parameter::Sigma, "sigma"), (Parameter::SpeedFactor, "speedFactor")] {
-            if let Some(x) = self.number(p) {
-                config.background_parameters.push((sumo_name.to_string(), x));
-            }
-        }
+        config.background_parameters = self.background_parameters();
         match &self.ego {
             Some(Ego { driven: true, vtype, id }) => {
                 config.selection = match (vtype, id) {
@@ -118,6 +126,13 @@ impl CellJob {
             None => {}
         }
         config
+    }
+}
+
+impl CellJob {
+    /// SUMO's names and values of the background's driver parameters varied.
+    fn background_parameters(&self) -> Vec<(String, f64)> {
+        [(Parameter::Tau, "tau"), (Parameter::Sigma, "sigma"), (Parameter::SpeedFactor, "speedFactor")].into_iter().filter_map(|(p, name)| self.number(p).map(|x| (name.to_string(), x))).collect()
     }
 }
 
@@ -298,6 +313,19 @@ impl Observer for SafetyWatch {
     }
 }
 
+/// A store scenario's cell: a window drawn by the cell's seed, primed on
+/// the log, then driven with the log's background for the scenario's steps.
+fn drive_window(env: &mut Environment, job: &CellJob, store: &StoreScenario, controller: &mut dyn crate::control::Controller, observers: &mut [&mut dyn Observer]) -> Result<(), SweepError> {
+    let log = ExpertLog::load(&store.file).map_err(|e| SweepError::Io { file: store.file.clone(), message: e.to_string() })?;
+    let config = ScenarioConfig { prime: store.prime, horizon: job.scenario.steps as f64 * crate::dynamics::POLICY_STEP, agents: store.agents, background: store.background, sumo_carries: Default::default() };
+    let mut rng = ChaCha8Rng::seed_from_u64(job.seed);
+    let window = log.sample(&config, &mut rng).ok_or_else(|| SweepError::Io { file: store.file.clone(), message: format!("no window of {} s of log with a car in it from start to end", config.prime + config.horizon) })?;
+    let first = crate::scenario::start(env, &log, &window, &config, job.seed).map_err(EpisodeError::from)?;
+    let limits = Limits { steps: Some(job.scenario.steps), without_agents: true, stop: None };
+    episode::drive(env, Background::Log { log: &log, window: &window, config: &config }, controller, first, &limits, observers)?;
+    Ok(())
+}
+
 /// How a cell runs besides its job.
 #[derive(Debug, Default)]
 pub struct CellOptions {
@@ -321,11 +349,16 @@ pub fn run_cell(job: &CellJob, options: CellOptions, extra: &mut [&mut dyn Obser
     controller.reset(job.seed);
     let mut metrics = RunMetrics::default();
     let mut watch = SafetyWatch::new(job.ego.as_ref(), job.failure);
-    let limits = Limits { steps: Some(job.scenario.steps), without_agents: false, stop: None };
     {
         let mut observers: Vec<&mut dyn Observer> = vec![&mut metrics, &mut watch];
         observers.extend(extra.iter_mut().map(|o| &mut **o as &mut dyn Observer));
-        episode::drive(&mut env, Background::Sumo, controller.as_mut(), first, &limits, &mut observers)?;
+        match &job.scenario.store {
+            None => {
+                let limits = Limits { steps: Some(job.scenario.steps), without_agents: false, stop: None };
+                episode::drive(&mut env, Background::Sumo, controller.as_mut(), first, &limits, &mut observers)?;
+            }
+            Some(store) => drive_window(&mut env, job, store, controller.as_mut(), &mut observers)?,
+        }
     }
     let report = env.close()?;
     crate::output::write(&sumo_log, report.log.as_bytes()).map_err(|e| SweepError::Io { file: sumo_log.clone(), message: e.to_string() })?;

@@ -51,19 +51,49 @@ pub struct Model {
     pub driver: String,
 }
 
-/// A SUMO scenario run for `steps` 0.1 s steps after `warmup` s of SUMO
-/// alone, the model driving each vehicle (the ego's aside) with probability
-/// `control_fraction` unless a parameter chooses them.
+/// A scenario: a SUMO one (`sumocfg`: its demand and drivers are the
+/// background) run for `steps` 0.1 s steps after `warmup` s of SUMO alone,
+/// the model driving each vehicle (the ego's aside) with probability
+/// `control_fraction` unless a parameter chooses them; or a window of a
+/// period of an expert-trajectory store (`store`), drawn by the cell's seed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     pub name: String,
-    pub sumocfg: PathBuf,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sumocfg: Option<PathBuf>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub store: Option<StoreScenario>,
     pub steps: usize,
     #[serde(default)]
     pub warmup: f64,
     #[serde(default = "all")]
     pub control_fraction: f64,
+}
+
+/// A window of an expert-trajectory store (`ngsim_to_sumo convert`'s CSV):
+/// `prime` s of the log, then the model drives `agents` of its cars for the
+/// scenario's steps, the others replayed as logged or driven by SUMO's models
+/// (`background`), as `sumo-gail eval` runs its scenes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StoreScenario {
+    pub file: PathBuf,
+    /// The network alone (e.g. sumo_nets/us101/us101.sumocfg).
+    pub network: PathBuf,
+    pub background: crate::scenario::Background,
+    #[serde(default = "ten")]
+    pub agents: usize,
+    #[serde(default = "five")]
+    pub prime: f64,
+}
+
+fn ten() -> usize {
+    10
+}
+
+fn five() -> f64 {
+    5.0
 }
 
 fn all() -> f64 {
@@ -343,9 +373,7 @@ impl Plan {
             if !(0.0..=1.0).contains(&s.control_fraction) {
                 return Err(format!("scenario '{}': `control_fraction` must lie in [0, 1]", s.name));
             }
-            if !s.sumocfg.is_file() {
-                return Err(format!("scenario '{}': '{}' is not a file", s.name, s.sumocfg.display()));
-            }
+            self.check_source(s)?;
         }
         if let Some(ego) = &self.ego {
             if ego.vtype.is_some() == ego.id.is_some() {
@@ -374,6 +402,30 @@ impl Plan {
             return Err("`control_fraction` and `control_type` both choose the controlled vehicles: vary one".into());
         }
         self.check_sampler()
+    }
+
+    /// A scenario's files exist; a store scenario gets no parameter or ego
+    /// that only a SUMO scenario has.
+    fn check_source(&self, s: &Scenario) -> Result<(), String> {
+        let exists = |what: &str, p: &Path| if p.is_file() { Ok(()) } else { Err(format!("scenario '{}': {what} '{}' is not a file", s.name, p.display())) };
+        match (&s.sumocfg, &s.store) {
+            (Some(cfg), None) => exists("`sumocfg`", cfg),
+            (None, Some(store)) => {
+                exists("the store's `file`", &store.file)?;
+                exists("the store's `network`", &store.network)?;
+                if store.agents == 0 || !(store.prime.is_finite() && store.prime >= 0.0) {
+                    return Err(format!("scenario '{}': the store needs 1 or more `agents` and a `prime` of 0 or more seconds", s.name));
+                }
+                if self.ego.is_some() {
+                    return Err(format!("scenario '{}': an [ego] needs SUMO scenarios (`sumocfg`); in a store's window the controlled cars are the subjects", s.name));
+                }
+                if let Some((p, _)) = self.parameters.iter().find(|(p, _)| matches!(p, Parameter::DemandScale | Parameter::ControlFraction | Parameter::ControlType)) {
+                    return Err(format!("scenario '{}': '{}' has no meaning in a store's window (its demand is the log's, `agents` its controlled cars)", s.name, p.name()));
+                }
+                Ok(())
+            }
+            _ => Err(format!("scenario '{}': give exactly one of `sumocfg` and a [scenarios.store] table", s.name)),
+        }
     }
 
     fn check_sampler(&self) -> Result<(), String> {

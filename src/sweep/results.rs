@@ -36,7 +36,8 @@ pub struct Provenance {
     /// SHA-256 of the model's policy file, if it names one.
     pub model_file: Option<String>,
     /// SHA-256 of the scenario's files (the .sumocfg, then its network,
-    /// route and additional files in the order it names them).
+    /// route and additional files in the order it names them; for a store's
+    /// window the store, then its network's).
     pub scenario_files: String,
     pub sumo_gail: String,
 }
@@ -85,7 +86,12 @@ pub fn provenance(plan: &Plan, job: &CellJob) -> Result<Provenance, SweepError> 
         None => None,
     };
     let mut hash = Sha256::new();
-    for f in scenario_files(&job.scenario.sumocfg)? {
+    let files = match (&job.scenario.sumocfg, &job.scenario.store) {
+        (Some(cfg), _) => scenario_files(cfg)?,
+        (None, Some(store)) => std::iter::once(store.file.clone()).chain(scenario_files(&store.network)?).collect(),
+        (None, None) => Vec::new(),
+    };
+    for f in files {
         hash.update(f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default().as_bytes());
         hash.update(std::fs::read(&f).map_err(io(&f))?);
     }
