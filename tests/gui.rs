@@ -91,3 +91,22 @@ fn without_a_display_gui_says_so() {
     let out = Command::new(env!("CARGO_BIN_EXE_sumo-gail")).args(["run", config.to_str().unwrap(), "--gui-track", "x"]).output().unwrap();
     assert!(!out.status.success() && text(&out).contains("--gui"), "{}", text(&out));
 }
+
+/// A sweep's cell replayed inside sumo-gui gives the metrics it recorded
+/// without the GUI, bit for bit.
+#[test]
+fn a_sweep_cell_replayed_in_sumo_gui_reproduces_its_record() {
+    let dir = scratch_dir("gui_sweep_replay");
+    let plan = dir.join("plan.toml");
+    let contents = format!(
+        "name = \"gui\"\nseed = 1\n[[models]]\nname = \"idm\"\ndriver = \"idm-mobil\"\n[[scenarios]]\nname = \"synthetic\"\nsumocfg = \"{}\"\nsteps = 200\ncontrol_fraction = 0.5\n[sampler]\nkind = \"random\"\npoints = 1\n",
+        synthetic_config().display()
+    );
+    std::fs::write(&plan, contents).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_sumo-gail")).arg("sweep").arg(&plan).arg("--out").arg(dir.join("out")).arg("--quiet").output().unwrap();
+    assert!(out.status.success(), "{}", text(&out));
+    let results = dir.join("out/results.jsonl");
+    let out = under_xvfb(&["sweep", "replay", results.to_str().unwrap(), "0", "--gui"]);
+    let said = text(&out);
+    assert!(out.status.success() && said.contains("reproduced: every metric equals the record, bit for bit"), "{said}");
+}

@@ -62,7 +62,11 @@ enum Command {
 pub fn main() -> ExitCode {
     sumo_gail::compute::configure();
     let cli = Cli::parse();
-    let gui = matches!(&cli.command, Command::Run(args) if args.gui);
+    let gui = match &cli.command {
+        Command::Run(args) => args.gui,
+        Command::Sweep(args) => args.uses_gui(),
+        _ => false,
+    };
     let result = match cli.command {
         Command::Run(args) => run::run(args, cli.verbose).map(|o| match o {
             run::Outcome::Finished => 0,

@@ -92,6 +92,14 @@ enum SweepCommand {
     },
 }
 
+impl SweepArgs {
+    /// Whether it runs inside sumo-gui (`replay --gui`), which the process
+    /// must leave without closing.
+    pub fn uses_gui(&self) -> bool {
+        matches!(self.command, Some(SweepCommand::Replay { gui: true, .. }))
+    }
+}
+
 pub fn sweep(args: SweepArgs) -> Result<u8> {
     match args.command {
         Some(SweepCommand::Merge { out, shards }) => merge(&out, &shards).map(|_| 0),
