@@ -167,3 +167,19 @@ fn a_bad_plan_is_refused_naming_the_file_and_the_problem() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("bad.toml") && err.contains("unknown parameter 'taus'"), "{err}");
 }
+
+#[test]
+fn a_cell_that_hangs_past_the_timeout_is_stopped_and_recorded_as_failed() {
+    let dir = scratch_dir("sweep_hang");
+    let plan = plan(&dir);
+    let short = dir.join("short.toml");
+    std::fs::write(&short, std::fs::read_to_string(&plan).unwrap().replace("seed = 5\n", "seed = 5\ncell_timeout = 3\n").replace("values = [1.0, 1.25, 1.5]", "values = [1.0]")).unwrap();
+    let out = dir.join("run");
+    let started = std::time::Instant::now();
+    let run = sumo_gail().arg("sweep").arg(&short).arg("--out").arg(&out).args(["--quiet", "--jobs", "2"]).env("SUMO_GAIL_SWEEP_HANG_CELL", "1").output().unwrap();
+    let stdout = ok(run);
+    assert!(stdout.contains("4 cells run now") && stdout.contains("1 could not run"), "{stdout}");
+    let hung: Vec<String> = lines(&out.join("results.jsonl")).into_iter().filter(|l| l.contains("\"status\":\"failed\"")).collect();
+    assert!(hung.len() == 1 && hung[0].starts_with("{\"index\":1,") && hung[0].contains("gave no answer in 3 s"), "{hung:?}");
+    assert!(started.elapsed() < Duration::from_secs(60), "the hung cell held the sweep");
+}
