@@ -123,6 +123,7 @@ nets:
 	cd sumo_nets/us101_like && netconvert -c us101_like.netccfg
 	cd sumo_nets/highway_cases && for n in merge_end offramp cloverleaf lane_drop; do netconvert -c $$n.netccfg; done
 	cd sumo_nets/urban_grid && netgenerate -c urban_grid.netgcfg
+	cd sumo_nets/oval && netconvert -c oval.netccfg
 
 # The README's sweep example (docs/sweeps.md): 72 cells of US-101 with an automated ego car,
 # the learned drivers' share and the demand varied; its report and figures in docs/sweeps/

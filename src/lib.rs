@@ -9,8 +9,9 @@
 //! - [`road`], [`scene`], [`features`], [`dynamics`], [`ngsim`]: pure geometry, observation,
 //!   driving context, motion and NGSIM data code, with no SUMO calls;
 //! - [`env`]: the co-simulation environment (SUMO + controlled vehicles + features + events);
-//! - [`control`], [`policy`], [`scenario`], [`demonstrations`]: the rule-based drivers (IDM,
-//!   IDM + MOBIL), learned policies, NGSIM scenarios and demonstration extraction;
+//! - [`control`], [`policy`], [`scenario`], [`demonstrations`], [`style_demos`]: the rule-based
+//!   drivers (IDM, IDM + MOBIL, the oval's four styles), learned policies, NGSIM scenarios,
+//!   demonstration extraction and the oval's style demonstrations;
 //! - [`episode`]: the one episode loop, which hands every step to observers;
 //! - [`train`]: behavioural cloning and the adversarial trainer; [`evaluation`]: models
 //!   against the log (RMSE by horizon, emergent metrics) and against each other;
@@ -38,6 +39,7 @@ pub mod policy;
 pub mod process;
 pub mod render;
 pub mod seed;
+pub mod style_demos;
 pub mod sumo;
 pub mod sweep;
 pub mod train;

@@ -21,6 +21,7 @@ fn committed_nets_regenerate_identically() {
         ("highway_cases", "offramp.netccfg", "offramp.net.xml"),
         ("highway_cases", "cloverleaf.netccfg", "cloverleaf.net.xml"),
         ("highway_cases", "lane_drop.netccfg", "lane_drop.net.xml"),
+        ("oval", "oval.netccfg", "oval.net.xml"),
         ("urban_grid", "urban_grid.netgcfg", "urban_grid.net.xml"),
     ] {
         let src = repo().join("sumo_nets").join(folder);

@@ -11,6 +11,7 @@ mod gui;
 mod interrupt;
 mod render;
 mod run;
+mod styles;
 mod sweep;
 mod train;
 
@@ -38,6 +39,8 @@ enum Command {
     Train(train::TrainArgs),
     /// Batch safety-validation sweep of a plan (models x scenarios x parameters), crash-isolated and resumable; `sweep merge|report|replay` on its results.
     Sweep(sweep::SweepArgs),
+    /// The driving-styles experiment on the oval track: `styles demos` writes its demonstrations.
+    Styles(styles::StylesArgs),
     /// Draw learning curves from training logs (train_log.csv; the phases of one run in order).
     Curves(train::CurvesArgs),
     /// An evaluation worker process of `eval --workers N` (started by eval, not by hand).
@@ -79,6 +82,7 @@ pub fn main() -> ExitCode {
         Command::Train(args) => train::train(args),
         Command::Curves(args) => train::curves(args).map(|_| 0),
         Command::Sweep(args) => sweep::sweep(args),
+        Command::Styles(args) => styles::styles(args).map(|_| 0),
         Command::SweepCell { sumo_log } => sweep::cell_worker(sumo_log).map(|_| 0),
         Command::RolloutWorker { config, overrides } => train::rollout_worker(config, &overrides).map(|_| 0),
     };

@@ -10,16 +10,18 @@ mod envelope;
 mod lateral;
 mod route;
 mod safe_speed;
+mod styles;
 pub use idm::{curve_speed, IdmController, IdmParams};
 pub use mobil::{IdmMobilController, MobilParams};
 pub use envelope::{Envelope, Guard};
 pub use lateral::{lateral_room, turn_rate_limits, Lateral, LateralParams};
 pub use route::{lane_end_accel, Route};
 pub use safe_speed::{free_road, limit_accel, safe_accel, SafeSpeed, SafeSpeedParams};
+pub use styles::{Style, StyleParams, StyledDrivers, TRACK_LIMIT};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ControlError {
-    #[error("unknown controller '{0}' (built in: idm-mobil, idm)")]
+    #[error("unknown controller '{0}' (built in: idm-mobil, idm, styled)")]
     Unknown(String),
     #[error("controller failed: {0}")]
     Failed(String),
@@ -143,6 +145,7 @@ pub fn builtin_with(name: &str, params: DriverParams) -> Result<Box<dyn Controll
     match name {
         "idm" => Ok(Box::new(IdmController::new(params.idm))),
         "idm-mobil" => Ok(Box::new(IdmMobilController::new(params.idm, params.mobil))),
+        "styled" => Ok(Box::new(StyledDrivers::new(params.mobil))),
         other => Err(ControlError::Unknown(other.to_string())),
     }
 }

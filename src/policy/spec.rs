@@ -8,7 +8,7 @@ use super::{GaussianPolicy, PolicyController, TorchScriptController};
 use crate::control::{self, ConstantVelocity, ControlError, Controller, DriverParams, Lateral, LateralParams, Route, SafeSpeed, SafeSpeedParams};
 
 /// The built-in drivers' names.
-pub const BUILTIN: [&str; 3] = ["idm-mobil", "idm", "constant-velocity"];
+pub const BUILTIN: [&str; 4] = ["idm-mobil", "idm", "constant-velocity", "styled"];
 
 /// A spec starting with this is the rest's controller in the safe-speed envelope.
 pub const SAFE_PREFIX: &str = "safe:";
@@ -90,7 +90,7 @@ pub fn load_controller(spec: &str, options: &ControllerOptions) -> Result<Box<dy
     }
     match spec {
         "constant-velocity" => Ok(Box::new(ConstantVelocity)),
-        "idm" | "idm-mobil" => Ok(control::builtin_with(spec, params()?)?),
+        "idm" | "idm-mobil" | "styled" => Ok(control::builtin_with(spec, params()?)?),
         other => Err(SpecError::Unknown(other.to_string())),
     }
 }
