@@ -10,6 +10,7 @@ pub mod config;
 pub mod critic;
 pub mod curves;
 pub mod gail;
+pub mod posterior;
 pub mod rollout;
 pub mod trpo;
 pub mod value;
