@@ -49,6 +49,32 @@ fn policy_files_round_trip_bit_for_bit() {
 }
 
 #[test]
+fn a_latent_code_policy_acts_by_its_code_and_round_trips() {
+    let dir = scratch_dir("policy_latent");
+    let arch = Architecture::Mlp { hidden: vec![32, 16] };
+    let policy = GaussianPolicy::with_latent_codes(arch.clone(), Normalization::identity(), ActionBox::default(), 4, 5).unwrap();
+    assert_eq!(policy.latent_codes(), 4);
+    let obs = observations(6, 2);
+    let codes = |c: i64| Tensor::of_slice(&[c; 6]);
+    // the code reaches the action (the head starts near zero: compare before it)
+    let means: Vec<Vec<u32>> = (0..4).map(|c| bits(&tch::no_grad(|| policy.mean_with_codes(&obs, &codes(c))))).collect();
+    assert!(means.windows(2).all(|w| w[0] != w[1]), "every code its own actions");
+    let path = dir.join("latent.pt");
+    policy.save(&path).unwrap();
+    let loaded = GaussianPolicy::load(&path).unwrap();
+    assert_eq!(loaded.meta(), policy.meta());
+    assert_eq!(bits(&tch::no_grad(|| loaded.mean_with_codes(&obs, &codes(3)))), means[3]);
+    // a policy without codes writes no `latent_codes` (older files read the same)
+    let plain = GaussianPolicy::new(arch, Normalization::identity(), ActionBox::default(), 5);
+    assert_eq!(plain.latent_codes(), 0);
+    assert!(!serde_json::to_string(plain.meta()).unwrap().contains("latent_codes"));
+    // a GRU cannot read one; `run` refuses a latent policy with its reason
+    assert!(GaussianPolicy::with_latent_codes(Architecture::paper_gru(), Normalization::identity(), ActionBox::default(), 4, 5).is_err());
+    let err = sumo_gail::policy::load_controller(path.to_str().unwrap(), &Default::default()).err().expect("refused");
+    assert!(err.to_string().contains("latent code of 4 values"), "{err}");
+}
+
+#[test]
 fn a_policy_file_for_another_feature_layout_is_refused() {
     let dir = scratch_dir("policy_layout");
     let policy = GaussianPolicy::new(Architecture::paper_mlp(), Normalization::identity(), ActionBox::default(), 1);

@@ -120,7 +120,18 @@ pub struct PolicyMeta {
     pub normalization: Normalization,
     pub action_box: ActionBox,
     pub training: TrainingInfo,
+    /// InfoGAIL's latent codes: the policy reads a one-hot code of this many
+    /// beside the observation (0: none, the other methods' policies).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub latent_codes: i64,
 }
+
+fn is_zero(n: &i64) -> bool {
+    *n == 0
+}
+
+/// Most latent codes a policy file may describe.
+const MAX_CODES: i64 = 64;
 
 /// Widest layer a policy file may describe.
 const MAX_WIDTH: i64 = 4096;
@@ -135,6 +146,12 @@ impl PolicyMeta {
         };
         if let Some(w) = hidden.iter().copied().chain(units).find(|w| !(1..=MAX_WIDTH).contains(w)) {
             return Err(format!("a layer of {w} units (1 to {MAX_WIDTH})"));
+        }
+        if !(0..=MAX_CODES).contains(&self.latent_codes) {
+            return Err(format!("{} latent codes (0 to {MAX_CODES})", self.latent_codes));
+        }
+        if self.latent_codes > 0 && (hidden.is_empty() || units.is_some()) {
+            return Err("latent codes need a feed-forward policy (an MLP) to read them".into());
         }
         let n = &self.normalization;
         if n.mean.len() != FEATURE_COUNT || n.std.len() != FEATURE_COUNT {
@@ -184,8 +201,24 @@ impl GaussianPolicy {
             normalization,
             action_box,
             training: TrainingInfo::default(),
+            latent_codes: 0,
         };
         Self::build(meta)
+    }
+
+    /// A freshly initialised policy that also reads a one-hot latent code of
+    /// `codes` values (InfoGAIL); its architecture must be an MLP.
+    pub fn with_latent_codes(architecture: Architecture, normalization: Normalization, action_box: ActionBox, codes: i64, seed: u64) -> Result<GaussianPolicy, PolicyError> {
+        let mut meta = Self::new(architecture, normalization, action_box, seed).meta;
+        meta.latent_codes = codes;
+        meta.validate().map_err(|message| PolicyError::File { file: "(new policy)".into(), message })?;
+        tch::manual_seed(seed as i64);
+        Ok(Self::build(meta))
+    }
+
+    /// How many latent codes it reads (0: none).
+    pub fn latent_codes(&self) -> i64 {
+        self.meta.latent_codes
     }
 
     fn build(meta: PolicyMeta) -> GaussianPolicy {
@@ -196,7 +229,9 @@ impl GaussianPolicy {
             Architecture::Gru { hidden, units } => (hidden.clone(), Some(*units)),
         };
         let mut layers = Vec::new();
-        let mut width = FEATURE_COUNT as i64;
+        // the first layer reads the code beside the observation: its weights
+        // on the one-hot are the code's learned embedding
+        let mut width = FEATURE_COUNT as i64 + meta.latent_codes;
         for (i, &h) in hidden.iter().enumerate() {
             layers.push(nn::linear(&root / format!("fc{i}"), width, h, Default::default()));
             width = h;
@@ -244,11 +279,15 @@ impl GaussianPolicy {
     }
 
     fn trunk(&self, obs: &Tensor) -> Tensor {
-        let mut x = self.normalize(obs);
-        for l in &self.layers {
-            x = affine(l, &x).elu();
-        }
-        x
+        self.layers.iter().fold(self.normalize(obs), |x, l| affine(l, &x).elu())
+    }
+
+    /// Mean actions of observations [N, 66] driven with latent codes [N]
+    /// (int64, each below `latent_codes`).
+    pub fn mean_with_codes(&self, obs: &Tensor, codes: &Tensor) -> Tensor {
+        let input = Tensor::cat(&[self.normalize(obs), codes.one_hot(self.meta.latent_codes).to_kind(Kind::Float)], -1);
+        let x = self.layers.iter().fold(input, |x, l| affine(l, &x).elu());
+        affine(&self.head, &x)
     }
 
     /// Mean actions of a batch of observations [N, 66] (feed-forward policies)

@@ -81,6 +81,7 @@ pub fn load_controller(spec: &str, options: &ControllerOptions) -> Result<Box<dy
     }
     if path.is_file() || spec.ends_with(".pt") {
         return match GaussianPolicy::load(path) {
+            Ok(policy) if policy.latent_codes() > 0 => Err(SpecError::Policy { path: path.to_path_buf(), own: format!("it reads a latent code of {} values (InfoGAIL), which nothing chooses for it here yet", policy.latent_codes()), torchscript: "not tried".into() }),
             Ok(policy) => Ok(Box::new(PolicyController::new(policy, options.stochastic, spec.to_string()))),
             Err(own) => match TorchScriptController::load(path) {
                 Ok(module) => Ok(Box::new(module)),
