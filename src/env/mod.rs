@@ -1146,7 +1146,7 @@ impl Environment {
     /// Applies the selection to scene vehicles `candidates`; `initial` is the
     /// first takeover of the episode.
     fn select(&mut self, candidates: &[usize], initial: bool) -> Result<Vec<usize>> {
-        let eligible: Vec<usize> = candidates
+        let mut eligible: Vec<usize> = candidates
             .iter()
             .copied()
             .filter(|&i| {
@@ -1154,7 +1154,7 @@ impl Environment {
                 self.scene.vehicles()[i].position.is_some() && !self.episode.controlled_once.contains(&key)
             })
             .collect();
-        let mut eligible = eligible;
+        // the system under test stays SUMO's
         if self.config.never_control_type.is_some() || !self.config.never_control_ids.is_empty() {
             let mut kept = Vec::with_capacity(eligible.len());
             for i in eligible {
@@ -1415,8 +1415,6 @@ fn check_scenario(sim: &mut Simulation, config: &EnvConfig) -> Result<(f64, usiz
     Ok((dt, k.round() as usize))
 }
 
-/// The road network of a SUMO .net.xml, read through SUMO itself (one short
-/// simulation without demand; needs no other simulation open in the process).
 /// Sets `background_parameters` on every vType SUMO knows at the start but
 /// the system under test's.
 fn set_background_parameters(sim: &mut Simulation, config: &EnvConfig) -> Result<()> {
@@ -1434,6 +1432,8 @@ fn set_background_parameters(sim: &mut Simulation, config: &EnvConfig) -> Result
     Ok(())
 }
 
+/// The road network of a SUMO .net.xml, read through SUMO itself (one short
+/// simulation without demand; needs no other simulation open in the process).
 pub fn road_of_network(net_file: &Path) -> Result<RoadNetwork> {
     let net = net_file.canonicalize().map_err(|_| SumoError::ConfigMissing(net_file.to_path_buf()))?;
     let config = std::env::temp_dir().join(format!("sumo-gail-net-{}.sumocfg", std::process::id()));
