@@ -6,7 +6,11 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 
+use sumo_gail::control::Style;
+use sumo_gail::evaluation::styles::nearest_centroid;
 use sumo_gail::style_demos::{generate, StyleDemoConfig};
+use sumo_gail::train::vae::{demonstration_sequences, DriverVae, VaeConfig};
+use tch::{Kind, Tensor};
 
 #[derive(Args)]
 pub struct StylesArgs {
@@ -38,6 +42,24 @@ enum StylesCommand {
         #[arg(long, default_value_t = 600)]
         warmup: usize,
     },
+    /// Train the VAE driver baseline on DIR/styles-train and report its validation bound and how
+    /// well its code recovers the style (a nearest-centroid classifier, codes of the training
+    /// demonstrations to the validation ones).
+    Vae {
+        /// The folder `styles demos` wrote.
+        #[arg(long)]
+        demos: PathBuf,
+        #[arg(long, default_value_t = 40)]
+        epochs: usize,
+        #[arg(long, default_value_t = 64)]
+        batch: i64,
+        #[arg(long, default_value_t = 1)]
+        seed: i64,
+        /// Weight of the code's KL divergence in the bound (1: the ELBO; less keeps more of the
+        /// demonstration in the code).
+        #[arg(long, default_value_t = 1.0)]
+        kl_weight: f64,
+    },
 }
 
 pub fn styles(args: StylesArgs) -> Result<()> {
@@ -53,5 +75,42 @@ pub fn styles(args: StylesArgs) -> Result<()> {
             }
             Ok(())
         }
+        StylesCommand::Vae { demos, epochs, batch, seed, kl_weight } => vae(&demos, epochs, batch, seed, kl_weight),
     }
+}
+
+fn vae(dir: &std::path::Path, epochs: usize, batch: i64, seed: i64, kl_weight: f64) -> Result<()> {
+    anyhow::ensure!(epochs >= 1 && batch >= 1, "--epochs and --batch must be 1 or more");
+    anyhow::ensure!(kl_weight.is_finite() && kl_weight >= 0.0, "--kl-weight must be 0 or more");
+    let load = |name: &str| demonstration_sequences(&dir.join(name)).with_context(|| format!("the demonstrations '{}'", dir.join(name).display()));
+    let (train_obs, train_actions, train_ids) = load("styles-train")?;
+    let (val_obs, val_actions, val_ids) = load("styles-validation")?;
+    let mut vae = DriverVae::for_features(VaeConfig { kl_weight, ..VaeConfig::default() }, &train_obs, seed)?;
+    let started = std::time::Instant::now();
+    let before = vae.bound(&val_obs, &val_actions);
+    let n = train_obs.size()[0];
+    for epoch in 1..=epochs {
+        let order = Tensor::randperm(n, (Kind::Int64, tch::Device::Cpu));
+        let mut start = 0;
+        while start < n {
+            let take = order.narrow(0, start, batch.min(n - start));
+            vae.train_step(&train_obs.index_select(0, &take), &train_actions.index_select(0, &take));
+            start += batch;
+        }
+        if epoch % 10 == 0 || epoch == epochs {
+            let b = vae.bound(&val_obs, &val_actions);
+            println!("epoch {epoch:>4}: validation NLL {:.3} nats a step, KL {:.4}", b.nll, b.kl);
+        }
+    }
+    let after = vae.bound(&val_obs, &val_actions);
+    let labelled = |codes: &Tensor, ids: &[String]| -> Result<Vec<(Vec<f64>, Style)>> {
+        ids.iter().enumerate().map(|(i, id)| Ok((Vec::<f64>::from(&codes.get(i as i64).to_kind(Kind::Double)), Style::of_id(id).with_context(|| format!("'{id}' names no style"))?))).collect()
+    };
+    let recovery = nearest_centroid(&labelled(&vae.code(&train_obs, &train_actions), &train_ids)?, &labelled(&vae.code(&val_obs, &val_actions), &val_ids)?);
+    println!("VAE: validation NLL {:.3} -> {:.3} nats a step in {epochs} epochs ({:.0} s); its code recovers the style of {:.1} % of the validation demonstrations", before.nll, after.nll, started.elapsed().as_secs_f64(), 100.0 * recovery.accuracy);
+    println!("  confusion (rows true, columns predicted): {}", Style::ALL.map(Style::name).join(", "));
+    for (style, row) in Style::ALL.iter().zip(recovery.confusion) {
+        println!("  {:<11} {}", style.name(), row.map(|c| format!("{c:>5}")).join(""));
+    }
+    Ok(())
 }

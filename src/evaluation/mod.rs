@@ -8,6 +8,7 @@
 pub mod figures;
 pub mod realism;
 pub mod stats;
+pub mod styles;
 pub mod summary;
 
 use std::collections::{HashMap, HashSet};

@@ -13,6 +13,7 @@ pub mod gail;
 pub mod posterior;
 pub mod rollout;
 pub mod trpo;
+pub mod vae;
 pub mod value;
 
 pub use config::{ArchitectureKind, BcConfig, DataConfig, GailConfig, Method, MixtureConfig, PolicyConfig, RailConfig, SceneConfig, TrainConfig, TrainEvaluation, ValueConfig};

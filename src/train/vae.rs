@@ -1,0 +1,221 @@
+//! The VAE driver policy (Morton et al. 2017; the driving-styles
+//! experiment's first baseline): an encoder of two LSTM layers reads a
+//! demonstration's (observation, action) steps and gives the mean and log
+//! variance of a `latent`-dimensional Gaussian code; the decoder, the
+//! policy, is an MLP (ReLU) from the observation and the code to the mean of
+//! a Gaussian over the two actions (in [-1, 1] units of the action box) with
+//! a learned log standard deviation. Trained on whole demonstrations to
+//! maximise the evidence lower bound: the actions' log-likelihood under a
+//! code sampled from the encoder, less `kl_weight` times the code's KL
+//! divergence from N(0, I). At test time the encoder reads a burn-in
+//! demonstration and its mean is the code.
+use tch::nn::{self, Module, OptimizerConfig, RNN};
+use tch::{Device, Kind, Tensor};
+
+use crate::demonstrations::{self, DemoError};
+use crate::dynamics::{Action, ActionBox};
+use crate::features::FEATURE_COUNT;
+
+/// A dataset of equal-length demonstrations (`style_demos`') as tensors:
+/// observations [D, T, 66], actions [D, T, 2] in the action box's [-1, 1]
+/// units, and each demonstration's id, in the file's order.
+pub fn demonstration_sequences(path: &std::path::Path) -> Result<(Tensor, Tensor, Vec<String>), DemoError> {
+    let (meta, records) = demonstrations::open(path)?;
+    let mut by_demo: Vec<Vec<demonstrations::DemoRecord>> = vec![Vec::new(); meta.vehicles.len()];
+    for r in records {
+        let r = r?;
+        by_demo.get_mut(r.vehicle as usize).ok_or_else(|| DemoError::Io { file: path.to_path_buf(), message: format!("a record of demonstration {} of {}", r.vehicle, meta.vehicles.len()) })?.push(r);
+    }
+    let steps = by_demo.first().map_or(0, Vec::len);
+    if let Some((i, d)) = by_demo.iter().enumerate().find(|(_, d)| d.len() != steps || d.is_empty()) {
+        return Err(DemoError::Io { file: path.to_path_buf(), message: format!("demonstration '{}' has {} steps, the first {steps}: not one length", meta.vehicles[i], d.len()) });
+    }
+    let unit = ActionBox::default();
+    let obs: Vec<f32> = by_demo.iter().flatten().flat_map(|r| r.features).collect();
+    let actions: Vec<f32> = by_demo.iter().flatten().flat_map(|r| unit.to_unit(&Action { accel: r.action[0] as f64, turn_rate: r.action[1] as f64 })).collect();
+    let (d, t) = (by_demo.len() as i64, steps as i64);
+    Ok((Tensor::of_slice(&obs).view([d, t, FEATURE_COUNT as i64]), Tensor::of_slice(&actions).view([d, t, 2]), meta.vehicles))
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct VaeConfig {
+    /// Units of each of the encoder's two LSTM layers.
+    pub encoder_units: i64,
+    pub latent: i64,
+    pub decoder_hidden: Vec<i64>,
+    pub learning_rate: f64,
+    pub kl_weight: f64,
+}
+
+impl Default for VaeConfig {
+    /// The paper's: a 2-D code, a 128-128 decoder; 64 LSTM units, Adam 1e-3, KL weight 1.
+    fn default() -> Self {
+        VaeConfig { encoder_units: 64, latent: 2, decoder_hidden: vec![128, 128], learning_rate: 1e-3, kl_weight: 1.0 }
+    }
+}
+
+pub struct DriverVae {
+    vs: nn::VarStore,
+    encoder: nn::LSTM,
+    stats: nn::Linear,
+    decoder: nn::Sequential,
+    log_std: Tensor,
+    optimiser: nn::Optimizer,
+    config: VaeConfig,
+    /// The observations' z-scoring (from the training demonstrations).
+    mean: Tensor,
+    std: Tensor,
+    observation: i64,
+}
+
+/// One evaluation of the bound on a batch, per demonstration step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bound {
+    /// The actions' negative log-likelihood per step (nats).
+    pub nll: f64,
+    /// The code's KL divergence per step.
+    pub kl: f64,
+}
+
+impl DriverVae {
+    /// A VAE for observations of `observation` values (66 for the
+    /// environment's features) z-scored by `mean` / `std`.
+    pub fn new(config: VaeConfig, observation: i64, mean: &[f32], std: &[f32], seed: i64) -> Result<DriverVae, tch::TchError> {
+        tch::manual_seed(seed);
+        let vs = nn::VarStore::new(Device::Cpu);
+        let root = vs.root();
+        let rnn = nn::RNNConfig { num_layers: 2, batch_first: true, ..Default::default() };
+        let encoder = nn::lstm(&root / "encoder", observation + 2, config.encoder_units, rnn);
+        let stats = nn::linear(&root / "stats", config.encoder_units, 2 * config.latent, Default::default());
+        let mut decoder = nn::seq();
+        let mut width = observation + config.latent;
+        for (i, &h) in config.decoder_hidden.iter().enumerate() {
+            decoder = decoder.add(nn::linear(&root / format!("decoder{i}"), width, h, Default::default())).add_fn(|x| x.relu());
+            width = h;
+        }
+        decoder = decoder.add(nn::linear(&root / "action", width, 2, Default::default()));
+        let log_std = root.var("log_std", &[2], nn::Init::Const(-0.5));
+        let optimiser = nn::Adam::default().build(&vs, config.learning_rate)?;
+        Ok(DriverVae { vs, encoder, stats, decoder, log_std, optimiser, config, mean: Tensor::of_slice(mean), std: Tensor::of_slice(std), observation })
+    }
+
+    /// A VAE for the environment's 66 features, z-scored from demonstrations `obs` [D, T, 66].
+    pub fn for_features(config: VaeConfig, obs: &Tensor, seed: i64) -> Result<DriverVae, tch::TchError> {
+        let flat = obs.reshape(&[-1, FEATURE_COUNT as i64]);
+        let mean = Vec::<f32>::from(&flat.mean_dim(Some([0i64].as_slice()), false, Kind::Float));
+        let std = Vec::<f32>::from(&flat.std_dim(Some([0i64].as_slice()), false, false).clamp_min(1e-3));
+        DriverVae::new(config, FEATURE_COUNT as i64, &mean, &std, seed)
+    }
+
+    fn normalise(&self, obs: &Tensor) -> Tensor {
+        ((obs - &self.mean) / &self.std).clamp(-10.0, 10.0)
+    }
+
+    /// The code's mean and log variance for demonstrations: observations
+    /// [N, T, obs] and actions [N, T, 2] (box units).
+    pub fn encode(&self, obs: &Tensor, actions: &Tensor) -> (Tensor, Tensor) {
+        let input = Tensor::cat(&[self.normalise(obs), actions.shallow_clone()], -1);
+        let (out, _) = self.encoder.seq(&input);
+        let last = out.select(1, -1);
+        let s = self.stats.forward(&last);
+        let l = self.config.latent;
+        (s.narrow(-1, 0, l), s.narrow(-1, l, l))
+    }
+
+    /// The policy's mean actions for observations [N, T, obs] under codes [N, latent].
+    pub fn decode(&self, obs: &Tensor, code: &Tensor) -> Tensor {
+        let t = obs.size()[1];
+        let codes = code.unsqueeze(1).expand(&[-1, t, -1], false);
+        self.decoder.forward(&Tensor::cat(&[self.normalise(obs), codes], -1))
+    }
+
+    /// The bound's two terms on demonstrations, with a code sampled from the encoder.
+    fn terms(&self, obs: &Tensor, actions: &Tensor) -> (Tensor, Tensor) {
+        let (mu, logvar) = self.encode(obs, actions);
+        let code = &mu + (&logvar * 0.5).exp() * mu.randn_like();
+        let z = (actions - self.decode(obs, &code)) / self.log_std.exp();
+        let per_dim: Tensor = 0.5 * z.square() + &self.log_std + 0.5 * (2.0 * std::f64::consts::PI).ln();
+        let nll = per_dim.sum_dim_intlist(Some([-1i64].as_slice()), false, Kind::Float).mean(Kind::Float);
+        // per demonstration, spread over its steps as the likelihood is
+        let kl_dims: Tensor = 0.5 * (mu.square() + logvar.exp() - &logvar - 1.0);
+        let kl = kl_dims.sum_dim_intlist(Some([-1i64].as_slice()), false, Kind::Float).mean(Kind::Float) / obs.size()[1] as f64;
+        (nll, kl)
+    }
+
+    /// One Adam step on a batch of demonstrations; the bound before it.
+    pub fn train_step(&mut self, obs: &Tensor, actions: &Tensor) -> Bound {
+        let (nll, kl) = self.terms(obs, actions);
+        let loss = &nll + &kl * self.config.kl_weight;
+        self.optimiser.backward_step(&loss);
+        Bound { nll: nll.double_value(&[]), kl: kl.double_value(&[]) }
+    }
+
+    /// The bound on demonstrations, without training.
+    pub fn bound(&self, obs: &Tensor, actions: &Tensor) -> Bound {
+        tch::no_grad(|| {
+            let (nll, kl) = self.terms(obs, actions);
+            Bound { nll: nll.double_value(&[]), kl: kl.double_value(&[]) }
+        })
+    }
+
+    /// The code a burn-in demonstration gives: the encoder's mean, [N, latent].
+    pub fn code(&self, obs: &Tensor, actions: &Tensor) -> Tensor {
+        tch::no_grad(|| self.encode(obs, actions).0)
+    }
+
+    pub fn var_store(&self) -> &nn::VarStore {
+        &self.vs
+    }
+
+    pub fn observation(&self) -> i64 {
+        self.observation
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Demonstrations of 20 steps of 4 observation values: the action is a
+    /// style's linear response to the observation (style 0: +0.6 x0, style 1:
+    /// -0.6 x0), plus noise; the style is in no single observation.
+    fn synthetic(n: i64, seed: i64) -> (Tensor, Tensor, Vec<i64>) {
+        tch::manual_seed(seed);
+        let styles = Tensor::randint(2, &[n], (Kind::Int64, Device::Cpu));
+        let obs = Tensor::randn(&[n, 20, 4], (Kind::Float, Device::Cpu));
+        let sign = (styles.to_kind(Kind::Float) * -2.0 + 1.0).view([n, 1]);
+        let a0 = obs.select(2, 0) * &sign * 0.6;
+        let actions = Tensor::stack(&[a0, Tensor::zeros(&[n, 20], (Kind::Float, Device::Cpu))], -1) + Tensor::randn(&[n, 20, 2], (Kind::Float, Device::Cpu)) * 0.1;
+        (obs, actions, Vec::<i64>::from(&styles))
+    }
+
+    #[test]
+    fn the_vae_learns_the_actions_and_its_code_tells_the_styles_apart() {
+        let (obs, actions, _) = synthetic(128, 1);
+        let (test_obs, test_actions, test_styles) = synthetic(128, 2);
+        let config = VaeConfig { encoder_units: 32, decoder_hidden: vec![32, 32], learning_rate: 3e-3, ..VaeConfig::default() };
+        let mut vae = DriverVae::new(config, 4, &[0.0; 4], &[1.0; 4], 3).unwrap();
+        let before = vae.bound(&test_obs, &test_actions);
+        for _ in 0..250 {
+            vae.train_step(&obs, &actions);
+        }
+        let after = vae.bound(&test_obs, &test_actions);
+        assert!(after.nll < before.nll - 0.5, "held-out NLL per step {} -> {}", before.nll, after.nll);
+        // the codes of the two styles sit apart: a midpoint split on the
+        // direction between their means classifies the held-out ones
+        let code = vae.code(&test_obs, &test_actions);
+        let codes: Vec<Vec<f32>> = (0..128).map(|i| Vec::<f32>::from(&code.get(i))).collect();
+        let centre = |s: i64| -> Vec<f64> {
+            let of: Vec<&Vec<f32>> = codes.iter().zip(&test_styles).filter(|(_, t)| **t == s).map(|(c, _)| c).collect();
+            (0..2).map(|k| of.iter().map(|c| c[k] as f64).sum::<f64>() / of.len() as f64).collect()
+        };
+        let (c0, c1) = (centre(0), centre(1));
+        let correct = codes.iter().zip(&test_styles).filter(|(c, s)| {
+            let d = |m: &[f64]| (c[0] as f64 - m[0]).powi(2) + (c[1] as f64 - m[1]).powi(2);
+            (d(&c1) < d(&c0)) == (**s == 1)
+        });
+        let accuracy = correct.count() as f64 / 128.0;
+        eprintln!("held-out NLL per step {} -> {}, KL {}, style accuracy {accuracy}", before.nll, after.nll, after.kl);
+        assert!(accuracy > 0.9, "the code's style accuracy {accuracy}");
+    }
+}
