@@ -4,7 +4,10 @@ mod common;
 
 use std::process::Command;
 
-use common::{repo, scratch_dir};
+use common::{repo, scratch_dir, sumo_lock};
+use sumo_gail::control::{ConstantVelocity, Controller, MobilParams, StyledTraffic};
+use sumo_gail::env::{EnvConfig, Environment, Selection};
+use sumo_gail::episode::{self, Background, EpisodeError, Limits, Observer, Step};
 
 #[test]
 fn the_style_generator_writes_the_papers_demonstrations_in_four_separable_classes() {
@@ -36,4 +39,40 @@ fn the_style_generator_writes_the_papers_demonstrations_in_four_separable_classe
     for style in ["aggressive", "passive", "speeder", "tailgater"] {
         assert!(get(style, "demonstrations") >= 150.0, "{style}: {summary}");
     }
+}
+
+/// Every action each car was given, by id.
+#[derive(Default)]
+struct Actions(std::collections::HashMap<String, Vec<(f64, f64)>>);
+
+impl Observer for Actions {
+    fn step(&mut self, _env: &mut Environment, step: &Step) -> Result<(), EpisodeError> {
+        for (a, action) in step.acted_on.agents.iter().filter(|a| !a.done).zip(step.actions) {
+            self.0.entry(a.id.clone()).or_default().push((action.accel, action.turn_rate));
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn learners_among_the_experts_are_driven_by_the_learner_and_the_rest_by_their_styles() {
+    let _g = sumo_lock();
+    let mut config = EnvConfig::new(repo().join("sumo_nets/oval/oval.sumocfg"));
+    config.selection = Selection::All;
+    config.driving_context = true;
+    config.quiet_sumo = true;
+    let (mut env, first) = Environment::open(config).unwrap();
+    let learners = ["aggressive.0".to_string(), "passive.3".to_string()];
+    let mut traffic = StyledTraffic::new(Box::new(ConstantVelocity), learners.clone(), MobilParams::default());
+    traffic.reset(1);
+    let mut actions = Actions::default();
+    let limits = Limits { steps: Some(100), without_agents: false, stop: None };
+    episode::drive(&mut env, Background::Sumo, &mut traffic, first, &limits, &mut [&mut actions]).unwrap();
+    for id in &learners {
+        let given = &actions.0[id];
+        // driven straight on, it may leave the curved track before the 100 steps end
+        assert!(given.len() >= 20 && given.iter().all(|&(a, t)| a == 0.0 && t == 0.0), "{id}: the learner (constant velocity) drives it: {given:?}");
+    }
+    let experts_moved = actions.0.iter().filter(|(id, _)| !learners.contains(id)).filter(|(_, given)| given.iter().any(|&(a, _)| a.abs() > 0.05)).count();
+    assert!(experts_moved > 50, "{experts_moved} experts accelerated or braked by their styles");
 }

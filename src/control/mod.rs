@@ -17,7 +17,7 @@ pub use envelope::{Envelope, Guard};
 pub use lateral::{lateral_room, turn_rate_limits, Lateral, LateralParams};
 pub use route::{lane_end_accel, Route};
 pub use safe_speed::{free_road, limit_accel, safe_accel, SafeSpeed, SafeSpeedParams};
-pub use styles::{Style, StyleParams, StyledDrivers, TRACK_LIMIT};
+pub use styles::{Style, StyleParams, StyledDrivers, StyledTraffic, TRACK_LIMIT};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ControlError {

@@ -132,6 +132,55 @@ impl Controller for StyledDrivers {
     }
 }
 
+/// The oval's traffic with learners among the experts: the cars `learners`
+/// names are driven by `learner` (a policy under training or evaluation),
+/// every other by its style (`StyledDrivers`). Actions come back in the
+/// agents' order.
+pub struct StyledTraffic {
+    experts: StyledDrivers,
+    learner: Box<dyn Controller>,
+    learners: std::collections::BTreeSet<String>,
+    name: String,
+}
+
+impl StyledTraffic {
+    pub fn new(learner: Box<dyn Controller>, learners: impl IntoIterator<Item = String>, mobil: MobilParams) -> StyledTraffic {
+        let name = format!("styled+{}", learner.name());
+        StyledTraffic { experts: StyledDrivers::new(mobil), learner, learners: learners.into_iter().collect(), name }
+    }
+}
+
+impl Controller for StyledTraffic {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn reset(&mut self, seed: u64) {
+        self.experts.reset(seed);
+        self.learner.reset(seed);
+    }
+    fn wants_context(&self) -> bool {
+        true
+    }
+    fn feature_layout(&self) -> crate::features::FeatureLayout {
+        self.learner.feature_layout()
+    }
+    fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
+        let (learning, expert): (Vec<(usize, &AgentStep)>, Vec<(usize, &AgentStep)>) = agents.iter().copied().enumerate().partition(|(_, a)| self.learners.contains(&a.id));
+        let mut actions = vec![Action { accel: 0.0, turn_rate: 0.0 }; agents.len()];
+        for (group, controller) in [(learning, self.learner.as_mut()), (expert, &mut self.experts as &mut dyn Controller)] {
+            if group.is_empty() {
+                continue;
+            }
+            let steps: Vec<&AgentStep> = group.iter().map(|(_, a)| *a).collect();
+            for ((i, _), action) in group.iter().zip(controller.act(&steps)?) {
+                actions[*i] = action;
+            }
+        }
+        Ok(actions)
+    }
+    // no raw_actions: the learner's cover only its own cars
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
