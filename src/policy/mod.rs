@@ -193,7 +193,20 @@ impl GaussianPolicy {
     /// A freshly initialised policy (weights seeded by `seed`).
     pub fn new(architecture: Architecture, normalization: Normalization, action_box: ActionBox, seed: u64) -> GaussianPolicy {
         tch::manual_seed(seed as i64);
-        let meta = PolicyMeta {
+        Self::build(Self::fresh_meta(architecture, normalization, action_box, 0))
+    }
+
+    /// A freshly initialised policy that also reads a one-hot latent code of
+    /// `codes` values (InfoGAIL); its architecture must be an MLP.
+    pub fn with_latent_codes(architecture: Architecture, normalization: Normalization, action_box: ActionBox, codes: i64, seed: u64) -> Result<GaussianPolicy, PolicyError> {
+        let meta = Self::fresh_meta(architecture, normalization, action_box, codes);
+        meta.validate().map_err(|message| PolicyError::File { file: "(new policy)".into(), message })?;
+        tch::manual_seed(seed as i64);
+        Ok(Self::build(meta))
+    }
+
+    fn fresh_meta(architecture: Architecture, normalization: Normalization, action_box: ActionBox, latent_codes: i64) -> PolicyMeta {
+        PolicyMeta {
             format: file::FORMAT.to_string(),
             feature_layout_version: FEATURE_LAYOUT_VERSION,
             feature_names: FEATURE_NAMES.iter().map(|s| s.to_string()).collect(),
@@ -201,19 +214,8 @@ impl GaussianPolicy {
             normalization,
             action_box,
             training: TrainingInfo::default(),
-            latent_codes: 0,
-        };
-        Self::build(meta)
-    }
-
-    /// A freshly initialised policy that also reads a one-hot latent code of
-    /// `codes` values (InfoGAIL); its architecture must be an MLP.
-    pub fn with_latent_codes(architecture: Architecture, normalization: Normalization, action_box: ActionBox, codes: i64, seed: u64) -> Result<GaussianPolicy, PolicyError> {
-        let mut meta = Self::new(architecture, normalization, action_box, seed).meta;
-        meta.latent_codes = codes;
-        meta.validate().map_err(|message| PolicyError::File { file: "(new policy)".into(), message })?;
-        tch::manual_seed(seed as i64);
-        Ok(Self::build(meta))
+            latent_codes,
+        }
     }
 
     /// How many latent codes it reads (0: none).

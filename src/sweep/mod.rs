@@ -86,6 +86,11 @@ impl CellJob {
         self.value(p).and_then(Value::number)
     }
 
+    /// SUMO's names and values of the background's driver parameters varied.
+    fn background_parameters(&self) -> Vec<(String, f64)> {
+        [(Parameter::Tau, "tau"), (Parameter::Sigma, "sigma"), (Parameter::SpeedFactor, "speedFactor")].into_iter().filter_map(|(p, name)| self.number(p).map(|x| (name.to_string(), x))).collect()
+    }
+
     /// The environment this cell runs: its seed, warm-up, demand scale,
     /// controlled vehicles (the ego alone when the models drive it, else
     /// never the ego), background driver parameters. A store's window runs on
@@ -126,13 +131,6 @@ impl CellJob {
             None => {}
         }
         config
-    }
-}
-
-impl CellJob {
-    /// SUMO's names and values of the background's driver parameters varied.
-    fn background_parameters(&self) -> Vec<(String, f64)> {
-        [(Parameter::Tau, "tau"), (Parameter::Sigma, "sigma"), (Parameter::SpeedFactor, "speedFactor")].into_iter().filter_map(|(p, name)| self.number(p).map(|x| (name.to_string(), x))).collect()
     }
 }
 
@@ -202,6 +200,8 @@ struct SafetyWatch {
     events: Vec<SafetyEvent>,
     collision: bool,
     is_subject_type: HashMap<usize, bool>,
+    /// The ego's key once it has been seen (`Subjects::Id`).
+    ego_key: Option<VehicleKey>,
 }
 
 impl SafetyWatch {
@@ -211,7 +211,7 @@ impl SafetyWatch {
             Some(Ego { id: Some(id), .. }) => Subjects::Id(id.clone()),
             _ => Subjects::Controlled,
         };
-        SafetyWatch { subjects, failure, min_ttc: f64::INFINITY, min_pet: f64::INFINITY, seen: BTreeSet::new(), reported: BTreeSet::new(), events: Vec::new(), collision: false, is_subject_type: HashMap::new() }
+        SafetyWatch { subjects, failure, min_ttc: f64::INFINITY, min_pet: f64::INFINITY, seen: BTreeSet::new(), reported: BTreeSet::new(), events: Vec::new(), collision: false, is_subject_type: HashMap::new(), ego_key: None }
     }
 
     /// The scene indices of the subjects now.
@@ -238,15 +238,16 @@ impl SafetyWatch {
                 out
             }
             Subjects::Id(id) => {
-                let id = id.clone();
-                let mut out = Vec::new();
-                for i in 0..n {
-                    let key = VehicleKey(env.record(i).expect("a record per scene vehicle").handle.0);
-                    if env.vehicle_id(key)? == id {
-                        out.push(i);
+                // ids are looked up until the ego appears; then its key alone
+                if self.ego_key.is_none() {
+                    for i in 0..n {
+                        let key = VehicleKey(env.record(i).expect("a record per scene vehicle").handle.0);
+                        if env.vehicle_id(key)? == id {
+                            self.ego_key = Some(key);
+                        }
                     }
                 }
-                out
+                self.ego_key.and_then(|k| env.scene_index(k)).into_iter().collect()
             }
         })
     }

@@ -56,7 +56,11 @@ pub struct CellRecord {
 }
 
 pub fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+    hex(&Sha256::digest(bytes))
+}
+
+fn hex(digest: &[u8]) -> String {
+    digest.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 fn io(file: &Path) -> impl Fn(std::io::Error) -> SweepError + '_ {
@@ -95,7 +99,7 @@ pub fn provenance(plan: &Plan, job: &CellJob) -> Result<Provenance, SweepError> 
         hash.update(f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default().as_bytes());
         hash.update(std::fs::read(&f).map_err(io(&f))?);
     }
-    let scenario_files = hash.finalize().iter().map(|b| format!("{b:02x}")).collect();
+    let scenario_files = hex(&hash.finalize());
     Ok(Provenance { plan: plan.hash.clone(), plan_name: plan.name.clone(), model_file, scenario_files, sumo_gail: env!("CARGO_PKG_VERSION").to_string() })
 }
 
