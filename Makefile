@@ -9,6 +9,7 @@
 #   make levers   issue 14's lever experiments (docs/fidelity/experiments.md)
 #   make sweep-example   the README's sweep (docs/sweeps.md): report and figures in docs/sweeps/
 #   make results   docs/results.md: every model trained and evaluated (about an hour; SCALE=paper for the paper's schedule)
+#   make styles-results   docs/results.md's "Driving styles": the oval's four models trained and evaluated (about 40 min)
 
 # xvfb + xauth: the GUI tests' virtual display; fonts-dejavu-core: render's time stamp
 DEBIAN_PACKAGES := sumo sumo-tools libclang-dev libtorch-dev libopenblas0-pthread build-essential pkg-config xvfb xauth fonts-dejavu-core
@@ -19,7 +20,7 @@ OUT ?= out
 PEERS ?= ../shared/peers
 PEERS_RUN ?= /tmp/sumo-gail-peers
 
-.PHONY: deps build demo demo-gif us101-demo-demand test bench bench-peers nets ngsim-demo ngsim-free results schedule levers sweep-example clean
+.PHONY: deps build demo demo-gif us101-demo-demand test bench bench-peers nets ngsim-demo ngsim-free results styles-results schedule levers sweep-example clean
 
 # Installs only what is missing, so the second run costs nothing.
 deps:
@@ -86,6 +87,11 @@ bench-peers: build
 results: build
 	@[ -f $(OUT)/us101/demos-0750am-0805am.bin ] || $(MAKE) ngsim-demo
 	DATA=$(OUT)/us101 WORK=$(OUT)/results docs/results/make.sh
+
+# The driving-styles experiment: demonstrations on the oval, BC, GAIL, InfoGAIL, Burn-InfoGAIL,
+# the VAE driver, and their takeover evaluation (docs/results/styles.sh; TAKEOVERS=1000 per model).
+styles-results: build
+	OUT=$(OUT) docs/results/styles.sh
 
 # The paper's whole training schedule (BC, RAIL phase 1 and 2, no early stop) and its
 # evaluation next to the shipped policy (docs/schedule.sh; 2.5 hours, 1 at 10 critic epochs:

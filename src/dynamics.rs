@@ -38,6 +38,12 @@ impl ActionBox {
         let unit = |v: f64, (lo, hi): (f64, f64)| (((2.0 * v - (lo + hi)) / (hi - lo)).clamp(-1.0, 1.0)) as f32;
         [unit(a.accel, self.accel), unit(a.turn_rate, self.turn_rate)]
     }
+
+    /// Policy units -> physical action (clipped to the box).
+    pub fn from_unit(&self, u: [f64; 2]) -> Action {
+        let phys = |v: f64, (lo, hi): (f64, f64)| lo + (v.clamp(-1.0, 1.0) + 1.0) * 0.5 * (hi - lo);
+        Action { accel: phys(u[0], self.accel), turn_rate: phys(u[1], self.turn_rate) }
+    }
 }
 
 /// The state the unicycle model integrates: centre position, heading, speed.

@@ -47,7 +47,8 @@ pub struct Step<'a> {
     pub acted_on: &'a StepResult,
     /// One action per acting vehicle, in their order.
     pub actions: &'a [Action],
-    /// The controller's raw outputs behind those actions, when it has them
+    /// The controller's raw outputs behind those actions (of the cars its
+    /// policy drove: `Controller::raw_actions`), when it has them
     /// (a policy's Gaussian sample before the action box: what a rollout learns from).
     pub raw_actions: Option<&'a [[f32; 2]]>,
     pub result: &'a StepResult,

@@ -11,7 +11,7 @@
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::control::{Controller, MobilParams, Style, StyledDrivers};
 use crate::demonstrations::{DemoError, DemoWriter};
@@ -93,7 +93,7 @@ const LAP: [&str; 4] = ["south", "east", "north", "west"];
 /// is what a forced lane change is judged by). Each time a car enters an
 /// edge its route becomes that edge and the three after it.
 #[derive(Default)]
-struct LapRoutes {
+pub struct LapRoutes {
     edge_of: HashMap<i32, usize>,
 }
 
@@ -122,11 +122,59 @@ impl Observer for LapRoutes {
     }
 }
 
+/// Each chosen car's last `length` steps of (observation, expert action
+/// clipped into the action box): the burn-in demonstration a learner that
+/// takes the car over reads its style from.
+pub struct BurnIn {
+    ids: std::collections::BTreeSet<String>,
+    length: usize,
+    action_box: ActionBox,
+    pub steps: HashMap<String, std::collections::VecDeque<([f32; FEATURE_COUNT], crate::dynamics::Action)>>,
+}
+
+impl BurnIn {
+    pub fn new(ids: impl IntoIterator<Item = String>, length: usize) -> BurnIn {
+        BurnIn { ids: ids.into_iter().collect(), length, action_box: ActionBox::default(), steps: HashMap::new() }
+    }
+
+    /// Car `id`'s burn-in, oldest step first (empty if it was not seen).
+    pub fn of(&self, id: &str) -> Vec<([f32; FEATURE_COUNT], crate::dynamics::Action)> {
+        self.steps.get(id).map(|s| s.iter().copied().collect()).unwrap_or_default()
+    }
+}
+
+impl Observer for BurnIn {
+    fn step(&mut self, _env: &mut Environment, step: &Step) -> Result<(), EpisodeError> {
+        for (agent, action) in step.acted_on.agents.iter().filter(|a| !a.done).zip(step.actions) {
+            if !self.ids.contains(&agent.id) {
+                continue;
+            }
+            let kept = self.steps.entry(agent.id.clone()).or_default();
+            kept.push_back((agent.observation.features.map(|v| v as f32), self.action_box.clip(*action)));
+            if kept.len() > self.length {
+                kept.pop_front();
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The oval's environment: every car observed with its driving context
+/// (the experts' IDM + MOBIL read it), SUMO's messages to the log.
+pub fn open_oval(sumocfg: &Path, seed: u64) -> Result<(Environment, crate::env::StepResult), crate::env::EnvError> {
+    let mut env_config = EnvConfig::new(sumocfg);
+    env_config.seed = seed;
+    env_config.selection = Selection::All;
+    env_config.driving_context = true;
+    env_config.quiet_sumo = true;
+    Environment::open(env_config)
+}
+
 /// Per style, over its demonstrations' samples: the mean speed (m/s), the
 /// headway it keeps when it follows (the 10th percentile of its time gap
 /// where a leader is seen, s: the mean mixes in free driving, where slow
 /// styles see nobody ahead) and the mean absolute acceleration (m/s²).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct StyleSummary {
     pub demonstrations: usize,
     pub mean_speed: f64,
@@ -134,8 +182,15 @@ pub struct StyleSummary {
     pub mean_accel_abs: f64,
 }
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct StyleDemoReport {
+    /// What made them: the oval's config, the seed, the warm-up and the
+    /// demonstrations' length (the styles evaluation drives the same oval
+    /// again to take the validation cars over where their demonstrations end).
+    pub sumocfg: PathBuf,
+    pub seed: u64,
+    pub warmup_steps: usize,
+    pub length: usize,
     pub train: BTreeMap<String, StyleSummary>,
     pub validation: BTreeMap<String, StyleSummary>,
     pub cars: usize,
@@ -168,12 +223,7 @@ fn summarise(demos: &[Demo]) -> BTreeMap<String, StyleSummary> {
 pub fn generate(config: &StyleDemoConfig, out: &Path) -> Result<StyleDemoReport, DemoError> {
     let io = |file: &Path| { let file = file.to_path_buf(); move |e: std::io::Error| DemoError::Io { file: file.clone(), message: e.to_string() } };
     std::fs::create_dir_all(out).map_err(io(out))?;
-    let mut env_config = EnvConfig::new(&config.sumocfg);
-    env_config.seed = config.seed;
-    env_config.selection = Selection::All;
-    env_config.driving_context = true;
-    env_config.quiet_sumo = true;
-    let (mut env, first) = Environment::open(env_config)?;
+    let (mut env, first) = open_oval(&config.sumocfg, config.seed)?;
     let mut experts = StyledDrivers::new(MobilParams::default());
     experts.reset(config.seed);
     let wanted = config.train + config.validation;
@@ -204,7 +254,7 @@ pub fn generate(config: &StyleDemoConfig, out: &Path) -> Result<StyleDemoReport,
         }
         writer.finish()?;
     }
-    let report = StyleDemoReport { train: summarise(&demos), validation: summarise(validation), cars, simulated_seconds };
+    let report = StyleDemoReport { sumocfg: config.sumocfg.clone(), seed: config.seed, warmup_steps: config.warmup_steps, length: config.length, train: summarise(&demos), validation: summarise(validation), cars, simulated_seconds };
     let path = out.join("styles-summary.json");
     crate::output::write(&path, (serde_json::to_string_pretty(&report).expect("serialises") + "\n").as_bytes()).map_err(io(&path))?;
     Ok(report)

@@ -72,6 +72,19 @@ fn a_latent_code_policy_acts_by_its_code_and_round_trips() {
     assert!(GaussianPolicy::with_latent_codes(Architecture::paper_gru(), Normalization::identity(), ActionBox::default(), 4, 5).is_err());
     let err = sumo_gail::policy::load_controller(path.to_str().unwrap(), &Default::default()).err().expect("refused");
     assert!(err.to_string().contains("latent code of 4 values"), "{err}");
+    // a behavioural-cloning policy given a code with zero weights drives exactly as before, whatever the code
+    let plain_means = bits(&tch::no_grad(|| plain.mean(&obs)));
+    let widened = plain.reading_codes(4, 0.0, 1).unwrap();
+    assert_eq!(widened.latent_codes(), 4);
+    for c in 0..4 {
+        assert_eq!(bits(&tch::no_grad(|| widened.mean_with_codes(&obs, &codes(c)))), plain_means, "code {c}");
+    }
+    assert!(widened.reading_codes(4, 0.0, 1).is_err(), "it reads one already");
+    // with drawn weights each code drives a little differently, the same for the same seed
+    let drawn = plain.reading_codes(4, 1.0, 7).unwrap();
+    let by_code: Vec<Vec<u32>> = (0..4).map(|c| bits(&tch::no_grad(|| drawn.mean_with_codes(&obs, &codes(c))))).collect();
+    assert!(by_code.windows(2).all(|w| w[0] != w[1]) && by_code.iter().all(|m| *m != plain_means));
+    assert_eq!(bits(&tch::no_grad(|| plain.reading_codes(4, 1.0, 7).unwrap().mean_with_codes(&obs, &codes(2)))), by_code[2]);
 }
 
 #[test]
@@ -565,7 +578,7 @@ fn a_car_that_leaves_the_network_is_a_truncation_not_a_terminal() {
     let config = TrainConfig::load(&dir.join("gail.toml")).unwrap();
     let (scenes, mut env) = sumo_gail::train::rollout::open_scenes(&config).unwrap();
     let policy = GaussianPolicy::new(Architecture::Mlp { hidden: vec![8] }, Normalization::identity(), ActionBox::default(), 1);
-    let episode = sumo_gail::train::rollout::episode(&mut env, &scenes, &policy, sumo_gail::train::rollout::Job { seed: 4, agents: 6, mean_action: false, held_out: false }, 600).unwrap();
+    let episode = sumo_gail::train::rollout::episode(&mut env, &scenes, sumo_gail::train::rollout::Learner { policy: &policy, posterior: None }, sumo_gail::train::rollout::Job { seed: 4, agents: 6, mean_action: false, held_out: false }, 600).unwrap();
     let left: Vec<_> = episode.trajectories.iter().filter(|t| t.left).collect();
     assert!(!left.is_empty(), "some cars reach the network's end in 60 s");
     for t in &episode.trajectories {

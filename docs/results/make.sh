@@ -139,6 +139,8 @@ done
 		sed 1,2d "$WORK/$run/summary.md"
 	done
 	cat docs/results/discussion.md
+	# the driving-styles section, when `make styles-results` has made it
+	if [ -f docs/results/styles.md ]; then printf '\n'; cat docs/results/styles.md; fi
 } > "$PAGE.tmp"
 mv "$PAGE.tmp" "$PAGE"
 echo "results: $PAGE"

@@ -34,8 +34,26 @@ pub struct EvalArgs {
     #[arg(long, value_delimiter = ',', required = true)]
     pub models: Vec<String>,
     /// The expert-trajectory store of a period (`ngsim_to_sumo convert` writes expert-*.csv).
-    #[arg(long)]
-    pub store: PathBuf,
+    #[arg(long, required_unless_present = "styles")]
+    pub store: Option<PathBuf>,
+    /// The driving-styles experiment instead of the log: the folder `sumo-gail styles demos`
+    /// wrote. Each model (GAIL, InfoGAIL and Burn-InfoGAIL policy files, a VAE driver file) takes
+    /// the oval's cars over where their validation demonstrations end and is measured against the
+    /// experts' own run; with each model's style recovery.
+    #[arg(long, conflicts_with = "store")]
+    pub styles: Option<PathBuf>,
+    /// With --styles: the car takeovers per model (every validation demonstration's car, then
+    /// again, until this many).
+    #[arg(long, default_value_t = 1000)]
+    pub takeovers: usize,
+    /// With --styles: cars taken over at once (from the same moment's demonstrations, spread
+    /// over the track; the other cars stay experts).
+    #[arg(long, default_value_t = 20)]
+    pub takeovers_at_once: usize,
+    /// With --styles, internal: evaluate the models and write their raw results to this file
+    /// (what a worker of `--workers` hands back), nothing else.
+    #[arg(long, hide = true)]
+    pub styles_part: Option<PathBuf>,
     /// The network's SUMO config (the network alone, e.g. sumo_nets/us101/us101.sumocfg).
     #[arg(long, default_value = "sumo_nets/us101/us101.sumocfg")]
     pub network: PathBuf,
@@ -116,7 +134,7 @@ type Models = Vec<LoadedModel>;
 
 /// A `--models` entry: `label=spec` names the rows `label` (`bc=out/bc/policy.pt`);
 /// a bare spec names them by itself. A '=' after a '/' belongs to a path.
-fn label_and_spec(entry: &str) -> (String, String) {
+pub(super) fn label_and_spec(entry: &str) -> (String, String) {
     match entry.split_once('=') {
         Some((label, spec)) if !label.is_empty() && !label.contains('/') && !spec.is_empty() => (label.to_string(), spec.to_string()),
         _ => (entry.to_string(), entry.to_string()),
@@ -138,16 +156,20 @@ struct Run {
 
 /// Evaluates; the exit code is 0, or the signal's (130, 143) when a stop cut it short.
 pub fn eval(args: EvalArgs) -> Result<u8> {
+    if let Some(dir) = args.styles.clone() {
+        return super::eval_styles::eval_styles(&args, &dir);
+    }
     let started = Instant::now();
+    let store = args.store.clone().expect("clap requires --store without --styles");
     let base = base_config(&args)?;
     let mut models = load_models(&args)?;
-    let log = ExpertLog::load(&args.store).with_context(|| format!("--store '{}'", args.store.display()))?;
+    let log = ExpertLog::load(&store).with_context(|| format!("--store '{}'", store.display()))?;
     let mut plans = Vec::new();
     for &agents in &args.agents {
         let config = EvalConfig { scenario: ScenarioConfig { agents, ..base.scenario }, ..base };
         config.validate().map_err(anyhow::Error::msg)?;
         let windows = evaluation::scenes(&log, &config);
-        anyhow::ensure!(!windows.is_empty(), "--store '{}': no window of {} s with a car present throughout", args.store.display(), args.prime + args.horizon);
+        anyhow::ensure!(!windows.is_empty(), "--store '{}': no window of {} s with a car present throughout", store.display(), args.prime + args.horizon);
         plans.push((config, windows));
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -309,7 +331,7 @@ fn in_workers(args: &EvalArgs, config: &EvalConfig, scenes: &[(usize, Window)], 
         if share.is_empty() {
             continue;
         }
-        let request = WorkerRequest { store: args.store.clone(), network: args.network.clone(), models: specs.clone(), stochastic: args.stochastic, config: *config, scenes: share };
+        let request = WorkerRequest { store: args.store.clone().unwrap_or_default(), network: args.network.clone(), models: specs.clone(), stochastic: args.stochastic, config: *config, scenes: share };
         let mut child = std::process::Command::new(&exe)
             .arg("eval-worker")
             .stdin(std::process::Stdio::piped())
@@ -463,7 +485,7 @@ fn write_json(args: &EvalArgs, runs: &[Run], interrupted: bool) -> Result<()> {
             })
         })
         .collect();
-    let json = serde_json::json!({ "store": args.store.display().to_string(), "network": args.network.display().to_string(), "interrupted": interrupted, "runs": runs });
+    let json = serde_json::json!({ "store": args.store.clone().unwrap_or_default().display().to_string(), "network": args.network.display().to_string(), "interrupted": interrupted, "runs": runs });
     let mut file = AtomicFile::create(&path).with_context(|| format!("creating '{}'", path.display()))?;
     let text = serde_json::to_string_pretty(&json)? + "\n";
     file.write_all(text.as_bytes()).and_then(|_| file.commit()).with_context(|| format!("writing '{}'", path.display()))
@@ -472,7 +494,7 @@ fn write_json(args: &EvalArgs, runs: &[Run], interrupted: bool) -> Result<()> {
 /// OUT/summary.md: every run's headline and realism tables.
 fn write_markdown(args: &EvalArgs, runs: &[Run], interrupted: bool) -> Result<()> {
     let path = args.out.join("summary.md");
-    let mut text = format!("Evaluation of `{}` on `{}`{}.\n\n", args.store.display(), args.network.display(), if interrupted { " (interrupted: the scenes every model finished)" } else { "" });
+    let mut text = format!("Evaluation of `{}` on `{}`{}.\n\n", args.store.clone().unwrap_or_default().display(), args.network.display(), if interrupted { " (interrupted: the scenes every model finished)" } else { "" });
     for run in runs {
         text += &evaluation::summary::markdown(&run.reports, &run.config);
     }

@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 mod bench;
 mod bench_train;
 mod eval;
+mod eval_styles;
 mod fcd;
 mod gui;
 mod interrupt;

@@ -59,6 +59,9 @@ enum StylesCommand {
         /// demonstration in the code).
         #[arg(long, default_value_t = 1.0)]
         kl_weight: f64,
+        /// Write the trained VAE driver here (what `sumo-gail eval --styles` loads).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -75,11 +78,11 @@ pub fn styles(args: StylesArgs) -> Result<()> {
             }
             Ok(())
         }
-        StylesCommand::Vae { demos, epochs, batch, seed, kl_weight } => vae(&demos, epochs, batch, seed, kl_weight),
+        StylesCommand::Vae { demos, epochs, batch, seed, kl_weight, out } => vae(&demos, epochs, batch, seed, kl_weight, out.as_deref()),
     }
 }
 
-fn vae(dir: &std::path::Path, epochs: usize, batch: i64, seed: i64, kl_weight: f64) -> Result<()> {
+fn vae(dir: &std::path::Path, epochs: usize, batch: i64, seed: i64, kl_weight: f64, out: Option<&std::path::Path>) -> Result<()> {
     anyhow::ensure!(epochs >= 1 && batch >= 1, "--epochs and --batch must be 1 or more");
     anyhow::ensure!(kl_weight.is_finite() && kl_weight >= 0.0, "--kl-weight must be 0 or more");
     let load = |name: &str| demonstration_sequences(&dir.join(name)).with_context(|| format!("the demonstrations '{}'", dir.join(name).display()));
@@ -111,6 +114,13 @@ fn vae(dir: &std::path::Path, epochs: usize, batch: i64, seed: i64, kl_weight: f
     println!("  confusion (rows true, columns predicted): {}", Style::ALL.map(Style::name).join(", "));
     for (style, row) in Style::ALL.iter().zip(recovery.confusion) {
         println!("  {:<11} {}", style.name(), row.map(|c| format!("{c:>5}")).join(""));
+    }
+    if let Some(path) = out {
+        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).with_context(|| format!("creating '{}'", parent.display()))?;
+        }
+        vae.save(path).with_context(|| format!("writing the VAE driver '{}'", path.display()))?;
+        println!("  VAE driver written to {}", path.display());
     }
     Ok(())
 }

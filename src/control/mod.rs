@@ -114,9 +114,10 @@ pub trait Controller {
     /// act next: the entries of the last step result that are not done.
     fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError>;
 
-    /// The raw outputs behind the last `act`'s actions, one per agent, when
-    /// the controller has them (a policy's Gaussian sample before the action
-    /// box: what a training rollout records).
+    /// The raw outputs behind the last `act`'s actions, one per agent the
+    /// controller's policy drove (every agent, or a `StyledTraffic`'s learner
+    /// cars, in their order), when it has them (a policy's Gaussian sample
+    /// before the action box: what a training rollout records).
     fn raw_actions(&self) -> Option<&[[f32; 2]]> {
         None
     }

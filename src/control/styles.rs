@@ -134,23 +134,41 @@ impl Controller for StyledDrivers {
 
 /// The oval's traffic with learners among the experts: the cars `learners`
 /// names are driven by `learner` (a policy under training or evaluation),
-/// every other by its style (`StyledDrivers`). Actions come back in the
-/// agents' order.
-pub struct StyledTraffic {
+/// every other by its style (`StyledDrivers`). The learners can change
+/// mid-episode (`take_over`: a burn-in's experts handing their cars over).
+/// Actions come back in the agents' order; the raw actions are the
+/// learner's, for its cars in their order.
+pub struct StyledTraffic<L: Controller> {
     experts: StyledDrivers,
-    learner: Box<dyn Controller>,
+    learner: L,
     learners: std::collections::BTreeSet<String>,
     name: String,
+    /// The learner drove a car in the last `act` (its raw actions are that act's).
+    learner_acted: bool,
 }
 
-impl StyledTraffic {
-    pub fn new(learner: Box<dyn Controller>, learners: impl IntoIterator<Item = String>, mobil: MobilParams) -> StyledTraffic {
+impl<L: Controller> StyledTraffic<L> {
+    pub fn new(learner: L, learners: impl IntoIterator<Item = String>, mobil: MobilParams) -> StyledTraffic<L> {
         let name = format!("styled+{}", learner.name());
-        StyledTraffic { experts: StyledDrivers::new(mobil), learner, learners: learners.into_iter().collect(), name }
+        StyledTraffic { experts: StyledDrivers::new(mobil), learner, learners: learners.into_iter().collect(), name, learner_acted: false }
+    }
+
+    /// From the next step on, the learner drives these cars too.
+    pub fn take_over(&mut self, ids: impl IntoIterator<Item = String>) {
+        self.learners.extend(ids);
+    }
+
+    pub fn learner_mut(&mut self) -> &mut L {
+        &mut self.learner
+    }
+
+    /// Whether the learner drives `id`.
+    pub fn is_learner(&self, id: &str) -> bool {
+        self.learners.contains(id)
     }
 }
 
-impl Controller for StyledTraffic {
+impl<L: Controller> Controller for StyledTraffic<L> {
     fn name(&self) -> &str {
         &self.name
     }
@@ -167,7 +185,8 @@ impl Controller for StyledTraffic {
     fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
         let (learning, expert): (Vec<(usize, &AgentStep)>, Vec<(usize, &AgentStep)>) = agents.iter().copied().enumerate().partition(|(_, a)| self.learners.contains(&a.id));
         let mut actions = vec![Action { accel: 0.0, turn_rate: 0.0 }; agents.len()];
-        for (group, controller) in [(learning, self.learner.as_mut()), (expert, &mut self.experts as &mut dyn Controller)] {
+        self.learner_acted = !learning.is_empty();
+        for (group, controller) in [(learning, &mut self.learner as &mut dyn Controller), (expert, &mut self.experts as &mut dyn Controller)] {
             if group.is_empty() {
                 continue;
             }
@@ -178,7 +197,13 @@ impl Controller for StyledTraffic {
         }
         Ok(actions)
     }
-    // no raw_actions: the learner's cover only its own cars
+    fn raw_actions(&self) -> Option<&[[f32; 2]]> {
+        if self.learner_acted {
+            self.learner.raw_actions()
+        } else {
+            Some(&[])
+        }
+    }
 }
 
 #[cfg(test)]

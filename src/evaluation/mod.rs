@@ -151,6 +151,8 @@ pub struct ModelReport {
 /// Counts each controlled car's events, steps and distance.
 #[derive(Default)]
 struct EmergentCounter {
+    /// Only these cars (learners among experts), when set.
+    only: Option<HashSet<String>>,
     metrics: RunMetrics,
     ever: HashMap<VehicleKey, [bool; 3]>,
     metres: f64,
@@ -160,6 +162,14 @@ struct EmergentCounter {
 impl EmergentCounter {
     /// Counts one step's result (the first one too: it only registers the cars).
     fn count(&mut self, result: &StepResult) {
+        if let Some(only) = &self.only {
+            let agents = result.agents.iter().filter(|a| only.contains(&a.id)).cloned().collect();
+            return self.count_all(&StepResult { time: result.time, agents });
+        }
+        self.count_all(result)
+    }
+
+    fn count_all(&mut self, result: &StepResult) {
         self.metrics.record(result);
         for a in result.agents.iter().filter(|a| !a.new && !a.events().left_network) {
             let e = a.events();

@@ -21,11 +21,43 @@ pub struct PolicyController<P: Borrow<GaussianPolicy> = GaussianPolicy> {
     name: String,
     /// The last act's unit-box outputs (sampled, or the mean).
     units: Vec<[f32; 2]>,
+    /// Each car's latent code, by vehicle id (a policy that reads one).
+    codes: HashMap<String, i64>,
 }
 
 impl<P: Borrow<GaussianPolicy>> PolicyController<P> {
     pub fn new(policy: P, stochastic: bool, name: String) -> PolicyController<P> {
-        PolicyController { policy, stochastic, states: HashMap::new(), name, units: Vec::new() }
+        PolicyController { policy, stochastic, states: HashMap::new(), name, units: Vec::new(), codes: HashMap::new() }
+    }
+
+    /// The latent code vehicle `id` drives with from now on (InfoGAIL's).
+    pub fn set_code(&mut self, id: &str, code: i64) {
+        self.codes.insert(id.to_string(), code);
+    }
+
+    /// The mean actions of the acting cars: with their latent codes when the policy reads one.
+    fn means(&mut self, agents: &[&AgentStep], obs: &Tensor) -> Result<Tensor, ControlError> {
+        if self.policy().latent_codes() > 0 {
+            let codes: Vec<i64> = agents.iter().map(|a| self.codes.get(&a.id).copied().ok_or_else(|| ControlError::Failed(format!("vehicle '{}' has no latent code to drive with", a.id)))).collect::<Result<_, _>>()?;
+            return Ok(tch::no_grad(|| self.policy().mean_with_codes(obs, &Tensor::of_slice(&codes))));
+        }
+        let (mean, next) = tch::no_grad(|| {
+            let state = if self.policy().is_recurrent() {
+                let rows: Vec<Tensor> = agents
+                    .iter()
+                    .map(|a| self.states.get(&a.key).map(|s| s.shallow_clone()).unwrap_or_else(|| self.policy().zero_state(1)))
+                    .collect();
+                Some(Tensor::cat(&rows, 1))
+            } else {
+                None
+            };
+            self.policy().step(obs, state.as_ref())
+        });
+        if let Some(next) = next {
+            // Keep only the current vehicles' states (one taken back after a junction starts afresh).
+            self.states = agents.iter().enumerate().map(|(i, a)| (a.key, next.narrow(1, i as i64, 1).copy())).collect();
+        }
+        Ok(mean)
     }
 
     pub fn policy(&self) -> &GaussianPolicy {
@@ -44,6 +76,7 @@ impl<P: Borrow<GaussianPolicy>> Controller for PolicyController<P> {
 
     fn reset(&mut self, seed: u64) {
         self.states.clear();
+        self.codes.clear();
         tch::manual_seed(seed as i64);
     }
 
@@ -54,22 +87,7 @@ impl<P: Borrow<GaussianPolicy>> Controller for PolicyController<P> {
         }
         let features: Vec<f32> = agents.iter().flat_map(|a| a.observation.features.map(|f| f as f32)).collect();
         let obs = Tensor::of_slice(&features).view([agents.len() as i64, FEATURE_COUNT as i64]);
-        let (mean, next) = tch::no_grad(|| {
-            let state = if self.policy().is_recurrent() {
-                let rows: Vec<Tensor> = agents
-                    .iter()
-                    .map(|a| self.states.get(&a.key).map(|s| s.shallow_clone()).unwrap_or_else(|| self.policy().zero_state(1)))
-                    .collect();
-                Some(Tensor::cat(&rows, 1))
-            } else {
-                None
-            };
-            self.policy().step(&obs, state.as_ref())
-        });
-        if let Some(next) = next {
-            // Keep only the current vehicles' states (one taken back after a junction starts afresh).
-            self.states = agents.iter().enumerate().map(|(i, a)| (a.key, next.narrow(1, i as i64, 1).copy())).collect();
-        }
+        let mean = self.means(agents, &obs)?;
         let units = if self.stochastic { &mean + self.policy().log_std().exp() * Tensor::randn_like(&mean) } else { mean };
         let values: Vec<f32> = Vec::<f32>::from(&units.flatten(0, -1));
         self.units = values.chunks_exact(2).map(|u| [u[0], u[1]]).collect();

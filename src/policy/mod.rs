@@ -131,7 +131,7 @@ fn is_zero(n: &i64) -> bool {
 }
 
 /// Most latent codes a policy file may describe.
-const MAX_CODES: i64 = 64;
+pub const MAX_CODES: i64 = 64;
 
 /// Widest layer a policy file may describe.
 const MAX_WIDTH: i64 = 4096;
@@ -205,6 +205,42 @@ impl GaussianPolicy {
         Ok(Self::build(meta))
     }
 
+    /// `self` (an MLP without a code) made to read a one-hot code of `codes`
+    /// values (InfoGAIL starting from a behavioural-cloning policy): every
+    /// weight is its own, and the first layer's weights on the code are drawn
+    /// by `seed` as a fresh layer's are (uniform within 1/sqrt(fan-in)), or
+    /// zero with `code_scale` 0 (then it drives exactly as before, whatever
+    /// the code). Drawn, each code starts out driving a little differently:
+    /// from zero weights the posterior had nothing to tell apart and the
+    /// policy no reason to start (docs/results.md, "Driving styles").
+    pub fn reading_codes(&self, codes: i64, code_scale: f64, seed: u64) -> Result<GaussianPolicy, PolicyError> {
+        let bad = |message: String| PolicyError::File { file: "(policy given a latent code)".into(), message };
+        if self.meta.latent_codes > 0 {
+            return Err(bad(format!("it reads a latent code of {} values already", self.meta.latent_codes)));
+        }
+        let mut meta = self.meta.clone();
+        meta.latent_codes = codes;
+        meta.validate().map_err(bad)?;
+        let widened = Self::build(meta);
+        tch::manual_seed(seed as i64);
+        let own: std::collections::HashMap<String, Tensor> = self.vs.variables().into_iter().collect();
+        tch::no_grad(|| {
+            for (name, mut t) in widened.vs.variables() {
+                let from = &own[&name];
+                if from.size() == t.size() {
+                    t.copy_(from);
+                } else {
+                    // fc0.weight: [h, 66] into [h, 66 + codes]
+                    let bound = code_scale / (t.size()[1] as f64).sqrt();
+                    let drawn = Tensor::rand(&t.size(), (Kind::Float, Device::Cpu)) * (2.0 * bound) - bound;
+                    t.copy_(&drawn);
+                    t.narrow(1, 0, from.size()[1]).copy_(from);
+                }
+            }
+        });
+        Ok(widened)
+    }
+
     fn fresh_meta(architecture: Architecture, normalization: Normalization, action_box: ActionBox, latent_codes: i64) -> PolicyMeta {
         PolicyMeta {
             format: file::FORMAT.to_string(),
@@ -276,7 +312,8 @@ impl GaussianPolicy {
         &self.log_std
     }
 
-    fn normalize(&self, obs: &Tensor) -> Tensor {
+    /// Observations as the network reads them: normalised, clipped.
+    pub fn normalize(&self, obs: &Tensor) -> Tensor {
         ((obs - &self.mean) / &self.std).clamp(-NORMALIZATION_CLIP as f64, NORMALIZATION_CLIP as f64)
     }
 
@@ -345,8 +382,6 @@ impl GaussianPolicy {
 
     /// Policy units -> physical action (clipped to the box).
     pub fn from_unit(&self, u: [f64; 2]) -> Action {
-        let b = &self.meta.action_box;
-        let phys = |v: f64, (lo, hi): (f64, f64)| lo + (v.clamp(-1.0, 1.0) + 1.0) * 0.5 * (hi - lo);
-        Action { accel: phys(u[0], b.accel), turn_rate: phys(u[1], b.turn_rate) }
+        self.meta.action_box.from_unit(u)
     }
 }

@@ -26,6 +26,12 @@ pub enum Method {
     Gail,
     PsGail,
     Rail,
+    /// InfoGAIL: a policy driven with a latent code drawn uniformly per
+    /// rollout, and the mutual-information term of `[gail.latent]`.
+    InfoGail,
+    /// Burn-InfoGAIL: as InfoGAIL, but each car is first driven by its expert
+    /// for a burn-in, and the posterior's reading of that burn-in draws its code.
+    BurnInfoGail,
 }
 
 impl Method {
@@ -37,7 +43,14 @@ impl Method {
             Method::Gail => "gail",
             Method::PsGail => "ps-gail",
             Method::Rail => "rail",
+            Method::InfoGail => "info-gail",
+            Method::BurnInfoGail => "burn-info-gail",
         }
+    }
+
+    /// Whether the policy reads a latent code (InfoGAIL, Burn-InfoGAIL).
+    pub fn is_latent(self) -> bool {
+        matches!(self, Method::InfoGail | Method::BurnInfoGail)
     }
 
     pub fn is_adversarial(self) -> bool {
@@ -212,6 +225,41 @@ pub struct GailConfig {
     /// step and the next rollouts (same numbers as one after the other).
     #[serde(default = "yes")]
     pub overlap_critic: bool,
+    /// The latent code of InfoGAIL and Burn-InfoGAIL (defaults when absent).
+    #[serde(default)]
+    pub latent: LatentConfig,
+}
+
+/// InfoGAIL's latent code and its posterior Q(z | s, a).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LatentConfig {
+    /// Values of the discrete code (the paper's 4).
+    pub codes: i64,
+    /// λ, the weight of the mutual-information term: a step's reward gains
+    /// λ log Q(z | s, a) (from -λ log `codes` for a code Q cannot tell, to 0).
+    pub mi_weight: f64,
+    pub posterior_hidden: Vec<i64>,
+    pub posterior_learning_rate: f64,
+    /// Passes over each batch's steps per iteration.
+    pub posterior_epochs: usize,
+    pub posterior_batch: usize,
+    /// Burn-InfoGAIL: the share of learner cars whose code is drawn from the
+    /// uniform prior instead of from the posterior's reading of their
+    /// burn-in; the posterior trains on those cars alone. Trained on codes it
+    /// drew itself (share 0) it collapsed onto one code: the code then told
+    /// it everything (the bound at log 4) and the policy nothing.
+    pub prior_share: f64,
+    /// Starting from a policy without a code (BC): the scale of the first
+    /// layer's drawn weights on the code, in units of a fresh layer's
+    /// (1/sqrt(fan-in)); 0 starts them at zero.
+    pub code_init: f64,
+}
+
+impl Default for LatentConfig {
+    fn default() -> Self {
+        LatentConfig { codes: 4, mi_weight: 1.0, posterior_hidden: vec![128, 128], posterior_learning_rate: 1e-3, posterior_epochs: 2, posterior_batch: 256, prior_share: 0.5, code_init: 1.0 }
+    }
 }
 
 fn yes() -> bool {
@@ -278,6 +326,24 @@ pub enum SceneConfig {
         #[serde(default)]
         warmup: f64,
     },
+    /// The driving-styles oval (sumo_nets/oval): its experts drive by their
+    /// styles for `warmup` steps, `agents` of them chosen at random by the
+    /// episode's seed are driven by their experts for `burn_in` steps more
+    /// (their burn-in demonstrations), then the policy takes them over.
+    Oval {
+        sumo_config: PathBuf,
+        #[serde(default = "default_oval_warmup")]
+        warmup: usize,
+        #[serde(default = "default_burn_in")]
+        burn_in: usize,
+    },
+}
+
+fn default_oval_warmup() -> usize {
+    300
+}
+fn default_burn_in() -> usize {
+    50
 }
 
 fn default_background() -> Background {
@@ -421,7 +487,7 @@ impl TrainConfig {
                     rebase(expert_store);
                     rebase(network);
                 }
-                SceneConfig::Sumo { sumo_config, .. } => rebase(sumo_config),
+                SceneConfig::Sumo { sumo_config, .. } | SceneConfig::Oval { sumo_config, .. } => rebase(sumo_config),
             }
             if let Some(store) = g.evaluation.expert_store.as_mut() {
                 rebase(store);
@@ -455,7 +521,15 @@ impl TrainConfig {
             c.at_least("mixture.iterations", m.iterations, 1);
         }
         match (&self.gail, self.method.is_adversarial()) {
-            (Some(g), true) => g.validate(&mut c),
+            (Some(g), true) => {
+                g.validate(&mut c);
+                if self.method.is_latent() && !matches!(g.scenes, SceneConfig::Oval { .. }) {
+                    c.0.push(format!("method \"{}\" trains on the driving-styles oval: gail.scenes.kind = \"oval\"", self.method.name()));
+                }
+                if self.method.is_latent() && self.policy.as_ref().is_some_and(|p| p.architecture != ArchitectureKind::Mlp) {
+                    c.0.push(format!("method \"{}\" reads its latent code with an MLP policy: policy.architecture = \"mlp\"", self.method.name()));
+                }
+            }
             (None, true) => c.0.push(format!("method \"{}\" needs a [gail] section", self.method.name())),
             (Some(_), false) => c.0.push(format!("method \"{}\" does not use the [gail] section: remove it, or choose an adversarial method", self.method.name())),
             (None, false) => {}
@@ -489,6 +563,7 @@ impl GailConfig {
                 c.within("gail.scenes.reactive_share", *reactive_share, 0.0, 1.0, "[]");
             }
             SceneConfig::Sumo { warmup, .. } => c.within("gail.scenes.warmup", *warmup, 0.0, 1e6, "[]"),
+            SceneConfig::Oval { burn_in, .. } => c.at_least("gail.scenes.burn_in", *burn_in, 1),
         }
         let k = &self.critic;
         c.layers("gail.critic.hidden", &k.hidden);
@@ -512,6 +587,15 @@ impl GailConfig {
         c.at_least("gail.value.epochs", v.epochs, 1);
         c.at_least("gail.value.batch", v.batch, 1);
         c.within("gail.rail.penalty", self.rail.penalty, 0.0, 1e9, "[]");
+        let l = &self.latent;
+        c.within("gail.latent.codes", l.codes as f64, 2.0, crate::policy::MAX_CODES as f64, "[]");
+        c.within("gail.latent.mi_weight", l.mi_weight, 0.0, 1e6, "[]");
+        c.layers("gail.latent.posterior_hidden", &l.posterior_hidden);
+        c.positive("gail.latent.posterior_learning_rate", l.posterior_learning_rate);
+        c.at_least("gail.latent.posterior_epochs", l.posterior_epochs, 1);
+        c.at_least("gail.latent.posterior_batch", l.posterior_batch, 1);
+        c.within("gail.latent.prior_share", l.prior_share, 0.0, 1.0, "(]");
+        c.within("gail.latent.code_init", l.code_init, 0.0, 100.0, "[]");
     }
 }
 
@@ -556,6 +640,23 @@ mod tests {
         assert!(err.contains("policy.hidden = [0]"), "{err}");
         let err = load(&BC.replace("demonstrations = \"d\"", "demonstrations = \"d\"\nholdout = 0")).unwrap_err();
         assert!(err.contains("data.holdout = 0"), "{err}");
+    }
+
+    #[test]
+    fn the_latent_methods_train_on_the_oval_with_an_mlp() {
+        let gail = "[gail]\niterations = 1\nbatch = 10\ndiscount = 0.9\ngae_lambda = 0.9\nhorizon = 5\nagents = 1\ncurriculum_step = 0\ncurriculum_every = 1\nmax_agents = 1\nreward_clip = 10.0\ncheckpoint_every = 0\n";
+        let config = |method: &str, scenes: &str, extra: &str| load(&format!("method = \"{method}\"\n[data]\ndemonstrations = \"d\"\n{gail}{extra}[gail.scenes]\n{scenes}\n"));
+        let oval = "kind = \"oval\"\nsumo_config = \"o.sumocfg\"";
+        let c = config("burn-info-gail", oval, "").unwrap();
+        assert!(c.method.is_latent());
+        assert_eq!(c.gail.as_ref().unwrap().latent, LatentConfig::default());
+        assert!(matches!(c.gail.unwrap().scenes, SceneConfig::Oval { warmup: 300, burn_in: 50, .. }));
+        let err = config("info-gail", "kind = \"sumo\"\nsumo_config = \"s.sumocfg\"", "").unwrap_err();
+        assert!(err.contains("gail.scenes.kind = \"oval\""), "{err}");
+        let err = config("info-gail", oval, "[gail.latent]\ncodes = 1\nprior_share = 0\n").unwrap_err();
+        assert!(err.contains("gail.latent.codes = 1") && err.contains("gail.latent.prior_share = 0"), "{err}");
+        // GAIL may train on the oval too (the experiment's baseline)
+        assert!(!config("gail", oval, "").unwrap().method.is_latent());
     }
 
     #[test]

@@ -14,7 +14,8 @@ use rand_chacha::ChaCha8Rng;
 use tch::{Kind, Tensor};
 
 use super::critic::{Critic, RewardScale};
-use super::rollout::{Job, RolloutTimings, Rollouts, Trajectory, Transition};
+use super::posterior::{self, Posterior};
+use super::rollout::{Job, Learner, RolloutTimings, Rollouts, Trajectory, Transition};
 use super::trpo;
 use super::value::{ValueFit, ValueFunction};
 use super::{initial_policy, GailConfig, RailConfig, TrainConfig, TrainError};
@@ -73,6 +74,11 @@ pub struct IterationLog {
     /// The same with the mean action on the fixed evaluation scenes at a fixed number of
     /// cars (`[gail.evaluation]`), after this iteration's step; NaN when not evaluated.
     pub eval_position_error: f64,
+    /// InfoGAIL's mutual-information lower bound on this batch, nats: the
+    /// mean of log Q(z | s, a) + log(codes) over its steps, by the posterior
+    /// before it trains on them (0: Q cannot tell the codes apart); NaN
+    /// without a latent code.
+    pub mi_bound: f64,
     /// Where the iteration's time went (the training benchmark prints it; not in the CSV).
     #[serde(skip)]
     pub split: IterationSplit,
@@ -96,12 +102,12 @@ pub struct IterationSplit {
 }
 
 impl IterationLog {
-    pub const CSV_HEADER: &'static str = "iteration,samples,agents,rollout_s,critic_s,policy_s,critic_loss,critic_updates,kl,mean_reward,reward_clipped,value_ev_before,value_ev_after,truncated,collision_rate,off_road_rate,hard_brake_rate,position_error,eval_position_error";
+    pub const CSV_HEADER: &'static str = "iteration,samples,agents,rollout_s,critic_s,policy_s,critic_loss,critic_updates,kl,mean_reward,reward_clipped,value_ev_before,value_ev_after,truncated,collision_rate,off_road_rate,hard_brake_rate,position_error,eval_position_error,mi_bound";
 
     /// The line's CSV row (with its newline), in `CSV_HEADER`'s order.
     pub fn csv_row(&self) -> String {
         format!(
-            "{},{},{},{:.3},{:.3},{:.3},{:.5},{},{:.6},{:.4},{:.4},{:.4},{:.4},{},{:.5},{:.5},{:.5},{:.3},{:.3}\n",
+            "{},{},{},{:.3},{:.3},{:.3},{:.5},{},{:.6},{:.4},{:.4},{:.4},{:.4},{},{:.5},{:.5},{:.5},{:.3},{:.3},{:.4}\n",
             self.iteration,
             self.samples,
             self.agents,
@@ -120,7 +126,8 @@ impl IterationLog {
             self.off_road_rate,
             self.hard_brake_rate,
             self.position_error,
-            self.eval_position_error
+            self.eval_position_error,
+            self.mi_bound
         )
     }
 }
@@ -137,6 +144,8 @@ pub struct TrainerState {
     memory: Vec<Tensor>,
     /// The policy's iterations when adversarial training began (the curriculum counts from there).
     started_after: usize,
+    /// InfoGAIL's Q(z | s, a), for a policy that reads a latent code.
+    pub posterior: Option<Posterior>,
 }
 
 /// The trainer state's files beside a policy file: `policy.pt` has
@@ -165,6 +174,11 @@ fn state_error(file: &Path, message: impl std::fmt::Display) -> TrainError {
 }
 
 impl TrainerState {
+    /// What the rollouts drive with.
+    fn learner(&self) -> Learner<'_> {
+        Learner { policy: &self.policy, posterior: self.posterior.as_ref() }
+    }
+
     /// The policy to train (a fresh one, or `resume`'s) with its trainer state
     /// when one lies beside it, otherwise a fresh critic and value baseline;
     /// and the iterations the policy has done.
@@ -172,7 +186,17 @@ impl TrainerState {
         let (policy, done) = initial_policy(config, resume, || Normalization::fit(experts.iter().map(|r| &r.features)))?;
         let critic = Critic::new(FEATURE_COUNT as i64 + 2, g.critic.clone(), crate::seed::derive(config.seed, 1))?;
         let value = ValueFunction::new(FEATURE_COUNT as i64, &g.value, crate::seed::derive(config.seed, 2));
-        let mut state = TrainerState { policy, critic, value, reward_scale: RewardScale::default(), memory: Vec::new(), started_after: done };
+        let posterior = if policy.latent_codes() > 0 {
+            let l = &g.latent;
+            let beside = resume.map(posterior::file_beside).filter(|p| p.is_file());
+            Some(match beside {
+                Some(file) => Posterior::load(&file, l.posterior_learning_rate)?,
+                None => Posterior::new(FEATURE_COUNT as i64 + 2, policy.latent_codes(), &l.posterior_hidden, l.posterior_learning_rate, crate::seed::derive(config.seed, 3) as i64)?,
+            })
+        } else {
+            None
+        };
+        let mut state = TrainerState { policy, critic, value, reward_scale: RewardScale::default(), memory: Vec::new(), started_after: done, posterior };
         if let Some(path) = resume.filter(|p| has_trainer_state(p)) {
             state.restore(path, done)?;
         }
@@ -183,6 +207,9 @@ impl TrainerState {
     fn checkpoint(&mut self, config: &TrainConfig, path: &Path, iteration: usize) -> Result<(), TrainError> {
         set_info(&mut self.policy, config, iteration);
         self.policy.save(path)?;
+        if let Some(q) = &self.posterior {
+            q.save(&posterior::file_beside(path))?;
+        }
         self.save(path, iteration)
     }
 
@@ -277,11 +304,11 @@ pub fn train(config: &TrainConfig, out: &Path, resume: Option<&Path>, workers: u
     let overlap = g.overlap_critic && matches!(rollouts, Rollouts::Workers(_));
     let (first, last) = (done + 1, done + g.iterations);
     let mut logs = Vec::new();
-    let mut next = (first <= last).then(|| collect_for(&mut rollouts, &state.policy, state.started_after, config, g, first, !overlap));
+    let mut next = (first <= last).then(|| collect_for(&mut rollouts, state.learner(), state.started_after, config, g, first, !overlap));
     for iteration in first..=last {
         let Some(batch) = next.take() else { break };
         let batch = batch?;
-        let scored = score(&state.critic, &mut state.reward_scale, state.policy.meta(), &batch, g);
+        let scored = score(&state.critic, &mut state.reward_scale, state.posterior.as_ref(), state.policy.meta(), &batch, g);
         let mut work = CriticWork { iteration, pairs: Some(scored.pairs.shallow_clone()), loss: f64::NAN, updates: 0, seconds: 0.0 };
         // the policy step's random draws: its own generator, seeded by (seed, iteration)
         let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive(config.seed, 0xe4be ^ iteration as u64));
@@ -297,9 +324,14 @@ pub fn train(config: &TrainConfig, out: &Path, resume: Option<&Path>, workers: u
                 work.run(critic, memory, experts, &meta, config, g);
                 Err(work)
             };
-            let line = learn(&mut state.policy, &mut state.value, &batch, &scored, g, iteration, &mut rng);
-            let evaluated = g.evaluation.due(iteration - state.started_after).then(|| evaluate(&mut rollouts, &state.policy, config, g));
-            let following = (iteration < last && !stop()).then(|| collect_for(&mut rollouts, &state.policy, state.started_after, config, g, iteration + 1, !overlap));
+            let mut line = learn(&mut state.policy, &mut state.value, &batch, &scored, g, iteration, &mut rng);
+            line.mi_bound = scored.mi_bound;
+            if let Some(q) = state.posterior.as_mut() {
+                train_posterior(q, &batch.trajectories, &scored, &g.latent, &mut rng);
+            }
+            let learner = Learner { policy: &state.policy, posterior: state.posterior.as_ref() };
+            let evaluated = g.evaluation.due(iteration - state.started_after).then(|| evaluate(&mut rollouts, learner, config, g));
+            let following = (iteration < last && !stop()).then(|| collect_for(&mut rollouts, learner, state.started_after, config, g, iteration + 1, !overlap));
             let work = match training {
                 Ok(thread) => thread.join().expect("the critic's training panicked"),
                 Err(work) => work,
@@ -326,11 +358,11 @@ pub fn train(config: &TrainConfig, out: &Path, resume: Option<&Path>, workers: u
 /// The rollouts of `iteration` with the current policy. `seed_torch`: they run
 /// in this process, where sampling draws from libtorch's generator, seeded by
 /// (seed, iteration) first (never while the critic's thread draws from it).
-fn collect_for(rollouts: &mut Rollouts, policy: &GaussianPolicy, started_after: usize, config: &TrainConfig, g: &GailConfig, iteration: usize, seed_torch: bool) -> Result<Batch, TrainError> {
+fn collect_for(rollouts: &mut Rollouts, learner: Learner, started_after: usize, config: &TrainConfig, g: &GailConfig, iteration: usize, seed_torch: bool) -> Result<Batch, TrainError> {
     if seed_torch {
         tch::manual_seed(crate::seed::derive(config.seed, 0x17e7 ^ iteration as u64) as i64);
     }
-    collect(rollouts, policy, config, g, iteration, curriculum(g, iteration - started_after))
+    collect(rollouts, learner, config, g, iteration, curriculum(g, iteration - started_after))
 }
 
 /// An iteration's critic training, which may run beside the policy step and
@@ -378,11 +410,11 @@ pub fn has_trainer_state(policy: &Path) -> bool {
 }
 
 /// Rollouts until the batch is full, cut back to its size.
-fn collect(rollouts: &mut Rollouts, policy: &GaussianPolicy, config: &TrainConfig, g: &GailConfig, iteration: usize, agents: usize) -> Result<Batch, TrainError> {
+fn collect(rollouts: &mut Rollouts, learner: Learner, config: &TrainConfig, g: &GailConfig, iteration: usize, agents: usize) -> Result<Batch, TrainError> {
     let started = Instant::now();
     let mut trajectories: Vec<Trajectory> = Vec::new();
     let (mut samples, mut errors, mut timings) = (0usize, (0.0, 0usize), RolloutTimings::default());
-    let policy_file = rollouts.publish(policy)?;
+    let published = rollouts.publish(learner)?;
     // episodes are numbered per iteration; each one's seed is derived from (config seed, episode number)
     let mut episode = (iteration as u64).wrapping_mul(1 << 32);
     while samples < g.batch {
@@ -391,7 +423,7 @@ fn collect(rollouts: &mut Rollouts, policy: &GaussianPolicy, config: &TrainConfi
         let jobs: Vec<Job> = (0..rollouts.parallelism()).map(|k| Job { seed: crate::seed::derive(config.seed, episode + k as u64), agents, mean_action: false, held_out: false }).collect();
         episode += jobs.len() as u64;
         let before = samples;
-        for e in rollouts.collect(policy, &policy_file, &jobs, g.horizon)? {
+        for e in rollouts.collect(learner, &published, &jobs, g.horizon)? {
             samples += e.trajectories.iter().map(|t| t.steps.len()).sum::<usize>();
             errors.0 += e.error_sum;
             errors.1 += e.error_count;
@@ -414,10 +446,10 @@ fn collect(rollouts: &mut Rollouts, policy: &GaussianPolicy, config: &TrainConfi
 /// evaluation scenes (their seeds depend on the config's seed alone, so every
 /// evaluation of a run drives the same windows and cars; of the held-out store
 /// when the config names one), at the fixed number of cars.
-fn evaluate(rollouts: &mut Rollouts, policy: &GaussianPolicy, config: &TrainConfig, g: &GailConfig) -> Result<f64, TrainError> {
-    let policy_file = rollouts.publish(policy)?;
+fn evaluate(rollouts: &mut Rollouts, learner: Learner, config: &TrainConfig, g: &GailConfig) -> Result<f64, TrainError> {
+    let published = rollouts.publish(learner)?;
     let jobs: Vec<Job> = (0..g.evaluation.scenes).map(|k| Job { seed: crate::seed::derive(config.seed, 0xe7a1_0000 + k as u64), agents: g.evaluation.agents, mean_action: true, held_out: g.evaluation.expert_store.is_some() }).collect();
-    let (sum, count) = rollouts.collect(policy, &policy_file, &jobs, g.horizon)?.iter().fold((0.0, 0), |(s, c), e| (s + e.error_sum, c + e.error_count));
+    let (sum, count) = rollouts.collect(learner, &published, &jobs, g.horizon)?.iter().fold((0.0, 0), |(s, c), e| (s + e.error_sum, c + e.error_count));
     Ok(if count > 0 { sum / count as f64 } else { f64::NAN })
 }
 
@@ -428,14 +460,19 @@ struct Scored {
     units: Tensor,
     /// (normalised observation, unit action): what the critic scores and trains on.
     pairs: Tensor,
-    /// The critic's normalised rewards minus RAIL's penalties.
+    /// The critic's normalised rewards minus RAIL's penalties, plus InfoGAIL's λ log Q(z | s, a).
     rewards: Vec<f64>,
     reward_clipped: f64,
+    /// Each step's latent code ([N] int64) and whether it was drawn from the
+    /// prior ([N] bool), for a policy that reads one.
+    codes: Option<(Tensor, Tensor)>,
+    mi_bound: f64,
     seconds: f64,
 }
 
-/// Rewards from the critic before it sees this batch, minus RAIL's penalties.
-fn score(critic: &Critic, reward_scale: &mut RewardScale, meta: &PolicyMeta, batch: &Batch, g: &GailConfig) -> Scored {
+/// Rewards from the critic before it sees this batch, minus RAIL's
+/// penalties, plus InfoGAIL's mutual-information term.
+fn score(critic: &Critic, reward_scale: &mut RewardScale, posterior: Option<&Posterior>, meta: &PolicyMeta, batch: &Batch, g: &GailConfig) -> Scored {
     let started = Instant::now();
     let steps: Vec<&Transition> = batch.trajectories.iter().flat_map(|t| &t.steps).collect();
     let n = steps.len() as i64;
@@ -445,8 +482,22 @@ fn score(critic: &Critic, reward_scale: &mut RewardScale, meta: &PolicyMeta, bat
     let pairs = Tensor::cat(&[&normed, &units], 1);
     let scores: Vec<f64> = Vec::<f64>::from(&tch::no_grad(|| critic.score(&pairs, false)).to_kind(Kind::Double));
     let (critic_rewards, reward_clipped) = reward_scale.rewards(&scores, g.reward_clip);
-    let rewards = steps.iter().zip(&critic_rewards).map(|(s, r)| r - g.rail.penalty(&s.events, s.accel, s.road_edge)).collect();
-    Scored { obs, normed, units, pairs, rewards, reward_clipped, seconds: started.elapsed().as_secs_f64() }
+    let mut rewards: Vec<f64> = steps.iter().zip(&critic_rewards).map(|(s, r)| r - g.rail.penalty(&s.events, s.accel, s.road_edge)).collect();
+    let (mut codes, mut mi_bound) = (None, f64::NAN);
+    if let Some(q) = posterior {
+        let per_step = |f: &dyn Fn(&Trajectory) -> i64| batch.trajectories.iter().flat_map(|t| std::iter::repeat(f(t)).take(t.steps.len())).collect::<Vec<i64>>();
+        let z = Tensor::of_slice(&per_step(&|t| t.code.unwrap_or(0)));
+        let from_prior = per_step(&|t| t.code_from_prior as i64);
+        let log_q: Vec<f64> = Vec::from(&tch::no_grad(|| q.step_log_probs(&Posterior::step_input(&normed, &units)).gather(1, &z.unsqueeze(1), false)).squeeze_dim(1).to_kind(Kind::Double));
+        for (r, lq) in rewards.iter_mut().zip(&log_q) {
+            *r += g.latent.mi_weight * lq;
+        }
+        // the bound holds for codes drawn from the uniform prior
+        let prior_q: Vec<f64> = log_q.iter().zip(&from_prior).filter(|(_, p)| **p == 1).map(|(lq, _)| *lq).collect();
+        mi_bound = prior_q.iter().sum::<f64>() / prior_q.len() as f64 + (q.codes as f64).ln();
+        codes = Some((z, Tensor::of_slice(&from_prior).to_kind(Kind::Bool)));
+    }
+    Scored { obs, normed, units, pairs, rewards, reward_clipped, codes, mi_bound, seconds: started.elapsed().as_secs_f64() }
 }
 
 /// One iteration's policy learning from its scored batch: values, GAE, the
@@ -455,7 +506,7 @@ fn learn(policy: &mut GaussianPolicy, value: &mut ValueFunction, batch: &Batch, 
     let started = Instant::now();
     let normalization = policy.meta().normalization.clone();
     let (advantages, fit, (gae, value_fit)) = advantages(value, &batch.trajectories, &scored.normed, &scored.rewards, &normalization, g, rng);
-    let step = policy_step(policy, &batch.trajectories, &scored.obs, &scored.units, &advantages, &g.trpo, rng);
+    let step = policy_step(policy, &batch.trajectories, (&scored.obs, scored.codes.as_ref().map(|(z, _)| z)), &scored.units, &advantages, &g.trpo, rng);
     let policy_seconds = scored.seconds + started.elapsed().as_secs_f64();
     let split = IterationSplit { episodes: batch.timings, parallelism: batch.parallelism, scoring: scored.seconds, gae, value_fit, cg: step.cg_seconds, line_search: step.search_seconds, critic: 0.0 };
     let steps: Vec<&Transition> = batch.trajectories.iter().flat_map(|t| &t.steps).collect();
@@ -481,6 +532,7 @@ fn learn(policy: &mut GaussianPolicy, value: &mut ValueFunction, batch: &Batch, 
         hard_brake_rate: share(|e| e.hard_brake),
         position_error: if batch.errors.1 > 0 { batch.errors.0 / batch.errors.1 as f64 } else { f64::NAN },
         eval_position_error: f64::NAN,
+        mi_bound: f64::NAN,
         split,
     }
 }
@@ -500,8 +552,11 @@ fn advantages(value: &mut ValueFunction, trajectories: &[Trajectory], normed: &T
 
 /// The policy's means of a batch in the order of its flat samples (a recurrent
 /// batch is padded: its mask picks the real steps).
-fn means_of(policy: &GaussianPolicy, obs: &Tensor, mask: &Option<Tensor>) -> Tensor {
-    let m = policy.mean(obs);
+fn means_of(policy: &GaussianPolicy, obs: &Tensor, mask: &Option<Tensor>, codes: Option<&Tensor>) -> Tensor {
+    let m = match codes {
+        Some(z) => policy.mean_with_codes(obs, z),
+        None => policy.mean(obs),
+    };
     match mask {
         Some(mask) => m.masked_select(&mask.unsqueeze(-1)).view([-1, 2]),
         None => m,
@@ -509,8 +564,8 @@ fn means_of(policy: &GaussianPolicy, obs: &Tensor, mask: &Option<Tensor>) -> Ten
 }
 
 /// Mean KL(old || policy) over a batch, from the old means and log std.
-fn kl_of(policy: &GaussianPolicy, obs: &Tensor, mask: &Option<Tensor>, old_mean: &Tensor, old_log_std: &Tensor) -> Tensor {
-    let mean = means_of(policy, obs, mask);
+fn kl_of(policy: &GaussianPolicy, obs: &Tensor, mask: &Option<Tensor>, codes: Option<&Tensor>, old_mean: &Tensor, old_log_std: &Tensor) -> Tensor {
+    let mean = means_of(policy, obs, mask, codes);
     let log_std = policy.log_std();
     let var_ratio = ((old_log_std - log_std) * 2.0).exp();
     let diff = (old_mean - &mean) / log_std.exp();
@@ -519,34 +574,52 @@ fn kl_of(policy: &GaussianPolicy, obs: &Tensor, mask: &Option<Tensor>, old_mean:
 }
 
 /// A share of the batch's rows (samples, or a recurrent batch's sequences), drawn from `rng`.
-fn subsample(obs: &Tensor, mask: &Option<Tensor>, share: f64, rng: &mut ChaCha8Rng) -> (Tensor, Option<Tensor>) {
+fn subsample(obs: &Tensor, mask: &Option<Tensor>, codes: Option<&Tensor>, share: f64, rng: &mut ChaCha8Rng) -> (Tensor, Option<Tensor>, Option<Tensor>) {
     let rows = obs.size()[0];
     let keep = ((rows as f64 * share).ceil() as i64).clamp(1, rows.max(1));
     let idx = super::permutation(rows, rng).narrow(0, 0, keep);
-    (obs.index_select(0, &idx), mask.as_ref().map(|m| m.index_select(0, &idx)))
+    (obs.index_select(0, &idx), mask.as_ref().map(|m| m.index_select(0, &idx)), codes.map(|z| z.index_select(0, &idx)))
 }
 
 /// The TRPO step on the batch; a recurrent policy sees each car's whole
 /// sequence from a zero state. The Fisher-vector products use
 /// `fvp_subsample` of it; the KL bound is checked on all of it.
-fn policy_step(policy: &mut GaussianPolicy, trajectories: &[Trajectory], obs: &Tensor, units: &Tensor, adv: &Tensor, trpo_config: &trpo::TrpoConfig, rng: &mut ChaCha8Rng) -> trpo::TrpoStep {
+/// `codes`: each sample's latent code, for a policy that reads one (an MLP).
+fn policy_step(policy: &mut GaussianPolicy, trajectories: &[Trajectory], (obs, codes): (&Tensor, Option<&Tensor>), units: &Tensor, adv: &Tensor, trpo_config: &trpo::TrpoConfig, rng: &mut ChaCha8Rng) -> trpo::TrpoStep {
     let (batch_obs, mask) = if policy.is_recurrent() { padded(trajectories) } else { (obs.shallow_clone(), None) };
-    let old_mean = tch::no_grad(|| means_of(policy, &batch_obs, &mask));
+    let old_mean = tch::no_grad(|| means_of(policy, &batch_obs, &mask, codes));
     let old_log_std = policy.log_std().detach().copy();
     let old_logp = tch::no_grad(|| policy.log_prob(&old_mean, units));
     let params = policy.var_store().trainable_variables();
     let surrogate = || {
-        let logp = policy.log_prob(&means_of(policy, &batch_obs, &mask), units);
+        let logp = policy.log_prob(&means_of(policy, &batch_obs, &mask, codes), units);
         ((logp - &old_logp).exp() * adv).mean(Kind::Float)
     };
-    let kl = || kl_of(policy, &batch_obs, &mask, &old_mean, &old_log_std);
+    let kl = || kl_of(policy, &batch_obs, &mask, codes, &old_mean, &old_log_std);
     if trpo_config.fvp_subsample >= 1.0 {
         return trpo::step(&params, &surrogate, &kl, &kl, trpo_config);
     }
-    let (sub_obs, sub_mask) = subsample(&batch_obs, &mask, trpo_config.fvp_subsample, rng);
-    let sub_old_mean = tch::no_grad(|| means_of(policy, &sub_obs, &sub_mask));
-    let fvp_kl = || kl_of(policy, &sub_obs, &sub_mask, &sub_old_mean, &old_log_std);
+    let (sub_obs, sub_mask, sub_codes) = subsample(&batch_obs, &mask, codes, trpo_config.fvp_subsample, rng);
+    let sub_old_mean = tch::no_grad(|| means_of(policy, &sub_obs, &sub_mask, sub_codes.as_ref()));
+    let fvp_kl = || kl_of(policy, &sub_obs, &sub_mask, sub_codes.as_ref(), &sub_old_mean, &old_log_std);
     trpo::step(&params, &surrogate, &kl, &fvp_kl, trpo_config)
+}
+
+/// InfoGAIL's posterior trains on the batch's steps whose codes were drawn
+/// from the prior: `posterior_epochs` passes of minibatches in an order drawn from `rng`.
+fn train_posterior(q: &mut Posterior, trajectories: &[Trajectory], scored: &Scored, l: &super::LatentConfig, rng: &mut ChaCha8Rng) {
+    let Some((codes, from_prior)) = &scored.codes else { return };
+    debug_assert_eq!(codes.size()[0], trajectories.iter().map(|t| t.steps.len() as i64).sum::<i64>());
+    let rows = from_prior.nonzero().squeeze_dim(1);
+    let (steps, codes) = (Posterior::step_input(&scored.normed, &scored.units).index_select(0, &rows), codes.index_select(0, &rows));
+    let n = steps.size()[0];
+    for _ in 0..l.posterior_epochs {
+        let order = super::permutation(n, rng);
+        for start in (0..n).step_by(l.posterior_batch) {
+            let idx = order.narrow(0, start, (l.posterior_batch as i64).min(n - start));
+            q.train_step(&steps.index_select(0, &idx).unsqueeze(1), &codes.index_select(0, &idx));
+        }
+    }
 }
 
 fn set_info(policy: &mut GaussianPolicy, config: &TrainConfig, iterations: usize) {
@@ -659,6 +732,8 @@ mod tests {
             steps: (0..n).map(|k| Transition { obs: vec![k as f32; FEATURE_COUNT], unit: [0.0; 2], events: Events::default(), accel: 0.0, road_edge: 1.0 }).collect(),
             tail: None,
             left: false,
+            code: None,
+            code_from_prior: false,
         };
         let mut trajs = vec![t(3), t(4), t(5)];
         cut_to_batch(&mut trajs, 6);
@@ -679,6 +754,8 @@ mod tests {
             steps: (0..n).map(|_| Transition { obs: vec![0.0; FEATURE_COUNT], unit: [0.0; 2], events: Events::default(), accel: 0.0, road_edge: 1.0 }).collect(),
             tail: tail.then(|| vec![0.0; FEATURE_COUNT]),
             left: false,
+            code: None,
+            code_from_prior: false,
         };
         let trajs = vec![t(2, false), t(1, true)];
         let (adv, ret) = gae(&trajs, &[1.0, 1.0, 1.0], &[0.0, 0.0, 0.0], 0.5, 1.0, |_| 4.0);

@@ -16,7 +16,7 @@ pub mod trpo;
 pub mod vae;
 pub mod value;
 
-pub use config::{ArchitectureKind, BcConfig, DataConfig, GailConfig, Method, MixtureConfig, PolicyConfig, RailConfig, SceneConfig, TrainConfig, TrainEvaluation, ValueConfig};
+pub use config::{ArchitectureKind, BcConfig, DataConfig, GailConfig, LatentConfig, Method, MixtureConfig, PolicyConfig, RailConfig, SceneConfig, TrainConfig, TrainEvaluation, ValueConfig};
 
 #[derive(Debug, thiserror::Error)]
 pub enum TrainError {
@@ -70,11 +70,21 @@ pub(crate) fn initial_policy(config: &TrainConfig, resume: Option<&Path>, normal
         Some(path) => {
             let p = resumable(config, path)?;
             let done = p.meta().training.iterations;
+            if config.method.is_latent() && p.latent_codes() == 0 {
+                // a behavioural-cloning start: the code's weights are drawn (`LatentConfig::code_init`)
+                let latent = config.gail.as_ref().map_or_else(LatentConfig::default, |g| g.latent.clone());
+                return Ok((p.reading_codes(latent.codes, latent.code_init, config.seed)?, done));
+            }
             Ok((p, done))
         }
         None => {
             let architecture = wanted.unwrap_or_else(crate::policy::Architecture::paper_mlp);
-            Ok((GaussianPolicy::new(architecture, normalization(), crate::dynamics::ActionBox::default(), config.seed), 0))
+            let action_box = crate::dynamics::ActionBox::default();
+            if config.method.is_latent() {
+                let codes = config.gail.as_ref().map_or(LatentConfig::default().codes, |g| g.latent.codes);
+                return Ok((GaussianPolicy::with_latent_codes(architecture, normalization(), action_box, codes, config.seed)?, 0));
+            }
+            Ok((GaussianPolicy::new(architecture, normalization(), action_box, config.seed), 0))
         }
     }
 }

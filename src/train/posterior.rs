@@ -5,8 +5,14 @@
 //! the mutual-information term of a step is its own log Q(z | s, a). Trained
 //! by cross-entropy (Adam) on rollouts whose code is known (InfoGAIL samples
 //! z, then asks Q to recover it).
+use std::path::{Path, PathBuf};
+
 use tch::nn::{self, Module, OptimizerConfig};
 use tch::{Device, Kind, Tensor};
+
+use crate::dynamics::Action;
+use crate::features::FEATURE_COUNT;
+use crate::policy::GaussianPolicy;
 
 pub struct Posterior {
     vs: nn::VarStore,
@@ -59,6 +65,67 @@ impl Posterior {
     pub fn var_store(&self) -> &nn::VarStore {
         &self.vs
     }
+
+    /// Writes the weights (whole, or not at all); `load` reads the layer
+    /// widths back from their shapes.
+    pub fn save(&self, path: &Path) -> Result<(), tch::TchError> {
+        crate::output::write_with(path, |temp| self.vs.save(temp))
+    }
+
+    /// A posterior `save` wrote, its optimiser fresh at `learning_rate`.
+    pub fn load(path: &Path, learning_rate: f64) -> Result<Posterior, tch::TchError> {
+        let named: std::collections::HashMap<String, Tensor> = Tensor::load_multi(path)?.into_iter().collect();
+        let shape = |name: &str| named.get(name).map(Tensor::size).ok_or_else(|| tch::TchError::FileFormat(format!("{}: no tensor '{name}' (not a posterior file?)", path.display())));
+        let first = shape("layer0.weight").or_else(|_| shape("logits.weight"))?;
+        let hidden: Vec<i64> = (0..).map_while(|i| named.get(&format!("layer{i}.weight")).map(|t| t.size()[0])).collect();
+        let codes = shape("logits.weight")?[0];
+        let q = Posterior::new(first[1], codes, &hidden, learning_rate, 0)?;
+        for (name, mut t) in q.vs.variables() {
+            let stored = named.get(&name).ok_or_else(|| tch::TchError::FileFormat(format!("{}: no tensor '{name}'", path.display())))?;
+            if stored.size() != t.size() {
+                return Err(tch::TchError::FileFormat(format!("{}: '{name}' is {:?}, expected {:?}", path.display(), stored.size(), t.size())));
+            }
+            tch::no_grad(|| t.copy_(stored));
+        }
+        Ok(q)
+    }
+
+    /// log Q(z | burn-in) of one burn-in demonstration (observations and the
+    /// expert's actions), its steps read as `policy` reads observations and
+    /// units actions.
+    pub fn burn_in_log_probs(&self, policy: &GaussianPolicy, burn_in: &[([f32; FEATURE_COUNT], Action)]) -> Vec<f64> {
+        let n = burn_in.len() as i64;
+        let obs = Tensor::of_slice(&burn_in.iter().flat_map(|(o, _)| o.iter().copied()).collect::<Vec<f32>>()).view([n, FEATURE_COUNT as i64]);
+        let units = Tensor::of_slice(&burn_in.iter().flat_map(|(_, a)| policy.to_unit(a)).collect::<Vec<f32>>()).view([n, 2]);
+        let steps = Posterior::step_input(&policy.normalize(&obs), &units).unsqueeze(0);
+        Vec::<f64>::from(&tch::no_grad(|| self.log_probs(&steps)).squeeze_dim(0).to_kind(Kind::Double))
+    }
+
+    /// One step's input: its normalised observation and its action in the
+    /// policy's unit box, side by side ([N, 66 + 2]).
+    pub fn step_input(normed_obs: &Tensor, units: &Tensor) -> Tensor {
+        Tensor::cat(&[normed_obs, units], -1)
+    }
+}
+
+/// A code drawn from log-probabilities over the codes.
+pub fn draw_code(log_probs: &[f64], rng: &mut impl rand::Rng) -> i64 {
+    let mut u: f64 = rng.gen::<f64>();
+    for (z, lp) in log_probs.iter().enumerate() {
+        u -= lp.exp();
+        if u < 0.0 {
+            return z as i64;
+        }
+    }
+    log_probs.len() as i64 - 1
+}
+
+/// The posterior's file beside a policy file: `policy.pt` has
+/// `posterior.pt`, `policy-00050.pt` `posterior-00050.pt`.
+pub fn file_beside(policy: &Path) -> PathBuf {
+    let stem = policy.file_stem().and_then(|s| s.to_str()).unwrap_or("policy");
+    let rest = stem.strip_prefix("policy").unwrap_or(stem);
+    policy.with_file_name(format!("posterior{rest}.pt"))
 }
 
 #[cfg(test)]
@@ -100,5 +167,13 @@ mod tests {
         // a step's log-probabilities are a distribution over the codes
         let p = q.step_log_probs(&test_x).exp().sum_dim_intlist(Some([-1i64].as_slice()), false, Kind::Float);
         assert!((p - 1.0).abs().max().double_value(&[]) < 1e-5);
+        // saved and loaded, it answers the same
+        let path = std::env::temp_dir().join(format!("sg-posterior-{}.pt", std::process::id()));
+        q.save(&path).unwrap();
+        let back = Posterior::load(&path, 1e-3).unwrap();
+        let _ = std::fs::remove_file(&path);
+        assert_eq!((back.codes, back.input), (4, 6));
+        assert!((back.log_probs(&test_x) - q.log_probs(&test_x)).abs().max().double_value(&[]) < 1e-6);
+        assert_eq!(file_beside(Path::new("out/policy-00050.pt")), Path::new("out/posterior-00050.pt"));
     }
 }

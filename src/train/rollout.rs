@@ -17,8 +17,11 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{SceneConfig, TrainConfig, TrainError};
-use crate::control::Controller;
+use super::posterior::{self, Posterior};
+use super::{Method, SceneConfig, TrainConfig, TrainError};
+use crate::control::{Controller, MobilParams, StyledTraffic};
+use crate::style_demos::{BurnIn, LapRoutes};
+use rand::seq::SliceRandom;
 use crate::env::{EnvConfig, Environment, Selection, StepResult};
 use crate::episode::{self, Background, Ended, EpisodeError, Limits, LogErrors, Observer, Step};
 use crate::features::Events;
@@ -54,6 +57,12 @@ pub struct Trajectory {
     /// The car left the network (a lane end, SUMO removed it) before the horizon.
     #[serde(default)]
     pub left: bool,
+    /// The latent code it drove with (InfoGAIL), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub code: Option<i64>,
+    /// The code was drawn from the uniform prior (what the posterior trains on).
+    #[serde(default)]
+    pub code_from_prior: bool,
 }
 
 /// One episode to run.
@@ -119,8 +128,47 @@ impl RolloutTimings {
 #[derive(Debug, Serialize, Deserialize)]
 pub struct Request {
     pub policy: PathBuf,
+    /// Burn-InfoGAIL's posterior, which reads the burn-ins.
+    #[serde(default)]
+    pub posterior: Option<PathBuf>,
     pub jobs: Vec<Job>,
     pub horizon: usize,
+}
+
+/// What a rollout drives with: the policy, and for Burn-InfoGAIL the
+/// posterior that reads each car's burn-in to draw its code.
+#[derive(Clone, Copy)]
+pub struct Learner<'a> {
+    pub policy: &'a GaussianPolicy,
+    pub posterior: Option<&'a Posterior>,
+}
+
+/// Where the files a worker loads a `Learner` from are.
+#[derive(Debug, Clone, Default)]
+pub struct Published {
+    pub policy: PathBuf,
+    pub posterior: Option<PathBuf>,
+}
+
+/// How each learner car of an oval episode gets its latent code.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CodeDraw {
+    /// A policy without one (GAIL).
+    None,
+    /// Uniformly from this many codes (InfoGAIL).
+    Uniform(i64),
+    /// From the posterior's reading of the car's burn-in (Burn-InfoGAIL),
+    /// but for a `prior_share` of the cars (drawn by the seed), whose code is
+    /// drawn uniformly: the posterior learns from those alone (trained on
+    /// codes it drew itself, it collapsed onto one: see `LatentConfig::prior_share`).
+    BurnIn { prior_share: f64 },
+}
+
+/// A car's latent code and whether it was drawn from the uniform prior.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Code {
+    pub z: i64,
+    pub from_prior: bool,
 }
 
 #[derive(Debug, Serialize, Deserialize)]
@@ -134,6 +182,9 @@ pub enum Scenes {
     /// Windows of the training store, and of the evaluation's held-out one when the config names one.
     Ngsim { log: ExpertLog, held_out: Option<ExpertLog>, config: ScenarioConfig, reactive_share: f64 },
     Sumo,
+    /// The driving-styles oval: learners taken over from their experts after
+    /// `warmup + burn_in` steps.
+    Oval { warmup: usize, burn_in: usize, codes: CodeDraw },
 }
 
 /// Opens the scenes of a config: the source and the environment it runs in.
@@ -160,6 +211,15 @@ pub fn open_scenes(config: &TrainConfig) -> Result<(Scenes, Environment), TrainE
             let (env, _) = Environment::open(c).map_err(|e| bad(e.to_string()))?;
             Ok((Scenes::Sumo, env))
         }
+        SceneConfig::Oval { sumo_config, warmup, burn_in } => {
+            let (env, _) = crate::style_demos::open_oval(sumo_config, config.seed).map_err(|e| bad(e.to_string()))?;
+            let codes = match config.method {
+                Method::InfoGail => CodeDraw::Uniform(g.latent.codes),
+                Method::BurnInfoGail => CodeDraw::BurnIn { prior_share: g.latent.prior_share },
+                _ => CodeDraw::None,
+            };
+            Ok((Scenes::Oval { warmup: *warmup, burn_in: *burn_in, codes }, env))
+        }
     }
 }
 
@@ -177,7 +237,11 @@ fn env_error(e: impl std::error::Error) -> TrainError {
 
 /// One episode with the shared policy (sampled actions). Its randomness
 /// (window, cars, action noise) comes from `job.seed` alone.
-pub fn episode(env: &mut Environment, scenes: &Scenes, policy: &GaussianPolicy, job: Job, horizon: usize) -> Result<Episode, TrainError> {
+pub fn episode(env: &mut Environment, scenes: &Scenes, learner: Learner, job: Job, horizon: usize) -> Result<Episode, TrainError> {
+    if let Scenes::Oval { warmup, burn_in, codes } = *scenes {
+        return oval_episode(env, learner, job, horizon, warmup + burn_in, burn_in, codes);
+    }
+    let policy = learner.policy;
     let mut rng = ChaCha8Rng::seed_from_u64(job.seed);
     let mut controller = PolicyController::new(policy, !job.mean_action, "rollout".into());
     let mut recorder = Recorder::default();
@@ -199,6 +263,7 @@ pub fn episode(env: &mut Environment, scenes: &Scenes, policy: &GaussianPolicy, 
             error_sum = errors.errors.iter().map(|e| e.position).sum();
             error_count = errors.errors.len();
         }
+        Scenes::Oval { .. } => unreachable!("driven by oval_episode"),
         Scenes::Sumo => {
             env.set_selection(Selection::Count(job.agents));
             let first = env.reset(job.seed).map_err(env_error)?;
@@ -210,6 +275,72 @@ pub fn episode(env: &mut Environment, scenes: &Scenes, policy: &GaussianPolicy, 
     }
     let timings = RolloutTimings::from_steps(&env.take_timings(), start_seconds, started.elapsed().as_secs_f64() - start_seconds);
     Ok(Episode { trajectories: recorder.trajectories, error_sum, error_count, timings })
+}
+
+/// An episode on the oval: its experts drive `takeover` steps, the last
+/// `burn_in` of them the burn-in demonstrations of `job.agents` cars drawn by
+/// the seed among those on the track then; then each of those gets its code and the policy drives them for
+/// `horizon` steps among the experts.
+fn oval_episode(env: &mut Environment, learner: Learner, job: Job, horizon: usize, takeover: usize, burn_in: usize, draw: CodeDraw) -> Result<Episode, TrainError> {
+    let started = std::time::Instant::now();
+    let mut rng = ChaCha8Rng::seed_from_u64(job.seed);
+    let first = env.reset(job.seed).map_err(env_error)?;
+    let controller = PolicyController::new(learner.policy, !job.mean_action, "rollout".into());
+    let mut traffic = StyledTraffic::new(controller, Vec::new(), MobilParams::default());
+    traffic.reset(job.seed);
+    let mut laps = LapRoutes::default();
+    let warm = Limits { steps: Some(takeover - burn_in), without_agents: false, stop: None };
+    let (_, last) = episode::drive(env, Background::Sumo, &mut traffic, first, &warm, &mut [&mut laps]).map_err(env_error)?;
+    let ids = choose_cars(&last, job.agents, &mut rng);
+    let mut burn = BurnIn::new(ids.clone(), burn_in);
+    let burning = Limits { steps: Some(burn_in), without_agents: false, stop: None };
+    let (_, last) = episode::drive(env, Background::Sumo, &mut traffic, last, &burning, &mut [&mut laps, &mut burn]).map_err(env_error)?;
+    let codes = draw_codes(draw, learner, &ids, &burn, &mut rng)?;
+    for (id, code) in &codes {
+        traffic.learner_mut().set_code(id, code.z);
+    }
+    traffic.take_over(ids.iter().cloned());
+    let start_seconds = started.elapsed().as_secs_f64();
+    env.take_timings();
+    let mut recorder = Recorder { only: Some(ids.into_iter().collect()), codes, ..Recorder::default() };
+    let limits = Limits { steps: Some(horizon), without_agents: false, stop: None };
+    episode::drive(env, Background::Sumo, &mut traffic, last, &limits, &mut [&mut laps, &mut recorder]).map_err(env_error)?;
+    let timings = RolloutTimings::from_steps(&env.take_timings(), start_seconds, started.elapsed().as_secs_f64() - start_seconds);
+    Ok(Episode { trajectories: recorder.trajectories, error_sum: 0.0, error_count: 0, timings })
+}
+
+/// `n` of the result's cars (all if fewer), drawn by `rng` from their ids in order.
+pub fn choose_cars(first: &StepResult, n: usize, rng: &mut impl Rng) -> Vec<String> {
+    let mut ids: Vec<String> = first.agents.iter().filter(|a| !a.done).map(|a| a.id.clone()).collect();
+    ids.sort();
+    let n = n.min(ids.len());
+    ids.partial_shuffle(rng, n);
+    let mut chosen = ids[..n].to_vec();
+    chosen.sort();
+    chosen
+}
+
+/// Each learner car's code, as `draw` says; drawn in the cars' order.
+pub fn draw_codes(draw: CodeDraw, learner: Learner, ids: &[String], burn: &BurnIn, rng: &mut impl Rng) -> Result<HashMap<String, Code>, TrainError> {
+    let mut codes = HashMap::new();
+    let uniform = |rng: &mut dyn rand::RngCore| Code { z: rng.gen_range(0..learner.policy.latent_codes().max(1)), from_prior: true };
+    for id in ids {
+        let code = match draw {
+            CodeDraw::None => continue,
+            CodeDraw::Uniform(k) => Code { z: rng.gen_range(0..k), from_prior: true },
+            CodeDraw::BurnIn { prior_share } if rng.gen_bool(prior_share.clamp(0.0, 1.0)) => uniform(rng),
+            CodeDraw::BurnIn { .. } => {
+                let q = learner.posterior.ok_or_else(|| TrainError::Config { file: "rollout".into(), message: "Burn-InfoGAIL's rollouts need its posterior".into() })?;
+                let steps = burn.of(id);
+                if steps.is_empty() {
+                    return Err(TrainError::Io { file: "rollout".into(), message: format!("car '{id}' has no burn-in to read its code from") });
+                }
+                Code { z: posterior::draw_code(&q.burn_in_log_probs(learner.policy, &steps), rng), from_prior: false }
+            }
+        };
+        codes.insert(id.clone(), code);
+    }
+    Ok(codes)
 }
 
 /// The background of one episode: a replayed one turns reactive in a
@@ -229,6 +360,10 @@ fn episode_background(configured: ScenarioBackground, reactive_share: f64, job: 
 /// sample, and the events and penalty inputs of the state the action led to.
 #[derive(Default)]
 struct Recorder {
+    /// Only these cars (the policy's among experts), when set.
+    only: Option<std::collections::BTreeSet<String>>,
+    /// Each car's latent code.
+    codes: HashMap<String, Code>,
     open: HashMap<VehicleKey, Trajectory>,
     done: Vec<(VehicleKey, Trajectory)>,
     /// Filled by `finish`, in a deterministic order.
@@ -238,10 +373,17 @@ struct Recorder {
 impl Observer for Recorder {
     fn step(&mut self, _env: &mut Environment, step: &Step) -> Result<(), EpisodeError> {
         let units = step.raw_actions.ok_or_else(|| EpisodeError::Observer("a rollout needs a policy's raw actions".into()))?;
-        for (a, unit) in step.acted_on.agents.iter().filter(|a| !a.done).zip(units) {
+        let policy_driven = |a: &&crate::env::AgentStep| !a.done && self.only.as_ref().map_or(true, |only| only.contains(&a.id));
+        let driven: Vec<&crate::env::AgentStep> = step.acted_on.agents.iter().filter(policy_driven).collect();
+        if driven.len() != units.len() {
+            return Err(EpisodeError::Observer(format!("step {}: {} raw actions for the policy's {} cars", step.index, units.len(), driven.len())));
+        }
+        for (a, unit) in driven.into_iter().zip(units) {
             let obs = a.observation.features.map(|f| f as f32).to_vec();
             let transition = Transition { obs, unit: *unit, events: Events::default(), accel: 0.0, road_edge: 1.0 };
-            self.open.entry(a.key).or_insert_with(|| Trajectory { steps: Vec::new(), tail: None, left: false }).steps.push(transition);
+            let code = self.codes.get(&a.id).copied();
+            let (code, code_from_prior) = (code.map(|c| c.z), code.is_some_and(|c| c.from_prior));
+            self.open.entry(a.key).or_insert_with(|| Trajectory { steps: Vec::new(), tail: None, left: false, code, code_from_prior }).steps.push(transition);
         }
         for a in step.result.agents.iter().filter(|a| !a.new) {
             let Some(trajectory) = self.open.get_mut(&a.key) else { continue };
@@ -308,27 +450,34 @@ impl Rollouts {
         }
     }
 
-    /// Makes the current policy available to the workers (a file); returns its path.
-    pub fn publish(&mut self, policy: &GaussianPolicy) -> Result<PathBuf, TrainError> {
+    /// Makes the current learner available to the workers (files); returns their paths.
+    pub fn publish(&mut self, learner: Learner) -> Result<Published, TrainError> {
         match self {
-            Rollouts::Local { .. } => Ok(PathBuf::new()),
+            Rollouts::Local { .. } => Ok(Published::default()),
             Rollouts::Workers(p) => {
                 p.version += 1;
                 let path = p.dir.join(format!("policy-{}.pt", p.version));
-                policy.save(&path)?;
+                learner.policy.save(&path)?;
+                let posterior = learner.posterior.map(|q| {
+                    let file = posterior::file_beside(&path);
+                    q.save(&file).map(|_| file)
+                });
+                let posterior = posterior.transpose()?;
                 if p.version > 1 {
-                    let _ = std::fs::remove_file(p.dir.join(format!("policy-{}.pt", p.version - 1)));
+                    let old = p.dir.join(format!("policy-{}.pt", p.version - 1));
+                    let _ = std::fs::remove_file(posterior::file_beside(&old));
+                    let _ = std::fs::remove_file(old);
                 }
-                Ok(path)
+                Ok(Published { policy: path, posterior })
             }
         }
     }
 
     /// Runs the jobs; episodes come back in job order.
-    pub fn collect(&mut self, policy: &GaussianPolicy, policy_file: &Path, jobs: &[Job], horizon: usize) -> Result<Vec<Episode>, TrainError> {
+    pub fn collect(&mut self, learner: Learner, published: &Published, jobs: &[Job], horizon: usize) -> Result<Vec<Episode>, TrainError> {
         match self {
-            Rollouts::Local { scenes, env } => jobs.iter().map(|&j| episode(env, scenes, policy, j, horizon)).collect(),
-            Rollouts::Workers(p) => p.collect(policy_file, jobs, horizon),
+            Rollouts::Local { scenes, env } => jobs.iter().map(|&j| episode(env, scenes, learner, j, horizon)).collect(),
+            Rollouts::Workers(p) => p.collect(published, jobs, horizon),
         }
     }
 }
@@ -351,10 +500,10 @@ impl WorkerPool {
         Ok(WorkerPool { config: config.to_path_buf(), overrides: overrides.to_vec(), workers, dir, version: 0, replaced: 0 })
     }
 
-    fn collect(&mut self, policy: &Path, jobs: &[Job], horizon: usize) -> Result<Vec<Episode>, TrainError> {
+    fn collect(&mut self, published: &Published, jobs: &[Job], horizon: usize) -> Result<Vec<Episode>, TrainError> {
         let n = self.workers.len();
         let shares: Vec<Vec<(usize, Job)>> = (0..n).map(|w| jobs.iter().copied().enumerate().filter(|(i, _)| i % n == w).collect()).collect();
-        let requests: Vec<Request> = shares.iter().map(|share| Request { policy: policy.to_path_buf(), jobs: share.iter().map(|(_, j)| *j).collect(), horizon }).collect();
+        let requests: Vec<Request> = shares.iter().map(|share| Request { policy: published.policy.clone(), posterior: published.posterior.clone(), jobs: share.iter().map(|(_, j)| *j).collect(), horizon }).collect();
         // every worker gets its share first, so that they all run at once
         let mut sent: Vec<Result<(), String>> = (0..n).map(|w| if shares[w].is_empty() { Ok(()) } else { self.send(w, &requests[w]) }).collect();
         let mut results: Vec<Option<Episode>> = vec![None; jobs.len()];
@@ -441,6 +590,7 @@ pub fn serve(config: &TrainConfig) -> Result<(), TrainError> {
     let (scenes, mut env) = open_scenes(config)?;
     let abort_once = std::env::var_os(ABORT_ONCE_VARIABLE).map(PathBuf::from);
     let mut loaded: Option<(PathBuf, GaussianPolicy)> = None;
+    let mut loaded_posterior: Option<(PathBuf, Posterior)> = None;
     let stdin = std::io::stdin();
     let mut stdout = std::io::stdout();
     for line in stdin.lock().lines() {
@@ -455,8 +605,11 @@ pub fn serve(config: &TrainConfig) -> Result<(), TrainError> {
                 if loaded.as_ref().map_or(true, |(p, _)| *p != request.policy) {
                     loaded = Some((request.policy.clone(), GaussianPolicy::load(&request.policy)?));
                 }
-                let policy = &loaded.as_ref().expect("just loaded").1;
-                match request.jobs.iter().map(|&j| episode(&mut env, &scenes, policy, j, request.horizon)).collect::<Result<Vec<_>, _>>() {
+                if let Some(path) = request.posterior.as_ref().filter(|p| loaded_posterior.as_ref().map_or(true, |(l, _)| l != *p)) {
+                    loaded_posterior = Some((path.clone(), Posterior::load(path, 1e-3)?));
+                }
+                let learner = Learner { policy: &loaded.as_ref().expect("just loaded").1, posterior: request.posterior.as_ref().and(loaded_posterior.as_ref()).map(|(_, q)| q) };
+                match request.jobs.iter().map(|&j| episode(&mut env, &scenes, learner, j, request.horizon)).collect::<Result<Vec<_>, _>>() {
                     Ok(e) => Response::Episodes(e),
                     Err(e) => Response::Failed(e.to_string()),
                 }

@@ -12,7 +12,12 @@
 use tch::nn::{self, Module, OptimizerConfig, RNN};
 use tch::{Device, Kind, Tensor};
 
+use std::collections::HashMap;
+use std::path::Path;
+
+use crate::control::{ControlError, Controller};
 use crate::demonstrations::{self, DemoError};
+use crate::env::AgentStep;
 use crate::dynamics::{Action, ActionBox};
 use crate::features::FEATURE_COUNT;
 
@@ -170,6 +175,91 @@ impl DriverVae {
     pub fn observation(&self) -> i64 {
         self.observation
     }
+
+    /// Writes the weights and the observations' z-scoring (whole, or not at
+    /// all); `load` reads the widths back from their shapes.
+    pub fn save(&self, path: &Path) -> Result<(), tch::TchError> {
+        let mut named: Vec<(String, Tensor)> = self.vs.variables().into_iter().collect();
+        named.push(("obs_mean".into(), self.mean.shallow_clone()));
+        named.push(("obs_std".into(), self.std.shallow_clone()));
+        let refs: Vec<(&str, &Tensor)> = named.iter().map(|(n, t)| (n.as_str(), t)).collect();
+        crate::output::write_with(path, |temp| Tensor::save_multi(&refs, temp))
+    }
+
+    /// A VAE `save` wrote (its optimiser fresh at the default learning rate).
+    pub fn load(path: &Path) -> Result<DriverVae, tch::TchError> {
+        let named: std::collections::HashMap<String, Tensor> = Tensor::load_multi(path)?.into_iter().collect();
+        let get = |name: &str| named.get(name).ok_or_else(|| tch::TchError::FileFormat(format!("{}: no tensor '{name}' (not a VAE driver file?)", path.display())));
+        let stats = get("stats.weight")?.size();
+        let decoder_hidden: Vec<i64> = (0..).map_while(|i| named.get(&format!("decoder{i}.weight")).map(|t| t.size()[0])).collect();
+        let (mean, std) = (Vec::<f32>::from(get("obs_mean")?), Vec::<f32>::from(get("obs_std")?));
+        let config = VaeConfig { encoder_units: stats[1], latent: stats[0] / 2, decoder_hidden, ..VaeConfig::default() };
+        let vae = DriverVae::new(config, mean.len() as i64, &mean, &std, 0)?;
+        for (name, mut t) in vae.vs.variables() {
+            let stored = get(&name)?;
+            if stored.size() != t.size() {
+                return Err(tch::TchError::FileFormat(format!("{}: '{name}' is {:?}, expected {:?}", path.display(), stored.size(), t.size())));
+            }
+            tch::no_grad(|| t.copy_(stored));
+        }
+        Ok(vae)
+    }
+
+    pub fn latent(&self) -> i64 {
+        self.config.latent
+    }
+
+    pub fn log_std(&self) -> &Tensor {
+        &self.log_std
+    }
+}
+
+/// The VAE's decoder as a driver: each car drives with the code its
+/// burn-in gave (`set_code`), sampling from the decoder's Gaussian or taking
+/// its mean.
+pub struct VaeDriver<'a> {
+    vae: &'a DriverVae,
+    stochastic: bool,
+    codes: HashMap<String, Vec<f32>>,
+    units: Vec<[f32; 2]>,
+    action_box: ActionBox,
+}
+
+impl<'a> VaeDriver<'a> {
+    pub fn new(vae: &'a DriverVae, stochastic: bool) -> VaeDriver<'a> {
+        VaeDriver { vae, stochastic, codes: HashMap::new(), units: Vec::new(), action_box: ActionBox::default() }
+    }
+
+    pub fn set_code(&mut self, id: &str, code: Vec<f32>) {
+        self.codes.insert(id.to_string(), code);
+    }
+}
+
+impl Controller for VaeDriver<'_> {
+    fn name(&self) -> &str {
+        "vae"
+    }
+    fn reset(&mut self, seed: u64) {
+        self.codes.clear();
+        tch::manual_seed(seed as i64);
+    }
+    fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
+        self.units.clear();
+        if agents.is_empty() {
+            return Ok(Vec::new());
+        }
+        let n = agents.len() as i64;
+        let codes: Vec<f32> = agents.iter().map(|a| self.codes.get(&a.id).cloned().ok_or_else(|| ControlError::Failed(format!("vehicle '{}' has no VAE code to drive with", a.id)))).collect::<Result<Vec<_>, _>>()?.concat();
+        let obs = Tensor::of_slice(&agents.iter().flat_map(|a| a.observation.features.map(|f| f as f32)).collect::<Vec<f32>>()).view([n, 1, FEATURE_COUNT as i64]);
+        let mean = tch::no_grad(|| self.vae.decode(&obs, &Tensor::of_slice(&codes).view([n, self.vae.latent()]))).squeeze_dim(1);
+        let units = if self.stochastic { &mean + self.vae.log_std().exp() * mean.randn_like() } else { mean };
+        let values = Vec::<f32>::from(&units.flatten(0, -1));
+        self.units = values.chunks_exact(2).map(|u| [u[0], u[1]]).collect();
+        Ok(self.units.iter().map(|u| self.action_box.from_unit([u[0] as f64, u[1] as f64])).collect())
+    }
+    fn raw_actions(&self) -> Option<&[[f32; 2]]> {
+        Some(&self.units)
+    }
 }
 
 #[cfg(test)]
@@ -217,5 +307,15 @@ mod tests {
         let accuracy = correct.count() as f64 / 128.0;
         eprintln!("held-out NLL per step {} -> {}, KL {}, style accuracy {accuracy}", before.nll, after.nll, after.kl);
         assert!(accuracy > 0.9, "the code's style accuracy {accuracy}");
+        // saved and loaded, it encodes and decodes the same
+        let path = std::env::temp_dir().join(format!("sg-vae-{}.pt", std::process::id()));
+        vae.save(&path).unwrap();
+        let back = DriverVae::load(&path).unwrap();
+        let _ = std::fs::remove_file(&path);
+        assert_eq!((back.latent(), back.observation()), (vae.latent(), vae.observation()));
+        assert!((back.code(&test_obs, &test_actions) - &code).abs().max().double_value(&[]) < 1e-6);
+        let decoded = |v: &DriverVae| v.decode(&test_obs, &code);
+        assert!((decoded(&back) - decoded(&vae)).abs().max().double_value(&[]) < 1e-6);
+        assert!(DriverVae::load(Path::new("/nonexistent/vae.pt")).is_err());
     }
 }
