@@ -9,7 +9,7 @@
 #   make levers   issue 14's lever experiments (docs/fidelity/experiments.md)
 #   make sweep-example   the README's sweep (docs/sweeps.md): report and figures in docs/sweeps/
 #   make results   docs/results.md: every model trained and evaluated (about an hour; SCALE=paper for the paper's schedule)
-#   make styles-results   docs/results.md's "Driving styles": the oval's four models trained and evaluated (about 40 min)
+#   make styles-results   docs/results.md's "Driving styles": the oval's four models trained and evaluated (about 15 min)
 
 # xvfb + xauth: the GUI tests' virtual display; fonts-dejavu-core: render's time stamp
 DEBIAN_PACKAGES := sumo sumo-tools libclang-dev libtorch-dev libopenblas0-pthread build-essential pkg-config xvfb xauth fonts-dejavu-core

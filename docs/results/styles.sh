@@ -14,7 +14,6 @@ FIGURES=docs/results/styles
 SECTION=docs/results/styles.md
 mkdir -p "$WORK" "$FIGURES"
 TIMES=$WORK/times.tsv
-: > "$TIMES"
 step() {
 	local name=$1 start
 	shift
@@ -24,14 +23,18 @@ step() {
 }
 DEMOS=$(realpath -m "$WORK")/styles-train
 
-step demonstrations $SG styles demos --out "$WORK"
-step train_bc $SG train --config configs/styles/bc.toml --out "$WORK/bc" --overwrite --set "data.demonstrations=$DEMOS" --quiet
-for m in gail info_gail burn_info_gail; do
-	step "train_$m" $SG train --config "configs/styles/$m.toml" --out "$WORK/$m" --overwrite --workers 2 --resume "$WORK/bc/policy.pt" --set "data.demonstrations=$DEMOS" --quiet
-done
-step train_vae $SG styles vae --demos "$WORK" --kl-weight 0.02 --out "$WORK/vae/vae.pt"
-step evaluation $SG eval --styles "$WORK" --takeovers "$TAKEOVERS" --workers 2 --out "$WORK/eval" --quiet \
-	--models "GAIL=$WORK/gail/policy.pt,InfoGAIL=$WORK/info_gail/policy.pt,Burn-InfoGAIL=$WORK/burn_info_gail/policy.pt,VAE=$WORK/vae/vae.pt"
+# --compose: only make the page again from the last run's outputs (after editing its texts)
+if [ "${1:-}" != --compose ]; then
+	: > "$TIMES"
+	step demonstrations $SG styles demos --out "$WORK"
+	step train_bc $SG train --config configs/styles/bc.toml --out "$WORK/bc" --overwrite --set "data.demonstrations=$DEMOS" --quiet
+	for m in gail info_gail burn_info_gail; do
+		step "train_$m" $SG train --config "configs/styles/$m.toml" --out "$WORK/$m" --overwrite --workers 2 --resume "$WORK/bc/policy.pt" --set "data.demonstrations=$DEMOS" --quiet
+	done
+	step train_vae $SG styles vae --demos "$WORK" --kl-weight 0.02 --out "$WORK/vae/vae.pt"
+	step evaluation $SG eval --styles "$WORK" --takeovers "$TAKEOVERS" --workers 2 --out "$WORK/eval" --quiet \
+		--models "GAIL=$WORK/gail/policy.pt,InfoGAIL=$WORK/info_gail/policy.pt,Burn-InfoGAIL=$WORK/burn_info_gail/policy.pt,VAE=$WORK/vae/vae.pt"
+fi
 cp "$WORK/eval/rmse_speed_position.png" "$FIGURES/rmse_speed_position.png"
 
 {

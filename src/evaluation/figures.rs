@@ -59,12 +59,13 @@ struct RmseFigure<'a> {
 impl Figure for RmseFigure<'_> {
     const SIZE: (u32, u32) = (900, 560);
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::io::Result<()> {
-        draw_rmse(root, self.reports, self.channel)
+        draw_rmse(root, self.reports, self.channel, self.channel.title())
     }
 }
 
 /// Speed and position RMSE against horizon side by side, every model on
-/// both (the driving-styles experiment's figure); written whole.
+/// both (the driving-styles experiment's figure, against the experts' own
+/// run rather than a log); written whole.
 pub fn speed_and_position_chart(reports: &[ModelReport], path: &Path) -> std::io::Result<()> {
     save(&SpeedAndPosition { reports }, path)
 }
@@ -77,22 +78,22 @@ impl Figure for SpeedAndPosition<'_> {
     const SIZE: (u32, u32) = (1400, 560);
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::io::Result<()> {
         let (left, right) = root.split_horizontally(700);
-        draw_rmse(&left, self.reports, Channel::Speed)?;
-        draw_rmse(&right, self.reports, Channel::Position)
+        draw_rmse(&left, self.reports, Channel::Speed, "speed RMSE against the experts' run [m/s]")?;
+        draw_rmse(&right, self.reports, Channel::Position, "position RMSE against the experts' run [m]")
     }
 }
 
-fn draw_rmse<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, reports: &[ModelReport], channel: Channel) -> std::io::Result<()> {
+fn draw_rmse<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, reports: &[ModelReport], channel: Channel, title: &str) -> std::io::Result<()> {
     let horizon = reports.iter().flat_map(|r| r.horizons.last()).map(|h| h.horizon).fold(0.1, f64::max);
     let top = reports.iter().flat_map(|r| r.horizons.iter().map(|h| channel.of(h))).flat_map(|e| [e.value, e.high]).filter(|v| v.is_finite()).fold(0.0, f64::max).max(1e-3) * 1.05;
     let mut chart = ChartBuilder::on(root)
-        .caption(channel.title(), ("sans-serif", 22))
+        .caption(title, ("sans-serif", 22))
         .margin(16)
         .x_label_area_size(44)
         .y_label_area_size(64)
         .build_cartesian_2d(0.0..horizon, 0.0..top)
         .map_err(draw_err)?;
-    chart.configure_mesh().x_desc("seconds after the takeover").y_desc(channel.title()).draw().map_err(draw_err)?;
+    chart.configure_mesh().x_desc("seconds after the takeover").y_desc(title).draw().map_err(draw_err)?;
     for (i, r) in reports.iter().enumerate() {
         let colour = COLOURS[i % COLOURS.len()];
         let rows: Vec<(f64, Estimate)> = r.horizons.iter().map(|h| (h.horizon, channel.of(h))).filter(|(_, e)| e.value.is_finite()).collect();

@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
+use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -20,8 +21,6 @@ use serde::{Deserialize, Serialize};
 use super::posterior::{self, Posterior};
 use super::{Method, SceneConfig, TrainConfig, TrainError};
 use crate::control::{Controller, MobilParams, StyledTraffic};
-use crate::style_demos::{BurnIn, LapRoutes};
-use rand::seq::SliceRandom;
 use crate::env::{EnvConfig, Environment, Selection, StepResult};
 use crate::episode::{self, Background, Ended, EpisodeError, Limits, LogErrors, Observer, Step};
 use crate::features::Events;
@@ -29,6 +28,7 @@ use crate::policy::{GaussianPolicy, PolicyController};
 use crate::process::ChildProcess;
 use crate::scenario::{self, Background as ScenarioBackground, ExpertLog, ScenarioConfig};
 use crate::scene::VehicleKey;
+use crate::style_demos::{BurnIn, LapRoutes};
 
 /// How long a worker may take for one request before it counts as hung.
 const WORKER_TIMEOUT: Duration = Duration::from_secs(600);
@@ -239,7 +239,7 @@ fn env_error(e: impl std::error::Error) -> TrainError {
 /// (window, cars, action noise) comes from `job.seed` alone.
 pub fn episode(env: &mut Environment, scenes: &Scenes, learner: Learner, job: Job, horizon: usize) -> Result<Episode, TrainError> {
     if let Scenes::Oval { warmup, burn_in, codes } = *scenes {
-        return oval_episode(env, learner, job, horizon, warmup + burn_in, burn_in, codes);
+        return oval_episode(env, learner, job, horizon, (warmup, burn_in), codes);
     }
     let policy = learner.policy;
     let mut rng = ChaCha8Rng::seed_from_u64(job.seed);
@@ -277,11 +277,11 @@ pub fn episode(env: &mut Environment, scenes: &Scenes, learner: Learner, job: Jo
     Ok(Episode { trajectories: recorder.trajectories, error_sum, error_count, timings })
 }
 
-/// An episode on the oval: its experts drive `takeover` steps, the last
-/// `burn_in` of them the burn-in demonstrations of `job.agents` cars drawn by
-/// the seed among those on the track then; then each of those gets its code and the policy drives them for
-/// `horizon` steps among the experts.
-fn oval_episode(env: &mut Environment, learner: Learner, job: Job, horizon: usize, takeover: usize, burn_in: usize, draw: CodeDraw) -> Result<Episode, TrainError> {
+/// An episode on the oval: its experts drive `warmup` steps, then `burn_in`
+/// more, the burn-in demonstrations of `job.agents` cars drawn by the seed
+/// among those on the track; then each of those gets its code and the
+/// policy drives them for `horizon` steps among the experts.
+fn oval_episode(env: &mut Environment, learner: Learner, job: Job, horizon: usize, (warmup, burn_in): (usize, usize), draw: CodeDraw) -> Result<Episode, TrainError> {
     let started = std::time::Instant::now();
     let mut rng = ChaCha8Rng::seed_from_u64(job.seed);
     let first = env.reset(job.seed).map_err(env_error)?;
@@ -289,7 +289,7 @@ fn oval_episode(env: &mut Environment, learner: Learner, job: Job, horizon: usiz
     let mut traffic = StyledTraffic::new(controller, Vec::new(), MobilParams::default());
     traffic.reset(job.seed);
     let mut laps = LapRoutes::default();
-    let warm = Limits { steps: Some(takeover - burn_in), without_agents: false, stop: None };
+    let warm = Limits { steps: Some(warmup), without_agents: false, stop: None };
     let (_, last) = episode::drive(env, Background::Sumo, &mut traffic, first, &warm, &mut [&mut laps]).map_err(env_error)?;
     let ids = choose_cars(&last, job.agents, &mut rng);
     let mut burn = BurnIn::new(ids.clone(), burn_in);
