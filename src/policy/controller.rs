@@ -12,6 +12,14 @@ use crate::env::AgentStep;
 use crate::features::{FeatureLayout, FEATURE_COUNT};
 use crate::scene::VehicleKey;
 
+/// A Gaussian policy's actions in its unit box, one pair per row of `mean`
+/// [N, 2]: sampled with standard deviation exp(`log_std`) (from libtorch's
+/// generator), or the mean.
+pub fn unit_actions(mean: &Tensor, log_std: &Tensor, stochastic: bool) -> Vec<[f32; 2]> {
+    let units = if stochastic { mean + log_std.exp() * Tensor::randn_like(mean) } else { mean.shallow_clone() };
+    Vec::<f32>::from(&units.flatten(0, -1)).chunks_exact(2).map(|u| [u[0], u[1]]).collect()
+}
+
 /// `P` is the policy, owned (`run`) or borrowed (a training rollout).
 pub struct PolicyController<P: Borrow<GaussianPolicy> = GaussianPolicy> {
     policy: P,
@@ -88,9 +96,7 @@ impl<P: Borrow<GaussianPolicy>> Controller for PolicyController<P> {
         let features: Vec<f32> = agents.iter().flat_map(|a| a.observation.features.map(|f| f as f32)).collect();
         let obs = Tensor::of_slice(&features).view([agents.len() as i64, FEATURE_COUNT as i64]);
         let mean = self.means(agents, &obs)?;
-        let units = if self.stochastic { &mean + self.policy().log_std().exp() * Tensor::randn_like(&mean) } else { mean };
-        let values: Vec<f32> = Vec::<f32>::from(&units.flatten(0, -1));
-        self.units = values.chunks_exact(2).map(|u| [u[0], u[1]]).collect();
+        self.units = unit_actions(&mean, self.policy().log_std(), self.stochastic);
         Ok(self.units.iter().map(|u| self.policy().from_unit([u[0] as f64, u[1] as f64])).collect())
     }
 

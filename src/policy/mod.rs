@@ -19,7 +19,7 @@ mod spec;
 mod torchscript;
 pub use file::weights_checksum;
 pub use torchscript::TorchScriptController;
-pub use controller::PolicyController;
+pub use controller::{unit_actions, PolicyController};
 pub use spec::{load_controller, spec_file, ControllerOptions, SpecError, BUILTIN};
 
 pub const ACTIONS: i64 = 2;

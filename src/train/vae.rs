@@ -252,9 +252,7 @@ impl Controller for VaeDriver<'_> {
         let codes: Vec<f32> = agents.iter().map(|a| self.codes.get(&a.id).cloned().ok_or_else(|| ControlError::Failed(format!("vehicle '{}' has no VAE code to drive with", a.id)))).collect::<Result<Vec<_>, _>>()?.concat();
         let obs = Tensor::of_slice(&agents.iter().flat_map(|a| a.observation.features.map(|f| f as f32)).collect::<Vec<f32>>()).view([n, 1, FEATURE_COUNT as i64]);
         let mean = tch::no_grad(|| self.vae.decode(&obs, &Tensor::of_slice(&codes).view([n, self.vae.latent()]))).squeeze_dim(1);
-        let units = if self.stochastic { &mean + self.vae.log_std().exp() * mean.randn_like() } else { mean };
-        let values = Vec::<f32>::from(&units.flatten(0, -1));
-        self.units = values.chunks_exact(2).map(|u| [u[0], u[1]]).collect();
+        self.units = crate::policy::unit_actions(&mean, self.vae.log_std(), self.stochastic);
         Ok(self.units.iter().map(|u| self.action_box.from_unit([u[0] as f64, u[1] as f64])).collect())
     }
     fn raw_actions(&self) -> Option<&[[f32; 2]]> {
