@@ -243,7 +243,7 @@ pub struct StyleEvalConfig {
 impl StyleEvalConfig {
     pub fn validate(&self) -> Result<(), String> {
         if self.horizon == 0 || self.rollouts == 0 || self.per_episode == 0 {
-            return Err(format!("the horizon ({} steps), the rollouts ({}) and the cars per episode ({}) must be 1 or more", self.horizon, self.rollouts, self.per_episode));
+            return Err(format!("the horizon ({} steps), the takeovers ({}) and the cars taken over at once ({}) must be 1 or more", self.horizon, self.rollouts, self.per_episode));
         }
         Ok(())
     }
