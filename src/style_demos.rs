@@ -11,7 +11,7 @@
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::control::{Controller, MobilParams, Style, StyledDrivers};
 use crate::demonstrations::{DemoError, DemoWriter};
@@ -174,7 +174,7 @@ pub fn open_oval(sumocfg: &Path, seed: u64) -> Result<(Environment, crate::env::
 /// headway it keeps when it follows (the 10th percentile of its time gap
 /// where a leader is seen, s: the mean mixes in free driving, where slow
 /// styles see nobody ahead) and the mean absolute acceleration (m/s²).
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize)]
 pub struct StyleSummary {
     pub demonstrations: usize,
     pub mean_speed: f64,
@@ -182,7 +182,7 @@ pub struct StyleSummary {
     pub mean_accel_abs: f64,
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize)]
 pub struct StyleDemoReport {
     /// What made them: the oval's config, the seed, the warm-up and the
     /// demonstrations' length (the styles evaluation drives the same oval

@@ -161,11 +161,6 @@ impl<L: Controller> StyledTraffic<L> {
     pub fn learner_mut(&mut self) -> &mut L {
         &mut self.learner
     }
-
-    /// Whether the learner drives `id`.
-    pub fn is_learner(&self, id: &str) -> bool {
-        self.learners.contains(id)
-    }
 }
 
 impl<L: Controller> Controller for StyledTraffic<L> {
