@@ -14,8 +14,8 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use crate::control::{Controller, MobilParams, Style, StyledDrivers};
-use crate::demonstrations::{DemoError, DemoWriter};
-use crate::dynamics::ActionBox;
+use crate::demonstrations::{self, DemoError, DemoWriter};
+use crate::dynamics::{Action, ActionBox};
 use crate::env::{EnvConfig, Environment, Selection};
 use crate::episode::{self, Background, EpisodeError, Limits, Observer, Step};
 use crate::features::{index, FEATURE_COUNT};
@@ -82,6 +82,42 @@ impl Observer for Recorder<'_> {
     }
 }
 
+/// A demonstration's step: the observation and the expert's action (clipped into the box).
+pub type DemoStep = ([f32; FEATURE_COUNT], crate::dynamics::Action);
+
+/// One demonstration of the styles' datasets: its id (`passive.3#7`), its
+/// car, the car's true style (for scoring only), the time of its last
+/// sample, and its steps (observations and the expert's clipped actions).
+#[derive(Debug, Clone)]
+pub struct StyleDemo {
+    pub id: String,
+    pub car: String,
+    pub style: Style,
+    pub last_time: f64,
+    pub steps: Vec<DemoStep>,
+}
+
+/// The demonstrations of a styles dataset (`OUT/styles-validation`), in the file's order.
+pub fn read_demos(path: &Path) -> Result<Vec<StyleDemo>, DemoError> {
+    let (meta, records) = demonstrations::open(path)?;
+    let mut demos: Vec<StyleDemo> = Vec::with_capacity(meta.vehicles.len());
+    for id in &meta.vehicles {
+        let car = id.split_once('#').map_or(id.as_str(), |(car, _)| car).to_string();
+        let style = Style::of_id(&car).ok_or_else(|| DemoError::Io { file: path.to_path_buf(), message: format!("demonstration '{id}' names no style (aggressive.N#k, ...)") })?;
+        demos.push(StyleDemo { id: id.clone(), car, style, last_time: f64::NAN, steps: Vec::new() });
+    }
+    for r in records {
+        let r = r?;
+        let d = demos.get_mut(r.vehicle as usize).ok_or_else(|| DemoError::Io { file: path.to_path_buf(), message: format!("a record of demonstration {} of {}", r.vehicle, meta.vehicles.len()) })?;
+        d.steps.push((r.features, Action { accel: r.action[0] as f64, turn_rate: r.action[1] as f64 }));
+        d.last_time = r.time as f64;
+    }
+    if let Some(d) = demos.iter().find(|d| d.steps.is_empty()) {
+        return Err(DemoError::Io { file: path.to_path_buf(), message: format!("demonstration '{}' has no samples", d.id) });
+    }
+    Ok(demos)
+}
+
 /// The oval's edges in driving order.
 const LAP: [&str; 4] = ["south", "east", "north", "west"];
 
@@ -129,7 +165,7 @@ pub struct BurnIn {
     ids: std::collections::BTreeSet<String>,
     length: usize,
     action_box: ActionBox,
-    pub steps: HashMap<String, std::collections::VecDeque<([f32; FEATURE_COUNT], crate::dynamics::Action)>>,
+    pub steps: HashMap<String, std::collections::VecDeque<DemoStep>>,
 }
 
 impl BurnIn {
@@ -138,7 +174,7 @@ impl BurnIn {
     }
 
     /// Car `id`'s burn-in, oldest step first (empty if it was not seen).
-    pub fn of(&self, id: &str) -> Vec<([f32; FEATURE_COUNT], crate::dynamics::Action)> {
+    pub fn of(&self, id: &str) -> Vec<DemoStep> {
         self.steps.get(id).map(|s| s.iter().copied().collect()).unwrap_or_default()
     }
 }

@@ -14,18 +14,16 @@ use std::path::{Path, PathBuf};
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use tch::Tensor;
 
 use super::{EmergentCounter, EmergentTotals, EvalConfig, ModelReport, SceneResult, SceneResults};
 use crate::control::{ControlError, Controller, MobilParams, StyledTraffic};
-use crate::demonstrations::{self, DemoError};
+use crate::demonstrations::DemoError;
 use crate::dynamics::{Action, ActionBox};
 use crate::env::{AgentStep, Environment};
 use crate::episode::{self, Background, EpisodeError, Limits, Observer, Step, TruthError};
-use crate::features::FEATURE_COUNT;
 use crate::policy::{GaussianPolicy, PolicyController};
 use crate::scenario::{Background as ScenarioBackground, ScenarioConfig, SumoCarries};
-use crate::style_demos::{BurnIn, LapRoutes};
+use crate::style_demos::{read_demos, BurnIn, DemoStep, LapRoutes, StyleDemo};
 use crate::train::posterior::{self, Posterior};
 use crate::train::rollout::{draw_codes, CodeDraw, Learner};
 use crate::train::vae::{DriverVae, VaeDriver};
@@ -41,39 +39,6 @@ pub enum StyleEvalError {
     File { file: PathBuf, message: String },
     #[error("{0}")]
     Model(String),
-}
-
-/// One demonstration of the styles' datasets: its id (`passive.3#7`), its
-/// car, the car's true style (for scoring only), the time of its last
-/// sample, and its steps (observations and the expert's clipped actions).
-#[derive(Debug, Clone)]
-pub struct StyleDemo {
-    pub id: String,
-    pub car: String,
-    pub style: Style,
-    pub last_time: f64,
-    pub steps: Vec<([f32; FEATURE_COUNT], Action)>,
-}
-
-/// The demonstrations of a styles dataset (`OUT/styles-validation`), in the file's order.
-pub fn read_demos(path: &Path) -> Result<Vec<StyleDemo>, StyleEvalError> {
-    let (meta, records) = demonstrations::open(path)?;
-    let mut demos: Vec<StyleDemo> = Vec::with_capacity(meta.vehicles.len());
-    for id in &meta.vehicles {
-        let car = id.split_once('#').map_or(id.as_str(), |(car, _)| car).to_string();
-        let style = Style::of_id(&car).ok_or_else(|| StyleEvalError::File { file: path.to_path_buf(), message: format!("demonstration '{id}' names no style (aggressive.N#k, ...)") })?;
-        demos.push(StyleDemo { id: id.clone(), car, style, last_time: f64::NAN, steps: Vec::new() });
-    }
-    for r in records {
-        let r = r?;
-        let d = demos.get_mut(r.vehicle as usize).ok_or_else(|| StyleEvalError::File { file: path.to_path_buf(), message: format!("a record of demonstration {} of {}", r.vehicle, meta.vehicles.len()) })?;
-        d.steps.push((r.features, Action { accel: r.action[0] as f64, turn_rate: r.action[1] as f64 }));
-        d.last_time = r.time as f64;
-    }
-    if let Some(d) = demos.iter().find(|d| d.steps.is_empty()) {
-        return Err(StyleEvalError::File { file: path.to_path_buf(), message: format!("demonstration '{}' has no samples", d.id) });
-    }
-    Ok(demos)
 }
 
 /// What made a styles dataset (`styles-summary.json`'s head: the oval, the
@@ -171,7 +136,7 @@ impl StyleModel {
 
     /// The code a burn-in gives (the posterior's log-probabilities, the
     /// VAE's mean), for the style-recovery classifier; None without a code reader.
-    pub fn code_of(&self, steps: &[([f32; FEATURE_COUNT], Action)]) -> Option<Vec<f64>> {
+    pub fn code_of(&self, steps: &[DemoStep]) -> Option<Vec<f64>> {
         match self {
             StyleModel::Gail(_) | StyleModel::InfoGail { posterior: None, .. } => None,
             StyleModel::InfoGail { policy, posterior: Some(q) } | StyleModel::BurnInfoGail { policy, posterior: q } => Some(q.burn_in_log_probs(policy, steps)),
@@ -181,12 +146,9 @@ impl StyleModel {
 }
 
 /// The VAE encoder's mean for one demonstration's steps.
-fn vae_code(vae: &DriverVae, steps: &[([f32; FEATURE_COUNT], Action)]) -> Vec<f64> {
-    let n = steps.len() as i64;
-    let unit = ActionBox::default();
-    let obs = Tensor::of_slice(&steps.iter().flat_map(|(o, _)| o.iter().copied()).collect::<Vec<f32>>()).view([1, n, FEATURE_COUNT as i64]);
-    let actions = Tensor::of_slice(&steps.iter().flat_map(|(_, a)| unit.to_unit(a)).collect::<Vec<f32>>()).view([1, n, 2]);
-    Vec::<f64>::from(&vae.code(&obs, &actions).squeeze_dim(0).to_kind(tch::Kind::Double))
+fn vae_code(vae: &DriverVae, steps: &[DemoStep]) -> Vec<f64> {
+    let (obs, units) = crate::policy::step_tensors(&[steps], &ActionBox::default());
+    Vec::<f64>::from(&vae.code(&obs, &units).squeeze_dim(0).to_kind(tch::Kind::Double))
 }
 
 /// A model's driver of the taken-over cars.
@@ -380,7 +342,7 @@ pub fn run_model(env: &mut Environment, data: &StyleData, truth: &Truth, episode
 /// The burn-in the episode recorded must be the validation demonstration
 /// (the oval is deterministic for a seed): otherwise the demonstrations were
 /// made by another oval, seed or build.
-fn check_burn_in(demo: &StyleDemo, burn: &[([f32; FEATURE_COUNT], Action)]) -> Result<(), StyleEvalError> {
+fn check_burn_in(demo: &StyleDemo, burn: &[DemoStep]) -> Result<(), StyleEvalError> {
     let same = burn.len() == demo.steps.len() && burn.iter().zip(&demo.steps).all(|((a, _), (b, _))| a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-3 * (1.0 + y.abs())));
     if same {
         Ok(())

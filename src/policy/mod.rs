@@ -20,6 +20,17 @@ mod torchscript;
 pub use file::weights_checksum;
 pub use torchscript::TorchScriptController;
 pub use controller::{unit_actions, PolicyController};
+
+/// Equal-length sequences of (observation, action) steps as tensors:
+/// observations [N, T, 66] and actions [N, T, 2] in `action_box`'s [-1, 1]
+/// units (what the posterior and the VAE read a demonstration as).
+pub fn step_tensors(sequences: &[&[([f32; FEATURE_COUNT], Action)]], action_box: &ActionBox) -> (Tensor, Tensor) {
+    let (n, t) = (sequences.len() as i64, sequences.first().map_or(0, |s| s.len()) as i64);
+    assert!(sequences.iter().all(|s| s.len() as i64 == t), "sequences of one length");
+    let obs: Vec<f32> = sequences.iter().flat_map(|s| s.iter().flat_map(|(o, _)| o.iter().copied())).collect();
+    let units: Vec<f32> = sequences.iter().flat_map(|s| s.iter().flat_map(|(_, a)| action_box.to_unit(a))).collect();
+    (Tensor::of_slice(&obs).view([n, t, FEATURE_COUNT as i64]), Tensor::of_slice(&units).view([n, t, 2]))
+}
 pub use spec::{load_controller, spec_file, ControllerOptions, SpecError, BUILTIN};
 
 pub const ACTIONS: i64 = 2;

@@ -94,10 +94,8 @@ impl Posterior {
     /// expert's actions), its steps read as `policy` reads observations and
     /// units actions.
     pub fn burn_in_log_probs(&self, policy: &GaussianPolicy, burn_in: &[([f32; FEATURE_COUNT], Action)]) -> Vec<f64> {
-        let n = burn_in.len() as i64;
-        let obs = Tensor::of_slice(&burn_in.iter().flat_map(|(o, _)| o.iter().copied()).collect::<Vec<f32>>()).view([n, FEATURE_COUNT as i64]);
-        let units = Tensor::of_slice(&burn_in.iter().flat_map(|(_, a)| policy.to_unit(a)).collect::<Vec<f32>>()).view([n, 2]);
-        let steps = Posterior::step_input(&policy.normalize(&obs), &units).unsqueeze(0);
+        let (obs, units) = crate::policy::step_tensors(&[burn_in], &policy.meta().action_box);
+        let steps = Posterior::step_input(&policy.normalize(&obs), &units);
         Vec::<f64>::from(&tch::no_grad(|| self.log_probs(&steps)).squeeze_dim(0).to_kind(Kind::Double))
     }
 

@@ -16,7 +16,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use crate::control::{ControlError, Controller};
-use crate::demonstrations::{self, DemoError};
+use crate::demonstrations::DemoError;
 use crate::env::AgentStep;
 use crate::dynamics::{Action, ActionBox};
 use crate::features::FEATURE_COUNT;
@@ -25,21 +25,14 @@ use crate::features::FEATURE_COUNT;
 /// observations [D, T, 66], actions [D, T, 2] in the action box's [-1, 1]
 /// units, and each demonstration's id, in the file's order.
 pub fn demonstration_sequences(path: &std::path::Path) -> Result<(Tensor, Tensor, Vec<String>), DemoError> {
-    let (meta, records) = demonstrations::open(path)?;
-    let mut by_demo: Vec<Vec<demonstrations::DemoRecord>> = vec![Vec::new(); meta.vehicles.len()];
-    for r in records {
-        let r = r?;
-        by_demo.get_mut(r.vehicle as usize).ok_or_else(|| DemoError::Io { file: path.to_path_buf(), message: format!("a record of demonstration {} of {}", r.vehicle, meta.vehicles.len()) })?.push(r);
+    let demos = crate::style_demos::read_demos(path)?;
+    let steps = demos.first().map_or(0, |d| d.steps.len());
+    if let Some(d) = demos.iter().find(|d| d.steps.len() != steps) {
+        return Err(DemoError::Io { file: path.to_path_buf(), message: format!("demonstration '{}' has {} steps, the first {steps}: not one length", d.id, d.steps.len()) });
     }
-    let steps = by_demo.first().map_or(0, Vec::len);
-    if let Some((i, d)) = by_demo.iter().enumerate().find(|(_, d)| d.len() != steps || d.is_empty()) {
-        return Err(DemoError::Io { file: path.to_path_buf(), message: format!("demonstration '{}' has {} steps, the first {steps}: not one length", meta.vehicles[i], d.len()) });
-    }
-    let unit = ActionBox::default();
-    let obs: Vec<f32> = by_demo.iter().flatten().flat_map(|r| r.features).collect();
-    let actions: Vec<f32> = by_demo.iter().flatten().flat_map(|r| unit.to_unit(&Action { accel: r.action[0] as f64, turn_rate: r.action[1] as f64 })).collect();
-    let (d, t) = (by_demo.len() as i64, steps as i64);
-    Ok((Tensor::of_slice(&obs).view([d, t, FEATURE_COUNT as i64]), Tensor::of_slice(&actions).view([d, t, 2]), meta.vehicles))
+    let sequences: Vec<&[crate::style_demos::DemoStep]> = demos.iter().map(|d| d.steps.as_slice()).collect();
+    let (obs, actions) = crate::policy::step_tensors(&sequences, &ActionBox::default());
+    Ok((obs, actions, demos.into_iter().map(|d| d.id).collect()))
 }
 
 #[derive(Debug, Clone, PartialEq)]
