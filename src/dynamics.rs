@@ -1,6 +1,7 @@
 //! Actions and vehicle motion: the (acceleration, turn rate) action box and the
 //! unicycle model integrated with Euler substeps, as in the paper's simulator.
 
+use crate::math;
 /// A controlled vehicle's command for one policy step.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Action {
@@ -70,7 +71,7 @@ impl UnicycleState {
         let dt = duration / n as f64;
         let mut s = self;
         for _ in 0..n {
-            let (x, y) = (s.x + s.speed * s.heading.cos() * dt, s.y + s.speed * s.heading.sin() * dt);
+            let (x, y) = (s.x + s.speed * math::cos(s.heading) * dt, s.y + s.speed * math::sin(s.heading) * dt);
             let heading = crate::angle::wrap_angle(s.heading + action.turn_rate * dt);
             let speed = (s.speed + action.accel * dt).max(0.0);
             s = UnicycleState { x, y, heading, speed };
@@ -110,8 +111,8 @@ mod tests {
         let mut h = 0.0f64;
         let (mut x, mut y) = (0.0, 0.0);
         for _ in 0..4 {
-            x += 10.0 * h.cos() * 0.025;
-            y += 10.0 * h.sin() * 0.025;
+            x += 10.0 * math::cos(h) * 0.025;
+            y += 10.0 * math::sin(h) * 0.025;
             h += 0.1 * 0.025;
         }
         let e = s.advance(a, 0.1, 4);
@@ -123,8 +124,8 @@ mod tests {
         for _ in 0..100 {
             s2 = s2.advance(a, 0.1, 4);
         }
-        let (cx, cy) = (100.0 * 1f64.sin(), 100.0 * (1.0 - 1f64.cos()));
-        assert!((s2.x - cx).hypot(s2.y - cy) < 0.3, "{s2:?}");
+        let (cx, cy) = (100.0 * math::sin(1f64), 100.0 * (1.0 - math::cos(1f64)));
+        assert!(math::hypot(s2.x - cx, s2.y - cy) < 0.3, "{s2:?}");
     }
 
     #[test]

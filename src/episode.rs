@@ -3,6 +3,7 @@
 //! to the observers (metrics, FCD, error against the log, a rollout's
 //! transitions), the way ripgrep's searcher hands matches to a sink. `run`,
 //! scenarios and training rollouts all drive episodes through `drive`.
+use crate::math;
 use crate::control::{ControlError, Controller};
 use crate::dynamics::Action;
 use crate::env::{EnvError, Environment, RunMetrics, StepResult};
@@ -199,7 +200,7 @@ impl TruthError {
         TruthError {
             vehicle: vehicle.to_string(),
             step,
-            position: (x - truth.x).hypot(y - truth.y),
+            position: math::hypot(x - truth.x, y - truth.y),
             speed: (speed - truth.speed).abs(),
             lane_offset: lane_offset.map(|o| (o - truth.offset).abs()),
         }

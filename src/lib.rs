@@ -30,6 +30,7 @@ pub mod features;
 pub mod ffi;
 pub mod fonts;
 pub mod ngsim;
+pub mod math;
 pub mod output;
 pub mod plot;
 pub mod road;

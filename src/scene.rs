@@ -2,6 +2,7 @@
 //! indices feature extraction needs: a uniform grid for "who is near" and the
 //! vehicles of each lane sorted along it for "who is ahead". Pure data: built
 //! from plain vehicle states, no SUMO calls.
+use crate::math;
 use rayon::prelude::*;
 
 use crate::road::{LaneIndex, LanePosition, RoadNetwork};
@@ -29,7 +30,7 @@ pub struct VehicleState {
 impl VehicleState {
     /// Half the diagonal of the bounding box: the radius of its bounding circle.
     pub fn radius(&self) -> f64 {
-        0.5 * self.length.hypot(self.width)
+        0.5 * math::hypot(self.length, self.width)
     }
 }
 
@@ -51,7 +52,7 @@ pub struct Footprint {
 
 impl Footprint {
     pub fn of(s: &VehicleState) -> Footprint {
-        let (sin, cos) = s.heading.sin_cos();
+        let (sin, cos) = math::sin_cos(s.heading);
         Footprint {
             x: s.x,
             y: s.y,
@@ -442,7 +443,7 @@ pub(crate) mod tests {
         scene.near(100.0, 0.0, 30.0, &mut out);
         out.sort();
         let brute: Vec<usize> =
-            states.iter().enumerate().filter(|(_, s)| (s.x - 100.0).hypot(s.y) <= 30.0).map(|(i, _)| i).collect();
+            states.iter().enumerate().filter(|(_, s)| math::hypot(s.x - 100.0, s.y) <= 30.0).map(|(i, _)| i).collect();
         assert_eq!(out, brute);
         assert!(!out.is_empty());
     }

@@ -1,5 +1,6 @@
 //! The co-simulation environment against the real SUMO: the step-length rule,
 //! closed-loop IDM control, events, SUMO's traffic reacting, determinism.
+use sumo_gail::math;
 mod common;
 
 use common::{repo, scratch_dir, sumo_lock, synthetic_config, synthetic_config_with_step};
@@ -303,7 +304,7 @@ fn placed_vehicles_are_in_sumo_where_they_were_put() {
             let l = env.road().lane(lane);
             let (c, heading) = l.centre.point_at(s);
             // 0.4 m left and right of the centre line in turn
-            let side = |offset: f64| (c.x - offset * heading.sin(), c.y + offset * heading.cos());
+            let side = |offset: f64| (c.x - offset * math::sin(heading), c.y + offset * math::cos(heading));
             let p = side(if k % 2 == 0 { 0.4 } else { -0.4 });
             let on_lane = along_lane.then(|| (lane, (s + 0.5 * 4.5) * l.nominal_length / l.centre.length()));
             let placement = Placement { id: id.into(), x: p.0, y: p.1, heading, speed: 20.0, length: 4.5, width: 1.8, vclass: "passenger", on_lane, in_sumo: true };
@@ -466,12 +467,12 @@ fn drive_one_lane_change(env: &mut Environment, lateral: f64) -> Placing {
         let r = *env.record(i).expect("SUMO carries it");
         let s = me.state;
         assert!((r.speed - s.speed).abs() < 1e-6, "step {step}: SUMO's speed {} vs {}", r.speed, s.speed);
-        let (front_x, front_y) = (s.x + 0.5 * me.length * s.heading.cos(), s.y + 0.5 * me.length * s.heading.sin());
+        let (front_x, front_y) = (s.x + 0.5 * me.length * math::cos(s.heading), s.y + 0.5 * me.length * math::sin(s.heading));
         let front = env.road().locate(front_x, front_y, s.heading, r.lane).expect("on the road");
         assert_eq!(r.lane, Some(front.lane), "step {step}");
         let lane = env.road().lane(front.lane);
         assert!((r.lane_pos - lane.sumo_position(front.frenet.s)).abs() < 0.05, "step {step}: SUMO's lane position {} vs {}", r.lane_pos, lane.sumo_position(front.frenet.s));
-        assert!(r.x.hypot(r.y) > 0.0 && (r.x - s.x).hypot(r.y - s.y) < lateral, "step {step}: SUMO has it {} m away", (r.x - s.x).hypot(r.y - s.y));
+        assert!(math::hypot(r.x, r.y) > 0.0 && math::hypot(r.x - s.x, r.y - s.y) < lateral, "step {step}: SUMO has it {} m away", math::hypot(r.x - s.x, r.y - s.y));
         // either at its heading (placed by pose) or, keeping its lane, on the lane's
         // (which tells the two apart where the headings differ)
         if (s.heading - front.frenet.lane_heading).abs() > 1e-3 {

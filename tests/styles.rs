@@ -1,5 +1,6 @@
 //! The driving-styles experiment's expert data (issue 16): `sumo-gail styles
 //! demos` on the oval track.
+use sumo_gail::math;
 mod common;
 
 use std::process::Command;
@@ -144,7 +145,7 @@ fn burn_info_gail_runs_a_few_tiny_iterations_end_to_end_and_its_policy_takes_car
     assert_eq!(rows.len(), 2, "{log}");
     for row in &rows {
         let mi: f64 = row.rsplit(',').next().unwrap().parse().unwrap();
-        assert!(mi.is_finite() && mi <= (4f64).ln() + 1e-9, "{row}");
+        assert!(mi.is_finite() && mi <= math::ln(4f64) + 1e-9, "{row}");
     }
     // a loadable policy that reads a code of 4 values, and its posterior beside it
     let policy = sumo_gail::policy::GaussianPolicy::load(&out.join("run/policy.pt")).unwrap();
@@ -153,7 +154,7 @@ fn burn_info_gail_runs_a_few_tiny_iterations_end_to_end_and_its_policy_takes_car
     assert_eq!(model.kind(), "Burn-InfoGAIL");
     let burn_in = vec![([0.5f32; sumo_gail::features::FEATURE_COUNT], sumo_gail::dynamics::Action { accel: 0.3, turn_rate: 0.0 }); 10];
     let log_q = model.code_of(&burn_in).unwrap();
-    assert!((log_q.iter().map(|l| l.exp()).sum::<f64>() - 1.0).abs() < 1e-4, "a distribution over the codes: {log_q:?}");
+    assert!((log_q.iter().map(|l| math::exp(*l)).sum::<f64>() - 1.0).abs() < 1e-4, "a distribution over the codes: {log_q:?}");
 
     // it takes validation cars over where their demonstrations end, among the experts
     let gail = sumo_gail::policy::GaussianPolicy::new(sumo_gail::policy::Architecture::Mlp { hidden: vec![8] }, policy.meta().normalization.clone(), Default::default(), 1);

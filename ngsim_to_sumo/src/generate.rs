@@ -6,6 +6,7 @@
 //! Preceding / Following / headways, and measurement noise: white position
 //! noise plus rare spikes, like the raw video-tracking data. The ground truth
 //! (centre positions in metres) goes to a separate file.
+use sumo_gail::math;
 use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -15,7 +16,6 @@ use anyhow::{Context, Result};
 use clap::Args;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
 use sumo_gail::angle::wrap_angle;
 use sumo_gail::env::{EnvConfig, Environment, Selection};
 use sumo_gail::ngsim::cad::{from_network, read_centerlines, FOOT};
@@ -203,7 +203,8 @@ struct TrueSample {
 /// The measurement model: white noise and rare spikes on every position.
 struct Measurement<'a> {
     rng: ChaCha8Rng,
-    noise: Normal<f64>,
+    /// Standard deviation of the white position noise, feet.
+    noise_ft: f64,
     spike_rate: f64,
     /// The wandering sideways error: its standard deviation (ft) and its
     /// correlation from one sample to the next.
@@ -225,7 +226,7 @@ struct Measurement<'a> {
 fn car_like(samples: &mut [TrueSample]) {
     let n = samples.len();
     let reach = (3.0 * CAR_LIKE_SIGMA / 0.1).round() as usize;
-    let weights: Vec<f64> = (0..=reach).map(|k| (-0.5 * (k as f64 * 0.1 / CAR_LIKE_SIGMA).powi(2)).exp()).collect();
+    let weights: Vec<f64> = (0..=reach).map(|k| math::exp(-0.5 * (k as f64 * 0.1 / CAR_LIKE_SIGMA).powi(2))).collect();
     let smooth = |value: &dyn Fn(&TrueSample) -> f64| -> Vec<f64> {
         let raw: Vec<f64> = samples.iter().map(value).collect();
         // the value at index k of the track continued past its ends
@@ -257,7 +258,7 @@ fn car_like(samples: &mut [TrueSample]) {
     for i in 0..n {
         let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
         let (dx, dy) = (xs[b] - xs[a], ys[b] - ys[a]);
-        let dist = dx.hypot(dy);
+        let dist = math::hypot(dx, dy);
         // standing (under 1 cm per step): the heading is held; moving, it turns
         // towards the direction of motion no faster than the tightest curve a
         // car can steer allows over the distance it went. Where SUMO's lane
@@ -268,7 +269,7 @@ fn car_like(samples: &mut [TrueSample]) {
         // generated store's box overlaps, none of them in SUMO's truth). It starts
         // from SUMO's angle: the lane's direction where a car enters.
         if dist > 0.01 * (b - a) as f64 {
-            let turn = wrap_angle(dy.atan2(dx) - heading);
+            let turn = wrap_angle(math::atan2(dy, dx) - heading);
             let most = MAX_CURVATURE * dist / (b - a) as f64;
             heading = wrap_angle(heading + turn.clamp(-most, most));
         }
@@ -300,21 +301,21 @@ impl Measurement<'_> {
             .map(|(i, s)| {
                 // drawn only when asked for, so that the default data stay as they were
                 if self.jitter_ft > 0.0 {
-                    let fresh = self.jitter_ft * self.noise.sample(&mut self.rng) / self.noise.std_dev().max(1e-12);
+                    let fresh = self.jitter_ft * math::standard_normal(&mut self.rng);
                     jitter = if i == 0 { fresh } else { self.jitter_rho * jitter + (1.0 - self.jitter_rho * self.jitter_rho).sqrt() * fresh };
                 }
-                let (fx, fy) = (s.x + 0.5 * s.length * s.heading.cos(), s.y + 0.5 * s.length * s.heading.sin());
+                let (fx, fy) = (s.x + 0.5 * s.length * math::cos(s.heading), s.y + 0.5 * s.length * math::sin(s.heading));
                 let (gx, gy) = from_network(fx, fy);
                 let spike = if self.rng.gen_bool(self.spike_rate.clamp(0.0, 1.0)) {
                     let a: f64 = self.rng.gen_range(0.0..std::f64::consts::TAU);
                     let r: f64 = self.rng.gen_range(15.0..25.0);
-                    (r * a.cos(), r * a.sin())
+                    (r * math::cos(a), r * math::sin(a))
                 } else {
                     (0.0, 0.0)
                 };
                 // sideways of the heading (the CAD frame has the network's axes, in feet)
-                let (side_x, side_y) = (-jitter * s.heading.sin(), jitter * s.heading.cos());
-                let (nx, ny) = (self.noise.sample(&mut self.rng) + spike.0 + side_x, self.noise.sample(&mut self.rng) + spike.1 + side_y);
+                let (side_x, side_y) = (-jitter * math::sin(s.heading), jitter * math::cos(s.heading));
+                let (nx, ny) = (self.noise_ft * math::standard_normal(&mut self.rng) + spike.0 + side_x, self.noise_ft * math::standard_normal(&mut self.rng) + spike.1 + side_y);
                 let (f1, f3) = (self.lane1.project(fx, fy, s.heading), self.lane3.project(fx, fy, s.heading));
                 let accel = samples.get(i + 1).map_or(0.0, |next| (next.speed - s.speed) / 0.1);
                 let time_headway = if s.preceding == 0 { 0.0 } else if s.speed < 0.01 { 9999.99 } else { s.space_headway_ft * FOOT / s.speed };
@@ -456,10 +457,10 @@ pub fn generate(args: GenerateArgs) -> Result<()> {
 
     let mut measure = Measurement {
         rng: ChaCha8Rng::seed_from_u64(args.seed),
-        noise: Normal::new(0.0, args.noise_ft.max(1e-9))?,
+        noise_ft: args.noise_ft,
         spike_rate: args.spike_rate,
         jitter_ft: args.jitter_ft,
-        jitter_rho: (-0.1 / args.jitter_seconds).exp(),
+        jitter_rho: math::exp(-0.1 / args.jitter_seconds),
         lane1: &lane1,
         lane3: &lane3,
     };
@@ -575,13 +576,13 @@ mod tests {
     fn a_straight_drive_stays_as_it_is() {
         let mut track: Vec<TrueSample> = (0..40).map(|t| sample(t, 1.5 * t as f64, 0.5 * t as f64)).collect();
         // SUMO's angle: the lane's direction
-        track.iter_mut().for_each(|s| s.heading = 0.5f64.atan2(1.5));
+        track.iter_mut().for_each(|s| s.heading = math::atan2(0.5f64, 1.5));
         let before = track.clone();
         car_like(&mut track);
         for (a, b) in track.iter().zip(&before) {
             assert!((a.x - b.x).abs() < 1e-9 && (a.y - b.y).abs() < 1e-9, "{} {}", a.x, b.x);
-            assert!((a.heading - (0.5f64).atan2(1.5)).abs() < 1e-9);
-            assert!((a.speed - 1.5f64.hypot(0.5) / 0.1).abs() < 1e-9);
+            assert!((a.heading - math::atan2(0.5f64, 1.5)).abs() < 1e-9);
+            assert!((a.speed - math::hypot(1.5f64, 0.5) / 0.1).abs() < 1e-9);
         }
     }
 
@@ -591,7 +592,7 @@ mod tests {
         // constant rate, which starts and stops within one step
         let y = |t: f64| (3.6 * (t - 2.0) / 5.0).clamp(0.0, 3.6);
         let mut track: Vec<TrueSample> = (0..100).map(|k| sample(k, k as f64, y(k as f64 * 0.1))).collect();
-        let raw_turn = (3.6f64 / 5.0 / 10.0).atan() / 0.1;
+        let raw_turn = math::atan(3.6f64 / 5.0 / 10.0) / 0.1;
         car_like(&mut track);
         let turn: Vec<f64> = track.windows(2).map(|w| (w[1].heading - w[0].heading) / 0.1).collect();
         let worst = turn.iter().fold(0.0f64, |m, t| m.max(t.abs()));
@@ -617,7 +618,7 @@ mod tests {
             s.heading = 0.0;
         }
         car_like(&mut track);
-        let path: f64 = track.windows(2).map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y)).sum();
+        let path: f64 = track.windows(2).map(|w| math::hypot(w[1].x - w[0].x, w[1].y - w[0].y)).sum();
         let most = track.iter().fold(0.0f64, |m, s| m.max(s.heading.abs()));
         assert!(most > 0.05 && most <= MAX_CURVATURE * path + 1e-9, "heading up to {most} over {path} m");
         // moving on, it turns as the road does again
@@ -626,6 +627,6 @@ mod tests {
             s.y = (k - 40) as f64 * 0.3;
         }
         car_like(&mut turning);
-        assert!((turning[75].heading - 0.3f64.atan2(1.5)).abs() < 1e-6, "{}", turning[75].heading);
+        assert!((turning[75].heading - math::atan2(0.3f64, 1.5)).abs() < 1e-6, "{}", turning[75].heading);
     }
 }

@@ -6,6 +6,7 @@
 //! `main_in` (5 lanes) -> `weave` (6 lanes: the auxiliary lane, then NGSIM lanes 5..1)
 //! -> `main_out` (5 lanes); `on_ramp` (Ventura) -> `weave` lane 0 -> `off_ramp` (Cahuenga).
 //! The weaving section is where the auxiliary centre line runs beside lane 5.
+use sumo_gail::math;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -75,7 +76,7 @@ fn simplify(points: &[[f64; 2]], tolerance: f64) -> Vec<[f64; 2]> {
     }
     let (a, b) = (points[0], points[points.len() - 1]);
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len = dx.hypot(dy).max(1e-12);
+    let len = math::hypot(dx, dy).max(1e-12);
     let (mut worst, mut at) = (0.0, 0);
     for (i, p) in points.iter().enumerate().skip(1).take(points.len() - 2) {
         let d = ((p[0] - a[0]) * dy - (p[1] - a[1]) * dx).abs() / len;
@@ -109,7 +110,7 @@ fn beyond(ends: &[[f64; 2]], inner: &[nalgebra::Vector2<f64>]) -> [f64; 2] {
     let e = mean(ends);
     let i = mean(&inner.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>());
     let (dx, dy) = (e[0] - i[0], e[1] - i[1]);
-    let n = dx.hypot(dy);
+    let n = math::hypot(dx, dy);
     let (ux, uy) = (dx / n, dy / n);
     let reach = ends.iter().map(|p| (p[0] - e[0]) * ux + (p[1] - e[1]) * uy).fold(f64::NEG_INFINITY, f64::max) + 1.0;
     [e[0] + reach * ux, e[1] + reach * uy]

@@ -1,6 +1,7 @@
 //! `sumo-gail eval` and the evaluation library on generated data, with
 //! answers known in advance: the log replayed against itself, the
 //! constant-velocity model against a direct computation from the store.
+use sumo_gail::math;
 mod common;
 
 use std::path::{Path, PathBuf};
@@ -80,7 +81,7 @@ fn the_log_scores_zero_and_constant_velocity_scores_what_the_store_says() {
                     .iter()
                     .filter_map(|id| {
                         let (a, b) = (log.row(start, id)?, log.row(start + 1 + k, id)?);
-                        let (x, y) = (a.x + a.speed * t * a.heading.cos(), a.y + a.speed * t * a.heading.sin());
+                        let (x, y) = (a.x + a.speed * t * math::cos(a.heading), a.y + a.speed * t * math::sin(a.heading));
                         Some((x - b.x).powi(2) + (y - b.y).powi(2))
                     })
                     .collect();

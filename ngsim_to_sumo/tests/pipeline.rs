@@ -1,5 +1,6 @@
 //! The NGSIM pipeline end to end on generated NGSIM-format data: generate with
 //! SUMO, convert, and compare with SUMO's own ground truth; plus bad inputs.
+use sumo_gail::math;
 mod common;
 
 use std::collections::HashMap;
@@ -54,7 +55,7 @@ fn generated_data_round_trips_to_sumos_ground_truth() {
     for row in &store {
         let tenth = (row["time"].parse::<f64>().unwrap() * 10.0).round() as i64;
         let (x, y) = truth[&(row["vehicle"].clone(), tenth)];
-        let d = (row["x"].parse::<f64>().unwrap() - x).hypot(row["y"].parse::<f64>().unwrap() - y);
+        let d = math::hypot(row["x"].parse::<f64>().unwrap() - x, row["y"].parse::<f64>().unwrap() - y);
         sum += d * d;
         n += 1;
     }
@@ -234,7 +235,7 @@ fn expert_actions_match_the_truth_in_every_speed_band() {
             for (i, r) in rows[start..start + 50].iter().enumerate() {
                 state = state.advance(sumo_gail::dynamics::Action { accel: v(r, "accel"), turn_rate: v(r, "turn_rate") }, 0.1, sumo_gail::dynamics::SUBSTEPS_PER_POLICY_STEP);
                 let target = rows[start + i + 1];
-                let error = (state.x - v(target, "x")).hypot(state.y - v(target, "y"));
+                let error = math::hypot(state.x - v(target, "x"), state.y - v(target, "y"));
                 match i + 1 {
                     10 => drift[0].push(error),
                     50 => drift[1].push(error),
@@ -459,7 +460,7 @@ fn scenarios_prime_on_the_log_then_control_with_either_background() {
         }
         background += 1;
         if let Some(row) = log.row(last_frame, &id) {
-            drifted += ((v.state.x - row.x).hypot(v.state.y - row.y) > 0.5) as usize;
+            drifted += (math::hypot(v.state.x - row.x, v.state.y - row.y) > 0.5) as usize;
         }
     }
     assert!(background > 10, "SUMO drives the background: {background}");

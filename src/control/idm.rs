@@ -4,6 +4,7 @@
 //! the curves ahead (the curve law: at most sqrt(a_lat R) and the turn rate
 //! share of the action box times R, braked for comfortably in advance) and a
 //! lane that ends ahead is an obstacle to stop for.
+use crate::math;
 use serde::Deserialize;
 
 use super::{ControlError, Controller};
@@ -81,7 +82,7 @@ impl IdmController {
     /// must merge in front of it: it accepts a shorter gap for a while).
     pub fn accel_with_headway(&self, v: f64, v0: f64, leader: Option<(f64, f64)>, time_headway: f64) -> f64 {
         let p = &self.params;
-        let free = 1.0 - (v / v0.max(0.1)).powf(p.exponent);
+        let free = 1.0 - math::pow(v / v0.max(0.1), p.exponent);
         let interaction = match leader {
             Some((gap, vl)) => {
                 let dv = v - vl;
@@ -103,7 +104,7 @@ impl IdmController {
     /// A car turns no tighter than `MIN_TURN_RADIUS`: standing, it does not turn.
     pub fn turn_rate_with(&self, v: f64, offset: f64, heading_error: f64, curvature: f64, lateral_gain: Option<f64>) -> f64 {
         let p = &self.params;
-        let target_heading = (-lateral_gain.unwrap_or(p.lateral_gain) * offset / v.max(1.0)).atan();
+        let target_heading = math::atan(-lateral_gain.unwrap_or(p.lateral_gain) * offset / v.max(1.0));
         let limit = v.max(0.0) / MIN_TURN_RADIUS;
         (v * curvature + p.heading_gain * (target_heading - heading_error)).clamp(-limit, limit)
     }

@@ -13,6 +13,7 @@
 //! controller's action passes unchanged. (IDM's curve law, braking ahead of
 //! every curve, was tried in its place: the learned drivers then stopped at
 //! the cloverleaf's loop and left the road more; docs/fidelity/experiments.md.)
+use crate::math;
 use super::envelope::{Envelope, Guard};
 use crate::dynamics::{Action, POLICY_STEP as STEP};
 use crate::env::AgentStep;
@@ -66,7 +67,7 @@ pub fn lateral_room(features: &[f64], layout: FeatureLayout, p: &LateralParams) 
             continue;
         }
         let angle = beam_angle(b, layout);
-        let (along, across) = (range * angle.cos(), range * angle.sin());
+        let (along, across) = (range * math::cos(angle), range * math::sin(angle));
         if along.abs() > half_length + p.beside_reach {
             continue;
         }
@@ -96,7 +97,7 @@ pub fn turn_rate_limits(speed: f64, drift_speed: f64, heading: f64, curvature: f
     // turning back, the lane's curve helps or hinders at the speed to come
     let (back_left, back_right) = (max_turn + v * curvature, max_turn - v * curvature);
     let allowed = |room: f64, toward: f64, back_rate: f64, back_out: bool| -> f64 {
-        let after_step = room - v * toward.sin() * STEP;
+        let after_step = room - v * math::sin(toward) * STEP;
         if v < 1e-3 {
             return MAX_HEADING;
         }
@@ -191,7 +192,7 @@ mod tests {
         let (mut psi, mut y, mut most) = (heading, 0.0f64, 0.0f64);
         for _ in 0..600 {
             let (_, upper) = turn_rate_limits(speed, speed, psi, curvature, (room - y, 10.0 + y), (false, false), max_turn);
-            y += speed * psi.sin() * STEP;
+            y += speed * math::sin(psi) * STEP;
             psi += (upper - speed * curvature) * STEP;
             most = most.max(y);
         }
@@ -221,7 +222,7 @@ mod tests {
         let mut lowest = y;
         for _ in 0..30 {
             let (_, upper) = turn_rate_limits(speed, speed, psi, curvature, (-y, 10.0 + y), (true, false), max_turn);
-            y += speed * psi.sin() * STEP;
+            y += speed * math::sin(psi) * STEP;
             psi += (upper - speed * curvature) * STEP;
             lowest = lowest.min(y);
         }

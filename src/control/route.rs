@@ -13,6 +13,7 @@
 //! follower closing in that would run into the car unless it braked (a
 //! replayed car does not) has the car speed up out of its way, as far as the
 //! road ahead allows (its leader, its lane's end, the limit, the curves).
+use crate::math;
 use super::mobil::IdmMobilController;
 use super::{limit_accel, safe_accel, ControlError, Controller, IdmParams, MobilParams, SafeSpeedParams};
 use crate::dynamics::{Action, POLICY_STEP as STEP};
@@ -75,7 +76,7 @@ pub fn lane_end_accel(speed: f64, half_length: f64, lane_end: f64, p: &SafeSpeed
 /// The side (+1 left, -1 right) whose lane marking the car's side crosses
 /// within `DRIFT_HORIZON` at its offset and heading relative to its lane, if any.
 pub fn drifting_toward(speed: f64, steer: &Steering, lane_width: f64, half_width: f64) -> Option<i32> {
-    let ahead = steer.offset + speed.max(0.0) * steer.heading.sin() * DRIFT_HORIZON;
+    let ahead = steer.offset + speed.max(0.0) * math::sin(steer.heading) * DRIFT_HORIZON;
     let marking = 0.5 * lane_width - half_width;
     (ahead.abs() > marking).then(|| if ahead > 0.0 { 1 } else { -1 })
 }

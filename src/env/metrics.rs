@@ -1,6 +1,7 @@
 //! Run metrics over the controlled vehicles: counts of events (onsets: a
 //! vehicle entering the state), the paper's per-(vehicle, step) rates, and
 //! mean speed.
+use crate::math;
 use std::collections::{HashMap, HashSet};
 
 use serde::Serialize;
@@ -102,7 +103,7 @@ impl RunMetrics {
                 self.agent_steps += 1;
                 let f = &a.observation.features;
                 self.speed_sum += f[index::SPEED];
-                let lateral = f[index::SPEED] * f[index::HEADING].sin();
+                let lateral = f[index::SPEED] * math::sin(f[index::HEADING]);
                 self.lateral_sum += lateral;
                 self.lateral_sq_sum += lateral * lateral;
                 if e.collision {

@@ -12,6 +12,7 @@
 //! 3. decide who is done (left the network; optionally collided / off road);
 //! 4. take over newly departed vehicles that match the selection;
 //! 5. observe every controlled vehicle in parallel.
+use crate::math;
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -650,7 +651,7 @@ impl Environment {
         let lateral_picture = self.sumo_drives_any();
         let agents = self.episode.agents.iter().filter(|a| a.in_sumo && !lost.contains_key(&a.key)).map(|a| {
             let s = &a.state;
-            let (sin, cos) = s.heading.sin_cos();
+            let (sin, cos) = math::sin_cos(s.heading);
             let now = sumo_lane.get(&a.key).copied();
             let on_lane = road
                 .locate(s.x + 0.5 * a.length * cos, s.y + 0.5 * a.length * sin, s.heading, now)

@@ -10,6 +10,7 @@
 //! combined with the weights of `QUANTITIES` (kinematic 0.2, interactive
 //! 0.45, map-based 0.35, as Sim Agents weighs its groups, collisions and
 //! off-road heaviest).
+use crate::math;
 use serde::Serialize;
 
 use crate::episode::EpisodeError;
@@ -127,7 +128,7 @@ impl Histogram {
 /// for equal distributions, 1 for disjoint ones.
 pub fn jensen_shannon(p: &Histogram, q: &Histogram) -> f64 {
     let (p, q) = (p.probabilities(0.0), q.probabilities(0.0));
-    let kl = |a: &[f64], m: &[f64]| a.iter().zip(m).filter(|(x, _)| **x > 0.0).map(|(x, y)| x * (x / y).log2()).sum::<f64>();
+    let kl = |a: &[f64], m: &[f64]| a.iter().zip(m).filter(|(x, _)| **x > 0.0).map(|(x, y)| x * math::log2(x / y)).sum::<f64>();
     let m: Vec<f64> = p.iter().zip(&q).map(|(a, b)| 0.5 * (a + b)).collect();
     (0.5 * kl(&p, &m) + 0.5 * kl(&q, &m)).max(0.0)
 }
@@ -139,7 +140,7 @@ pub const PSEUDO_COUNT: f64 = 0.5;
 /// KL(p || q) in nats, with `PSEUDO_COUNT` in every bin of both.
 pub fn kl_divergence(p: &Histogram, q: &Histogram) -> f64 {
     let (p, q) = (p.probabilities(PSEUDO_COUNT), q.probabilities(PSEUDO_COUNT));
-    p.iter().zip(&q).map(|(a, b)| a * (a / b).ln()).sum::<f64>().max(0.0)
+    p.iter().zip(&q).map(|(a, b)| a * math::ln(a / b)).sum::<f64>().max(0.0)
 }
 
 /// One quantity of one model against the log.
@@ -172,7 +173,7 @@ pub fn score(model: &[Histogram], log: &[Histogram]) -> Realism {
         .zip(model.iter().zip(log))
         .map(|(q, (m, l))| {
             let kl = kl_divergence(l, m);
-            QuantityScore { name: q.name, group: q.group, weight: q.weight, jensen_shannon: jensen_shannon(l, m), kl_log_model: kl, likelihood: (-kl).exp(), samples: m.total() as usize }
+            QuantityScore { name: q.name, group: q.group, weight: q.weight, jensen_shannon: jensen_shannon(l, m), kl_log_model: kl, likelihood: math::exp(-kl), samples: m.total() as usize }
         })
         .collect();
     let group = |g: Option<Group>| {
@@ -235,11 +236,11 @@ mod tests {
         assert!((jensen_shannon(&hist(&[1.0, 0.0]), &hist(&[0.0, 1.0])) - 1.0).abs() < 1e-12);
         // p = (1/2, 1/2), q = (1/4, 3/4): JS by hand, m = (3/8, 5/8)
         let (p, q) = (hist(&[2.0, 2.0]), hist(&[1.0, 3.0]));
-        let kl2 = |x: [f64; 2], y: [f64; 2]| x[0] * (x[0] / y[0]).log2() + x[1] * (x[1] / y[1]).log2();
+        let kl2 = |x: [f64; 2], y: [f64; 2]| x[0] * math::log2(x[0] / y[0]) + x[1] * math::log2(x[1] / y[1]);
         let expected = 0.5 * kl2([0.5, 0.5], [0.375, 0.625]) + 0.5 * kl2([0.25, 0.75], [0.375, 0.625]);
         assert!((jensen_shannon(&p, &q) - expected).abs() < 1e-12);
         // KL with the pseudo-counts: p = (2.5/5, 2.5/5), q = (1.5/5, 3.5/5)
-        let expected_kl = 0.5 * (0.5f64 / 0.3).ln() + 0.5 * (0.5f64 / 0.7).ln();
+        let expected_kl = 0.5 * math::ln(0.5f64 / 0.3) + 0.5 * math::ln(0.5f64 / 0.7);
         assert!((kl_divergence(&p, &q) - expected_kl).abs() < 1e-12);
     }
 

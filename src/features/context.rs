@@ -3,6 +3,7 @@
 //! the vehicle along its route, where a lane ends), and the curvature of the
 //! road ahead along its route. Pure: computed from the scene, the road and the
 //! vehicle's route lanes (SUMO's best lanes, read by the environment).
+use crate::math;
 use crate::road::{LaneIndex, RoadNetwork};
 use crate::scene::Scene;
 
@@ -164,7 +165,7 @@ fn steering(road: &RoadNetwork, pos: crate::road::LanePosition, x: f64, y: f64, 
         points.extend(c.points().iter().skip(1).map(|p| [p.x, p.y]));
         ahead += c.length();
     }
-    points.dedup_by(|a, b| (a[0] - b[0]).hypot(a[1] - b[1]) < 0.05);
+    points.dedup_by(|a, b| math::hypot(a[0] - b[0], a[1] - b[1]) < 0.05);
     match crate::road::Polyline::new(&points) {
         Ok(path) if points.len() >= 2 => of(path.project(x, y, heading), start != pos.lane),
         _ => of(here, start != pos.lane),
@@ -256,7 +257,7 @@ mod tests {
         let arc: Vec<[f64; 2]> = (0..=20)
             .map(|i| {
                 let a = std::f64::consts::FRAC_PI_2 - (i as f64 / 20.0) * 2.0;
-                [200.0 + 50.0 * a.cos(), -50.0 + 50.0 * a.sin()]
+                [200.0 + 50.0 * math::cos(a), -50.0 + 50.0 * math::sin(a)]
             })
             .collect();
         let ramp = LaneSpec { id: "ramp_0".into(), edge: "ramp".into(), index_in_edge: 0, width: 3.5, length: 100.0, max_speed: 20.0, internal: false, urban: false, shape: arc, successors: vec![] };

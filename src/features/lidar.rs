@@ -2,6 +2,7 @@
 //! oriented bounding box it hits (at most `max_range`) and the range rate,
 //! the relative velocity of that vehicle projected on the beam (positive when
 //! it moves away).
+use crate::math;
 use std::f64::consts::PI;
 
 use super::FeatureLayout;
@@ -94,7 +95,7 @@ pub fn scan(scene: &Scene, ego: usize, scratch: &mut Vec<usize>, layout: Feature
     let step = 2.0 * PI / BEAMS as f64;
     // Beam directions in the world frame, by rotating the fixed beam angles.
     let beams: [(f64, f64); BEAMS] = std::array::from_fn(|b| {
-        let (s, c) = beam_angle(b, layout).sin_cos();
+        let (s, c) = math::sin_cos(beam_angle(b, layout));
         (e.cos * c - e.sin * s, e.sin * c + e.cos * s)
     });
     for &i in scratch.iter() {
@@ -189,8 +190,8 @@ mod tests {
     fn fast_atan2_is_close_everywhere() {
         for k in 0..3600 {
             let a = (k as f64 / 10.0 - 180.0).to_radians();
-            let (y, x) = (3.0 * a.sin(), 3.0 * a.cos());
-            assert!((fast_atan2(y, x) - y.atan2(x)).abs() < 0.005, "{a}");
+            let (y, x) = (3.0 * math::sin(a), 3.0 * math::cos(a));
+            assert!((fast_atan2(y, x) - math::atan2(y, x)).abs() < 0.005, "{a}");
         }
     }
 
@@ -250,7 +251,7 @@ mod tests {
         assert_abs_diff_eq!(r.range_rate[14], 0.0, epsilon = 1e-12);
         // beam 4 (index 3, 72 degrees left): meets the left car's right side (y = 2.5)
         // at x = 20 + 2.5 / tan(72 deg) = 20.8, within its length: range 2.5 / sin(72 deg)
-        assert_abs_diff_eq!(r.range[3], 2.5 / 72f64.to_radians().sin(), epsilon = 1e-9);
+        assert_abs_diff_eq!(r.range[3], 2.5 / math::sin(72f64.to_radians()), epsilon = 1e-9);
         // beam 1 (index 0, 18 degrees left) passes beside the leader and above the left car
         assert_abs_diff_eq!(r.range[0], MAX_RANGE, epsilon = 1e-12);
     }
@@ -265,7 +266,7 @@ mod tests {
             let y = if i % 3 == 0 { 3.5 } else { -0.3 * (i % 2) as f64 };
             states.push(car(i, x + 0.7, y, 0.05 * (i % 5) as f64 - 0.1, 8.0 + (i % 4) as f64));
         }
-        let apart: Vec<_> = states.iter().copied().filter(|s| s.key.0 == 0 || (s.x - 50.0).hypot(s.y - 1.0) > 3.0).collect();
+        let apart: Vec<_> = states.iter().copied().filter(|s| s.key.0 == 0 || math::hypot(s.x - 50.0, s.y - 1.0) > 3.0).collect();
         for (states, layout) in [(apart, FeatureLayout::V1), (states.clone(), FeatureLayout::V1), (states, FeatureLayout::V2)] {
             let scene = Scene::new(0.0, states.clone(), &road);
             let r = scan(&scene, 0, &mut Vec::new(), layout);
@@ -274,7 +275,7 @@ mod tests {
                 let a = e.heading + beam_angle(b, layout);
                 let best = states[1..]
                     .iter()
-                    .filter_map(|o| ray_box_distance_in(e.x, e.y, a.cos(), a.sin(), &Footprint::of(o), layout))
+                    .filter_map(|o| ray_box_distance_in(e.x, e.y, math::cos(a), math::sin(a), &Footprint::of(o), layout))
                     .fold(MAX_RANGE, f64::min);
                 assert_abs_diff_eq!(r.range[b], best, epsilon = 1e-9);
             }

@@ -388,6 +388,7 @@ fn time_gap_and_ttc(ego: &VehicleState, leader: &VehicleState, l: &Leader) -> (O
 
 #[cfg(test)]
 mod tests {
+    use crate::math;
     use super::*;
     use crate::scene::tests::{car, road};
     use approx::assert_abs_diff_eq;
@@ -543,7 +544,7 @@ mod tests {
         let scene = Scene::new(0.1, after, &road);
         let kin = tracker.update(&scene);
         let f = observe(&scene, &road, &kin, 0, &mut Vec::new(), FeatureLayout::V2).features;
-        assert_abs_diff_eq!(f[index::FORE_FORE + 2], (10.0 * 0.3f64.cos() - 10.0) / 0.1, epsilon = 1e-9);
+        assert_abs_diff_eq!(f[index::FORE_FORE + 2], (10.0 * math::cos(0.3f64) - 10.0) / 0.1, epsilon = 1e-9);
         let f = observe(&scene, &road, &kin, 0, &mut Vec::new(), FeatureLayout::V1).features;
         assert_abs_diff_eq!(f[index::FORE_FORE + 2], 0.0, epsilon = 1e-9);
     }

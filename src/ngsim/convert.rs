@@ -17,6 +17,7 @@
 //!   apart) is counted, and its time follows the vehicle's frame clock;
 //! * a v_Vel that is not finite or not plausible is counted as missing (the
 //!   speed comes from the positions anyway).
+use crate::math;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -495,7 +496,7 @@ fn mark_jumps(points: &mut [Option<(f64, f64)>]) -> usize {
                 return 0.0;
             }
             match (points[i - 1], points[i], points[i + 1]) {
-                (Some(a), Some(p), Some(b)) => (p.0 - 0.5 * (a.0 + b.0)).hypot(p.1 - 0.5 * (a.1 + b.1)),
+                (Some(a), Some(p), Some(b)) => math::hypot(p.0 - 0.5 * (a.0 + b.0), p.1 - 0.5 * (a.1 + b.1)),
                 _ => 0.0,
             }
         })

@@ -27,6 +27,7 @@
 //! first pass leaves the positions on one side of the track for a second (a
 //! bias noise does not make), the second pass lets the path bend faster
 //! there (`manoeuvres`).
+use crate::math;
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
 use super::smoothing::SmoothState;
@@ -132,7 +133,7 @@ fn predict(m: &Vector7, dt: f64, p: &RtsParams, turn_scale: f64) -> (Vector7, Ma
     let mut noise_step = Matrix7::zeros();
     noise_step[(A, A)] = p.jerk_density * h;
     // the sideways error decays towards 0 and is renewed, keeping its spread
-    let decay = (-h / p.sideways_seconds).exp();
+    let decay = math::exp(-h / p.sideways_seconds);
     // where a manoeuvre moves the car sideways (`turn_scale` above 1), the
     // tracker's error is not renewed: the motion is the car's
     noise_step[(B, B)] = sideways_sigma(p).powi(2) * (1.0 - decay * decay) / turn_scale;
@@ -140,7 +141,7 @@ fn predict(m: &Vector7, dt: f64, p: &RtsParams, turn_scale: f64) -> (Vector7, Ma
     for _ in 0..SUBSTEPS {
         let (th, v, a, k) = (s[TH], s[V], s[A], s[K]);
         noise_step[(K, K)] = turn_scale * p.turn_density / v.abs().max(SLOW).powi(2) * h;
-        let (sin, cos) = th.sin_cos();
+        let (sin, cos) = math::sin_cos(th);
         let mut f = Matrix7::identity();
         f[(X, TH)] = -v * sin * h;
         f[(X, V)] = cos * h;
@@ -169,20 +170,20 @@ fn predict(m: &Vector7, dt: f64, p: &RtsParams, turn_scale: f64) -> (Vector7, Ma
 fn initial(points: &[Option<(f64, f64)>], dt: f64, front: f64, p: &RtsParams) -> Gaussian {
     let measured: Vec<(usize, (f64, f64))> = points.iter().enumerate().filter_map(|(i, q)| q.map(|q| (i, q))).collect();
     let on_line = |k: usize| match (measured.get(k), measured.get(k + 1), measured.get(k + 2)) {
-        (Some(&(_, a)), Some(&(_, b)), Some(&(_, c))) => (a.0 - (2.0 * b.0 - c.0)).hypot(a.1 - (2.0 * b.1 - c.1)) <= 3.0,
+        (Some(&(_, a)), Some(&(_, b)), Some(&(_, c))) => math::hypot(a.0 - (2.0 * b.0 - c.0), a.1 - (2.0 * b.1 - c.1)) <= 3.0,
         _ => true,
     };
     let start = (0..measured.len()).find(|&k| on_line(k)).unwrap_or(0);
     let (i0, (x0, y0)) = measured.get(start).copied().unwrap_or((0, (0.0, 0.0)));
     // 3 m is ten times the noise: a heading good to about 0.1 rad
-    let far = measured[start.min(measured.len().saturating_sub(1))..].iter().find(|(_, (x, y))| (x - x0).hypot(y - y0) > 3.0).or(measured.last()).copied();
+    let far = measured[start.min(measured.len().saturating_sub(1))..].iter().find(|(_, (x, y))| math::hypot(x - x0, y - y0) > 3.0).or(measured.last()).copied();
     let (heading, speed) = match far {
-        Some((i, (x, y))) if i > i0 => ((y - y0).atan2(x - x0), (x - x0).hypot(y - y0) / ((i - i0) as f64 * dt)),
+        Some((i, (x, y))) if i > i0 => (math::atan2(y - y0, x - x0), math::hypot(x - x0, y - y0) / ((i - i0) as f64 * dt)),
         _ => (0.0, 0.0),
     };
     // back from the sample it starts at to the track's first
     let back = i0 as f64 * dt * speed + front;
-    let mean = Vector7::from([x0 - back * heading.cos(), y0 - back * heading.sin(), heading, speed, 0.0, 0.0, 0.0]);
+    let mean = Vector7::from([x0 - back * math::cos(heading), y0 - back * math::sin(heading), heading, speed, 0.0, 0.0, 0.0]);
     let sd = Vector7::from([p.position_sigma.max(0.1) * 4.0, p.position_sigma.max(0.1) * 4.0, 0.3, 3.0, 1.5, 0.01, sideways_sigma(p)]);
     (mean, Matrix7::from_diagonal(&sd.component_mul(&sd)))
 }
@@ -195,7 +196,7 @@ fn sideways_sigma(p: &RtsParams) -> f64 {
 /// Where the state puts the measured point: the front, shifted sideways by
 /// the tracker's error, and the Jacobian of that.
 fn measured_point(m: &Vector7, front: f64) -> (Vector2<f64>, Matrix2x7) {
-    let (sin, cos) = m[TH].sin_cos();
+    let (sin, cos) = math::sin_cos(m[TH]);
     let point = Vector2::new(m[X] + front * cos - m[B] * sin, m[Y] + front * sin + m[B] * cos);
     let mut jacobian = Matrix2x7::zeros();
     jacobian[(0, X)] = 1.0;
@@ -270,7 +271,7 @@ fn manoeuvres(points: &[Option<(f64, f64)>], first: &Smoothed, front: f64, p: &R
         .iter()
         .zip(first.states.iter().zip(&first.sideways))
         .map(|(q, (s, error))| {
-            let (sin, cos) = s.heading.sin_cos();
+            let (sin, cos) = math::sin_cos(s.heading);
             q.map(|(x, y)| -(x - s.x - front * cos) * sin + (y - s.y - front * sin) * cos - error)
         })
         .collect();
@@ -311,8 +312,8 @@ fn off_its_neighbours(points: &[Option<(f64, f64)>], p: &RtsParams) -> Vec<bool>
             let before = (0..i).rev().find_map(|k| points[k]);
             let after = (i + 1..n).find_map(|k| points[k]);
             match (before, after) {
-                (Some(a), Some(b)) => (x - 0.5 * (a.0 + b.0)).hypot(y - 0.5 * (a.1 + b.1)) > limit,
-                (Some(c), None) | (None, Some(c)) => (x - c.0).hypot(y - c.1) > 2.0 * limit,
+                (Some(a), Some(b)) => math::hypot(x - 0.5 * (a.0 + b.0), y - 0.5 * (a.1 + b.1)) > limit,
+                (Some(c), None) | (None, Some(c)) => math::hypot(x - c.0, y - c.1) > 2.0 * limit,
                 (None, None) => false,
             }
         })
@@ -391,7 +392,7 @@ pub(crate) mod tests {
             state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             ((state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
         };
-        move || (-2.0 * uniform().ln()).sqrt() * (2.0 * std::f64::consts::PI * uniform()).cos()
+        move || (-2.0 * math::ln(uniform())).sqrt() * math::cos(2.0 * std::f64::consts::PI * uniform())
     }
 
     #[test]
@@ -433,7 +434,7 @@ pub(crate) mod tests {
                 let t = i as f64 * dt;
                 let s = 15.0 * t + 0.05 * t * t;
                 let th = s / radius;
-                (radius * th.sin(), radius * (1.0 - th.cos()), th, 15.0 + 0.1 * t)
+                (radius * math::sin(th), radius * (1.0 - math::cos(th)), th, 15.0 + 0.1 * t)
             })
             .collect();
         let points: Vec<_> = truth.iter().map(|&(x, y, _, _)| Some((x + 0.25 * noise(), y + 0.25 * noise()))).collect();

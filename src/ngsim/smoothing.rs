@@ -13,6 +13,7 @@
 //! heading, and the actions (acceleration, turn rate) are forward
 //! differences of speed and heading, so that applying the action at step t
 //! to the state at t gives the state at t + 1 under the project's dynamics.
+use crate::math;
 use super::rts::{self, RtsParams};
 use crate::angle::wrap_angle;
 
@@ -49,7 +50,7 @@ pub fn symmetric_ema(values: &[f64], delta: f64) -> Vec<f64> {
             let d = reach.min(i).min(n - 1 - i);
             let (mut num, mut den) = (0.0, 0.0);
             for k in i - d..=i + d {
-                let w = (-((k as f64 - i as f64).abs()) / delta).exp();
+                let w = math::exp(-((k as f64 - i as f64).abs()) / delta);
                 num += w * values[k];
                 den += w;
             }
@@ -112,9 +113,9 @@ pub fn smooth_trajectory(front_x: &[f64], front_y: &[f64], length: f64, dt: f64)
         let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
         let (dx, dy) = (xs[b] - xs[a], ys[b] - ys[a]);
         let span = (b - a) as f64 * dt;
-        let dist = dx.hypot(dy);
+        let dist = math::hypot(dx, dy);
         speeds[i] = if span > 0.0 { dist / span } else { 0.0 };
-        headings[i] = if dist > STOPPED_STEP * (b - a) as f64 { dy.atan2(dx) } else { f64::NAN };
+        headings[i] = if dist > STOPPED_STEP * (b - a) as f64 { math::atan2(dy, dx) } else { f64::NAN };
     }
     // Hold the heading through stops (and fill leading stops from the first move).
     let first = headings.iter().copied().find(|h| h.is_finite()).unwrap_or(0.0);
@@ -133,8 +134,8 @@ pub fn smooth_trajectory(front_x: &[f64], front_y: &[f64], length: f64, dt: f64)
                 if next > i { ((speeds[next] - speeds[i]) / dt, wrap_angle(headings[next] - headings[i]) / dt) } else { (0.0, 0.0) };
             let h = headings[i];
             SmoothState {
-                x: xs[i] - 0.5 * length * h.cos(),
-                y: ys[i] - 0.5 * length * h.sin(),
+                x: xs[i] - 0.5 * length * math::cos(h),
+                y: ys[i] - 0.5 * length * math::sin(h),
                 heading: h,
                 speed: speeds[i],
                 accel,
@@ -179,8 +180,8 @@ mod tests {
         let dt = 0.1;
         let h = std::f64::consts::FRAC_PI_4;
         let dist: Vec<f64> = (0..100).map(|i| { let t = i as f64 * dt; 10.0 * t + 0.5 * t * t }).collect();
-        let fx: Vec<f64> = dist.iter().map(|d| d * h.cos()).collect();
-        let fy: Vec<f64> = dist.iter().map(|d| d * h.sin()).collect();
+        let fx: Vec<f64> = dist.iter().map(|d| d * math::cos(h)).collect();
+        let fy: Vec<f64> = dist.iter().map(|d| d * math::sin(h)).collect();
         let states = smooth_trajectory(&fx, &fy, 4.0, dt);
         let s = states[50];
         assert_abs_diff_eq!(s.heading, h, epsilon = 1e-9);
@@ -190,8 +191,8 @@ mod tests {
         // the centre is 2 m behind the smoothed front (the sEMA of an accelerating
         // vehicle lags its true front by about 0.16 m per m/s^2)
         let (sx, sy) = (symmetric_ema(&fx, 5.0)[50], symmetric_ema(&fy, 5.0)[50]);
-        assert_abs_diff_eq!((sx - s.x).hypot(sy - s.y), 2.0, epsilon = 1e-9);
-        assert!((fx[50] - sx).hypot(fy[50] - sy) < 0.2);
+        assert_abs_diff_eq!(math::hypot(sx - s.x, sy - s.y), 2.0, epsilon = 1e-9);
+        assert!(math::hypot(fx[50] - sx, fy[50] - sy) < 0.2);
     }
 
     #[test]

@@ -3,11 +3,11 @@
 //! mixture regression (`mixture`), fitted by `sumo-gail train` (methods
 //! "static-gaussian", "mixture-regression") and saved as small JSON files
 //! that `--policy` loads.
+use crate::math;
 use std::path::Path;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, StandardNormal};
 
 use crate::control::{ControlError, Controller};
 use crate::dynamics::Action;
@@ -152,7 +152,7 @@ impl StaticGaussian {
         let det = a * d - b * b;
         let (x, y) = (action[0] - self.mean[0], action[1] - self.mean[1]);
         let quad = (d * x * x - 2.0 * b * x * y + a * y * y) / det;
-        0.5 * quad + 0.5 * det.ln() + (2.0 * std::f64::consts::PI).ln()
+        0.5 * quad + 0.5 * math::ln(det) + math::ln(2.0 * std::f64::consts::PI)
     }
 
     pub fn save(&self, path: &Path) -> std::io::Result<()> {
@@ -207,7 +207,7 @@ impl Controller for StaticGaussianController {
                 if !self.stochastic {
                     return Action { accel: m0, turn_rate: m1 };
                 }
-                let (z0, z1): (f64, f64) = (StandardNormal.sample(&mut self.rng), StandardNormal.sample(&mut self.rng));
+                let (z0, z1): (f64, f64) = (math::standard_normal(&mut self.rng), math::standard_normal(&mut self.rng));
                 let l = self.factor;
                 Action { accel: m0 + l[0][0] * z0, turn_rate: m1 + l[1][0] * z0 + l[1][1] * z1 }
             })
@@ -239,7 +239,7 @@ mod tests {
         }
         // the NLL at the mean, by hand: 0.5 ln det + ln 2 pi
         let det = 0.64 * 0.0009 - 0.012f64 * 0.012;
-        assert!((truth.nll(truth.mean) - (0.5 * det.ln() + (2.0 * std::f64::consts::PI).ln())).abs() < 1e-12);
+        assert!((truth.nll(truth.mean) - (0.5 * math::ln(det) + math::ln(2.0 * std::f64::consts::PI))).abs() < 1e-12);
         // same seed, same samples; the mean without sampling
         controller.reset(7);
         assert_eq!(controller.act(&[&agent]).unwrap()[0].accel, actions[0][0]);

@@ -2,10 +2,10 @@
 //! Gaussian mixture over (selected features, action) fitted by EM, the
 //! features chosen greedily by BIC, and the action drawn from the mixture's
 //! conditional given the features (its mean, or a sample).
+use crate::math;
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, StandardNormal};
 
 /// A Gaussian mixture in `dim` dimensions.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -22,8 +22,8 @@ const RIDGE: f64 = 1e-6;
 fn gaussian_log_density(x: &DVector<f64>, mean: &DVector<f64>, chol: &nalgebra::Cholesky<f64, nalgebra::Dyn>) -> f64 {
     let d = x - mean;
     let solved = chol.l().solve_lower_triangular(&d).unwrap_or_else(|| DVector::zeros(d.len()));
-    let log_det: f64 = chol.l().diagonal().iter().map(|v| 2.0 * v.ln()).sum();
-    -0.5 * (solved.norm_squared() + log_det + d.len() as f64 * (2.0 * std::f64::consts::PI).ln())
+    let log_det: f64 = chol.l().diagonal().iter().map(|v| 2.0 * math::ln(*v)).sum();
+    -0.5 * (solved.norm_squared() + log_det + d.len() as f64 * math::ln(2.0 * std::f64::consts::PI))
 }
 
 fn log_sum_exp(values: &[f64]) -> f64 {
@@ -31,7 +31,7 @@ fn log_sum_exp(values: &[f64]) -> f64 {
     if !m.is_finite() {
         return m;
     }
-    m + values.iter().map(|v| (v - m).exp()).sum::<f64>().ln()
+    m + math::ln(values.iter().map(|v| math::exp(v - m)).sum::<f64>())
 }
 
 impl Mixture {
@@ -83,9 +83,9 @@ impl Mixture {
         Some(
             data.iter()
                 .map(|x| {
-                    let logs: Vec<f64> = parts.iter().enumerate().map(|(k, (m, c))| self.weights[k].max(1e-300).ln() + gaussian_log_density(x, m, c)).collect();
+                    let logs: Vec<f64> = parts.iter().enumerate().map(|(k, (m, c))| math::ln(self.weights[k].max(1e-300)) + gaussian_log_density(x, m, c)).collect();
                     let total = log_sum_exp(&logs);
-                    logs.iter().map(|l| (l - total).exp()).collect()
+                    logs.iter().map(|l| math::exp(l - total)).collect()
                 })
                 .collect(),
         )
@@ -99,13 +99,13 @@ impl Mixture {
     pub fn log_likelihood(&self, data: &[DVector<f64>]) -> f64 {
         let Some(parts) = self.parts() else { return f64::NEG_INFINITY };
         data.iter()
-            .map(|x| log_sum_exp(&parts.iter().enumerate().map(|(k, (m, c))| self.weights[k].max(1e-300).ln() + gaussian_log_density(x, m, c)).collect::<Vec<_>>()))
+            .map(|x| log_sum_exp(&parts.iter().enumerate().map(|(k, (m, c))| math::ln(self.weights[k].max(1e-300)) + gaussian_log_density(x, m, c)).collect::<Vec<_>>()))
             .sum()
     }
 
     /// The Bayesian information criterion of the fit on `n` rows (lower is better).
     pub fn bic(&self, data: &[DVector<f64>]) -> f64 {
-        -2.0 * self.log_likelihood(data) + self.parameters() * (data.len() as f64).ln()
+        -2.0 * self.log_likelihood(data) + self.parameters() * math::ln(data.len() as f64)
     }
 
     fn parameters(&self) -> f64 {
@@ -134,7 +134,7 @@ impl Mixture {
 
     /// BIC of the regression: -2 conditional log-likelihood plus the penalty.
     pub fn conditional_bic(&self, data: &[DVector<f64>], out: usize) -> f64 {
-        -2.0 * self.conditional_log_likelihood(data, out) + self.parameters() * (data.len() as f64).ln()
+        -2.0 * self.conditional_log_likelihood(data, out) + self.parameters() * math::ln(data.len() as f64)
     }
 
     /// The conditional of the last `out` dimensions given the first ones:
@@ -155,11 +155,11 @@ impl Mixture {
             let gain = &cag * chol.inverse();
             let mean = &ma + &gain * (&x - &mg);
             let cov = &caa - &gain * cag.transpose();
-            let log_w = self.weights[k].max(1e-300).ln() + if g > 0 { gaussian_log_density(&x, &mg, &chol) } else { 0.0 };
+            let log_w = math::ln(self.weights[k].max(1e-300)) + if g > 0 { gaussian_log_density(&x, &mg, &chol) } else { 0.0 };
             parts.push((log_w, mean, cov));
         }
         let total = log_sum_exp(&parts.iter().map(|p| p.0).collect::<Vec<_>>());
-        Some(parts.into_iter().map(|(l, m, c)| ((l - total).exp(), m, c)).collect())
+        Some(parts.into_iter().map(|(l, m, c)| (math::exp(l - total), m, c)).collect())
     }
 
     /// The conditional mean of the last `out` dimensions.
@@ -178,7 +178,7 @@ impl Mixture {
             acc >= u
         })?;
         let l = (c + DMatrix::identity(out, out) * RIDGE).cholesky()?.l();
-        let z = DVector::from_iterator(out, (0..out).map(|_| StandardNormal.sample(rng)));
+        let z = DVector::from_iterator(out, (0..out).map(|_| math::standard_normal(rng)));
         Some(m + l * z)
     }
 }
@@ -222,7 +222,7 @@ mod tests {
     use super::*;
 
     fn normal(rng: &mut ChaCha8Rng) -> f64 {
-        StandardNormal.sample(rng)
+        math::standard_normal(rng)
     }
 
     #[test]

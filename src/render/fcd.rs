@@ -2,6 +2,7 @@
 //! SUMO's own FCD through xml2csv): `;`-separated, SUMO's frame (front-bumper
 //! x / y, degrees clockwise from north). Every value is checked; an error
 //! names the file, the line and the column.
+use crate::math;
 use std::path::{Path, PathBuf};
 
 use crate::sumo::heading_from_sumo_angle;
@@ -30,7 +31,7 @@ pub struct FcdVehicle {
 impl FcdVehicle {
     /// The corners of its box, counter-clockwise from the front left.
     pub fn corners(&self) -> [(f64, f64); 4] {
-        let (sin, cos) = self.heading.sin_cos();
+        let (sin, cos) = math::sin_cos(self.heading);
         let (fx, fy) = self.front;
         let (bx, by) = (fx - self.length * cos, fy - self.length * sin);
         let (lx, ly) = (-0.5 * self.width * sin, 0.5 * self.width * cos);
@@ -39,7 +40,7 @@ impl FcdVehicle {
 
     /// Its centre.
     pub fn centre(&self) -> (f64, f64) {
-        let (sin, cos) = self.heading.sin_cos();
+        let (sin, cos) = math::sin_cos(self.heading);
         (self.front.0 - 0.5 * self.length * cos, self.front.1 - 0.5 * self.length * sin)
     }
 }

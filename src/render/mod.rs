@@ -6,6 +6,7 @@
 //! fixed palette (so every colour is exact, and no quantiser runs), and each
 //! frame after the first stores only the pixels that changed (the others are
 //! transparent over the previous frame), which keeps a fixed view's file small.
+use crate::math;
 pub mod fcd;
 
 use std::borrow::Cow;
@@ -163,14 +164,14 @@ fn offset(points: &[(f64, f64)], d: f64) -> Vec<(f64, f64)> {
     let normal = |i: usize| {
         let (a, b) = (points[i], points[(i + 1).min(n - 1)]);
         let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-        let len = dx.hypot(dy).max(1e-9);
+        let len = math::hypot(dx, dy).max(1e-9);
         (-dy / len, dx / len)
     };
     (0..n)
         .map(|i| {
             let (a, b) = (normal(i.saturating_sub(1).min(n.saturating_sub(2))), normal(i.min(n.saturating_sub(2))));
             let (mx, my) = (a.0 + b.0, a.1 + b.1);
-            let len = mx.hypot(my).max(1e-9);
+            let len = math::hypot(mx, my).max(1e-9);
             (points[i].0 + d * mx / len, points[i].1 + d * my / len)
         })
         .collect()
@@ -189,7 +190,7 @@ struct View {
 impl View {
     /// The smallest scale that shows `bounds` (network metres) whole, turned by `rotation`.
     fn fit(bounds: [f64; 4], size: (u32, u32), rotation: f64) -> View {
-        let turn = rotation.sin_cos();
+        let turn = math::sin_cos(rotation);
         let centre = (0.5 * (bounds[0] + bounds[2]), 0.5 * (bounds[1] + bounds[3]));
         let mut view = View { centre, metres_per_pixel: 1.0, size, turn };
         let corners = [(bounds[0], bounds[1]), (bounds[2], bounds[1]), (bounds[2], bounds[3]), (bounds[0], bounds[3])];
@@ -262,7 +263,7 @@ fn views(steps: &[FcdStep], frames: &[(f64, usize)], road: &RoadShape, config: &
         Window::Network => Ok(fixed(road.bounds)),
         Window::Region(r) => Ok(fixed(*r)),
         Window::Centre { centre, width } => {
-            Ok(vec![View { centre: *centre, metres_per_pixel: width / config.size.0 as f64, size: config.size, turn: config.rotation.sin_cos() }; frames.len()])
+            Ok(vec![View { centre: *centre, metres_per_pixel: width / config.size.0 as f64, size: config.size, turn: math::sin_cos(config.rotation) }; frames.len()])
         }
         Window::Follow { id, width } => {
             let at = |i: usize| steps[i].vehicles.iter().find(|v| &v.id == id).map(FcdVehicle::centre);
@@ -273,7 +274,7 @@ fn views(steps: &[FcdStep], frames: &[(f64, usize)], road: &RoadShape, config: &
                 .iter()
                 .map(|&(_, i)| {
                     centre = at(i).unwrap_or(centre);
-                    View { centre, metres_per_pixel, size: config.size, turn: config.rotation.sin_cos() }
+                    View { centre, metres_per_pixel, size: config.size, turn: math::sin_cos(config.rotation) }
                 })
                 .collect())
         }

@@ -2,6 +2,7 @@
 //! distances to lane markers and road edges. Pure Rust, no SUMO calls: the
 //! network is built from plain lane descriptions (which the environment reads
 //! from SUMO once per network), so all of it is testable on its own.
+use crate::math;
 use std::collections::HashMap;
 use std::f64::consts::PI;
 
@@ -325,7 +326,7 @@ fn degenerate_lane(specs: &[LaneSpec], i: usize) -> Polyline {
         .find_map(|&s| direction_of(&specs[s].shape, true))
         .or_else(|| specs.iter().filter(|o| o.successors.contains(&i)).find_map(|o| direction_of(&o.shape, false)))
         .unwrap_or(0.0);
-    Polyline::new(&[p, [p[0] + 0.01 * heading.cos(), p[1] + 0.01 * heading.sin()]]).expect("two distinct points")
+    Polyline::new(&[p, [p[0] + 0.01 * math::cos(heading), p[1] + 0.01 * math::sin(heading)]]).expect("two distinct points")
 }
 
 /// A uniform grid over lane segments (each segment is entered in every cell its
@@ -496,14 +497,14 @@ pub(crate) mod tests {
         let mut bend = straight("a_0", "a", 0, 0.0, 0.0, 100.0, vec![]);
         bend.shape = (0..=20).map(|k| {
             let a = k as f64 * 0.05;
-            [50.0 * a.sin(), 50.0 - 50.0 * a.cos()]
+            [50.0 * math::sin(a), 50.0 - 50.0 * math::cos(a)]
         }).collect();
         let mut inner = bend.clone();
         inner.id = "a_1".into();
         inner.index_in_edge = 1;
         inner.shape = (0..=20).map(|k| {
             let a = k as f64 * 0.05;
-            [46.5 * a.sin(), 50.0 - 46.5 * a.cos()]
+            [46.5 * math::sin(a), 50.0 - 46.5 * math::cos(a)]
         }).collect();
         let net = RoadNetwork::new(&[bend, inner]).unwrap();
         for (x, y, hint) in [(20.0, 4.5, None), (30.0, 9.0, Some(0)), (30.0, 11.5, Some(0)), (40.0, 16.0, Some(1))] {

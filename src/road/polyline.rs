@@ -1,4 +1,5 @@
 //! A lane centre line as a polyline, and the Frenet projection onto it.
+use crate::math;
 use nalgebra::Vector2;
 
 use super::{wrap_angle, RoadError};
@@ -75,7 +76,7 @@ impl Polyline {
             lengths.push(l);
             cumulative[i + 1] = cumulative[i] + l;
         }
-        let headings: Vec<f64> = directions.iter().map(|d| d.y.atan2(d.x)).collect();
+        let headings: Vec<f64> = directions.iter().map(|d| math::atan2(d.y, d.x)).collect();
         let mut turns = vec![0.0; n];
         let mut blends = vec![0.0; n];
         for i in 1..n - 1 {
@@ -231,7 +232,7 @@ mod tests {
         let line = Polyline::new(&[[0.0, 0.0], [10.0, 10.0]]).unwrap();
         // a point 1 m to the left of the 45-degree line, halfway along
         let h = PI / 4.0;
-        let (x, y) = (5.0 - h.sin(), 5.0 + h.cos());
+        let (x, y) = (5.0 - math::sin(h), 5.0 + math::cos(h));
         let p = line.project(x, y, h);
         assert_abs_diff_eq!(p.s, 50f64.sqrt(), epsilon = 1e-9);
         assert_abs_diff_eq!(p.offset, 1.0, epsilon = 1e-9);
@@ -244,7 +245,7 @@ mod tests {
         let pts: Vec<[f64; 2]> = (0..=90)
             .map(|k| {
                 let a = (k as f64).to_radians();
-                [radius * a.sin(), radius * (1.0 - a.cos())]
+                [radius * math::sin(a), radius * (1.0 - math::cos(a))]
             })
             .collect();
         Polyline::new(&pts).unwrap()
@@ -257,20 +258,20 @@ mod tests {
         // centre of the circle is (0, r). A point at angle 30.5 deg, 2 m outside the arc (to the right).
         let a = 30.5f64.to_radians();
         let rr = r + 2.0;
-        let (x, y) = (rr * a.sin(), r - rr * a.cos());
+        let (x, y) = (rr * math::sin(a), r - rr * math::cos(a));
         let tangent = a; // heading of the lane at that angle
         let p = line.project(x, y, tangent + 0.05);
         // chord effects: a 1-degree chord at 200 m deviates by r*(1-cos(0.5 deg)) = 7.6 mm
         assert_abs_diff_eq!(p.offset, -2.0, epsilon = 0.01);
         // arc length of the polyline is slightly shorter than r*a; compare with the chord sum
-        let chord_len = 2.0 * r * (0.5f64.to_radians()).sin();
+        let chord_len = 2.0 * r * math::sin(0.5f64.to_radians());
         assert_abs_diff_eq!(p.s, 30.5 * chord_len, epsilon = 0.05);
         assert_abs_diff_eq!(p.heading, 0.05, epsilon = 1e-3);
         assert_abs_diff_eq!(p.curvature, 1.0 / r, epsilon = 1e-5);
         assert_abs_diff_eq!(p.lane_heading, tangent, epsilon = 1e-3);
         // a point inside the bend is to the left
         let rr = r - 1.0;
-        let p = line.project(rr * a.sin(), r - rr * a.cos(), tangent);
+        let p = line.project(rr * math::sin(a), r - rr * math::cos(a), tangent);
         assert_abs_diff_eq!(p.offset, 1.0, epsilon = 0.01);
     }
 
@@ -279,7 +280,7 @@ mod tests {
         let pts: Vec<[f64; 2]> = (0..=45)
             .map(|k| {
                 let a = (k as f64).to_radians();
-                [100.0 * a.sin(), -100.0 * (1.0 - a.cos())]
+                [100.0 * math::sin(a), -100.0 * (1.0 - math::cos(a))]
             })
             .collect();
         let line = Polyline::new(&pts).unwrap();

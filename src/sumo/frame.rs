@@ -4,6 +4,7 @@
 //! clockwise from north (+y). Here: the centre of the bounding box, and
 //! radians counter-clockwise from +x.
 
+use crate::math;
 /// SUMO angle (degrees clockwise from north) -> heading (radians CCW from +x), in (-pi, pi].
 pub fn heading_from_sumo_angle(angle_deg: f64) -> f64 {
     crate::angle::wrap_angle((90.0 - angle_deg).to_radians())
@@ -16,12 +17,12 @@ pub fn sumo_angle_from_heading(heading: f64) -> f64 {
 
 /// Box centre from SUMO's front-bumper position.
 pub fn centre_from_front(x: f64, y: f64, heading: f64, length: f64) -> (f64, f64) {
-    (x - 0.5 * length * heading.cos(), y - 0.5 * length * heading.sin())
+    (x - 0.5 * length * math::cos(heading), y - 0.5 * length * math::sin(heading))
 }
 
 /// SUMO's front-bumper position from the box centre.
 pub fn front_from_centre(x: f64, y: f64, heading: f64, length: f64) -> (f64, f64) {
-    (x + 0.5 * length * heading.cos(), y + 0.5 * length * heading.sin())
+    (x + 0.5 * length * math::cos(heading), y + 0.5 * length * math::sin(heading))
 }
 
 #[cfg(test)]

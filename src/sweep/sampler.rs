@@ -10,6 +10,7 @@
 //! compared on the same draws); the cross-entropy search numbers them by
 //! generation, then stream (a scenario and model pair, searched on its own),
 //! then draw.
+use crate::math;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -133,7 +134,7 @@ impl Proposal {
             Proposal::Normal { mean, sd } => {
                 let z = (x - mean) / sd;
                 let mass = normal_cdf((1.0 - mean) / sd) - normal_cdf(-mean / sd);
-                (-0.5 * z * z).exp() / (sd * (2.0 * std::f64::consts::PI).sqrt() * mass.max(1e-300))
+                math::exp(-0.5 * z * z) / (sd * (2.0 * std::f64::consts::PI).sqrt() * mass.max(1e-300))
             }
         }
     }
@@ -224,7 +225,7 @@ pub fn normal_cdf(z: f64) -> f64 {
     let x = z.abs() / std::f64::consts::SQRT_2;
     let t = 1.0 / (1.0 + 0.3275911 * x);
     let poly = t * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429))));
-    let erf = 1.0 - poly * (-x * x).exp();
+    let erf = 1.0 - poly * math::exp(-x * x);
     if z >= 0.0 {
         0.5 * (1.0 + erf)
     } else {
@@ -241,9 +242,9 @@ pub fn normal_quantile(p: f64) -> f64 {
     const D: [f64; 4] = [7.784695709041462e-3, 3.224671290700398e-1, 2.445134137142996, 3.754408661907416];
     let tail = |q: f64| (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5]) / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0);
     if p < 0.02425 {
-        tail((-2.0 * p.ln()).sqrt())
+        tail((-2.0 * math::ln(p)).sqrt())
     } else if p > 1.0 - 0.02425 {
-        -tail((-2.0 * (1.0 - p).ln()).sqrt())
+        -tail((-2.0 * math::ln(1.0 - p)).sqrt())
     } else {
         let q = p - 0.5;
         let r = q * q;
