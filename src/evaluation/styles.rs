@@ -9,6 +9,7 @@
 //! nearest-centroid classifier from code to style, fitted on the training
 //! demonstrations' codes and scored on the validation ones, with its
 //! confusion matrix.
+use crate::math;
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
@@ -153,7 +154,7 @@ fn vae_code(vae: &DriverVae, steps: &[DemoStep]) -> Vec<f64> {
 
 /// A model's driver of the taken-over cars.
 enum Driver<'a> {
-    Policy(PolicyController<&'a GaussianPolicy>),
+    Policy(PolicyController),
     Vae(VaeDriver<'a>),
 }
 
@@ -294,7 +295,7 @@ impl Observer for TakeoverErrors<'_> {
         let t = tenths(env.time());
         for a in env.agents().iter().filter(|a| self.cars.contains(&a.id)) {
             let Some(&(x, y, speed)) = self.truth.at.get(&(a.id.clone(), t)) else { continue };
-            self.errors.push(TruthError { vehicle: a.id.clone(), step: step.index, position: (a.state.x - x).hypot(a.state.y - y), speed: (a.state.speed - speed).abs(), lane_offset: None });
+            self.errors.push(TruthError { vehicle: a.id.clone(), step: step.index, position: math::hypot(a.state.x - x, a.state.y - y), speed: (a.state.speed - speed).abs(), lane_offset: None });
         }
         Ok(())
     }

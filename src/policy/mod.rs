@@ -4,6 +4,7 @@
 //! sigma) and actions live in [-1, 1], scaled to the action box; both
 //! transforms are carried inside the policy, so a policy file is all a user
 //! needs.
+use crate::math;
 use serde::{Deserialize, Serialize};
 use tch::nn::{self, RNN};
 use tch::{Device, Kind, Tensor};
@@ -13,6 +14,8 @@ use crate::features::{FEATURE_COUNT, FEATURE_LAYOUT_VERSION, FEATURE_NAMES};
 
 pub mod baseline;
 mod controller;
+mod inference;
+pub mod net;
 pub mod mixture;
 mod file;
 mod spec;
@@ -20,6 +23,7 @@ mod torchscript;
 pub use file::weights_checksum;
 pub use torchscript::TorchScriptController;
 pub use controller::{unit_actions, PolicyController};
+pub use inference::{sample_units, PolicyNet};
 
 /// Equal-length sequences of (observation, action) steps as tensors:
 /// observations [N, T, 66] and actions [N, T, 2] in `action_box`'s [-1, 1]
@@ -381,8 +385,8 @@ impl GaussianPolicy {
     /// Log-density of actions (in [-1, 1] units) under N(mean, exp(log_std)^2),
     /// summed over the action dimensions.
     pub fn log_prob(&self, mean: &Tensor, actions: &Tensor) -> Tensor {
-        let z = (actions - mean) / self.log_std.exp();
-        let per_dim: Tensor = -0.5 * z.square() - &self.log_std - 0.5 * (2.0 * std::f64::consts::PI).ln();
+        let z = (actions - mean) / self.log_std.exp(); // a tensor
+        let per_dim: Tensor = -0.5 * z.square() - &self.log_std - 0.5 * math::ln(2.0 * std::f64::consts::PI);
         per_dim.sum_dim_intlist(Some(&[-1i64][..]), false, Kind::Float)
     }
 
