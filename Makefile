@@ -2,6 +2,7 @@
 #   make demo    the shipped learned driver in SUMO (installs the Debian packages first)
 #   make demo-gif   the README's animation of that run (docs/demo.gif)
 #   make test    the whole test suite, against the real SUMO
+#   make check-golden   the golden digests alone (tests/golden: same seed, same bits on every machine)
 #   make bench   coupled agent-steps/s vs SUMO alone on the congested US-101-like scene
 #   make bench-peers   the same, then the peer programs of ../shared/peers on the same scene
 #   make nets    regenerate the committed networks with netconvert
@@ -20,6 +21,7 @@ OUT ?= out
 PEERS ?= ../shared/peers
 PEERS_RUN ?= /tmp/sumo-gail-peers
 
+.PHONY: check-golden record-golden
 .PHONY: deps build demo demo-gif us101-demo-demand test bench bench-peers nets ngsim-demo ngsim-free results styles-results schedule levers sweep-example clean
 
 # Installs only what is missing, so the second run costs nothing.
@@ -70,6 +72,16 @@ test: deps
 		$(CARGO) test --workspace --no-fail-fast --lib --bins --tests; \
 	fi
 	$(CARGO) test --workspace --doc
+
+# The golden digests (tests/golden/cases.toml): the recorded outputs of a few fixed
+# commands, the same on every x86-64 machine. record-golden writes them from this machine.
+check-golden: deps
+	$(CARGO) build --workspace --bins
+	$(CARGO) test -p ngsim_to_sumo --test golden
+
+record-golden: deps
+	$(CARGO) build --workspace --bins
+	GOLDEN_RECORD=1 $(CARGO) test -p ngsim_to_sumo --test golden
 
 bench: build
 	./target/release/sumo-gail bench
