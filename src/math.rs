@@ -15,8 +15,9 @@
 //! the conversions stay methods: IEEE 754 makes them exact, or Rust compiles
 //! them into plain multiplications.
 //!
-//! [`standard_normal`] is the one Gaussian draw for what must replay (a
-//! learned policy's sampled actions, the baselines'), on the same functions.
+//! Gaussian draws stay `rand_distr`'s (its ziggurat): it calls exp and ln
+//! only to accept or reject a candidate, and a last-bit difference flips such
+//! a comparison with odds of about 1e-16; the value drawn is its own arithmetic.
 
 /// A float type libm serves: f64, or f32 (the networks' precision).
 pub trait Real: Copy {
@@ -114,16 +115,6 @@ pub fn tanh<F: Real>(x: F) -> F {
     x.libm_tanh()
 }
 
-/// A standard normal draw (Box-Muller on two uniforms of `rng`, one value
-/// per call): what replays bit for bit, where `rand_distr`'s ziggurat calls
-/// glibc's exp and ln.
-pub fn standard_normal(rng: &mut impl rand::Rng) -> f64 {
-    // (0, 1]: ln never sees 0
-    let u1 = 1.0 - rng.gen::<f64>();
-    let u2 = rng.gen::<f64>();
-    (-2.0 * ln(u1)).sqrt() * cos(2.0 * std::f64::consts::PI * u2)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -141,21 +132,6 @@ mod tests {
             assert!((exp(xf) - xf.exp()).abs() <= 4.0 * f32::EPSILON * xf.exp(), "{x}");
         }
         assert_eq!(sin_cos(0.3), (sin(0.3), cos(0.3)));
-    }
-
-    #[test]
-    fn normal_draws_replay_and_have_unit_moments() {
-        use rand::SeedableRng;
-        let draw = |seed| {
-            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-            (0..100_000).map(|_| standard_normal(&mut rng)).collect::<Vec<f64>>()
-        };
-        let z = draw(3);
-        assert_eq!(z, draw(3));
-        let mean = z.iter().sum::<f64>() / z.len() as f64;
-        let var = z.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / z.len() as f64;
-        assert!(mean.abs() < 0.015 && (var - 1.0).abs() < 0.015, "{mean} {var}");
-        assert!(z.iter().all(|v| v.is_finite()));
     }
 
     /// Every source file of the project calls these, never the standard

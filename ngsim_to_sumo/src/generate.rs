@@ -16,6 +16,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
 use sumo_gail::angle::wrap_angle;
 use sumo_gail::env::{EnvConfig, Environment, Selection};
 use sumo_gail::ngsim::cad::{from_network, read_centerlines, FOOT};
@@ -203,8 +204,7 @@ struct TrueSample {
 /// The measurement model: white noise and rare spikes on every position.
 struct Measurement<'a> {
     rng: ChaCha8Rng,
-    /// Standard deviation of the white position noise, feet.
-    noise_ft: f64,
+    noise: Normal<f64>,
     spike_rate: f64,
     /// The wandering sideways error: its standard deviation (ft) and its
     /// correlation from one sample to the next.
@@ -301,7 +301,7 @@ impl Measurement<'_> {
             .map(|(i, s)| {
                 // drawn only when asked for, so that the default data stay as they were
                 if self.jitter_ft > 0.0 {
-                    let fresh = self.jitter_ft * math::standard_normal(&mut self.rng);
+                    let fresh = self.jitter_ft * self.noise.sample(&mut self.rng) / self.noise.std_dev().max(1e-12);
                     jitter = if i == 0 { fresh } else { self.jitter_rho * jitter + (1.0 - self.jitter_rho * self.jitter_rho).sqrt() * fresh };
                 }
                 let (fx, fy) = (s.x + 0.5 * s.length * math::cos(s.heading), s.y + 0.5 * s.length * math::sin(s.heading));
@@ -315,7 +315,7 @@ impl Measurement<'_> {
                 };
                 // sideways of the heading (the CAD frame has the network's axes, in feet)
                 let (side_x, side_y) = (-jitter * math::sin(s.heading), jitter * math::cos(s.heading));
-                let (nx, ny) = (self.noise_ft * math::standard_normal(&mut self.rng) + spike.0 + side_x, self.noise_ft * math::standard_normal(&mut self.rng) + spike.1 + side_y);
+                let (nx, ny) = (self.noise.sample(&mut self.rng) + spike.0 + side_x, self.noise.sample(&mut self.rng) + spike.1 + side_y);
                 let (f1, f3) = (self.lane1.project(fx, fy, s.heading), self.lane3.project(fx, fy, s.heading));
                 let accel = samples.get(i + 1).map_or(0.0, |next| (next.speed - s.speed) / 0.1);
                 let time_headway = if s.preceding == 0 { 0.0 } else if s.speed < 0.01 { 9999.99 } else { s.space_headway_ft * FOOT / s.speed };
@@ -457,7 +457,7 @@ pub fn generate(args: GenerateArgs) -> Result<()> {
 
     let mut measure = Measurement {
         rng: ChaCha8Rng::seed_from_u64(args.seed),
-        noise_ft: args.noise_ft,
+        noise: Normal::new(0.0, args.noise_ft.max(1e-9))?,
         spike_rate: args.spike_rate,
         jitter_ft: args.jitter_ft,
         jitter_rho: math::exp(-0.1 / args.jitter_seconds),

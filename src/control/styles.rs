@@ -8,6 +8,7 @@ use std::collections::HashMap;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
 
 use super::{ControlError, Controller, IdmMobilController, IdmParams, MobilParams};
 use crate::dynamics::Action;
@@ -89,7 +90,7 @@ impl Style {
         let p = self.params();
         let stream = id.bytes().fold(0xcbf29ce484222325u64, |h, b| (h ^ b as u64).wrapping_mul(0x100000001b3));
         let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive(seed, stream));
-        let z = crate::math::standard_normal(&mut rng);
+        let z: f64 = Normal::new(0.0, 1.0).expect("a unit normal").sample(&mut rng);
         p.mean_speed + p.speed_sd * z.clamp(-3.0, 3.0)
     }
 }

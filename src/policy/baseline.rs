@@ -8,6 +8,7 @@ use std::path::Path;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 
 use crate::control::{ControlError, Controller};
 use crate::dynamics::Action;
@@ -207,7 +208,7 @@ impl Controller for StaticGaussianController {
                 if !self.stochastic {
                     return Action { accel: m0, turn_rate: m1 };
                 }
-                let (z0, z1): (f64, f64) = (math::standard_normal(&mut self.rng), math::standard_normal(&mut self.rng));
+                let (z0, z1): (f64, f64) = (StandardNormal.sample(&mut self.rng), StandardNormal.sample(&mut self.rng));
                 let l = self.factor;
                 Action { accel: m0 + l[0][0] * z0, turn_rate: m1 + l[1][0] * z0 + l[1][1] * z1 }
             })

@@ -2,6 +2,8 @@
 //! what drives cars in `run`, `eval`, `sweep` and the training rollouts, the
 //! same bits on every x86-64 machine. Built from the libtorch policy's
 //! weights; libtorch keeps the training (gradients, log-densities).
+use rand_distr::{Distribution, StandardNormal};
+
 use super::net::{self, Activation, Dense, Gru, Scratch};
 use super::{Architecture, GaussianPolicy, NORMALIZATION_CLIP};
 use crate::features::FEATURE_COUNT;
@@ -108,7 +110,10 @@ impl PolicyNet {
 pub fn sample_units(means: &[[f32; 2]], log_std: [f32; 2], rng: Option<&mut rand_chacha::ChaCha8Rng>) -> Vec<[f32; 2]> {
     let Some(rng) = rng else { return means.to_vec() };
     let std = log_std.map(crate::math::exp);
-    means.iter().map(|m| [0, 1].map(|k| m[k] + std[k] * crate::math::standard_normal(rng) as f32)).collect()
+    means.iter().map(|m| [0, 1].map(|k| {
+        let z: f64 = StandardNormal.sample(rng);
+        m[k] + std[k] * z as f32
+    })).collect()
 }
 
 #[cfg(test)]

@@ -6,6 +6,7 @@ use crate::math;
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 
 /// A Gaussian mixture in `dim` dimensions.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -178,7 +179,7 @@ impl Mixture {
             acc >= u
         })?;
         let l = (c + DMatrix::identity(out, out) * RIDGE).cholesky()?.l();
-        let z = DVector::from_iterator(out, (0..out).map(|_| math::standard_normal(rng)));
+        let z = DVector::from_iterator(out, (0..out).map(|_| StandardNormal.sample(rng)));
         Some(m + l * z)
     }
 }
@@ -222,7 +223,7 @@ mod tests {
     use super::*;
 
     fn normal(rng: &mut ChaCha8Rng) -> f64 {
-        math::standard_normal(rng)
+        StandardNormal.sample(rng)
     }
 
     #[test]
