@@ -368,6 +368,38 @@ fn sumo_statistics_stay_off_the_terminal_unless_verbose() {
     assert!(verbose.contains("Performance") && verbose.contains("sumo-gail run:"), "{verbose}");
 }
 
+/// A vehicle SUMO cannot insert makes it print an error every step it
+/// retries: in the log and the summary's count, on the terminal only with --verbose.
+#[test]
+fn sumos_errors_while_it_steps_stay_off_the_terminal_unless_verbose() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("cli_step_errors");
+    let bench = common::repo().join("sumo_nets/us101_like");
+    // the bench scene's platoon as it was: its last car 1 m before the 7 m/s bottleneck at 7 m/s
+    let routes = std::fs::read_to_string(bench.join("us101_like.rou.xml")).unwrap();
+    assert!(routes.contains(r#"id="init15" type="car" route="e3_through" depart="0.00" departLane="0" departPos="130.34""#));
+    std::fs::write(dir.join("r.rou.xml"), routes.replace(r#"departPos="130.34""#, r#"departPos="137.34""#)).unwrap();
+    let cfg = dir.join("slow.sumocfg");
+    let net = bench.join("us101_like.net.xml");
+    std::fs::write(&cfg, format!("<configuration><input><net-file value=\"{}\"/><route-files value=\"r.rou.xml\"/></input><time><step-length value=\"0.1\"/></time></configuration>", net.display())).unwrap();
+    let run = |verbose: bool| {
+        let mut c = sumo_gail();
+        if verbose {
+            c.arg("--verbose");
+        }
+        let out = c.args(["run", cfg.to_str().unwrap(), "--policy", "idm", "--steps", "30"]).arg("--sumo-log").arg(dir.join("s.log")).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        (String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    };
+    let (summary, terminal) = run(false);
+    assert!(!terminal.contains("init15"), "{terminal}");
+    let errors = summary.lines().find(|l| l.contains("SUMO's messages")).unwrap_or_else(|| panic!("{summary}"));
+    assert!(!errors.contains(" 0 errors"), "{errors}");
+    assert!(std::fs::read_to_string(dir.join("s.log")).unwrap().contains("Vehicle 'init15' will not be able to depart"));
+    let (_, terminal) = run(true);
+    assert!(terminal.contains("Error: Vehicle 'init15' will not be able to depart"), "{terminal}");
+}
+
 #[test]
 fn any_u64_seed_runs_and_reproduces() {
     let _g = sumo_lock();

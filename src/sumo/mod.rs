@@ -142,7 +142,8 @@ pub struct LaunchOptions {
     pub extra_args: Vec<String>,
     /// Silence SUMO's duration statistics at the end.
     pub quiet: bool,
-    /// Show SUMO's warnings on the terminal as they come, besides the log.
+    /// Show SUMO's warnings, and the errors it prints while it steps, on the
+    /// terminal as they come (both are in the log either way).
     pub live_warnings: bool,
     /// Run inside sumo-gui (in process) instead of headless.
     pub gui: Option<GuiLaunch>,
@@ -248,6 +249,8 @@ pub struct Simulation {
     /// SUMO's log file (temporary: its text goes into the report at close).
     log: PathBuf,
     departures: report::Departures,
+    /// Where a step's stderr goes (see `StepStderr`).
+    step_stderr: Option<stderr_capture::StepStderr>,
     /// libsumo is global, single-threaded state: keep the handle on its thread.
     _not_send_sync: PhantomData<*const ()>,
 }
@@ -327,6 +330,7 @@ impl Simulation {
             buffer: Vec::new(),
             log,
             departures: report::Departures::default(),
+            step_stderr: stderr_capture::StepStderr::new(options.live_warnings),
             _not_send_sync: PhantomData,
         };
         // the vehicles SUMO built while loading wait in its insertion queue
@@ -467,7 +471,11 @@ impl Simulation {
     pub fn step(&mut self) -> Result<()> {
         self.ensure_open()?;
         // SAFETY: plain call into the shim; it catches every exception.
-        let s = unsafe { ffi::sg_step() };
+        let step = || unsafe { ffi::sg_step() };
+        let s = match &mut self.step_stderr {
+            Some(muffle) => muffle.around(step),
+            None => step(),
+        };
         self.check("simulationStep", s)?;
         let (mut loaded, mut departed) = (std::ptr::null(), std::ptr::null());
         // SAFETY: the shim writes two pointers to its own strings, valid until its next call.
