@@ -8,7 +8,10 @@ use anyhow::{Context, Result};
 use clap::Args;
 use sumo_gail::control::{Controller, DriverParams, IdmController, IdmMobilController, IdmParams};
 use sumo_gail::env::{EnvConfig, Environment, Selection, StepTimings};
+use sumo_gail::features::FEATURE_COUNT;
+use sumo_gail::policy::{GaussianPolicy, PolicyController, PolicyNet};
 use sumo_gail::sumo::{LaunchOptions, Simulation};
+use tch::Tensor;
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
@@ -64,6 +67,10 @@ pub struct BenchArgs {
     /// (e.g. gail.trpo.fvp_subsample=0.2); repeatable.
     #[arg(long = "train-set", value_name = "KEY=VALUE")]
     pub train_set: Vec<String>,
+
+    /// The learned policy of the inference rows (its network in plain Rust, and in libtorch).
+    #[arg(long, default_value = "configs/policies/us101_rail_reactive.pt")]
+    pub policy: PathBuf,
 }
 
 pub fn bench(mut args: BenchArgs) -> Result<()> {
@@ -96,6 +103,29 @@ struct Row {
     controller: &'static str,
 }
 
+/// Which controller a coupled measurement drives with.
+#[derive(Clone, Copy, PartialEq)]
+enum Driver {
+    /// IDM from the 66 features alone: the coupling's own cost.
+    Idm,
+    IdmMobil,
+    /// The learned policy through the plain-Rust network (`run`'s).
+    Policy,
+    /// The same policy through libtorch (what `run` used before).
+    TorchPolicy,
+}
+
+impl Driver {
+    fn name(self) -> &'static str {
+        match self {
+            Driver::Idm => "idm",
+            Driver::IdmMobil => "idm-mobil",
+            Driver::Policy => "policy (plain Rust)",
+            Driver::TorchPolicy => "policy (libtorch)",
+        }
+    }
+}
+
 fn bench_in_pool(args: &BenchArgs) -> Result<()> {
     println!(
         "# sumo-gail bench: {} ({} timed steps after {:.0} s warm-up, best of {}, {} thread(s))",
@@ -107,29 +137,32 @@ fn bench_in_pool(args: &BenchArgs) -> Result<()> {
     );
     let mut rows = Vec::new();
     for &k in &args.ks {
-        let mut best: Option<Row> = None;
+        let drivers = [Driver::Idm, Driver::Policy, Driver::TorchPolicy];
+        let mut best: Vec<Option<Row>> = drivers.iter().map(|_| None).collect();
         let mut best_alone = (f64::INFINITY, 0.0);
-        // Alternate the two so that a disturbance hits both alike.
+        // Alternate them so that a disturbance hits all alike.
         for _ in 0..args.repeat.max(1) {
             let alone = sumo_alone(args)?;
             if alone.0 < best_alone.0 {
                 best_alone = alone;
             }
-            let (coupled_ms, agents, timings) = coupled(args, k, false)?;
-            if best.as_ref().map_or(true, |b| coupled_ms < b.coupled_ms) {
-                best = Some(Row { k, sumo_ms: 0.0, sumo_vehicles: 0.0, coupled_ms, agents, timings, controller: "idm" });
+            for (slot, &driver) in best.iter_mut().zip(&drivers) {
+                let (coupled_ms, agents, timings) = coupled(args, k, driver)?;
+                if slot.as_ref().map_or(true, |b| coupled_ms < b.coupled_ms) {
+                    *slot = Some(Row { k, sumo_ms: best_alone.0, sumo_vehicles: best_alone.1, coupled_ms, agents, timings, controller: driver.name() });
+                }
             }
         }
-        let mut row = best.expect("at least one repetition");
-        (row.sumo_ms, row.sumo_vehicles) = best_alone;
-        rows.push(row);
+        for row in best.into_iter().flatten() {
+            rows.push(Row { sumo_ms: best_alone.0, sumo_vehicles: best_alone.1, ..row });
+        }
     }
     // IDM + MOBIL at the largest K: its driving context (neighbouring lanes,
     // route, curves) and its decisions, next to IDM's row and SUMO alone
     if let Some(&k) = args.ks.iter().max() {
         let mut best: Option<Row> = None;
         for _ in 0..args.repeat.max(1) {
-            let (coupled_ms, agents, timings) = coupled(args, k, true)?;
+            let (coupled_ms, agents, timings) = coupled(args, k, Driver::IdmMobil)?;
             if best.as_ref().map_or(true, |b| coupled_ms < b.coupled_ms) {
                 best = Some(Row { k, sumo_ms: 0.0, sumo_vehicles: 0.0, coupled_ms, agents, timings, controller: "idm-mobil" });
             }
@@ -176,7 +209,78 @@ fn bench_in_pool(args: &BenchArgs) -> Result<()> {
             (r.coupled_ms - env_total).max(0.0)
         );
     }
+    inference_table(args)
+}
+
+/// The policy's forward pass alone, plain Rust against libtorch, on the same
+/// observations (the bench scene's, K cars at once): microseconds per call.
+fn inference_table(args: &BenchArgs) -> Result<()> {
+    let policy = GaussianPolicy::load(&args.policy).with_context(|| format!("the inference rows' policy '{}'", args.policy.display()))?;
+    let mut net = PolicyNet::of(&policy);
+    let observations = scene_observations(args, 100)?;
+    println!();
+    println!("Policy forward pass ({}, {}): microseconds per call for K cars", args.policy.display(), policy.meta().architecture);
+    println!("| K | plain Rust us | libtorch us | libtorch / plain Rust |");
+    println!("|---:|---:|---:|---:|");
+    for k in [1usize, 10, 100] {
+        let obs: Vec<[f32; FEATURE_COUNT]> = observations.iter().cycle().take(k).copied().collect();
+        let flat: Vec<f32> = obs.iter().flatten().copied().collect();
+        let tensor = Tensor::of_slice(&flat).view([k as i64, FEATURE_COUNT as i64]);
+        let calls = (20_000 / k).max(200);
+        let (mut rust, mut torch) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..args.repeat.max(1) {
+            let t = Instant::now();
+            for _ in 0..calls {
+                std::hint::black_box(net.means(&obs, &[], &mut []));
+            }
+            rust = rust.min(t.elapsed().as_secs_f64() * 1e6 / calls as f64);
+            let t = Instant::now();
+            for _ in 0..calls {
+                std::hint::black_box(tch::no_grad(|| unit_means(&policy, &tensor)));
+            }
+            torch = torch.min(t.elapsed().as_secs_f64() * 1e6 / calls as f64);
+        }
+        println!("| {k} | {rust:.1} | {torch:.1} | {:.2} |", torch / rust);
+    }
     Ok(())
+}
+
+/// Up to `n` observations of cars on the bench scene after its warm-up.
+fn scene_observations(args: &BenchArgs, n: usize) -> Result<Vec<[f32; FEATURE_COUNT]>> {
+    let mut config = EnvConfig::new(&args.config);
+    config.seed = args.seed;
+    config.selection = Selection::Count(n);
+    config.warmup = args.warmup;
+    config.quiet_sumo = true;
+    let (env, first) = Environment::open(config)?;
+    let observations: Vec<[f32; FEATURE_COUNT]> = first.agents.iter().map(|a| a.observation.features.map(|f| f as f32)).collect();
+    env.close()?;
+    anyhow::ensure!(!observations.is_empty(), "no car on '{}' after the warm-up", args.config.display());
+    Ok(observations)
+}
+
+/// libtorch's mean actions of a batch, as `run` computed them before the plain-Rust network.
+fn unit_means(policy: &GaussianPolicy, obs: &Tensor) -> Vec<f32> {
+    Vec::<f32>::from(&policy.step(obs, None).0.flatten(0, -1))
+}
+
+/// The policy through libtorch, as a controller (mean actions; feed-forward policies).
+struct TorchPolicy(GaussianPolicy);
+
+impl Controller for TorchPolicy {
+    fn name(&self) -> &str {
+        "policy (libtorch)"
+    }
+
+    fn feature_layout(&self) -> sumo_gail::features::FeatureLayout {
+        self.0.feature_layout()
+    }
+
+    fn act(&mut self, agents: &[&sumo_gail::env::AgentStep]) -> Result<Vec<sumo_gail::dynamics::Action>, sumo_gail::control::ControlError> {
+        let flat: Vec<f32> = agents.iter().flat_map(|a| a.observation.features.map(|f| f as f32)).collect();
+        let units = tch::no_grad(|| unit_means(&self.0, &Tensor::of_slice(&flat).view([agents.len() as i64, FEATURE_COUNT as i64])));
+        Ok(units.chunks_exact(2).map(|u| self.0.from_unit([u[0] as f64, u[1] as f64])).collect())
+    }
 }
 
 /// SUMO's own step of the scenario with nothing controlled: ms per step and mean vehicles.
@@ -204,19 +308,20 @@ fn sumo_alone(args: &BenchArgs) -> Result<(f64, f64)> {
     Ok((elapsed.as_secs_f64() * 1000.0 / args.steps as f64, vehicles as f64 / args.steps as f64))
 }
 
-/// The whole coupled step with K vehicles under IDM, or IDM + MOBIL (topped up as they leave).
-fn coupled(args: &BenchArgs, k: usize, mobil: bool) -> Result<(f64, f64, StepTimings)> {
+/// The whole coupled step with K vehicles under `driver` (topped up as they leave).
+fn coupled(args: &BenchArgs, k: usize, driver: Driver) -> Result<(f64, f64, StepTimings)> {
     let mut config = EnvConfig::new(&args.config);
     config.seed = args.seed;
     config.selection = Selection::Count(k);
     config.takeover_departing = true;
     config.warmup = args.warmup;
     config.quiet_sumo = true;
-    let mut controller: Box<dyn Controller> = if mobil {
-        Box::new(IdmMobilController::new(DriverParams::default().idm, DriverParams::default().mobil))
-    } else {
-        // the coupling's own cost: IDM on the 66 features alone
-        Box::new(PlainIdm(IdmController::new(IdmParams::default())))
+    let load = || GaussianPolicy::load(&args.policy).with_context(|| format!("the policy '{}'", args.policy.display()));
+    let mut controller: Box<dyn Controller> = match driver {
+        Driver::IdmMobil => Box::new(IdmMobilController::new(DriverParams::default().idm, DriverParams::default().mobil)),
+        Driver::Idm => Box::new(PlainIdm(IdmController::new(IdmParams::default()))),
+        Driver::Policy => Box::new(PolicyController::new(load()?, false, "policy".into())),
+        Driver::TorchPolicy => Box::new(TorchPolicy(load()?)),
     };
     config.driving_context = controller.wants_context();
     config.feature_layout = controller.feature_layout();

@@ -109,7 +109,7 @@ impl StyleModel {
         }
     }
 
-    fn driver(&self, stochastic: bool) -> Driver<'_> {
+    fn driver(&self, stochastic: bool) -> Driver {
         match self {
             StyleModel::Gail(policy) | StyleModel::InfoGail { policy, .. } | StyleModel::BurnInfoGail { policy, .. } => Driver::Policy(PolicyController::new(policy, stochastic, self.kind().into())),
             StyleModel::Vae(vae) => Driver::Vae(VaeDriver::new(vae, stochastic)),
@@ -148,17 +148,17 @@ impl StyleModel {
 
 /// The VAE encoder's mean for one demonstration's steps.
 fn vae_code(vae: &DriverVae, steps: &[DemoStep]) -> Vec<f64> {
-    let (obs, units) = crate::policy::step_tensors(&[steps], &ActionBox::default());
-    Vec::<f64>::from(&vae.code(&obs, &units).squeeze_dim(0).to_kind(tch::Kind::Double))
+    let steps: Vec<(Vec<f32>, [f32; 2])> = steps.iter().map(|(obs, action)| (obs.to_vec(), ActionBox::default().to_unit(action))).collect();
+    vae.net().code(&steps).into_iter().map(f64::from).collect()
 }
 
 /// A model's driver of the taken-over cars.
-enum Driver<'a> {
+enum Driver {
     Policy(PolicyController),
-    Vae(VaeDriver<'a>),
+    Vae(VaeDriver),
 }
 
-impl Driver<'_> {
+impl Driver {
     fn inner(&mut self) -> &mut dyn Controller {
         match self {
             Driver::Policy(c) => c,
@@ -173,7 +173,7 @@ impl Driver<'_> {
     }
 }
 
-impl Controller for Driver<'_> {
+impl Controller for Driver {
     fn name(&self) -> &str {
         self.inner_ref().name()
     }

@@ -16,6 +16,7 @@ pub mod baseline;
 mod controller;
 mod inference;
 pub mod net;
+pub mod styles_net;
 pub mod mixture;
 mod file;
 mod spec;

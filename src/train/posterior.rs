@@ -12,6 +12,7 @@ use tch::{Device, Kind, Tensor};
 
 use crate::dynamics::Action;
 use crate::features::FEATURE_COUNT;
+use crate::policy::styles_net::PosteriorNet;
 use crate::policy::GaussianPolicy;
 
 pub struct Posterior {
@@ -94,9 +95,10 @@ impl Posterior {
     /// expert's actions), its steps read as `policy` reads observations and
     /// units actions.
     pub fn burn_in_log_probs(&self, policy: &GaussianPolicy, burn_in: &[([f32; FEATURE_COUNT], Action)]) -> Vec<f64> {
-        let (obs, units) = crate::policy::step_tensors(&[burn_in], &policy.meta().action_box);
-        let steps = Posterior::step_input(&policy.normalize(&obs), &units);
-        Vec::<f64>::from(&tch::no_grad(|| self.log_probs(&steps)).squeeze_dim(0).to_kind(Kind::Double))
+        // in plain Rust (`PosteriorNet`): a code drawn at a takeover replays on every machine
+        let n = &policy.meta().normalization;
+        let steps: Vec<Vec<f32>> = burn_in.iter().map(|(obs, action)| PosteriorNet::step_input(obs, policy.to_unit(action), &n.mean, &n.std)).collect();
+        PosteriorNet::new(&crate::policy::styles_net::weights_of(&self.vs)).expect("a posterior's own weights").log_probs(&steps)
     }
 
     /// One step's input: its normalised observation and its action in the
@@ -172,6 +174,15 @@ mod tests {
         let _ = std::fs::remove_file(&path);
         assert_eq!((back.codes, back.input), (4, 6));
         assert!((back.log_probs(&test_x) - q.log_probs(&test_x)).abs().max().double_value(&[]) < 1e-6);
+        // its plain-Rust forward pass (what reads a takeover's burn-in) gives libtorch's log-probabilities
+        let mut net = PosteriorNet::new(&crate::policy::styles_net::weights_of(q.var_store())).unwrap();
+        let theirs = q.log_probs(&test_x);
+        for i in 0..8 {
+            let steps: Vec<Vec<f32>> = (0..20).map(|t| Vec::<f32>::from(&test_x.get(i).get(t))).collect();
+            for (a, b) in net.log_probs(&steps).iter().zip(Vec::<f64>::from(&theirs.get(i).to_kind(Kind::Double))) {
+                assert!((a - b).abs() < 1e-5, "trajectory {i}: plain Rust {a}, libtorch {b}");
+            }
+        }
         assert_eq!(file_beside(Path::new("out/policy-00050.pt")), Path::new("out/posterior-00050.pt"));
     }
 }

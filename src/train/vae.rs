@@ -20,6 +20,9 @@ use crate::demonstrations::DemoError;
 use crate::env::AgentStep;
 use crate::dynamics::{Action, ActionBox};
 use crate::features::FEATURE_COUNT;
+use crate::policy::styles_net::VaeNet;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 
 /// A dataset of equal-length demonstrations (`style_demos`') as tensors:
 /// observations [D, T, 66], actions [D, T, 2] in the action box's [-1, 1]
@@ -205,22 +208,30 @@ impl DriverVae {
     pub fn log_std(&self) -> &Tensor {
         &self.log_std
     }
+
+    /// Its forward pass in plain Rust: what drives and reads burn-ins in
+    /// `eval --styles`, the same bits on every machine.
+    pub fn net(&self) -> VaeNet {
+        let weights = crate::policy::styles_net::weights_of(&self.vs);
+        VaeNet::new(&weights, Vec::<f32>::from(&self.mean), Vec::<f32>::from(&self.std)).expect("a VAE's own weights")
+    }
 }
 
 /// The VAE's decoder as a driver: each car drives with the code its
 /// burn-in gave (`set_code`), sampling from the decoder's Gaussian or taking
 /// its mean.
-pub struct VaeDriver<'a> {
-    vae: &'a DriverVae,
-    stochastic: bool,
+pub struct VaeDriver {
+    net: VaeNet,
+    /// Sample (a generator seeded by the episode) or take the mean (None).
+    rng: Option<ChaCha8Rng>,
     codes: HashMap<String, Vec<f32>>,
     units: Vec<[f32; 2]>,
     action_box: ActionBox,
 }
 
-impl<'a> VaeDriver<'a> {
-    pub fn new(vae: &'a DriverVae, stochastic: bool) -> VaeDriver<'a> {
-        VaeDriver { vae, stochastic, codes: HashMap::new(), units: Vec::new(), action_box: ActionBox::default() }
+impl VaeDriver {
+    pub fn new(vae: &DriverVae, stochastic: bool) -> VaeDriver {
+        VaeDriver { net: vae.net(), rng: stochastic.then(|| ChaCha8Rng::seed_from_u64(0)), codes: HashMap::new(), units: Vec::new(), action_box: ActionBox::default() }
     }
 
     pub fn set_code(&mut self, id: &str, code: Vec<f32>) {
@@ -228,24 +239,25 @@ impl<'a> VaeDriver<'a> {
     }
 }
 
-impl Controller for VaeDriver<'_> {
+impl Controller for VaeDriver {
     fn name(&self) -> &str {
         "vae"
     }
     fn reset(&mut self, seed: u64) {
         self.codes.clear();
-        tch::manual_seed(seed as i64);
+        if let Some(rng) = &mut self.rng {
+            *rng = ChaCha8Rng::seed_from_u64(seed);
+        }
     }
     fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
         self.units.clear();
         if agents.is_empty() {
             return Ok(Vec::new());
         }
-        let n = agents.len() as i64;
-        let codes: Vec<f32> = agents.iter().map(|a| self.codes.get(&a.id).cloned().ok_or_else(|| ControlError::Failed(format!("vehicle '{}' has no VAE code to drive with", a.id)))).collect::<Result<Vec<_>, _>>()?.concat();
-        let obs = Tensor::of_slice(&agents.iter().flat_map(|a| a.observation.features.map(|f| f as f32)).collect::<Vec<f32>>()).view([n, 1, FEATURE_COUNT as i64]);
-        let mean = tch::no_grad(|| self.vae.decode(&obs, &Tensor::of_slice(&codes).view([n, self.vae.latent()]))).squeeze_dim(1);
-        self.units = crate::policy::unit_actions(&mean, self.vae.log_std(), self.stochastic);
+        let codes: Vec<&[f32]> = agents.iter().map(|a| self.codes.get(&a.id).map(Vec::as_slice).ok_or_else(|| ControlError::Failed(format!("vehicle '{}' has no VAE code to drive with", a.id)))).collect::<Result<_, _>>()?;
+        let observations: Vec<Vec<f32>> = agents.iter().map(|a| a.observation.features.iter().map(|f| *f as f32).collect()).collect();
+        let means = self.net.means(&observations, &codes);
+        self.units = crate::policy::sample_units(&means, self.net.log_std(), self.rng.as_mut());
         Ok(self.units.iter().map(|u| self.action_box.from_unit([u[0] as f64, u[1] as f64])).collect())
     }
     fn raw_actions(&self) -> Option<&[[f32; 2]]> {
@@ -308,5 +320,18 @@ mod tests {
         let decoded = |v: &DriverVae| v.decode(&test_obs, &code);
         assert!((decoded(&back) - decoded(&vae)).abs().max().double_value(&[]) < 1e-6);
         assert!(DriverVae::load(Path::new("/nonexistent/vae.pt")).is_err());
+        // its plain-Rust forward pass (what eval --styles runs) gives libtorch's code and actions
+        let mut net = vae.net();
+        let decoded = decoded(&vae);
+        for i in 0..8 {
+            let steps: Vec<(Vec<f32>, [f32; 2])> = (0..20).map(|t| (Vec::<f32>::from(&test_obs.get(i).get(t)), <[f32; 2]>::try_from(Vec::<f32>::from(&test_actions.get(i).get(t))).unwrap())).collect();
+            let ours = net.code(&steps);
+            for (a, b) in ours.iter().zip(&codes[i as usize]) {
+                assert!((a - b).abs() < 1e-5, "code {i}: plain Rust {a}, libtorch {b}");
+            }
+            let theirs = Vec::<f32>::from(&decoded.get(i).get(3));
+            let mean = net.means(&[steps[3].0.clone()], &[&codes[i as usize]])[0];
+            assert!((mean[0] - theirs[0]).abs() < 1e-5 && (mean[1] - theirs[1]).abs() < 1e-5, "{mean:?} {theirs:?}");
+        }
     }
 }
