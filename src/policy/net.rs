@@ -16,6 +16,7 @@ use crate::math;
 
 /// Outputs computed together: a multiple of every vector width used.
 const LANES: usize = 16;
+const _: () = assert!(LANES == 16, "block_avx2 computes two vectors of 8");
 /// Rows (agents) computed together, sharing each weight load.
 const ROWS: usize = 4;
 
@@ -30,16 +31,50 @@ pub enum Activation {
 }
 
 impl Activation {
+    #[inline(always)]
     fn apply(self, x: f32) -> f32 {
         match self {
             Activation::Identity => x,
-            Activation::Elu if x > 0.0 => x,
-            Activation::Elu => math::exp_m1(x),
             // NaN stays NaN: a broken observation is reported, not hidden
+            Activation::Elu => {
+                let below = exp_m1_nonpositive(x.min(0.0));
+                if x > 0.0 || x.is_nan() { x } else { below }
+            }
             Activation::Relu if x < 0.0 => 0.0,
             Activation::Relu => x,
         }
     }
+
+    /// Over a whole layer's outputs (a loop the compiler vectorises: the
+    /// policies' ELU was most of a forward pass through libm's expm1f).
+    #[inline(always)]
+    fn apply_all(self, values: &mut [f32]) {
+        if self != Activation::Identity {
+            values.iter_mut().for_each(|v| *v = self.apply(*v));
+        }
+    }
+}
+
+/// exp(x) - 1 for x <= 0 (the ELU's negative side) from additions and
+/// multiplications alone, branch-free, so that it vectorises and gives the
+/// same bits everywhere: x = k ln 2 + r with |r| <= ln 2 / 2, expm1(r) by
+/// its Taylor series to r^7 (error under 1e-8), then 2^k (expm1(r) + 1) - 1
+/// as 2^k expm1(r) + (2^k - 1), exact for k = 0 (small x keep their precision).
+/// Within 2 ulps of the true value (a test checks it against libm).
+#[inline(always)]
+fn exp_m1_nonpositive(x: f32) -> f32 {
+    const LN2_HI: f32 = 0.693_145_75;
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    // 1.5 * 2^23: adding and taking it away rounds to the nearest whole
+    // number with two additions (ceil or round would be a libm call on SSE2)
+    const ROUND: f32 = 12_582_912.0;
+    let x = x.max(-87.0);
+    let k = (x * std::f32::consts::LOG2_E + ROUND) - ROUND;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    let p = r * (1.0 + r * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
+    // 2^k from the bits of ROUND + k + 127, whose low bits are k + 127 (from 1 to 127)
+    let scale = f32::from_bits((k + (ROUND + 127.0)).to_bits() << 23);
+    scale * p + (scale - 1.0)
 }
 
 /// A fully connected layer: y = activation(b + W x).
@@ -93,9 +128,6 @@ impl Dense {
         y.clear();
         y.resize(rows * self.width, 0.0);
         affine(self, x, stride, rows, y);
-        if self.activation != Activation::Identity {
-            y.iter_mut().for_each(|v| *v = self.activation.apply(*v));
-        }
     }
 }
 
@@ -110,30 +142,79 @@ fn affine(layer: &Dense, x: &[f32], stride: usize, rows: usize, y: &mut [f32]) {
     affine_kernel(layer, x, stride, rows, y)
 }
 
+/// The kernel with its full row blocks in AVX2 intrinsics (compiled from
+/// the plain loops, the compiler folded each weight load into every row's
+/// multiply, and the loads were the bottleneck): the same operations in
+/// the same order as `block`, so the same bits.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn affine_avx2(layer: &Dense, x: &[f32], stride: usize, rows: usize, y: &mut [f32]) {
-    affine_kernel(layer, x, stride, rows, y)
+    for c0 in (0..layer.width).step_by(LANES) {
+        let mut r = 0;
+        while r + ROWS <= rows {
+            block_avx2(layer, x, stride, r, c0, y);
+            r += ROWS;
+        }
+        while r < rows {
+            block::<1>(layer, x, stride, r, c0, y);
+            r += 1;
+        }
+    }
+    layer.activation.apply_all(y);
+}
+
+/// `block::<ROWS>` with the weights of an input loaded once for all rows.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn block_avx2(layer: &Dense, x: &[f32], stride: usize, r0: usize, c0: usize, y: &mut [f32]) {
+    use std::arch::x86_64::*;
+    let (width, inputs) = (layer.width, layer.inputs);
+    assert!(c0 + LANES <= width && x.len() >= (r0 + ROWS - 1) * stride + inputs && y.len() >= (r0 + ROWS) * width, "a block inside the layer");
+    // SAFETY: every pointer below stays inside the slices checked just above
+    // (weights: inputs x width, bias: width, x rows r0.. r0 + ROWS - 1, y likewise).
+    unsafe {
+        let bias = layer.bias.as_ptr().add(c0);
+        let mut acc = [[_mm256_loadu_ps(bias), _mm256_loadu_ps(bias.add(8))]; ROWS];
+        let rows: [*const f32; ROWS] = std::array::from_fn(|r| x.as_ptr().add((r0 + r) * stride));
+        let weights = layer.weights.as_ptr().add(c0);
+        for i in 0..inputs {
+            let w = [_mm256_loadu_ps(weights.add(i * width)), _mm256_loadu_ps(weights.add(i * width + 8))];
+            for (row, from) in acc.iter_mut().zip(&rows) {
+                let xv = _mm256_set1_ps(*from.add(i));
+                row[0] = _mm256_add_ps(row[0], _mm256_mul_ps(xv, w[0]));
+                row[1] = _mm256_add_ps(row[1], _mm256_mul_ps(xv, w[1]));
+            }
+        }
+        for (r, row) in acc.iter().enumerate() {
+            let out = y.as_mut_ptr().add((r0 + r) * width + c0);
+            _mm256_storeu_ps(out, row[0]);
+            _mm256_storeu_ps(out.add(8), row[1]);
+        }
+    }
 }
 
 #[inline(always)]
 fn affine_kernel(layer: &Dense, x: &[f32], stride: usize, rows: usize, y: &mut [f32]) {
-    let mut r = 0;
-    while r + ROWS <= rows {
-        block::<ROWS>(layer, x, stride, r, y);
-        r += ROWS;
+    // a panel of LANES outputs' weights at a time, kept in cache for every row
+    for c0 in (0..layer.width).step_by(LANES) {
+        let mut r = 0;
+        while r + ROWS <= rows {
+            block::<ROWS>(layer, x, stride, r, c0, y);
+            r += ROWS;
+        }
+        while r < rows {
+            block::<1>(layer, x, stride, r, c0, y);
+            r += 1;
+        }
     }
-    while r < rows {
-        block::<1>(layer, x, stride, r, y);
-        r += 1;
-    }
+    layer.activation.apply_all(y);
 }
 
-/// R rows from row `r0`, `LANES` outputs at a time.
+/// R rows from row `r0`, the `LANES` outputs from `c0`.
 #[inline(always)]
-fn block<const R: usize>(layer: &Dense, x: &[f32], stride: usize, r0: usize, y: &mut [f32]) {
+fn block<const R: usize>(layer: &Dense, x: &[f32], stride: usize, r0: usize, c0: usize, y: &mut [f32]) {
     let width = layer.width;
-    for c0 in (0..width).step_by(LANES) {
+    {
         let mut acc = [[0.0f32; LANES]; R];
         for row in acc.iter_mut() {
             row.copy_from_slice(&layer.bias[c0..c0 + LANES]);
@@ -305,7 +386,13 @@ mod tests {
     #[test]
     fn activations_follow_their_definitions() {
         assert_eq!(Activation::Elu.apply(2.0), 2.0);
-        assert!((Activation::Elu.apply(-1.0) - (math::exp(-1.0f32) - 1.0)).abs() < 1e-7);
+        for i in 0..200_000 {
+            let x = -(i as f32) * 1e-4 - if i % 2 == 0 { 0.0 } else { 1e-7 * i as f32 };
+            let (ours, libm) = (Activation::Elu.apply(x), math::exp_m1(x));
+            assert!((ours - libm).abs() <= 2.0 * f32::EPSILON * libm.abs().max(f32::MIN_POSITIVE), "{x}: {ours} against libm's {libm}");
+        }
+        assert_eq!(Activation::Elu.apply(-200.0), -1.0);
+        assert_eq!(Activation::Elu.apply(0.0), 0.0);
         assert_eq!(Activation::Relu.apply(-3.0), 0.0);
         assert!(Activation::Relu.apply(f32::NAN).is_nan() && Activation::Elu.apply(f32::NAN).is_nan());
     }
