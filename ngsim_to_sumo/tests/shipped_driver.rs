@@ -33,15 +33,16 @@ fn run(config: &str, seed: u64, dir: &Path) -> serde_json::Value {
 }
 
 /// Per scene, over seeds 1-3: at most this share of the controlled cars
-/// collide and at most this many off-road steps per agent-step. Measured with
-/// `docs/fidelity/networks.sh` (docs/fidelity/experiments.md, "8. The
-/// cloverleaf's loop"): 0.4, 1.3, 0, 0 and 1.3 % of the cars; 0, 1.7e-4, 0,
-/// 9.7e-4 and 3.4e-4 per step. The bounds are the issue's targets (2 % of the
-/// cars within a 20 s window, here over whole runs of minutes; 0.001 off-road
-/// steps) with room for another machine's numerics, except the cloverleaf's
-/// off road: at the target over these seeds, 0.0011 over seeds 1-8 (cars bound
-/// for the loop reach its diverge too fast for the action box's turn rate;
-/// README, "The shipped policy").
+/// collide and at most this many off-road steps per agent-step. The runs are
+/// the same bits on every machine (plain-Rust inference, libm's functions:
+/// tests/golden), so the bounds rest on one measurement: 0.6, 1.3, 0, 0 and 0 %
+/// of the cars (demo scene, merge_end, offramp, cloverleaf, lane_drop); 4.4e-6,
+/// 1.7e-4, 0, 0.0017 and 2.4e-4 off-road steps per agent-step. The bounds are
+/// the issue's targets (2 % of the cars within a 20 s window, here over whole
+/// runs of minutes, with room for the next retraining; 0.001 off-road steps),
+/// except the cloverleaf's off road: 0.0017 over these seeds, 1.0e-3, 1.6e-3
+/// and 2.5e-3 seed by seed (cars bound for the loop reach its diverge too fast
+/// for the action box's turn rate; README, "The shipped policy").
 const BOUNDS: [(&str, f64, f64); 5] = [
     ("sumo_nets/us101/demo/us101-0805am-0820am.sumocfg", 0.03, 0.001),
     ("sumo_nets/highway_cases/merge_end.sumocfg", 0.03, 0.001),
