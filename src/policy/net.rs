@@ -238,35 +238,55 @@ fn sigmoid(x: f32) -> f32 {
     1.0 / (1.0 + math::exp(-x))
 }
 
-/// A GRU cell (libtorch's equations and gate order: reset, update, new).
+/// A recurrent cell's gate pre-activations: W_ih x + b_ih and W_hh h + b_hh,
+/// `gates` blocks of `units` each (libtorch's layout, which GRU and LSTM share).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Gru {
+struct Gates {
     units: usize,
     input: Dense,
     hidden: Dense,
 }
 
+impl Gates {
+    /// From libtorch's weight_ih [gates u][inputs], weight_hh [gates u][u], bias_ih, bias_hh [gates u].
+    fn new(weight_ih: &[f32], weight_hh: &[f32], bias_ih: &[f32], bias_hh: &[f32], inputs: usize, gates: usize) -> Gates {
+        let units = bias_ih.len() / gates;
+        Gates { units, input: Dense::new(weight_ih, bias_ih, inputs, Activation::Identity), hidden: Dense::new(weight_hh, bias_hh, units, Activation::Identity) }
+    }
+
+    /// Both pre-activations of `rows` rows into `scratch` (a: the input's,
+    /// b: the state's); gate n of row r, unit k at `a[r * wa + n * units + k]`
+    /// with the returned row widths (wa, wb).
+    fn compute(&self, x: &[f32], stride: usize, rows: usize, h: &[f32], scratch: &mut Scratch) -> (usize, usize) {
+        self.input.forward(x, stride, rows, &mut scratch.a);
+        self.hidden.forward(h, self.units, rows, &mut scratch.b);
+        (self.input.width, self.hidden.width)
+    }
+}
+
+/// A GRU cell (libtorch's equations and gate order: reset, update, new).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gru(Gates);
+
 impl Gru {
     /// From libtorch's weight_ih [3u][inputs], weight_hh [3u][u], bias_ih, bias_hh [3u].
     pub fn new(weight_ih: &[f32], weight_hh: &[f32], bias_ih: &[f32], bias_hh: &[f32], inputs: usize) -> Gru {
-        let units = bias_ih.len() / 3;
-        Gru { units, input: Dense::new(weight_ih, bias_ih, inputs, Activation::Identity), hidden: Dense::new(weight_hh, bias_hh, units, Activation::Identity) }
+        Gru(Gates::new(weight_ih, weight_hh, bias_ih, bias_hh, inputs, 3))
     }
 
     pub fn units(&self) -> usize {
-        self.units
+        self.0.units
     }
 
     /// One step of `rows` agents: inputs `x` (row stride `stride`), states
     /// `h` [rows][units], updated in place.
     pub fn step(&self, x: &[f32], stride: usize, rows: usize, h: &mut [f32], scratch: &mut Scratch) {
-        let u = self.units;
-        self.input.forward(x, stride, rows, &mut scratch.a);
-        self.hidden.forward(h, u, rows, &mut scratch.b);
-        let (gi, gh, w) = (&scratch.a, &scratch.b, self.input.width);
+        let u = self.0.units;
+        let (wi, wh) = self.0.compute(x, stride, rows, h, scratch);
+        let (gi, gh) = (&scratch.a, &scratch.b);
         for r in 0..rows {
             for k in 0..u {
-                let (i, j) = (r * w + k, r * self.hidden.width + k);
+                let (i, j) = (r * wi + k, r * wh + k);
                 let reset = sigmoid(gi[i] + gh[j]);
                 let update = sigmoid(gi[i + u] + gh[j + u]);
                 let new = math::tanh(gi[i + 2 * u] + reset * gh[j + 2 * u]);
@@ -279,33 +299,27 @@ impl Gru {
 
 /// An LSTM cell (libtorch's equations and gate order: input, forget, cell, output).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Lstm {
-    units: usize,
-    input: Dense,
-    hidden: Dense,
-}
+pub struct Lstm(Gates);
 
 impl Lstm {
     /// From libtorch's weight_ih [4u][inputs], weight_hh [4u][u], bias_ih, bias_hh [4u].
     pub fn new(weight_ih: &[f32], weight_hh: &[f32], bias_ih: &[f32], bias_hh: &[f32], inputs: usize) -> Lstm {
-        let units = bias_ih.len() / 4;
-        Lstm { units, input: Dense::new(weight_ih, bias_ih, inputs, Activation::Identity), hidden: Dense::new(weight_hh, bias_hh, units, Activation::Identity) }
+        Lstm(Gates::new(weight_ih, weight_hh, bias_ih, bias_hh, inputs, 4))
     }
 
     pub fn units(&self) -> usize {
-        self.units
+        self.0.units
     }
 
     /// One step of `rows` sequences: inputs `x` (row stride `stride`), hidden
     /// states `h` and cells `c` [rows][units], updated in place.
     pub fn step(&self, x: &[f32], stride: usize, rows: usize, h: &mut [f32], c: &mut [f32], scratch: &mut Scratch) {
-        let u = self.units;
-        self.input.forward(x, stride, rows, &mut scratch.a);
-        self.hidden.forward(h, u, rows, &mut scratch.b);
-        let (gi, gh, w) = (&scratch.a, &scratch.b, self.input.width);
+        let u = self.0.units;
+        let (wi, wh) = self.0.compute(x, stride, rows, h, scratch);
+        let (gi, gh) = (&scratch.a, &scratch.b);
         for r in 0..rows {
             for k in 0..u {
-                let (i, j) = (r * w + k, r * self.hidden.width + k);
+                let (i, j) = (r * wi + k, r * wh + k);
                 let gate = |n: usize| gi[i + n * u] + gh[j + n * u];
                 let cell = sigmoid(gate(1)) * c[r * u + k] + sigmoid(gate(0)) * math::tanh(gate(2));
                 c[r * u + k] = cell;
