@@ -26,6 +26,13 @@ pub fn unit_actions(mean: &Tensor, log_std: &Tensor, stochastic: bool) -> Vec<[f
     Vec::<f32>::from(&units.flatten(0, -1)).chunks_exact(2).map(|u| [u[0], u[1]]).collect()
 }
 
+/// The generator of a learned driver's sampled actions in the episode of
+/// `seed`: a stream of its own (an episode's window and cars are drawn from
+/// `seed` itself).
+pub fn action_noise(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(crate::seed::derive(seed, 0xac7_1015e))
+}
+
 pub struct PolicyController {
     net: PolicyNet,
     layout: FeatureLayout,
@@ -96,7 +103,7 @@ impl Controller for PolicyController {
         self.states.clear();
         self.codes.clear();
         if let Some(rng) = &mut self.rng {
-            *rng = ChaCha8Rng::seed_from_u64(seed);
+            *rng = action_noise(seed);
         }
     }
 

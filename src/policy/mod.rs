@@ -23,7 +23,7 @@ mod spec;
 mod torchscript;
 pub use file::weights_checksum;
 pub use torchscript::TorchScriptController;
-pub use controller::{unit_actions, PolicyController};
+pub use controller::{action_noise, unit_actions, PolicyController};
 pub use inference::{sample_units, PolicyNet};
 
 /// Equal-length sequences of (observation, action) steps as tensors:

@@ -383,6 +383,12 @@ mod tests {
         for &(inputs, outputs, rows) in &[(66, 256, 1), (66, 256, 7), (256, 128, 100), (3, 2, 5), (64, 192, 13), (1, 17, 4)] {
             let (w, b, x) = (random(inputs * outputs, &mut rng), random(outputs, &mut rng), random(inputs * rows, &mut rng));
             let layer = Dense::new(&w, &b, inputs, Activation::Identity);
+            // with the ELU too: both kernels give the same bits
+            let elu = Dense::new(&w, &b, inputs, Activation::Elu);
+            let (mut portable_elu, mut dispatched_elu) = (vec![0.0; rows * elu.width()], Vec::new());
+            affine_kernel(&elu, &x, inputs, rows, &mut portable_elu);
+            elu.forward(&x, inputs, rows, &mut dispatched_elu);
+            assert!(portable_elu.iter().zip(&dispatched_elu).all(|(p, d)| p.to_bits() == d.to_bits()), "{inputs}x{outputs}: the ELU's bits");
             let want = reference(&w, &b, inputs, &x, rows);
             let mut portable = vec![0.0; rows * layer.width()];
             affine_kernel(&layer, &x, inputs, rows, &mut portable);

@@ -246,7 +246,7 @@ impl Controller for VaeDriver {
     fn reset(&mut self, seed: u64) {
         self.codes.clear();
         if let Some(rng) = &mut self.rng {
-            *rng = ChaCha8Rng::seed_from_u64(seed);
+            *rng = crate::policy::action_noise(seed);
         }
     }
     fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
