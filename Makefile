@@ -21,8 +21,7 @@ OUT ?= out
 PEERS ?= ../shared/peers
 PEERS_RUN ?= /tmp/sumo-gail-peers
 
-.PHONY: check-golden record-golden
-.PHONY: deps build demo demo-gif us101-demo-demand test bench bench-peers nets ngsim-demo ngsim-free results styles-results schedule levers sweep-example clean
+.PHONY: deps build demo demo-gif us101-demo-demand test check-golden record-golden bench bench-peers nets ngsim-demo ngsim-free results styles-results schedule levers sweep-example clean
 
 # Installs only what is missing, so the second run costs nothing.
 deps:

@@ -1,8 +1,9 @@
 //! sumo-gail: learned human drivers co-simulated with SUMO.
 //!
 //! Layers, each using only those above it in this list ([`seed`], [`angle`],
-//! [`output`], [`fonts`], [`compute`] and [`process`] (child processes answering JSON
-//! lines) are small helpers every layer may use):
+//! [`math`] (sin, exp ... with the same bits on every processor), [`output`], [`fonts`],
+//! [`compute`] and [`process`] (child processes answering JSON lines) are small helpers
+//! every layer may use):
 //! - [`ffi`]: the C shim over libsumo and its bindgen output;
 //! - [`sumo`]: the safe handle on one SUMO simulation (SUMO's frame is converted here;
 //!   SUMO's account of the demand and its messages come back at close);
@@ -10,7 +11,8 @@
 //!   driving context, motion and NGSIM data code, with no SUMO calls;
 //! - [`env`]: the co-simulation environment (SUMO + controlled vehicles + features + events);
 //! - [`control`], [`policy`], [`scenario`], [`demonstrations`], [`style_demos`]: the rule-based
-//!   drivers (IDM, IDM + MOBIL, the oval's four styles), learned policies, NGSIM scenarios,
+//!   drivers (IDM, IDM + MOBIL, the oval's four styles), learned policies (driven by a
+//!   plain-Rust forward pass, `policy::net`, libtorch's only for training), NGSIM scenarios,
 //!   demonstration extraction and the oval's style demonstrations;
 //! - [`episode`]: the one episode loop, which hands every step to observers;
 //! - [`train`]: behavioural cloning and the adversarial trainer; [`evaluation`]: models
