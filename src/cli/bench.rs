@@ -172,10 +172,16 @@ fn bench_in_pool(args: &BenchArgs) -> Result<()> {
         (row.sumo_ms, row.sumo_vehicles) = (idm.sumo_ms, idm.sumo_vehicles);
         rows.push(row);
     }
+    print_rows(&rows);
+    inference_table(args)
+}
+
+/// The coupled rows and their split, as Markdown tables.
+fn print_rows(rows: &[Row]) {
     println!();
     println!("| K | controller | vehicles | SUMO alone ms/step | coupled ms/step | coupled / alone | mean agents | agent-steps/s |");
     println!("|---:|---|---:|---:|---:|---:|---:|---:|");
-    for r in &rows {
+    for r in rows {
         println!(
             "| {} | {} | {:.1} | {:.3} | {:.3} | {:.2} | {:.1} | {:.0} |",
             r.k,
@@ -192,7 +198,7 @@ fn bench_in_pool(args: &BenchArgs) -> Result<()> {
     println!("Coupled step split (ms/step): control write, SUMO step, state read, scene, features, bookkeeping, controller");
     println!("| K | controller | control | SUMO step | read | scene | features (+ context) | bookkeeping | controller |");
     println!("|---:|---|---:|---:|---:|---:|---:|---:|---:|");
-    for r in &rows {
+    for r in rows {
         let t = &r.timings;
         let per = |d: Duration| d.as_secs_f64() * 1000.0 / t.steps.max(1) as f64;
         let env_total = per(t.control) + per(t.sumo_step) + per(t.read) + per(t.scene) + per(t.observe) + per(t.bookkeeping);
@@ -209,7 +215,6 @@ fn bench_in_pool(args: &BenchArgs) -> Result<()> {
             (r.coupled_ms - env_total).max(0.0)
         );
     }
-    inference_table(args)
 }
 
 /// The policy's forward pass alone, plain Rust against libtorch, on the same
