@@ -135,11 +135,20 @@ impl Dense {
 /// processor runs, all of which give the same bits.
 fn affine(layer: &Dense, x: &[f32], stride: usize, rows: usize, y: &mut [f32]) {
     #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
+    if use_avx2() {
         // SAFETY: the processor has AVX2, which is all `affine_avx2` is compiled to use.
         return unsafe { affine_avx2(layer, x, stride, rows, y) };
     }
     affine_kernel(layer, x, stride, rows, y)
+}
+
+/// The processor has AVX2 and `SUMO_GAIL_NO_AVX2` is not set (with it set,
+/// a run computes as on a processor without AVX2: the same bits, slower;
+/// how the golden digests are checked for such processors).
+#[cfg(target_arch = "x86_64")]
+fn use_avx2() -> bool {
+    static AVX2: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *AVX2.get_or_init(|| std::is_x86_feature_detected!("avx2") && std::env::var_os("SUMO_GAIL_NO_AVX2").is_none())
 }
 
 /// The kernel with its full row blocks in AVX2 intrinsics (compiled from
