@@ -2,6 +2,7 @@
 //! unicycle model integrated with Euler substeps, as in the paper's simulator.
 
 use crate::math;
+
 /// A controlled vehicle's command for one policy step.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Action {

@@ -3,10 +3,11 @@
 //! to the observers (metrics, FCD, error against the log, a rollout's
 //! transitions), the way ripgrep's searcher hands matches to a sink. `run`,
 //! scenarios and training rollouts all drive episodes through `drive`.
-use crate::math;
+
 use crate::control::{ControlError, Controller};
 use crate::dynamics::Action;
 use crate::env::{EnvError, Environment, RunMetrics, StepResult};
+use crate::math;
 use crate::scenario::{self, ExpertLog, ScenarioConfig, ScenarioError, Window};
 
 #[derive(Debug, thiserror::Error)]

@@ -2,9 +2,10 @@
 //! indices feature extraction needs: a uniform grid for "who is near" and the
 //! vehicles of each lane sorted along it for "who is ahead". Pure data: built
 //! from plain vehicle states, no SUMO calls.
-use crate::math;
+
 use rayon::prelude::*;
 
+use crate::math;
 use crate::road::{LaneIndex, LanePosition, RoadNetwork};
 
 /// A vehicle's identity within one simulation (the SUMO handle's number).

@@ -1,6 +1,6 @@
 //! The co-simulation environment against the real SUMO: the step-length rule,
 //! closed-loop IDM control, events, SUMO's traffic reacting, determinism.
-use sumo_gail::math;
+
 mod common;
 
 use common::{repo, scratch_dir, sumo_lock, synthetic_config, synthetic_config_with_step};
@@ -8,6 +8,7 @@ use sumo_gail::control::{Controller, IdmController, IdmParams};
 use sumo_gail::dynamics::Action;
 use sumo_gail::env::{EndReason, EnvConfig, Environment, Placement, RunMetrics, Selection, StepResult};
 use sumo_gail::features::index;
+use sumo_gail::math;
 
 fn config(selection: Selection, seed: u64) -> EnvConfig {
     let mut c = EnvConfig::new(synthetic_config());

@@ -1,6 +1,6 @@
 //! The driving-styles experiment's expert data (issue 16): `sumo-gail styles
 //! demos` on the oval track.
-use sumo_gail::math;
+
 mod common;
 
 use std::process::Command;
@@ -9,6 +9,7 @@ use common::{repo, scratch_dir, sumo_lock};
 use sumo_gail::control::{ConstantVelocity, Controller, MobilParams, StyledTraffic};
 use sumo_gail::env::{EnvConfig, Environment, Selection};
 use sumo_gail::episode::{self, Background, EpisodeError, Limits, Observer, Step};
+use sumo_gail::math;
 
 #[test]
 fn the_style_generator_writes_the_papers_demonstrations_in_four_separable_classes() {

@@ -6,7 +6,7 @@
 //! Preceding / Following / headways, and measurement noise: white position
 //! noise plus rare spikes, like the raw video-tracking data. The ground truth
 //! (centre positions in metres) goes to a separate file.
-use sumo_gail::math;
+
 use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -19,6 +19,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use sumo_gail::angle::wrap_angle;
 use sumo_gail::env::{EnvConfig, Environment, Selection};
+use sumo_gail::math;
 use sumo_gail::ngsim::cad::{from_network, read_centerlines, FOOT};
 use sumo_gail::ngsim::records::{Layout, NgsimRow, NgsimWriter};
 use sumo_gail::ngsim::us101::{ngsim_lane_of, PERIODS};

@@ -6,11 +6,12 @@
 //! `main_in` (5 lanes) -> `weave` (6 lanes: the auxiliary lane, then NGSIM lanes 5..1)
 //! -> `main_out` (5 lanes); `on_ramp` (Ventura) -> `weave` lane 0 -> `off_ramp` (Cahuenga).
 //! The weaving section is where the auxiliary centre line runs beside lane 5.
-use sumo_gail::math;
+
 use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{bail, Context, Result};
+use sumo_gail::math;
 use sumo_gail::ngsim::cad::{read_centerlines, CadLine};
 use sumo_gail::road::Polyline;
 

@@ -1,7 +1,7 @@
 //! `sumo-gail eval` and the evaluation library on generated data, with
 //! answers known in advance: the log replayed against itself, the
 //! constant-velocity model against a direct computation from the store.
-use sumo_gail::math;
+
 mod common;
 
 use std::path::{Path, PathBuf};
@@ -11,6 +11,7 @@ use std::process::{Command, Output};
 
 use sumo_gail::env::{EnvConfig, Environment, Selection};
 use sumo_gail::evaluation::{self, EvalConfig, ModelReport};
+use sumo_gail::math;
 use sumo_gail::scenario::{Background, ExpertLog, ScenarioConfig, SumoCarries};
 
 

@@ -1,6 +1,6 @@
 //! The NGSIM pipeline end to end on generated NGSIM-format data: generate with
 //! SUMO, convert, and compare with SUMO's own ground truth; plus bad inputs.
-use sumo_gail::math;
+
 mod common;
 
 use std::collections::HashMap;
@@ -8,6 +8,8 @@ use std::path::Path;
 
 use common::{repo, scratch};
 use std::process::{Command, Output};
+
+use sumo_gail::math;
 
 
 fn tool(args: &[&str]) -> Output {

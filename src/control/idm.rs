@@ -4,7 +4,7 @@
 //! the curves ahead (the curve law: at most sqrt(a_lat R) and the turn rate
 //! share of the action box times R, braked for comfortably in advance) and a
 //! lane that ends ahead is an obstacle to stop for.
-use crate::math;
+
 use serde::Deserialize;
 
 use super::{ControlError, Controller};
@@ -12,6 +12,7 @@ use crate::dynamics::{Action, ActionBox};
 use crate::env::AgentStep;
 use crate::features::context::DrivingContext;
 use crate::features::index;
+use crate::math;
 
 /// The tightest turn a car makes, m (a turn rate of at most v / R).
 pub const MIN_TURN_RADIUS: f64 = 6.0;

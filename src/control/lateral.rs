@@ -13,13 +13,14 @@
 //! controller's action passes unchanged. (IDM's curve law, braking ahead of
 //! every curve, was tried in its place: the learned drivers then stopped at
 //! the cloverleaf's loop and left the road more; docs/fidelity/experiments.md.)
-use crate::math;
+
 use super::envelope::{Envelope, Guard};
 use crate::dynamics::{Action, POLICY_STEP as STEP};
 use crate::env::AgentStep;
 use crate::features::index::{CURVATURE, HEADING, LIDAR_RANGE, ROAD_EDGE_LEFT, ROAD_EDGE_RIGHT, SPEED};
 use crate::features::lidar::{beam_angle, BEAMS, MAX_RANGE};
 use crate::features::FeatureLayout;
+use crate::math;
 
 /// How far ahead the drift is judged at the commanded acceleration, s.
 const SPEED_HORIZON: f64 = 1.0;

@@ -13,7 +13,7 @@
 //! follower closing in that would run into the car unless it braked (a
 //! replayed car does not) has the car speed up out of its way, as far as the
 //! road ahead allows (its leader, its lane's end, the limit, the curves).
-use crate::math;
+
 use super::mobil::IdmMobilController;
 use super::{limit_accel, safe_accel, ControlError, Controller, IdmParams, MobilParams, SafeSpeedParams};
 use crate::dynamics::{Action, POLICY_STEP as STEP};
@@ -21,6 +21,7 @@ use crate::env::AgentStep;
 use crate::features::context::{LaneView, Steering};
 use crate::features::index::SPEED;
 use crate::features::FeatureLayout;
+use crate::math;
 
 /// m: how far before a lane's end the front of a car stops at the latest.
 const END_MARGIN: f64 = 1.0;

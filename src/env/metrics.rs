@@ -1,13 +1,14 @@
 //! Run metrics over the controlled vehicles: counts of events (onsets: a
 //! vehicle entering the state), the paper's per-(vehicle, step) rates, and
 //! mean speed.
-use crate::math;
+
 use std::collections::{HashMap, HashSet};
 
 use serde::Serialize;
 
 use super::{EndReason, StepResult};
 use crate::features::{index, Events};
+use crate::math;
 use crate::scene::VehicleKey;
 
 #[derive(Debug, Clone, Default, Serialize)]

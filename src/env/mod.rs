@@ -12,7 +12,7 @@
 //! 3. decide who is done (left the network; optionally collided / off road);
 //! 4. take over newly departed vehicles that match the selection;
 //! 5. observe every controlled vehicle in parallel.
-use crate::math;
+
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -24,6 +24,7 @@ use crate::dynamics::{Action, ActionBox, UnicycleState, POLICY_STEP, SUBSTEPS_PE
 use crate::features::context::{driving_context, DrivingContext, RouteLane};
 use crate::features::FeatureLayout;
 use crate::features::{self, Events, Kinematics, MotionTracker, Observation, FEATURE_COUNT};
+use crate::math;
 use crate::road::{LaneIndex, LanePosition, LaneSpec, RoadError, RoadNetwork};
 use crate::scene::{Scene, VehicleKey, VehicleState};
 use crate::sumo::{ControlCommand, GuiLaunch, LaunchOptions, Simulation, SumoError, SumoReport, VehicleHandle, VehicleRecord};

@@ -10,13 +10,14 @@
 //! combined with the weights of `QUANTITIES` (kinematic 0.2, interactive
 //! 0.45, map-based 0.35, as Sim Agents weighs its groups, collisions and
 //! off-road heaviest).
-use crate::math;
+
 use serde::Serialize;
 
 use crate::episode::EpisodeError;
 use crate::env::Environment;
 use crate::episode::{Observer, Step};
 use crate::features::{index, FEATURE_COUNT, TIME_CENSOR};
+use crate::math;
 
 /// What kind of realism a quantity measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

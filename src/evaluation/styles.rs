@@ -9,7 +9,7 @@
 //! nearest-centroid classifier from code to style, fitted on the training
 //! demonstrations' codes and scored on the validation ones, with its
 //! confusion matrix.
-use crate::math;
+
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
@@ -22,6 +22,7 @@ use crate::demonstrations::DemoError;
 use crate::dynamics::{Action, ActionBox};
 use crate::env::{AgentStep, Environment};
 use crate::episode::{self, Background, EpisodeError, Limits, Observer, Step, TruthError};
+use crate::math;
 use crate::policy::{GaussianPolicy, PolicyController};
 use crate::scenario::{Background as ScenarioBackground, ScenarioConfig, SumoCarries};
 use crate::style_demos::{read_demos, BurnIn, DemoStep, LapRoutes, StyleDemo};

@@ -3,6 +3,7 @@
 //! the vehicle along its route, where a lane ends), and the curvature of the
 //! road ahead along its route. Pure: computed from the scene, the road and the
 //! vehicle's route lanes (SUMO's best lanes, read by the environment).
+
 use crate::math;
 use crate::road::{LaneIndex, RoadNetwork};
 use crate::scene::Scene;

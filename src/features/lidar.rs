@@ -2,10 +2,11 @@
 //! oriented bounding box it hits (at most `max_range`) and the range rate,
 //! the relative velocity of that vehicle projected on the beam (positive when
 //! it moves away).
-use crate::math;
+
 use std::f64::consts::PI;
 
 use super::FeatureLayout;
+use crate::math;
 use crate::scene::{Footprint, Scene};
 
 pub const BEAMS: usize = 20;

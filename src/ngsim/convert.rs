@@ -17,7 +17,7 @@
 //!   apart) is counted, and its time follows the vehicle's frame clock;
 //! * a v_Vel that is not finite or not plausible is counted as missing (the
 //!   speed comes from the positions anyway).
-use crate::math;
+
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -30,6 +30,7 @@ use super::smoothing::{smooth_track, Smoother};
 use super::us101::{in_area, ngsim_lane_of, period_of, PERIODS};
 use super::NgsimError;
 use crate::dynamics::{Action, ActionBox};
+use crate::math;
 use crate::road::{LaneIndex, RoadNetwork};
 
 /// Frames per second of NGSIM.

@@ -27,11 +27,12 @@
 //! first pass leaves the positions on one side of the track for a second (a
 //! bias noise does not make), the second pass lets the path bend faster
 //! there (`manoeuvres`).
-use crate::math;
+
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
 use super::smoothing::SmoothState;
 use crate::angle::wrap_angle;
+use crate::math;
 
 /// The smoother's noise model.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -13,9 +13,10 @@
 //! heading, and the actions (acceleration, turn rate) are forward
 //! differences of speed and heading, so that applying the action at step t
 //! to the state at t gives the state at t + 1 under the project's dynamics.
-use crate::math;
+
 use super::rts::{self, RtsParams};
 use crate::angle::wrap_angle;
+use crate::math;
 
 /// How a track's positions are smoothed.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -3,7 +3,7 @@
 //! mixture regression (`mixture`), fitted by `sumo-gail train` (methods
 //! "static-gaussian", "mixture-regression") and saved as small JSON files
 //! that `--policy` loads.
-use crate::math;
+
 use std::path::Path;
 
 use rand::SeedableRng;
@@ -13,6 +13,7 @@ use rand_distr::{Distribution, StandardNormal};
 use crate::control::{ControlError, Controller};
 use crate::dynamics::Action;
 use crate::env::AgentStep;
+use crate::math;
 use crate::policy::mixture::Mixture;
 
 /// A baseline file's contents.

@@ -2,11 +2,13 @@
 //! Gaussian mixture over (selected features, action) fitted by EM, the
 //! features chosen greedily by BIC, and the action drawn from the mixture's
 //! conditional given the features (its mean, or a sample).
-use crate::math;
+
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
+
+use crate::math;
 
 /// A Gaussian mixture in `dim` dimensions.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

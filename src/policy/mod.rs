@@ -4,13 +4,14 @@
 //! sigma) and actions live in [-1, 1], scaled to the action box; both
 //! transforms are carried inside the policy, so a policy file is all a user
 //! needs.
-use crate::math;
+
 use serde::{Deserialize, Serialize};
 use tch::nn::{self, RNN};
 use tch::{Device, Kind, Tensor};
 
 use crate::dynamics::{Action, ActionBox};
 use crate::features::{FEATURE_COUNT, FEATURE_LAYOUT_VERSION, FEATURE_NAMES};
+use crate::math;
 
 pub mod baseline;
 mod controller;

@@ -14,6 +14,7 @@
 
 use crate::math;
 
+
 /// Outputs computed together: a multiple of every vector width used.
 const LANES: usize = 16;
 const _: () = assert!(LANES == 16, "block_avx2 computes two vectors of 8");

@@ -4,10 +4,12 @@
 //! InfoGAIL's posterior Q(z | burn-in). The same bits on every x86-64
 //! machine; libtorch trains them (`train::vae`, `train::posterior`), whose
 //! files these are built from by name.
+
 use std::collections::HashMap;
 
 use super::net::{feed_forward, Activation, Dense, Lstm, Scratch};
 use super::NORMALIZATION_CLIP;
+
 use crate::math;
 
 /// A model's weights by name (libtorch's names), each flat with its shape.

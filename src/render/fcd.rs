@@ -2,9 +2,10 @@
 //! SUMO's own FCD through xml2csv): `;`-separated, SUMO's frame (front-bumper
 //! x / y, degrees clockwise from north). Every value is checked; an error
 //! names the file, the line and the column.
-use crate::math;
+
 use std::path::{Path, PathBuf};
 
+use crate::math;
 use crate::sumo::heading_from_sumo_angle;
 
 /// What happened to a controlled vehicle in a step.

@@ -6,7 +6,7 @@
 //! fixed palette (so every colour is exact, and no quantiser runs), and each
 //! frame after the first stores only the pixels that changed (the others are
 //! transparent over the previous frame), which keeps a fixed view's file small.
-use crate::math;
+
 pub mod fcd;
 
 use std::borrow::Cow;
@@ -16,6 +16,7 @@ use ab_glyph::{Font, FontVec, PxScale, ScaleFont};
 use plotters::prelude::*;
 use rayon::prelude::*;
 
+use crate::math;
 use crate::output::AtomicFile;
 use crate::road::RoadNetwork;
 pub use fcd::{Event, FcdStep, FcdVehicle};

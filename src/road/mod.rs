@@ -2,13 +2,15 @@
 //! distances to lane markers and road edges. Pure Rust, no SUMO calls: the
 //! network is built from plain lane descriptions (which the environment reads
 //! from SUMO once per network), so all of it is testable on its own.
-use crate::math;
+
 use std::collections::HashMap;
 use std::f64::consts::PI;
 
 mod polyline;
 pub use crate::angle::wrap_angle;
 pub use polyline::{FrenetPose, Polyline};
+
+use crate::math;
 
 #[derive(Debug, thiserror::Error)]
 pub enum RoadError {

@@ -1,8 +1,10 @@
 //! A lane centre line as a polyline, and the Frenet projection onto it.
-use crate::math;
+
 use nalgebra::Vector2;
 
 use super::{wrap_angle, RoadError};
+
+use crate::math;
 
 /// Where a pose lies relative to a lane centre line.
 #[derive(Debug, Clone, Copy, PartialEq)]

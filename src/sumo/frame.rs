@@ -5,6 +5,7 @@
 //! radians counter-clockwise from +x.
 
 use crate::math;
+
 /// SUMO angle (degrees clockwise from north) -> heading (radians CCW from +x), in (-pi, pi].
 pub fn heading_from_sumo_angle(angle_deg: f64) -> f64 {
     crate::angle::wrap_angle((90.0 - angle_deg).to_radians())

@@ -10,11 +10,12 @@
 //! compared on the same draws); the cross-entropy search numbers them by
 //! generation, then stream (a scenario and model pair, searched on its own),
 //! then draw.
-use crate::math;
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::plan::{Parameter, Plan, Sampler, Value};
+use crate::math;
 use crate::seed::derive;
 
 /// One cell to run.
