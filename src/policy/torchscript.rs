@@ -10,6 +10,9 @@
 //!   (this build's `FEATURE_LAYOUT_VERSION`), 1 for this project's first
 //!   layout; the environment computes the layout the module declares.
 //! Stateless: a recurrent policy would carry its state across calls itself.
+//! Unlike sumo-gail's own policy files (`inference`), a module runs inside
+//! libtorch, whose kernels are chosen per processor: its runs reproduce on
+//! one machine, not necessarily across machines.
 use std::path::Path;
 
 use tch::{CModule, IValue, Tensor};
