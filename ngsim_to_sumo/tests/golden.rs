@@ -46,15 +46,30 @@ fn read_sums(path: &Path) -> BTreeMap<String, String> {
 
 #[test]
 fn the_golden_commands_give_the_recorded_digests() {
+    check_golden("golden", &[], std::env::var_os("GOLDEN_RECORD").is_some());
+}
+
+/// The learned drivers' SSE2 kernel, what a processor without AVX2 runs,
+/// gives the same digests.
+#[test]
+fn without_avx2_the_golden_commands_give_the_same_digests() {
+    if std::env::var_os("GOLDEN_RECORD").is_none() {
+        check_golden("golden_no_avx2", &[("SUMO_GAIL_NO_AVX2", "1")], false);
+    }
+}
+
+/// Runs every case in the scratch folder `name` with `env` set; records
+/// SHA256SUMS (`record`) or compares with it.
+fn check_golden(name: &str, env: &[(&str, &str)], record: bool) {
     let dir = repo().join("tests/golden");
     let cases: Cases = toml::from_str(&std::fs::read_to_string(dir.join("cases.toml")).unwrap()).expect("tests/golden/cases.toml");
-    let work = scratch("golden");
+    let work = scratch(name);
     let sumo_gail = tool_path("sumo-gail");
     assert!(sumo_gail.is_file(), "the workspace builds sumo-gail beside ngsim_to_sumo: {}", sumo_gail.display());
     let mut got = BTreeMap::new();
     for case in &cases.case {
         let args: Vec<String> = case.args.iter().map(|a| a.replace("{work}", work.to_str().unwrap())).collect();
-        let out = Command::new(tool_path(&case.tool)).current_dir(repo()).args(&args).output().unwrap();
+        let out = Command::new(tool_path(&case.tool)).current_dir(repo()).args(&args).envs(env.iter().copied()).output().unwrap();
         assert!(out.status.success(), "{}: {} {}\n{}{}", case.name, case.tool, args.join(" "), String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
         for file in &case.outputs {
             let bytes = std::fs::read(work.join(file)).unwrap_or_else(|e| panic!("{}: its output {file}: {e}", case.name));
@@ -62,7 +77,7 @@ fn the_golden_commands_give_the_recorded_digests() {
         }
     }
     let sums = dir.join("SHA256SUMS");
-    if std::env::var_os("GOLDEN_RECORD").is_some() {
+    if record {
         let text: String = got.iter().map(|(file, hash)| format!("{hash}  {file}\n")).collect();
         sumo_gail::output::write(&sums, text.as_bytes()).unwrap();
         eprintln!("recorded {} digests in {}", got.len(), sums.display());
