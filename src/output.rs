@@ -2,6 +2,10 @@
 //! temporary name in its own folder and renamed into place when complete (a
 //! rename within a folder is atomic on POSIX file systems). An output that is
 //! dropped without `commit` (an error, an abort) leaves the old file, or none.
+//! That is for regular files and new paths; a symbolic link is followed (its
+//! target is written so, the link stays), and a FIFO, a device or a socket
+//! (`/dev/stdout`, `/dev/null`, a pipe) is written in place, streamed, never
+//! replaced by a file.
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -9,8 +13,42 @@ use std::path::{Path, PathBuf};
 /// A file being written; it appears at its path on `commit`.
 pub struct AtomicFile {
     path: PathBuf,
-    temp: PathBuf,
+    /// The temporary file renamed onto `path` at commit (None: a stream, written in place).
+    temp: Option<PathBuf>,
     out: Option<BufWriter<File>>,
+}
+
+/// Where an output path's bytes go.
+enum Target {
+    /// A regular file or a new path (a symbolic link's target): temporary + rename.
+    File(PathBuf),
+    /// A FIFO, a device or a socket: written in place.
+    Stream(PathBuf),
+}
+
+fn target(path: &Path) -> io::Result<Target> {
+    let mut p = path.to_path_buf();
+    // links are followed as the kernel does, up to its own limit of 40
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let link = std::fs::read_link(&p)?;
+                p = p.parent().unwrap_or(Path::new("")).join(link);
+            }
+            Ok(m) if m.is_dir() => return Err(io::Error::new(io::ErrorKind::InvalidInput, "is a directory")),
+            Ok(m) if m.is_file() => return Ok(Target::File(p)),
+            Ok(_) => return Ok(Target::Stream(p)),
+            Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Target::File(p)),
+            Err(e) => return Err(e),
+        }
+    }
+    Err(io::Error::other("too many levels of symbolic links"))
+}
+
+/// Whether `path` names a FIFO, a device or a socket (through any links): an
+/// output written in place, beside which no other file belongs.
+pub fn is_stream(path: &Path) -> bool {
+    matches!(target(path), Ok(Target::Stream(_)))
 }
 
 /// The temporary name beside `path`: hidden, and unique to this process.
@@ -23,25 +61,31 @@ impl AtomicFile {
     /// Starts the file: creates the temporary one now, so a folder that cannot
     /// be written to is found before any work is done.
     pub fn create(path: &Path) -> io::Result<AtomicFile> {
-        if path.is_dir() {
-            return Err(io::Error::new(io::ErrorKind::InvalidInput, "is a directory"));
+        match target(path)? {
+            Target::File(path) => {
+                let temp = temporary_path(&path);
+                let file = File::create(&temp)?;
+                Ok(AtomicFile { path, temp: Some(temp), out: Some(BufWriter::new(file)) })
+            }
+            Target::Stream(path) => {
+                let file = std::fs::OpenOptions::new().write(true).open(&path)?;
+                Ok(AtomicFile { path, temp: None, out: Some(BufWriter::new(file)) })
+            }
         }
-        let temp = temporary_path(path);
-        let file = File::create(&temp)?;
-        Ok(AtomicFile { path: path.to_path_buf(), temp, out: Some(BufWriter::new(file)) })
     }
 
     pub fn path(&self) -> &Path {
         &self.path
     }
 
-    /// Flushes, syncs and renames the file into place.
+    /// Flushes, syncs and renames the file into place (a stream: flushes).
     pub fn commit(mut self) -> io::Result<()> {
         let out = self.out.take().expect("an uncommitted file has its writer");
         let file = out.into_inner().map_err(|e| e.into_error())?;
+        let Some(temp) = self.temp.take() else { return Ok(()) };
         file.sync_all()?;
         drop(file);
-        std::fs::rename(&self.temp, &self.path)
+        std::fs::rename(&temp, &self.path)
     }
 }
 
@@ -57,8 +101,8 @@ impl Write for AtomicFile {
 
 impl Drop for AtomicFile {
     fn drop(&mut self) {
-        if self.out.take().is_some() {
-            let _ = std::fs::remove_file(&self.temp);
+        if let (Some(_), Some(temp)) = (self.out.take(), &self.temp) {
+            let _ = std::fs::remove_file(temp);
         }
     }
 }
@@ -72,13 +116,24 @@ pub fn write(path: &Path, bytes: &[u8]) -> io::Result<()> {
 
 /// Lets `write_to` write the file at a temporary path (for writers that take
 /// a path, like libtorch's), then renames it into place.
+/// A stream gets the bytes written to a temporary file in the temporary folder.
 pub fn write_with<E: From<io::Error>>(path: &Path, write_to: impl FnOnce(&Path) -> Result<(), E>) -> Result<(), E> {
-    if path.is_dir() {
-        return Err(io::Error::new(io::ErrorKind::InvalidInput, "is a directory").into());
-    }
-    let temp = temporary_path(path);
+    let path = match target(path)? {
+        Target::File(path) => path,
+        Target::Stream(stream) => {
+            let temp = std::env::temp_dir().join(format!("sumo-gail-stream-{}.tmp", std::process::id()));
+            let written = write_to(&temp).and_then(|()| {
+                let mut out = std::fs::OpenOptions::new().write(true).open(&stream)?;
+                io::copy(&mut File::open(&temp)?, &mut out)?;
+                Ok(())
+            });
+            let _ = std::fs::remove_file(&temp);
+            return written;
+        }
+    };
+    let temp = temporary_path(&path);
     match write_to(&temp) {
-        Ok(()) => std::fs::rename(&temp, path).map_err(|e| {
+        Ok(()) => std::fs::rename(&temp, &path).map_err(|e| {
             let _ = std::fs::remove_file(&temp);
             E::from(e)
         }),
@@ -135,6 +190,40 @@ mod tests {
         let dir = scratch("unwritable");
         assert!(AtomicFile::create(&dir.join("no/such/dir/x.json")).is_err());
         assert!(AtomicFile::create(&dir).is_err(), "a directory is not a file");
+    }
+
+    #[test]
+    fn a_symlink_is_followed_and_a_fifo_or_device_written_in_place() {
+        let dir = scratch("kinds");
+        // a link to a file: the target is rewritten, the link stays a link
+        std::fs::write(dir.join("target.csv"), "old").unwrap();
+        std::os::unix::fs::symlink("target.csv", dir.join("link.csv")).unwrap();
+        write(&dir.join("link.csv"), b"new").unwrap();
+        assert!(std::fs::symlink_metadata(dir.join("link.csv")).unwrap().file_type().is_symlink());
+        assert_eq!(std::fs::read_to_string(dir.join("target.csv")).unwrap(), "new");
+        // a dangling link: its target is created
+        std::os::unix::fs::symlink("fresh.csv", dir.join("dangling.csv")).unwrap();
+        write_with(&dir.join("dangling.csv"), |temp| std::fs::write(temp, "made")).unwrap();
+        assert_eq!(std::fs::read_to_string(dir.join("fresh.csv")).unwrap(), "made");
+        // a device: written to, still a device, nothing left beside it
+        write(Path::new("/dev/null"), b"gone").unwrap();
+        assert!(is_stream(Path::new("/dev/null")) && !Path::new("/dev/null").is_file());
+        assert!(write(Path::new("/dev/full"), &[b'x'; 100_000]).is_err(), "a full device's error is reported");
+        // a FIFO: streamed to its reader, still a FIFO
+        let fifo = dir.join("pipe");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status().unwrap();
+        assert!(made.success());
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+        };
+        let mut f = AtomicFile::create(&fifo).unwrap();
+        f.write_all(b"a,b\n1,2\n").unwrap();
+        f.commit().unwrap();
+        assert_eq!(reader.join().unwrap(), "a,b\n1,2\n");
+        assert!(is_stream(&fifo));
+        let names: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
     }
 
     #[test]

@@ -400,6 +400,29 @@ fn sumos_errors_while_it_steps_stay_off_the_terminal_unless_verbose() {
     assert!(terminal.contains("Error: Vehicle 'init15' will not be able to depart"), "{terminal}");
 }
 
+/// An output that is a device or a symbolic link is written through, never
+/// replaced by a file, and SUMO's log does not go beside a device.
+#[test]
+fn outputs_write_through_devices_and_symlinks() {
+    let _g = sumo_lock();
+    let dir = scratch_dir("cli_output_kinds");
+    let cfg = synthetic_config();
+    let target = dir.join("target.csv");
+    std::os::unix::fs::symlink("target.csv", dir.join("link.csv")).unwrap();
+    let out = sumo_gail()
+        .args(["run", cfg.to_str().unwrap(), "--policy", "idm", "--steps", "20", "--quiet", "--fcd-out", "/dev/null", "--metrics-out"])
+        .arg(dir.join("link.csv"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    use std::os::unix::fs::FileTypeExt;
+    assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device(), "/dev/null is still the device");
+    assert!(std::fs::symlink_metadata(dir.join("link.csv")).unwrap().file_type().is_symlink(), "the link is still a link");
+    let metrics: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&target).unwrap()).unwrap();
+    assert!(metrics["agent_steps"].as_u64().unwrap() > 0, "{metrics}");
+    assert!(!std::path::Path::new("/dev/null.sumo.log").exists(), "no log beside a device");
+}
+
 #[test]
 fn any_u64_seed_runs_and_reproduces() {
     let _g = sumo_lock();

@@ -166,7 +166,8 @@ impl RunArgs {
         if let Some(p) = &self.sumo_log {
             return p.clone();
         }
-        match self.metrics_out.as_ref().or(self.fcd_out.as_ref()) {
+        // never beside a device or a pipe (`/dev/stdout.sumo.log`)
+        match self.metrics_out.as_ref().or(self.fcd_out.as_ref()).filter(|out| !output::is_stream(out)) {
             Some(out) => out.with_extension("sumo.log"),
             // one file, replaced by every such run, so that runs do not pile up logs
             None => std::env::temp_dir().join("sumo-gail-last-run.sumo.log"),
