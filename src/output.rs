@@ -157,6 +157,23 @@ pub fn resolved(path: &Path) -> PathBuf {
     }
 }
 
+/// The first output (flag, path) that is one of the inputs (what, path) or
+/// an earlier output, however either is named (links followed): the message
+/// that refuses it.
+pub fn clashes(outputs: &[(&str, &Path)], inputs: &[(&str, &Path)]) -> Option<String> {
+    let inputs: Vec<(&str, PathBuf)> = inputs.iter().map(|(what, p)| (*what, resolved(p))).collect();
+    for (i, (flag, path)) in outputs.iter().enumerate() {
+        let at = resolved(path);
+        if let Some((what, _)) = inputs.iter().find(|(_, p)| *p == at) {
+            return Some(format!("{flag} '{}' is {what}: writing there would overwrite an input", path.display()));
+        }
+        if let Some((other, _)) = outputs[..i].iter().find(|(_, p)| resolved(p) == at) {
+            return Some(format!("{flag} and {other} are the same file '{}'", path.display()));
+        }
+    }
+    None
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -224,6 +241,18 @@ mod tests {
         assert!(is_stream(&fifo));
         let names: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
         assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
+    }
+
+    #[test]
+    fn an_output_that_is_an_input_or_another_output_is_named() {
+        let dir = scratch("clashes");
+        std::fs::write(dir.join("x.csv"), "").unwrap();
+        std::fs::create_dir_all(dir.join("sub")).unwrap();
+        let (x, net) = (dir.join("x.csv"), dir.join("n.net.xml"));
+        let said = clashes(&[("--out", &dir.join("sub/../x.csv"))], &[("the FCD file", &x), ("the network", &net)]).unwrap();
+        assert!(said.contains("--out") && said.contains("the FCD file"), "{said}");
+        assert!(clashes(&[("--out", &dir.join("a.gif")), ("--csv", &dir.join("a.gif"))], &[("the FCD file", &x)]).unwrap().contains("the same file"));
+        assert_eq!(clashes(&[("--out", &dir.join("a.gif"))], &[("the FCD file", &x)]), None);
     }
 
     #[test]

@@ -115,3 +115,18 @@ fn a_bad_fcd_file_is_named_with_its_line() {
         assert!(!dir.join("x.gif").exists(), "case {i}: no half-written output");
     }
 }
+
+#[test]
+fn an_output_that_is_an_input_is_refused_and_the_input_kept() {
+    let dir = scratch_dir("render_inputs");
+    let fcd = scene(&dir);
+    let before = std::fs::read(&fcd).unwrap();
+    let net = common::repo().join("sumo_nets/synthetic/synthetic.net.xml");
+    for (out_path, what) in [(fcd.clone(), "the FCD file"), (net.clone(), "the network")] {
+        let out = render(&[fcd.to_str().unwrap(), "--net", net.to_str().unwrap(), "--out", out_path.to_str().unwrap()]);
+        let said = text(&out);
+        assert!(!out.status.success() && said.contains(what) && said.contains("--out"), "{said}");
+    }
+    assert_eq!(std::fs::read(&fcd).unwrap(), before, "the FCD file is what it was");
+    assert!(std::fs::read_to_string(&net).unwrap().starts_with("<?xml"), "the network is what it was");
+}

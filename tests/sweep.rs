@@ -183,3 +183,14 @@ fn a_cell_that_hangs_past_the_timeout_is_stopped_and_recorded_as_failed() {
     assert!(hung.len() == 1 && hung[0].starts_with("{\"index\":1,") && hung[0].contains("gave no answer in 3 s"), "{hung:?}");
     assert!(started.elapsed() < Duration::from_secs(60), "the hung cell held the sweep");
 }
+
+#[test]
+fn a_merge_whose_output_is_one_of_its_shards_is_refused() {
+    let dir = scratch_dir("sweep_merge_inputs");
+    let shard = dir.join("results-shard-1-of-2.jsonl");
+    std::fs::write(&shard, "not merged\n").unwrap();
+    let out = sumo_gail().args(["sweep", "merge", "--out"]).arg(&shard).arg(&shard).output().unwrap();
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && said.contains("a shard to merge"), "{said}");
+    assert_eq!(std::fs::read_to_string(&shard).unwrap(), "not merged\n");
+}

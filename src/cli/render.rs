@@ -80,6 +80,9 @@ impl RenderArgs {
 
 pub fn render(args: RenderArgs) -> Result<()> {
     let started = Instant::now();
+    if let Some(refused) = sumo_gail::output::clashes(&[("--out", &args.out)], &[("the FCD file", &args.fcd), ("the network", &args.net)]) {
+        anyhow::bail!(refused);
+    }
     let config = args.config()?;
     let font = render::load_font()?;
     let road = sumo_gail::env::road_of_network(&args.net).with_context(|| format!("reading the network '{}'", args.net.display()))?;

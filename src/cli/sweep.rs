@@ -397,6 +397,11 @@ fn sampler_is_adaptive(plan: &Plan) -> bool {
 
 fn merge(out: &Path, shards: &[PathBuf]) -> Result<()> {
     anyhow::ensure!(!shards.is_empty(), "name the shards' results files to merge");
+    let csv = out.with_extension("csv");
+    let inputs: Vec<(&str, &Path)> = shards.iter().map(|s| ("a shard to merge", s.as_path())).collect();
+    if let Some(refused) = sumo_gail::output::clashes(&[("--out", out), ("--out's CSV", &csv)], &inputs) {
+        anyhow::bail!(refused);
+    }
     let merged = results::merge(shards)?;
     results::write_sorted(out, &merged)?;
     results::write_csv(&out.with_extension("csv"), &merged)?;
