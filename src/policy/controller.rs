@@ -80,7 +80,8 @@ impl PolicyController {
             }
         }
         let units = self.net.state_units();
-        let mut states: Vec<f32> = agents.iter().flat_map(|a| self.states.get(&a.key).cloned().unwrap_or_else(|| vec![0.0; units])).collect();
+        // a feed-forward policy has no state to look up per car and step
+        let mut states: Vec<f32> = if units == 0 { Vec::new() } else { agents.iter().flat_map(|a| self.states.get(&a.key).cloned().unwrap_or_else(|| vec![0.0; units])).collect() };
         let means = self.net.means(&observations, &codes, &mut states);
         if units > 0 {
             // Keep only the current vehicles' states (one taken back after a junction starts afresh).

@@ -5,7 +5,7 @@
 use rand_distr::{Distribution, StandardNormal};
 
 use super::net::{self, Activation, Dense, Gru, Scratch};
-use super::{Architecture, GaussianPolicy, NORMALIZATION_CLIP};
+use super::{Architecture, GaussianPolicy};
 use crate::features::FEATURE_COUNT;
 
 /// The network of a [`GaussianPolicy`], copied out of libtorch.
@@ -27,8 +27,8 @@ pub struct PolicyNet {
 
 impl PolicyNet {
     pub fn of(policy: &GaussianPolicy) -> PolicyNet {
-        let vars = policy.var_store().variables();
-        let values = |name: &str| -> Vec<f32> { Vec::<f32>::from(&vars[name].to_kind(tch::Kind::Float).flatten(0, -1)) };
+        let weights = net::weights_of(policy.var_store());
+        let values = |name: &str| -> &[f32] { &weights[name].0 };
         let meta = policy.meta();
         let codes = meta.latent_codes as usize;
         let hidden = match &meta.architecture {
@@ -37,16 +37,16 @@ impl PolicyNet {
         let mut width = FEATURE_COUNT + codes;
         let mut trunk = Vec::new();
         for i in 0..hidden.len() {
-            let layer = Dense::new(&values(&format!("fc{i}.weight")), &values(&format!("fc{i}.bias")), width, Activation::Elu);
+            let layer = Dense::new(values(&format!("fc{i}.weight")), values(&format!("fc{i}.bias")), width, Activation::Elu);
             width = layer.outputs();
             trunk.push(layer);
         }
         let gru = policy.is_recurrent().then(|| {
-            let g = Gru::new(&values("gru.weight_ih_l0"), &values("gru.weight_hh_l0"), &values("gru.bias_ih_l0"), &values("gru.bias_hh_l0"), width);
+            let g = Gru::new(values("gru.weight_ih_l0"), values("gru.weight_hh_l0"), values("gru.bias_ih_l0"), values("gru.bias_hh_l0"), width);
             width = g.units();
             g
         });
-        let head = Dense::new(&values("mean.weight"), &values("mean.bias"), width, Activation::Identity);
+        let head = Dense::new(values("mean.weight"), values("mean.bias"), width, Activation::Identity);
         let log_std = values("log_std");
         PolicyNet {
             mean: meta.normalization.mean.clone(),
@@ -85,8 +85,7 @@ impl PolicyNet {
         let stride = FEATURE_COUNT + self.codes;
         self.input.clear();
         for (r, obs) in observations.iter().enumerate() {
-            // as libtorch computes it: ((obs - mean) / std) clipped, in f32
-            self.input.extend(obs.iter().zip(&self.mean).zip(&self.std).map(|((o, m), s)| ((o - m) / s).clamp(-NORMALIZATION_CLIP, NORMALIZATION_CLIP)));
+            self.input.extend(net::normalised(obs, &self.mean, &self.std));
             if self.codes > 0 {
                 self.input.extend((0..self.codes).map(|k| if k == codes[r] { 1.0 } else { 0.0 }));
             }

@@ -244,6 +244,21 @@ fn block<const R: usize>(layer: &Dense, x: &[f32], stride: usize, r0: usize, c0:
     }
 }
 
+/// A model's weights by name (libtorch's names), each flat with its shape.
+pub type Weights = std::collections::HashMap<String, (Vec<f32>, Vec<i64>)>;
+
+/// Every variable of a libtorch var store, by name: what a network here is built from.
+pub fn weights_of(vs: &tch::nn::VarStore) -> Weights {
+    vs.variables().into_iter().map(|(name, t)| (name, (Vec::<f32>::from(&t.to_kind(tch::Kind::Float).flatten(0, -1)), t.size()))).collect()
+}
+
+/// Observations z-scored as the models read them, in f32 as libtorch computes
+/// it: ((obs - mean) / std), clipped to the policies' `NORMALIZATION_CLIP` sigmas.
+pub fn normalised<'a>(obs: &'a [f32], mean: &'a [f32], std: &'a [f32]) -> impl Iterator<Item = f32> + 'a {
+    let clip = super::NORMALIZATION_CLIP;
+    obs.iter().zip(mean.iter().zip(std)).map(move |(o, (m, s))| ((o - m) / s).clamp(-clip, clip))
+}
+
 fn sigmoid(x: f32) -> f32 {
     1.0 / (1.0 + math::exp(-x))
 }

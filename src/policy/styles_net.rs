@@ -5,15 +5,9 @@
 //! machine; libtorch trains them (`train::vae`, `train::posterior`), whose
 //! files these are built from by name.
 
-use std::collections::HashMap;
-
-use super::net::{feed_forward, Activation, Dense, Lstm, Scratch};
-use super::NORMALIZATION_CLIP;
+use super::net::{feed_forward, normalised, Activation, Dense, Lstm, Scratch, Weights};
 
 use crate::math;
-
-/// A model's weights by name (libtorch's names), each flat with its shape.
-pub type Weights = HashMap<String, (Vec<f32>, Vec<i64>)>;
 
 fn get<'w>(weights: &'w Weights, name: &str) -> Result<&'w (Vec<f32>, Vec<i64>), String> {
     weights.get(name).ok_or_else(|| format!("no weight '{name}'"))
@@ -29,10 +23,6 @@ fn relu_stack(weights: &Weights, prefix: &str, last: &str) -> Result<Vec<Dense>,
         layers.push(Dense::new(w, b, shape[1] as usize, activation));
     }
     Ok(layers)
-}
-
-fn normalised<'a>(obs: &'a [f32], mean: &'a [f32], std: &'a [f32]) -> impl Iterator<Item = f32> + 'a {
-    obs.iter().zip(mean.iter().zip(std)).map(|(o, (m, s))| ((o - m) / s).clamp(-NORMALIZATION_CLIP, NORMALIZATION_CLIP))
 }
 
 /// The VAE driver.
@@ -135,7 +125,3 @@ impl PosteriorNet {
     }
 }
 
-/// Every variable of a libtorch var store, by name, as [`Weights`].
-pub fn weights_of(vs: &tch::nn::VarStore) -> Weights {
-    vs.variables().into_iter().map(|(name, t)| (name, (Vec::<f32>::from(&t.to_kind(tch::Kind::Float).flatten(0, -1)), t.size()))).collect()
-}

@@ -98,7 +98,7 @@ impl Posterior {
         // in plain Rust (`PosteriorNet`): a code drawn at a takeover replays on every machine
         let n = &policy.meta().normalization;
         let steps: Vec<Vec<f32>> = burn_in.iter().map(|(obs, action)| PosteriorNet::step_input(obs, policy.to_unit(action), &n.mean, &n.std)).collect();
-        PosteriorNet::new(&crate::policy::styles_net::weights_of(&self.vs)).expect("a posterior's own weights").log_probs(&steps)
+        PosteriorNet::new(&crate::policy::net::weights_of(&self.vs)).expect("a posterior's own weights").log_probs(&steps)
     }
 
     /// One step's input: its normalised observation and its action in the
@@ -175,7 +175,7 @@ mod tests {
         assert_eq!((back.codes, back.input), (4, 6));
         assert!((back.log_probs(&test_x) - q.log_probs(&test_x)).abs().max().double_value(&[]) < 1e-6);
         // its plain-Rust forward pass (what reads a takeover's burn-in) gives libtorch's log-probabilities
-        let mut net = PosteriorNet::new(&crate::policy::styles_net::weights_of(q.var_store())).unwrap();
+        let mut net = PosteriorNet::new(&crate::policy::net::weights_of(q.var_store())).unwrap();
         let theirs = q.log_probs(&test_x);
         for i in 0..8 {
             let steps: Vec<Vec<f32>> = (0..20).map(|t| Vec::<f32>::from(&test_x.get(i).get(t))).collect();

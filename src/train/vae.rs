@@ -212,7 +212,7 @@ impl DriverVae {
     /// Its forward pass in plain Rust: what drives and reads burn-ins in
     /// `eval --styles`, the same bits on every machine.
     pub fn net(&self) -> VaeNet {
-        let weights = crate::policy::styles_net::weights_of(&self.vs);
+        let weights = crate::policy::net::weights_of(&self.vs);
         VaeNet::new(&weights, Vec::<f32>::from(&self.mean), Vec::<f32>::from(&self.std)).expect("a VAE's own weights")
     }
 }
