@@ -193,8 +193,16 @@ pub fn open(path: &Path) -> Result<(DemoMetadata, impl Iterator<Item = Result<De
         });
     }
     let bin = path.with_extension("bin");
-    let mut reader = BufReader::new(File::open(&bin).map_err(io(&bin))?);
+    let file = File::open(&bin).map_err(io(&bin))?;
     let count = meta.records;
+    // a cut file is named as such before any record is read
+    let bytes = file.metadata().map_err(io(&bin))?.len();
+    if bytes != (count * RECORD_BYTES) as u64 {
+        let (whole, rest) = (bytes / RECORD_BYTES as u64, bytes % RECORD_BYTES as u64);
+        let cut = if whole < count as u64 { "truncated" } else { "longer than declared" };
+        return Err(DemoError::Io { file: bin, message: format!("holds {whole} whole records (and {rest} bytes) of the {count} its metadata '{}' declares: the file is {cut}", json.display()) });
+    }
+    let mut reader = BufReader::new(file);
     let mut read = 0usize;
     let records = std::iter::from_fn(move || {
         if read == count {
@@ -218,4 +226,28 @@ pub fn open(path: &Path) -> Result<(DemoMetadata, impl Iterator<Item = Result<De
         Some(Ok(r))
     });
     Ok((meta, records))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_cut_dataset_says_how_many_of_its_declared_records_it_holds() {
+        let dir = std::env::temp_dir().join(format!("sg-demos-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = dir.join("d");
+        let mut w = DemoWriter::create(&out, Path::new("store.csv")).unwrap();
+        for i in 0..5 {
+            w.push("car", i as f32 * 0.1, [0.5; FEATURE_COUNT], [0.1, 0.0]).unwrap();
+        }
+        w.finish().unwrap();
+        assert_eq!(open(&out).unwrap().1.filter(Result::is_ok).count(), 5);
+        let bin = out.with_extension("bin");
+        let bytes = std::fs::read(&bin).unwrap();
+        std::fs::write(&bin, &bytes[..3 * RECORD_BYTES + 7]).unwrap();
+        let err = open(&out).err().expect("a cut file").to_string();
+        assert!(err.contains("3 whole records (and 7 bytes) of the 5") && err.contains("truncated") && err.contains("d.bin"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -24,9 +24,45 @@ enum Target {
     File(PathBuf),
     /// A FIFO, a device or a socket: written in place.
     Stream(PathBuf),
+    /// This process's stdout (`-`, `/dev/stdout`) or stderr: written to the
+    /// descriptor itself, so that a shell's `> file` or `| reader` gets it
+    /// as it would any output of the command.
+    Terminal(Channel),
 }
 
+#[derive(Clone, Copy, PartialEq)]
+enum Channel {
+    Stdout,
+    Stderr,
+}
+
+impl Target {
+    /// Opens a stream or the terminal's descriptor for writing in place.
+    fn open_in_place(&self) -> io::Result<File> {
+        use std::os::fd::AsFd;
+        match self {
+            Target::Stream(path) => std::fs::OpenOptions::new().write(true).open(path),
+            Target::Terminal(Channel::Stdout) => {
+                STDOUT_TAKEN.store(true, std::sync::atomic::Ordering::SeqCst);
+                let _ = io::stdout().flush();
+                Ok(File::from(io::stdout().as_fd().try_clone_to_owned()?))
+            }
+            Target::Terminal(Channel::Stderr) => Ok(File::from(io::stderr().as_fd().try_clone_to_owned()?)),
+            Target::File(_) => unreachable!("a file is written by rename"),
+        }
+    }
+}
+
+/// Set once an output is written to stdout: `say!` goes to stderr from then
+/// on, so that the summary never mixes with the data.
+static STDOUT_TAKEN: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 fn target(path: &Path) -> io::Result<Target> {
+    match path.to_str() {
+        Some("-" | "/dev/stdout" | "/dev/fd/1" | "/proc/self/fd/1") => return Ok(Target::Terminal(Channel::Stdout)),
+        Some("/dev/stderr" | "/dev/fd/2" | "/proc/self/fd/2") => return Ok(Target::Terminal(Channel::Stderr)),
+        _ => {}
+    }
     let mut p = path.to_path_buf();
     // links are followed as the kernel does, up to its own limit of 40
     for _ in 0..40 {
@@ -45,10 +81,11 @@ fn target(path: &Path) -> io::Result<Target> {
     Err(io::Error::other("too many levels of symbolic links"))
 }
 
-/// Whether `path` names a FIFO, a device or a socket (through any links): an
-/// output written in place, beside which no other file belongs.
+/// Whether `path` names a FIFO, a device, a socket (through any links) or
+/// the terminal's streams (`-`): an output written in place, beside which no
+/// other file belongs.
 pub fn is_stream(path: &Path) -> bool {
-    matches!(target(path), Ok(Target::Stream(_)))
+    matches!(target(path), Ok(Target::Stream(_) | Target::Terminal(_)))
 }
 
 /// The temporary name beside `path`: hidden, and unique to this process.
@@ -67,9 +104,9 @@ impl AtomicFile {
                 let file = File::create(&temp)?;
                 Ok(AtomicFile { path, temp: Some(temp), out: Some(BufWriter::new(file)) })
             }
-            Target::Stream(path) => {
-                let file = std::fs::OpenOptions::new().write(true).open(&path)?;
-                Ok(AtomicFile { path, temp: None, out: Some(BufWriter::new(file)) })
+            stream => {
+                let file = stream.open_in_place()?;
+                Ok(AtomicFile { path: path.to_path_buf(), temp: None, out: Some(BufWriter::new(file)) })
             }
         }
     }
@@ -120,10 +157,10 @@ pub fn write(path: &Path, bytes: &[u8]) -> io::Result<()> {
 pub fn write_with<E: From<io::Error>>(path: &Path, write_to: impl FnOnce(&Path) -> Result<(), E>) -> Result<(), E> {
     let path = match target(path)? {
         Target::File(path) => path,
-        Target::Stream(stream) => {
+        stream => {
             let temp = std::env::temp_dir().join(format!("sumo-gail-stream-{}.tmp", std::process::id()));
             let written = write_to(&temp).and_then(|()| {
-                let mut out = std::fs::OpenOptions::new().write(true).open(&stream)?;
+                let mut out = stream.open_in_place()?;
                 io::copy(&mut File::open(&temp)?, &mut out)?;
                 Ok(())
             });
@@ -141,6 +178,63 @@ pub fn write_with<E: From<io::Error>>(path: &Path, write_to: impl FnOnce(&Path) 
             let _ = std::fs::remove_file(&temp);
             Err(e)
         }
+    }
+}
+
+/// `println!` that a closed stdout (`| head`) cannot stop: the line is
+/// dropped and the work goes on (Rust ignores SIGPIPE, so `println!` would
+/// panic there). Every command prints through it and `say_err!`, `say_part!`.
+#[macro_export]
+macro_rules! say {
+    () => { $crate::output::say_to(false, format_args!("\n")) };
+    ($($t:tt)*) => { $crate::output::say_to(false, format_args!("{}\n", format_args!($($t)*))) };
+}
+
+/// `eprintln!` that a closed stderr cannot stop (see `say!`).
+#[macro_export]
+macro_rules! say_err {
+    ($($t:tt)*) => { $crate::output::say_to(true, format_args!("{}\n", format_args!($($t)*))) };
+}
+
+/// `print!` that a closed stdout cannot stop (see `say!`).
+#[macro_export]
+macro_rules! say_part {
+    ($($t:tt)*) => { $crate::output::say_to(false, format_args!($($t)*)) };
+}
+
+/// Writes to the terminal's stdout or stderr, ignoring a closed one.
+/// Once an output has taken stdout, what would go there goes to stderr.
+pub fn say_to(stderr: bool, text: std::fmt::Arguments) {
+    let stderr = stderr || STDOUT_TAKEN.load(std::sync::atomic::Ordering::SeqCst);
+    let _ = if stderr { io::stderr().lock().write_fmt(text) } else { io::stdout().lock().write_fmt(text) };
+}
+
+/// An exclusive hold on an output folder (or on one results file in it): two
+/// runs writing the same files would each rewrite the other's lines away. It
+/// is an advisory lock (flock) on a hidden file, released when the process
+/// ends however it ends; the file, which names the holder, stays (removing it
+/// would let a third run lock a new file while a second holds the old one).
+pub struct FolderLock {
+    _file: File,
+}
+
+/// Takes the lock `name` in `dir`, or says who holds it.
+pub fn lock_folder(dir: &Path, name: &str) -> io::Result<FolderLock> {
+    let path = dir.join(name);
+    let mut file = std::fs::OpenOptions::new().create(true).truncate(false).read(true).write(true).open(&path)?;
+    match file.try_lock() {
+        Ok(()) => {
+            let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
+            file.set_len(0)?;
+            writeln!(file, "pid {} on {}", std::process::id(), host.trim())?;
+            Ok(FolderLock { _file: file })
+        }
+        Err(std::fs::TryLockError::WouldBlock) => {
+            let holder = std::fs::read_to_string(&path).unwrap_or_default();
+            let holder = if holder.trim().is_empty() { "another process".to_string() } else { holder.trim().to_string() };
+            Err(io::Error::new(io::ErrorKind::WouldBlock, format!("'{}' is being written by another sumo-gail ({holder}; lock file '{}'): wait for it to end, or use another --out", dir.display(), path.display())))
+        }
+        Err(std::fs::TryLockError::Error(e)) => Err(e),
     }
 }
 
@@ -253,6 +347,18 @@ mod tests {
         assert!(said.contains("--out") && said.contains("the FCD file"), "{said}");
         assert!(clashes(&[("--out", &dir.join("a.gif")), ("--csv", &dir.join("a.gif"))], &[("the FCD file", &x)]).unwrap().contains("the same file"));
         assert_eq!(clashes(&[("--out", &dir.join("a.gif"))], &[("the FCD file", &x)]), None);
+    }
+
+    #[test]
+    fn a_locked_folder_is_refused_naming_its_holder_until_released() {
+        let dir = scratch("lock");
+        let held = lock_folder(&dir, ".lock").unwrap();
+        // a second open file description conflicts as a second process would
+        let err = lock_folder(&dir, ".lock").err().expect("the folder is held");
+        assert!(err.to_string().contains(&format!("pid {}", std::process::id())) && err.to_string().contains(&dir.display().to_string()), "{err}");
+        assert!(lock_folder(&dir, ".other.lock").is_ok(), "another lock of the folder is another hold");
+        drop(held);
+        assert!(lock_folder(&dir, ".lock").is_ok(), "released with its holder");
     }
 
     #[test]

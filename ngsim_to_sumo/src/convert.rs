@@ -98,7 +98,7 @@ pub fn run(args: ConvertArgs) -> Result<()> {
     sumo_gail::output::write(&summary_path, (serde_json::to_string_pretty(&summary)? + "\n").as_bytes()).with_context(|| format!("writing {}", summary_path.display()))?;
     print_summary(&summary, started.elapsed().as_secs_f64());
     for (label, c, rows) in written {
-        println!(
+        say!(
             "  period {label}: {} vehicles in us101-{label}.rou.xml ({} departures clamped onto their lane, {} tracks never on a lane left out), {rows} rows in expert-{label}.csv",
             c.vehicles, c.departures_clamped, c.tracks_off_network
         );
@@ -124,31 +124,35 @@ fn relative_to(target: &std::path::Path, base: &std::path::Path) -> PathBuf {
 }
 
 fn print_summary(s: &Summary, seconds: f64) {
-    println!("ngsim_to_sumo convert: {} file(s) in {seconds:.1} s", s.files.len());
-    println!("  rows read {}, kept {} (other locations {}, outside the study area {}, outside the periods {})", s.rows_read, s.rows_kept, s.rows_other_location, s.rows_outside_area, s.rows_outside_periods);
-    println!("  vehicles read {}, kept {}; background only: {} trucks, {} motorcycles", s.vehicles_read, s.vehicles_kept, s.trucks, s.motorcycles);
-    println!("  samples {} (interpolated {}, off the network {})", s.samples, s.samples_interpolated, s.samples_off_network);
-    println!(
+    say!("ngsim_to_sumo convert: {} file(s) in {seconds:.1} s", s.files.len());
+    say!("  rows read {}, kept {} (other locations {}, outside the study area {}, outside the periods {})", s.rows_read, s.rows_kept, s.rows_other_location, s.rows_outside_area, s.rows_outside_periods);
+    say!("  vehicles read {}, kept {}; background only: {} trucks, {} motorcycles", s.vehicles_read, s.vehicles_kept, s.trucks, s.motorcycles);
+    say!("  samples {} (interpolated {}, off the network {})", s.samples, s.samples_interpolated, s.samples_off_network);
+    say!(
+        "  frames without a row: {} in short holes (interpolated), {} in holes too long to fill (not made up: tracks split there); rows dropped {} (tracks without any position)",
+        s.frames_missing, s.frames_in_long_gaps, s.rows_dropped
+    );
+    say!(
         "  repairs: duplicated frames {}, missing positions {}, jumps {}, tracks split at long gaps {}, tracks without any position {}; missing Lane_ID {}, missing v_Vel {}",
         s.duplicated_frames, s.missing_positions, s.jumps_repaired, s.tracks_split, s.tracks_without_positions, s.missing_lane_ids, s.missing_speeds
     );
-    println!(
+    say!(
         "  values out of range: positions not finite {}, implausible v_Vel {}, implausible sizes {} (the vehicle's median used), sizes off the median {}, Global_Time off the frame clock {}",
         s.positions_not_finite, s.speeds_implausible, s.sizes_implausible, s.size_disagreements, s.times_inconsistent
     );
-    println!("  lane agreement with NGSIM's Lane_ID: {:.2} % of {} samples", 100.0 * s.lane_agreement(), s.lane_compared);
+    say!("  lane agreement with NGSIM's Lane_ID: {:.2} % of {} samples", 100.0 * s.lane_agreement(), s.lane_compared);
     let method = match s.smoother {
         Smoother::Rts(_) => "model-based (RTS)",
         Smoother::Sema => "sEMA",
     };
-    println!("  smoothing: {method}, {} measurements rejected as outliers", s.outliers_rejected);
+    say!("  smoothing: {method}, {} measurements rejected as outliers", s.outliers_rejected);
     let a = &s.expert_actions;
-    println!(
+    say!(
         "  expert actions ({} car samples): accel p1 / p10 / p50 / p90 / p99 {:.2} / {:.2} / {:.2} / {:.2} / {:.2} m/s², |turn rate| p50 / p90 / p99 {:.3} / {:.3} / {:.3} rad/s; outside the action box {} ({:.2} %)",
         a.samples, a.accel_quantiles[0], a.accel_quantiles[1], a.accel_quantiles[2], a.accel_quantiles[3], a.accel_quantiles[4],
         a.turn_rate_abs_quantiles[0], a.turn_rate_abs_quantiles[1], a.turn_rate_abs_quantiles[2], a.outside_box, 100.0 * a.outside_box_share
     );
     for note in &s.notes {
-        println!("  note: {note}");
+        say!("  note: {note}");
     }
 }

@@ -504,7 +504,7 @@ pub fn generate(args: GenerateArgs) -> Result<()> {
     drop(env);
 
     let (rows_written, periods) = write_layouts(&args.out, finished)?;
-    println!(
+    say!(
         "generated {:.0} s of NGSIM-format data (not real NGSIM): {} vehicles, {} rows per layout, up to {} vehicles at once -> {} ({} and US101_generated.csv)",
         args.duration,
         finished_vehicles,

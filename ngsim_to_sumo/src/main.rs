@@ -1,4 +1,8 @@
 //! `ngsim_to_sumo`: the NGSIM US-101 -> SUMO pipeline.
+// the terminal's printing macros (`say!`, `say_err!`): a closed pipe stops no command
+#[macro_use]
+extern crate sumo_gail;
+
 use std::path::PathBuf;
 
 use anyhow::Result;
@@ -47,7 +51,7 @@ fn main() -> std::process::ExitCode {
     match run() {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            say_err!("error: {e:#}");
             std::process::ExitCode::FAILURE
         }
     }
@@ -62,7 +66,7 @@ fn run() -> Result<()> {
             let started = std::time::Instant::now();
             let meta = sumo_gail::demonstrations::extract(&store, &network, &out)?;
             let seconds = started.elapsed().as_secs_f64();
-            println!(
+            say!(
                 "{} demonstration samples of {} cars from {} frames in {seconds:.1} s ({:.1} ms per frame) -> {}.bin/.json; skipped {} samples without {} frames of history, {} placements no lane could carry; {} expert actions outside the action box clipped into it",
                 meta.records,
                 meta.vehicles.len(),

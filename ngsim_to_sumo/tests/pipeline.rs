@@ -348,6 +348,9 @@ fn repairs_are_counted() {
     assert_eq!(s["tracks_split"], 1, "{stdout}");
     // 3 missing frames + 1 missing position + 1 jump
     assert_eq!(s["samples_interpolated"], 5, "{stdout}");
+    // rows that were not there: 3 within car 1's track, 30 in car 2's long hole
+    assert_eq!((s["frames_missing"].as_u64(), s["frames_in_long_gaps"].as_u64(), s["rows_dropped"].as_u64()), (Some(3), Some(30), Some(0)), "{stdout}");
+    assert!(stdout.contains("3 in short holes (interpolated), 30 in holes too long"), "{stdout}");
     assert_eq!(s["vehicles_read"], 2);
     let store = std::fs::read_to_string(dir.join("out/expert-0750am-0805am.csv")).unwrap();
     assert!(store.contains(",p1_2#2,"), "the split part has its own id");

@@ -78,7 +78,7 @@ pub fn bench(mut args: BenchArgs) -> Result<()> {
     if args.train {
         anyhow::ensure!(args.train_iterations >= 1, "--train-iterations must be at least 1");
         default_ks = super::bench_train::bench_train(&args.train_data, args.train_iterations, args.train_workers, &args.train_set)?;
-        println!();
+        say!();
     }
     if args.ks.is_empty() {
         args.ks = default_ks;
@@ -127,7 +127,7 @@ impl Driver {
 }
 
 fn bench_in_pool(args: &BenchArgs) -> Result<()> {
-    println!(
+    say!(
         "# sumo-gail bench: {} ({} timed steps after {:.0} s warm-up, best of {}, {} thread(s))",
         args.config.display(),
         args.steps,
@@ -178,11 +178,11 @@ fn bench_in_pool(args: &BenchArgs) -> Result<()> {
 
 /// The coupled rows and their split, as Markdown tables.
 fn print_rows(rows: &[Row]) {
-    println!();
-    println!("| K | controller | vehicles | SUMO alone ms/step | coupled ms/step | coupled / alone | mean agents | agent-steps/s |");
-    println!("|---:|---|---:|---:|---:|---:|---:|---:|");
+    say!();
+    say!("| K | controller | vehicles | SUMO alone ms/step | coupled ms/step | coupled / alone | mean agents | agent-steps/s |");
+    say!("|---:|---|---:|---:|---:|---:|---:|---:|");
     for r in rows {
-        println!(
+        say!(
             "| {} | {} | {:.1} | {:.3} | {:.3} | {:.2} | {:.1} | {:.0} |",
             r.k,
             r.controller,
@@ -194,15 +194,15 @@ fn print_rows(rows: &[Row]) {
             r.agents * 1000.0 / r.coupled_ms
         );
     }
-    println!();
-    println!("Coupled step split (ms/step): control write, SUMO step, state read, scene, features, bookkeeping, controller");
-    println!("| K | controller | control | SUMO step | read | scene | features (+ context) | bookkeeping | controller |");
-    println!("|---:|---|---:|---:|---:|---:|---:|---:|---:|");
+    say!();
+    say!("Coupled step split (ms/step): control write, SUMO step, state read, scene, features, bookkeeping, controller");
+    say!("| K | controller | control | SUMO step | read | scene | features (+ context) | bookkeeping | controller |");
+    say!("|---:|---|---:|---:|---:|---:|---:|---:|---:|");
     for r in rows {
         let t = &r.timings;
         let per = |d: Duration| d.as_secs_f64() * 1000.0 / t.steps.max(1) as f64;
         let env_total = per(t.control) + per(t.sumo_step) + per(t.read) + per(t.scene) + per(t.observe) + per(t.bookkeeping);
-        println!(
+        say!(
             "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
             r.k,
             r.controller,
@@ -223,10 +223,10 @@ fn inference_table(args: &BenchArgs) -> Result<()> {
     let policy = GaussianPolicy::load(&args.policy).with_context(|| format!("the inference rows' policy '{}'", args.policy.display()))?;
     let mut net = PolicyNet::of(&policy);
     let observations = scene_observations(args, 100)?;
-    println!();
-    println!("Policy forward pass ({}, {}): microseconds per call for K cars", args.policy.display(), policy.meta().architecture);
-    println!("| K | plain Rust us | libtorch us | libtorch / plain Rust |");
-    println!("|---:|---:|---:|---:|");
+    say!();
+    say!("Policy forward pass ({}, {}): microseconds per call for K cars", args.policy.display(), policy.meta().architecture);
+    say!("| K | plain Rust us | libtorch us | libtorch / plain Rust |");
+    say!("|---:|---:|---:|---:|");
     for k in [1usize, 10, 100] {
         let obs: Vec<[f32; FEATURE_COUNT]> = observations.iter().cycle().take(k).copied().collect();
         let flat: Vec<f32> = obs.iter().flatten().copied().collect();
@@ -245,7 +245,7 @@ fn inference_table(args: &BenchArgs) -> Result<()> {
             }
             torch = torch.min(t.elapsed().as_secs_f64() * 1e6 / calls as f64);
         }
-        println!("| {k} | {rust:.1} | {torch:.1} | {:.2} |", torch / rust);
+        say!("| {k} | {rust:.1} | {torch:.1} | {:.2} |", torch / rust);
     }
     Ok(())
 }

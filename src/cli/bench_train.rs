@@ -35,12 +35,12 @@ pub fn bench_train(data: &Path, iterations: usize, workers: usize, extra: &[Stri
         Ok(o)
     };
     if !extra.is_empty() {
-        println!("# with {}", extra.join(", "));
+        say!("# with {}", extra.join(", "));
     }
-    println!("# sumo-gail bench --train: {iterations} iterations per setting, {workers} rollout worker(s); seconds per iteration, the mean of all but the first (iteration: wall time between finished iterations; with workers the critic trains beside the next rollouts)");
-    println!();
-    println!("| setting | iteration | rollouts (wall) | scene start + priming | SUMO step | control | read + scene | features | policy + loop | transport + wait | critic scoring | GAE | value fit | TRPO gradient + CG | line search | critic training | agent-steps/s in rollouts |");
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    say!("# sumo-gail bench --train: {iterations} iterations per setting, {workers} rollout worker(s); seconds per iteration, the mean of all but the first (iteration: wall time between finished iterations; with workers the critic trains beside the next rollouts)");
+    say!();
+    say!("| setting | iteration | rollouts (wall) | scene start + priming | SUMO step | control | read + scene | features | policy + loop | transport + wait | critic scoring | GAE | value fit | TRPO gradient + CG | line search | critic training | agent-steps/s in rollouts |");
+    say!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut cars = Vec::new();
     for (label, config, k) in SETTINGS {
         let config = TrainConfig::load_with(Path::new(config), &overrides(k)?)?;
@@ -54,8 +54,8 @@ pub fn bench_train(data: &Path, iterations: usize, workers: usize, extra: &[Stri
         print_row(label, &logs, &walls);
         cars.push(k);
     }
-    println!();
-    println!("Episode parts are summed over the episodes and divided by the workers (they run side by side); transport + wait is the rest of the rollouts' wall time.");
+    say!();
+    say!("Episode parts are summed over the episodes and divided by the workers (they run side by side); transport + wait is the rest of the rollouts' wall time.");
     Ok(cars)
 }
 
@@ -69,7 +69,7 @@ fn print_row(label: &str, logs: &[IterationLog], walls: &[f64]) {
     // the first iterations' gaps include starting the workers; with a single iteration there is none
     let iteration = if walls.is_empty() { mean(&|l| l.rollout_seconds + l.critic_seconds + l.policy_seconds) } else { walls.iter().sum::<f64>() / walls.len() as f64 };
     let samples = mean(&|l| l.samples as f64);
-    println!(
+    say!(
         "| {label} | {iteration:.2} | {rollout:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.0} |",
         per_worker(&|t| t.start),
         per_worker(&|t| t.sumo),

@@ -1,10 +1,10 @@
 //! `sumo-gail eval`: models against the log and against each other, on the
 //! same scenes of an expert-trajectory store.
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use sumo_gail::env::{EnvConfig, Environment, Selection};
@@ -174,7 +174,9 @@ pub fn eval(args: EvalArgs) -> Result<u8> {
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     anyhow::ensure!((1..=cores).contains(&args.workers), "--workers {}: this machine has {cores} cores, and each worker runs one SUMO on one of them", args.workers);
+    check_outputs(&args, &store, &models)?;
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating '{}'", args.out.display()))?;
+    let _lock = sumo_gail::output::lock_folder(&args.out, ".sumo-gail.lock")?;
     let interrupt = Interrupt::install()?;
     let stop = || interrupt.requested().is_some();
     let mut env_config = EnvConfig::new(&args.network);
@@ -199,7 +201,7 @@ pub fn eval(args: EvalArgs) -> Result<u8> {
     let interrupted = interrupt.requested();
     if runs.is_empty() {
         let signal = interrupted.expect("only a stop leaves no run");
-        eprintln!("{}: stopped before any scene was finished; nothing written", signal.name());
+        say_err!("{}: stopped before any scene was finished; nothing written", signal.name());
         return Ok(signal.exit_code());
     }
     write_outputs(&args, &runs, interrupted.is_some())?;
@@ -207,10 +209,22 @@ pub fn eval(args: EvalArgs) -> Result<u8> {
         print_summary(&run.reports, &run.windows, &run.config);
     }
     if let Some(signal) = interrupted {
-        eprintln!("{}: stopped early; the tables hold the scenes every model finished (see the counts above)", signal.name());
+        say_err!("{}: stopped early; the tables hold the scenes every model finished (see the counts above)", signal.name());
     }
-    println!("  {} evaluations in {:.1} s -> {}", runs.len(), started.elapsed().as_secs_f64(), args.out.display());
+    say!("  {} evaluations in {:.1} s -> {}", runs.len(), started.elapsed().as_secs_f64(), args.out.display());
     Ok(interrupted.map_or(0, |s| s.exit_code()))
+}
+
+/// No file eval writes is one it reads (the store, the network, a model's file).
+fn check_outputs(args: &EvalArgs, store: &Path, models: &Models) -> Result<()> {
+    let outputs = ["eval.json", "eval.csv", "summary.md"].map(|name| args.out.join(name));
+    let outputs: Vec<(&str, &Path)> = outputs.iter().map(|p| ("an output in --out", p.as_path())).collect();
+    let mut inputs: Vec<(&str, &Path)> = vec![("the --store", store), ("the --network", &args.network)];
+    inputs.extend(models.iter().filter_map(|m| sumo_gail::policy::spec_file(&m.spec)).map(|f| ("a model's file", f)));
+    match sumo_gail::output::clashes(&outputs, &inputs) {
+        Some(refused) => bail!(refused),
+        None => Ok(()),
+    }
 }
 
 /// eval.json, eval.csv, summary.md and the figures (each run's in its own folder when there are several).
@@ -556,7 +570,7 @@ fn write_rows(out: &mut csv::Writer<AtomicFile>, agents: usize, reports: &[Model
 }
 
 fn print_summary(reports: &[ModelReport], windows: &[Window], config: &EvalConfig) {
-    println!(
+    say!(
         "sumo-gail eval: {} models x {} scenes{} x {} rollouts, {} controlled per scene ({} distinct cars), {:?} background",
         reports.len(),
         reports[0].scenes,
@@ -566,16 +580,19 @@ fn print_summary(reports: &[ModelReport], windows: &[Window], config: &EvalConfi
         evaluation::controlled_cars(windows),
         config.scenario.background,
     );
-    println!("  {:<28} {:>22} {:>22} {:>10} {:>10} {:>10} {:>9} {:>8}", "model", "position RMSE 5 s [m]", "position RMSE 20 s [m]", "collision", "off-road", "hard brake", "collided", "realism");
+    // the horizons evaluated: 5 s when the rollouts reach it, and their end
+    let horizon = config.scenario.horizon;
+    let shown: Vec<f64> = if horizon > 5.0 + 1e-6 { vec![5.0, horizon] } else { vec![horizon] };
+    let heads: String = shown.iter().map(|h| format!(" {:>22}", format!("position RMSE {h:.1} s [m]"))).collect();
+    say!("  {:<28}{heads} {:>10} {:>10} {:>10} {:>9} {:>8}", "model", "collision", "off-road", "hard brake", "collided", "realism");
     for r in reports {
-        let at = |t: f64| r.horizons.iter().find(|h| (h.horizon - t).abs() < 1e-6).or(r.horizons.last()).map(|h| h.position_rmse);
+        let at = |t: f64| r.horizons.iter().find(|h| (h.horizon - t).abs() < 1e-6).map(|h| h.position_rmse);
         let show = |e: Option<evaluation::Estimate>| e.map_or("-".to_string(), |e| format!("{:.2} [{:.2}, {:.2}]", e.value, e.low, e.high));
+        let cells: String = shown.iter().map(|&h| format!(" {:>22}", show(at(h)))).collect();
         let e = &r.emergent;
-        println!(
-            "  {:<28} {:>22} {:>22} {:>10.4} {:>10.4} {:>10.4} {:>8.1}% {:>8.3}",
+        say!(
+            "  {:<28}{cells} {:>10.4} {:>10.4} {:>10.4} {:>8.1}% {:>8.3}",
             r.model,
-            show(at(5.0)),
-            show(at(config.scenario.horizon)),
             e.collision_rate,
             e.off_road_rate,
             e.hard_brake_rate,

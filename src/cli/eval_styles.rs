@@ -39,6 +39,8 @@ pub fn eval_styles(args: &EvalArgs, dir: &Path) -> Result<u8> {
         models.push((label, model));
     }
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating '{}'", args.out.display()))?;
+    // a worker (--styles-part) writes its part under its parent's lock
+    let _lock = if args.styles_part.is_none() { Some(sumo_gail::output::lock_folder(&args.out, ".sumo-gail.lock")?) } else { None };
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     anyhow::ensure!((1..=cores).contains(&args.workers), "--workers {}: this machine has {cores} cores, and each worker runs one SUMO on one of them", args.workers);
     let interrupt = Interrupt::install()?;
@@ -72,9 +74,9 @@ pub fn eval_styles(args: &EvalArgs, dir: &Path) -> Result<u8> {
     let interrupted = interrupt.requested();
     let seconds = started.elapsed().as_secs_f64();
     write_outputs(args, &evaluated, &config, seconds, interrupted.is_some())?;
-    print!("{}", summary(&evaluated, &config, seconds));
+    say_part!("{}", summary(&evaluated, &config, seconds));
     if let Some(signal) = interrupted {
-        eprintln!("{}: stopped early; the outputs hold the takeovers finished (see the counts)", signal.name());
+        say_err!("{}: stopped early; the outputs hold the takeovers finished (see the counts)", signal.name());
         return Ok(signal.exit_code());
     }
     Ok(0)

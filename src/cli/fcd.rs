@@ -14,6 +14,7 @@ use sumo_gail::sumo::{front_from_centre, sumo_angle_from_heading};
 
 pub struct FcdWriter {
     out: csv::Writer<AtomicFile>,
+    path: std::path::PathBuf,
 }
 
 impl FcdWriter {
@@ -36,7 +37,7 @@ impl FcdWriter {
             "vehicle_width",
             "vehicle_event",
         ])?;
-        Ok(FcdWriter { out })
+        Ok(FcdWriter { out, path: path.to_path_buf() })
     }
 
     /// Writes one row per vehicle in the environment's current scene, with
@@ -85,12 +86,19 @@ impl FcdWriter {
     }
 }
 
+impl FcdWriter {
+    /// An error of writing a scene, naming the output (a full disk, a closed pipe).
+    fn failed(&self, e: anyhow::Error) -> EpisodeError {
+        EpisodeError::Observer(format!("writing FCD output '{}': {e:#}", self.path.display()))
+    }
+}
+
 /// Every scene of the episode, the first one included.
 impl Observer for FcdWriter {
     fn start(&mut self, env: &mut Environment, first: &StepResult) -> Result<(), EpisodeError> {
-        self.write_scene(env, first).map_err(|e| EpisodeError::Observer(format!("{e:#}")))
+        self.write_scene(env, first).map_err(|e| self.failed(e))
     }
     fn step(&mut self, env: &mut Environment, step: &Step) -> Result<(), EpisodeError> {
-        self.write_scene(env, step.result).map_err(|e| EpisodeError::Observer(format!("{e:#}")))
+        self.write_scene(env, step.result).map_err(|e| self.failed(e))
     }
 }

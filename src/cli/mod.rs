@@ -89,7 +89,7 @@ pub fn main() -> ExitCode {
     };
     let code = result.unwrap_or_else(|e| {
         let text = format!("{e:#}");
-        eprintln!("error: {}", if cli.verbose { text } else { without_libtorch_frames(&text) });
+        say_err!("error: {}", if cli.verbose { text } else { without_libtorch_frames(&text) });
         1
     });
     if gui {
@@ -102,7 +102,7 @@ pub fn main() -> ExitCode {
 /// libtorch's exceptions carry its C++ stack: "Exception raised from ..." and
 /// dozens of "frame #N: ..." lines after the one line that says what is wrong.
 /// They are kept for --verbose.
-fn without_libtorch_frames(text: &str) -> String {
+pub(crate) fn without_libtorch_frames(text: &str) -> String {
     let mut kept: Vec<String> = Vec::new();
     let mut hidden = 0;
     for line in text.lines() {

@@ -88,11 +88,11 @@ pub fn render(args: RenderArgs) -> Result<()> {
     let road = sumo_gail::env::road_of_network(&args.net).with_context(|| format!("reading the network '{}'", args.net.display()))?;
     let (steps, sizes_known) = render::fcd::read(&args.fcd)?;
     if !sizes_known {
-        eprintln!("note: '{}' has no vehicle_length / vehicle_width columns: boxes are drawn {} x {} m", args.fcd.display(), render::fcd::DEFAULT_SIZE.0, render::fcd::DEFAULT_SIZE.1);
+        say_err!("note: '{}' has no vehicle_length / vehicle_width columns: boxes are drawn {} x {} m", args.fcd.display(), render::fcd::DEFAULT_SIZE.0, render::fcd::DEFAULT_SIZE.1);
     }
     let shape = RoadShape::new(&road);
     let done = render::render_gif(&steps, &shape, &config, &font, &args.out)?;
-    println!(
+    say!(
         "sumo-gail render: {} frames ({:.1} to {:.1} s at {} fps), {}x{}, {:.1} MB -> {} in {:.1} s",
         done.frames,
         done.from,

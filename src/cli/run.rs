@@ -144,7 +144,7 @@ impl RunArgs {
     fn selection(&self) -> Result<Selection> {
         Ok(if let Some(n) = self.control_count {
             if n == 0 {
-                eprintln!("note: --control-count 0 controls no vehicle: SUMO drives them all");
+                say_err!("note: --control-count 0 controls no vehicle: SUMO drives them all");
             }
             Selection::Count(n)
         } else if let Some(f) = self.control_fraction {
@@ -228,7 +228,7 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
     let started = Instant::now();
     let (mut env, first) = Environment::open(config).with_context(|| format!("starting '{}'", args.config.display()))?;
     if let Some(step) = env.config_step_length() {
-        eprintln!("note: '{}' has a step length of {step} s; SUMO runs at the policy's 0.1 s instead (--step-length 0.1)", args.config.display());
+        say_err!("note: '{}' has a step length of {step} s; SUMO runs at the policy's 0.1 s instead (--step-length 0.1)", args.config.display());
     }
     check_outputs(&args, &sumo_log, &mut env)?;
     warn_unknown_type(&args, &mut env)?;
@@ -236,7 +236,7 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
     let metrics_file = args.metrics_out.as_deref().map(|p| AtomicFile::create(p).with_context(|| format!("--metrics-out '{}' cannot be written", p.display()))).transpose()?;
     controller.reset(args.seed);
     let mut gui = args.gui.then(|| {
-        eprintln!("{}", gui::legend(&args.policy));
+        say_err!("{}", gui::legend(&args.policy));
         gui::GuiView::new(&args.policy, args.gui_track.clone(), args.gui_delay)
     });
     let mut metrics = RunMetrics::default();
@@ -256,18 +256,22 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
         observers.push(view);
     }
     observers.push(&mut progress);
-    let (ended, _) = episode::drive(&mut env, Background::Sumo, controller.as_mut(), first, &limits, &mut observers).with_context(|| format!("controller '{}'", controller.name()))?;
+    let (ended, _) = episode::drive(&mut env, Background::Sumo, controller.as_mut(), first, &limits, &mut observers).map_err(|e| match e {
+        // an output's error names the output; the controller is not at fault
+        EpisodeError::Observer(message) => anyhow::anyhow!(message),
+        other => anyhow::Error::new(other).context(format!("controller '{}'", controller.name())),
+    })?;
     progress.0.finish_and_clear();
     let interrupted = (ended == Ended::Stopped).then(|| interrupt.requested()).flatten();
     if let Some(signal) = interrupted {
-        eprintln!("{}: stopped after step {}; the outputs and the summary follow (a second signal stops at once)", signal.name(), metrics.steps);
+        say_err!("{}: stopped after step {}; the outputs and the summary follow (a second signal stops at once)", signal.name(), metrics.steps);
     }
     if let Some(f) = fcd {
         f.finish()?;
     }
     let (unmatched, unmatched_type) = unmatched(&args, &env, &metrics);
     for note in gui.iter().flat_map(gui::GuiView::finish_notes) {
-        eprintln!("{note}");
+        say_err!("{note}");
     }
     let end_time = env.time();
     let steps = (env.sumo_step_length(), env.config_step_length());
@@ -283,7 +287,7 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
     }
     print_summary(&metrics, &report, end_time, started.elapsed().as_secs_f64(), controller.as_ref(), &sumo_log);
     if let Some(shot) = shot {
-        println!("  screenshot            {}", shot.display());
+        say!("  screenshot            {}", shot.display());
     }
     Ok(match interrupted {
         Some(signal) => Outcome::Interrupted(signal),
@@ -296,11 +300,11 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
 fn unmatched(args: &RunArgs, env: &Environment, metrics: &RunMetrics) -> (Vec<String>, Option<String>) {
     let ids = env.unmatched_ids();
     if !ids.is_empty() {
-        eprintln!("warning: these --control-ids never appeared in the network: {}", ids.join(", "));
+        say_err!("warning: these --control-ids never appeared in the network: {}", ids.join(", "));
     }
     let vtype = args.control_type.clone().filter(|_| metrics.controlled_vehicles == 0);
     if let Some(t) = &vtype {
-        eprintln!("warning: --control-type '{t}' matched no vehicle");
+        say_err!("warning: --control-type '{t}' matched no vehicle");
     }
     (ids, vtype)
 }
@@ -341,7 +345,7 @@ fn warn_unknown_type(args: &RunArgs, env: &mut Environment) -> Result<()> {
         let types = env.simulation().vtype_ids()?;
         if !types.iter().any(|k| k == t) {
             let listed: Vec<&str> = types.iter().map(String::as_str).filter(|k| !k.starts_with("DEFAULT_")).collect();
-            eprintln!("warning: --control-type '{t}': the scenario defines no such vType so far (it has: {})", listed.join(", "));
+            say_err!("warning: --control-type '{t}': the scenario defines no such vType so far (it has: {})", listed.join(", "));
         }
     }
     Ok(())
@@ -415,49 +419,49 @@ fn write_metrics(mut file: AtomicFile, s: &RunSummary) -> Result<()> {
 }
 
 fn print_summary(m: &RunMetrics, report: &SumoReport, end: f64, wall: f64, controller: &dyn Controller, sumo_log: &Path) {
-    println!("sumo-gail run: {} steps ({:.1} s simulated, until t = {:.1} s) in {:.2} s wall", m.steps, m.simulated_seconds, end, wall);
-    println!("  controller            {}", controller.name());
-    println!("  vehicles controlled   {}", m.controlled_vehicles);
-    println!("  agent steps           {}", m.agent_steps);
-    println!("  collisions            {} ({:.4} of agent steps; {} of the cars collided)", m.collisions, m.collision_rate, m.colliding_vehicles);
-    println!("  off-road              {} ({:.4} of agent steps)", m.off_road, m.off_road_rate);
-    println!("  hard brakes           {} ({:.4} of agent steps)", m.hard_brakes, m.hard_brake_rate);
-    println!("  left the network      {}", m.left_network);
+    say!("sumo-gail run: {} steps ({:.1} s simulated, until t = {:.1} s) in {:.2} s wall", m.steps, m.simulated_seconds, end, wall);
+    say!("  controller            {}", controller.name());
+    say!("  vehicles controlled   {}", m.controlled_vehicles);
+    say!("  agent steps           {}", m.agent_steps);
+    say!("  collisions            {} ({:.4} of agent steps; {} of the cars collided)", m.collisions, m.collision_rate, m.colliding_vehicles);
+    say!("  off-road              {} ({:.4} of agent steps)", m.off_road, m.off_road_rate);
+    say!("  hard brakes           {} ({:.4} of agent steps)", m.hard_brakes, m.hard_brake_rate);
+    say!("  left the network      {}", m.left_network);
     if m.off_route > 0 {
-        println!("  off route             {} drove off their routes (SUMO's routes follow them)", m.off_route);
+        say!("  off route             {} drove off their routes (SUMO's routes follow them)", m.off_route);
     }
     if m.junction_handovers > 0 {
-        println!("  junctions             {} hand-overs to SUMO before an urban junction, {} taken back after", m.junction_handovers, m.junction_returns);
+        say!("  junctions             {} hand-overs to SUMO before an urban junction, {} taken back after", m.junction_handovers, m.junction_returns);
     }
     if m.stranded > 0 {
-        println!("  STRANDED              {} stood at the end of a lane that ends and went back to SUMO", m.stranded);
+        say!("  STRANDED              {} stood at the end of a lane that ends and went back to SUMO", m.stranded);
     }
     if m.placed_on_no_lane > 0 {
-        println!("  ON NO LANE            {} of them: SUMO placed them on no lane after a move (removed)", m.placed_on_no_lane);
+        say!("  ON NO LANE            {} of them: SUMO placed them on no lane after a move (removed)", m.placed_on_no_lane);
     }
     if m.non_finite_actions > 0 {
-        println!("  non-finite actions    {} vehicles handed back to SUMO", m.non_finite_actions);
+        say!("  non-finite actions    {} vehicles handed back to SUMO", m.non_finite_actions);
     }
-    println!("  mean speed            {:.2} m/s (lateral wobble: lane-offset rate sd {:.3} m/s)", m.mean_speed, m.lateral_speed_sd);
+    say!("  mean speed            {:.2} m/s (lateral wobble: lane-offset rate sd {:.3} m/s)", m.mean_speed, m.lateral_speed_sd);
     print_sumo_report(report, sumo_log);
 }
 
 fn print_sumo_report(r: &SumoReport, log: &Path) {
-    println!(
+    say!(
         "  SUMO                  {} vehicles loaded, {} entered, {} had not entered yet when the run ended, {} teleported",
         r.vehicles_loaded, r.vehicles_departed, r.vehicles_waiting, r.teleports
     );
-    println!("  SUMO's messages       {} warnings, {} errors, in {}", r.warnings, r.errors, log.display());
+    say!("  SUMO's messages       {} warnings, {} errors, in {}", r.warnings, r.errors, log.display());
     if r.vehicles_dropped > 0 {
-        println!("  DROPPED BY SUMO       {} vehicles never drove:", r.vehicles_dropped);
+        say!("  DROPPED BY SUMO       {} vehicles never drove:", r.vehicles_dropped);
         for d in r.dropped.iter().take(5) {
-            println!("                          '{}': {}", d.id, d.reason);
+            say!("                          '{}': {}", d.id, d.reason);
         }
         if r.vehicles_dropped > 5 {
-            println!("                          ... and {} more (all in the metrics, --metrics-out)", r.vehicles_dropped - 5);
+            say!("                          ... and {} more (all in the metrics, --metrics-out)", r.vehicles_dropped - 5);
         }
     }
     if r.other_ignored > 0 {
-        println!("  ignored by SUMO       {} other things, e.g. \"{}\"", r.other_ignored, r.other_ignored_messages[0]);
+        say!("  ignored by SUMO       {} other things, e.g. \"{}\"", r.other_ignored, r.other_ignored_messages[0]);
     }
 }

@@ -71,10 +71,10 @@ pub fn styles(args: StylesArgs) -> Result<()> {
             anyhow::ensure!(train >= 1 && validation >= 1 && length >= 1, "--train, --validation and --length must be 1 or more");
             let c = StyleDemoConfig { sumocfg: config, seed, warmup_steps: warmup, train, validation, length };
             let report = generate(&c, &out).with_context(|| format!("the style demonstrations from '{}'", c.sumocfg.display()))?;
-            println!("{} cars, {:.0} s simulated: {train} training and {validation} validation demonstrations of {length} steps in {}", report.cars, report.simulated_seconds, out.display());
-            println!("  {:<11} {:>6} {:>11} {:>16} {:>11}", "style", "demos", "speed m/s", "following gap s", "|accel|");
+            say!("{} cars, {:.0} s simulated: {train} training and {validation} validation demonstrations of {length} steps in {}", report.cars, report.simulated_seconds, out.display());
+            say!("  {:<11} {:>6} {:>11} {:>16} {:>11}", "style", "demos", "speed m/s", "following gap s", "|accel|");
             for (style, s) in &report.train {
-                println!("  {:<11} {:>6} {:>11.2} {:>16.2} {:>11.3}", style, s.demonstrations, s.mean_speed, s.following_time_gap, s.mean_accel_abs);
+                say!("  {:<11} {:>6} {:>11.2} {:>16.2} {:>11.3}", style, s.demonstrations, s.mean_speed, s.following_time_gap, s.mean_accel_abs);
             }
             Ok(())
         }
@@ -102,7 +102,7 @@ fn vae(dir: &std::path::Path, epochs: usize, batch: i64, seed: i64, kl_weight: f
         }
         if epoch % 10 == 0 || epoch == epochs {
             let b = vae.bound(&val_obs, &val_actions);
-            println!("epoch {epoch:>4}: validation NLL {:.3} nats a step, KL {:.4}", b.nll, b.kl);
+            say!("epoch {epoch:>4}: validation NLL {:.3} nats a step, KL {:.4}", b.nll, b.kl);
         }
     }
     let after = vae.bound(&val_obs, &val_actions);
@@ -110,17 +110,17 @@ fn vae(dir: &std::path::Path, epochs: usize, batch: i64, seed: i64, kl_weight: f
         ids.iter().enumerate().map(|(i, id)| Ok((Vec::<f64>::from(&codes.get(i as i64).to_kind(Kind::Double)), Style::of_id(id).with_context(|| format!("'{id}' names no style"))?))).collect()
     };
     let recovery = nearest_centroid(&labelled(&vae.code(&train_obs, &train_actions), &train_ids)?, &labelled(&vae.code(&val_obs, &val_actions), &val_ids)?);
-    println!("VAE: validation NLL {:.3} -> {:.3} nats a step in {epochs} epochs ({:.0} s); its code recovers the style of {:.1} % of the validation demonstrations", before.nll, after.nll, started.elapsed().as_secs_f64(), 100.0 * recovery.accuracy);
-    println!("  confusion (rows true, columns predicted): {}", Style::ALL.map(Style::name).join(", "));
+    say!("VAE: validation NLL {:.3} -> {:.3} nats a step in {epochs} epochs ({:.0} s); its code recovers the style of {:.1} % of the validation demonstrations", before.nll, after.nll, started.elapsed().as_secs_f64(), 100.0 * recovery.accuracy);
+    say!("  confusion (rows true, columns predicted): {}", Style::ALL.map(Style::name).join(", "));
     for (style, row) in Style::ALL.iter().zip(recovery.confusion) {
-        println!("  {:<11} {}", style.name(), row.map(|c| format!("{c:>5}")).join(""));
+        say!("  {:<11} {}", style.name(), row.map(|c| format!("{c:>5}")).join(""));
     }
     if let Some(path) = out {
         if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
             std::fs::create_dir_all(parent).with_context(|| format!("creating '{}'", parent.display()))?;
         }
         vae.save(path).with_context(|| format!("writing the VAE driver '{}'", path.display()))?;
-        println!("  VAE driver written to {}", path.display());
+        say!("  VAE driver written to {}", path.display());
     }
     Ok(())
 }

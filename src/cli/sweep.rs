@@ -67,6 +67,10 @@ enum SweepCommand {
         /// The merged results file to write.
         #[arg(long)]
         out: PathBuf,
+        /// Merge even if cells of the plan are missing (a shard not run or cut
+        /// short); every report of the merged file then says it is partial.
+        #[arg(long)]
+        partial: bool,
         shards: Vec<PathBuf>,
     },
     /// Failure probabilities with 95 % intervals, the worst failures, figures.
@@ -102,7 +106,7 @@ impl SweepArgs {
 
 pub fn sweep(args: SweepArgs) -> Result<u8> {
     match args.command {
-        Some(SweepCommand::Merge { out, shards }) => merge(&out, &shards).map(|_| 0),
+        Some(SweepCommand::Merge { out, partial, shards }) => merge(&out, &shards, partial).map(|_| 0),
         Some(SweepCommand::Report { results, out, top }) => report(&results, out, top).map(|_| 0),
         Some(SweepCommand::Replay { results, cell, fcd_out, gui }) => replay(&results, cell, fcd_out.as_deref(), gui),
         None => run_plan(args.run),
@@ -138,6 +142,11 @@ impl Shard {
             }
             _ => Ok(Shard { index: 0, count: 1 }),
         }
+    }
+
+    /// (index, count), as the results lines keep it.
+    fn pair(self) -> [usize; 2] {
+        [self.index, self.count]
     }
 
     fn results_name(self) -> String {
@@ -179,7 +188,8 @@ pub fn cell_worker(sumo_log: PathBuf) -> Result<()> {
     }
     let answer = match run_cell(&job, CellOptions { sumo_log, gui: None }, &mut []) {
         Ok(outcome) => CellAnswer::Done(outcome),
-        Err(e) => CellAnswer::Error(e.to_string()),
+        // the one line that says what is wrong, as `run` shows it
+        Err(e) => CellAnswer::Error(super::without_libtorch_frames(&e.to_string())),
     };
     let mut stdout = std::io::stdout().lock();
     writeln!(stdout, "{}", serde_json::to_string(&answer)?)?;
@@ -193,6 +203,7 @@ struct Tally {
     ran: usize,
     could_not_run: usize,
     scenario_failures: usize,
+    no_subject: usize,
 }
 
 /// Runs cells and records them.
@@ -200,6 +211,7 @@ struct Runner<'a> {
     plan: &'a Plan,
     dir: PathBuf,
     results: PathBuf,
+    shard: Shard,
     records: BTreeMap<usize, CellRecord>,
     jobs: usize,
     retry_failed: bool,
@@ -264,7 +276,7 @@ impl Runner<'_> {
         if let Some(p) = self.provenance.get(&key) {
             return Ok(p.clone());
         }
-        let p = results::provenance(self.plan, job)?;
+        let p = results::provenance(self.plan, job, self.shard.pair())?;
         self.provenance.insert(key, p.clone());
         Ok(p)
     }
@@ -275,14 +287,15 @@ impl Runner<'_> {
         match (&record.status, &record.outcome) {
             (Status::Failed, _) => {
                 self.tally.could_not_run += 1;
-                self.bar.suspend(|| eprintln!("cell {} could not run: {}", record.job.index, record.error.as_deref().unwrap_or("?")));
+                self.bar.suspend(|| say_err!("cell {} could not run: {}", record.job.index, record.error.as_deref().unwrap_or("?")));
             }
+            (Status::NoSubject, _) => self.tally.no_subject += 1,
             (Status::Ok, Some(o)) if o.failure => self.tally.scenario_failures += 1,
             _ => {}
         }
         self.records.insert(record.job.index, record);
         self.bar.inc(1);
-        self.bar.set_message(format!("{} scenario failures, {} could not run", self.tally.scenario_failures, self.tally.could_not_run));
+        self.bar.set_message(format!("{} scenario failures, {} could not run, {} without subject", self.tally.scenario_failures, self.tally.could_not_run, self.tally.no_subject));
         Ok(())
     }
 }
@@ -316,6 +329,8 @@ fn run_in_child(job: CellJob, provenance: Provenance, dir: &Path, timeout: Durat
         }
     })();
     let (status, error, outcome) = match answer {
+        // its subject never appeared: what it measured is about no one
+        Ok(o) if o.subjects == 0 => (Status::NoSubject, None, Some(o)),
         Ok(o) => (Status::Ok, None, Some(o)),
         Err(e) => (Status::Failed, Some(e), None),
     };
@@ -335,11 +350,14 @@ fn last_words(path: &Path) -> String {
 fn run_plan(a: RunPlanArgs) -> Result<u8> {
     let plan_path = a.plan.context("name a plan file (`sumo-gail sweep plan.toml`) or a subcommand: merge, report, replay")?;
     let plan = Plan::load(&plan_path)?;
+    sumo_gail::sweep::check_plan_inputs(&plan, &plan_path)?;
     anyhow::ensure!(a.jobs >= 1, "--jobs must be 1 or more");
     let shard = Shard::from(a.shard.as_deref())?;
     let dir = a.out.unwrap_or_else(|| PathBuf::from("out/sweeps").join(&plan.name));
     std::fs::create_dir_all(dir.join("cells")).with_context(|| format!("creating '{}'", dir.display()))?;
     let results_path = dir.join(shard.results_name());
+    // one sweep per results file: the shards of one plan share a folder
+    let _lock = sumo_gail::output::lock_folder(&dir, &format!(".{}.lock", shard.results_name()))?;
     let (records, torn) = results::read(&results_path)?;
     results::check_plan(&results_path, &records, &plan.hash)?;
     let resume = a.resume || a.retry_failed;
@@ -347,20 +365,21 @@ fn run_plan(a: RunPlanArgs) -> Result<u8> {
         bail!("'{}' already holds {} cells: --resume to go on with it, --retry-failed to run its failed cells again, or another --out", results_path.display(), records.len());
     }
     if torn {
-        eprintln!("note: '{}' ended in a line cut short (a kill mid-write); that cell runs again", results_path.display());
+        say_err!("note: '{}' ended in a line cut short (a kill mid-write); that cell runs again", results_path.display());
         results::write_sorted(&results_path, &records)?;
     }
     let interrupt = Interrupt::install()?;
     let bar = if a.quiet { ProgressBar::hidden() } else { ProgressBar::new(0) };
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} cells  {per_sec}  eta {eta}  {msg}").expect("valid template"));
     let already = records.len();
-    let mut runner = Runner { plan: &plan, dir: dir.clone(), results: results_path.clone(), records, jobs: a.jobs, retry_failed: a.retry_failed, provenance: BTreeMap::new(), bar, tally: Tally::default(), interrupt: &interrupt, running: Arc::default() };
+    let mut runner = Runner { plan: &plan, dir: dir.clone(), results: results_path.clone(), shard, records, jobs: a.jobs, retry_failed: a.retry_failed, provenance: BTreeMap::new(), bar, tally: Tally::default(), interrupt: &interrupt, running: Arc::default() };
     let started = Instant::now();
     let finished = match plan.sampler {
         Sampler::CrossEntropy { generations, .. } => {
             let mut finished = true;
             for g in 0..generations {
-                let severity = |i: usize| runner.records.get(&i).map(|r| r.outcome.as_ref().map(|o| o.severity));
+                // a cell that could not run or lacked its subject is left out of the fit
+                let severity = |i: usize| runner.records.get(&i).map(|r| r.outcome.as_ref().filter(|_| r.status == Status::Ok).map(|o| o.severity));
                 let cells = ce_cells(&plan, g, &|s| s % shard.count == shard.index, &severity).map_err(|i| anyhow::anyhow!("cross-entropy generation {g} needs cell {i} of the generation before, which is not in '{}'", results_path.display()))?;
                 finished = runner.run(cells)?;
                 if !finished {
@@ -377,13 +396,16 @@ fn run_plan(a: RunPlanArgs) -> Result<u8> {
     let wall = started.elapsed().as_secs_f64();
     let t = &runner.tally;
     if let Some(signal) = interrupt.requested() {
-        eprintln!("{}: stopped; the cells under way were not recorded (`--resume` runs them)", signal.name());
+        say_err!("{}: stopped; the cells under way were not recorded (`--resume` runs them)", signal.name());
     }
-    println!("sweep '{}'{}: {} cells run now ({} already there), {} scenario failures, {} could not run", plan.name, if shard.count > 1 { format!(" shard {}/{}", shard.index, shard.count) } else { String::new() }, t.ran, already, t.scenario_failures, t.could_not_run);
-    println!("  {:.1} s, {:.3} cells/s with --jobs {}", wall, t.ran as f64 / wall.max(1e-9), a.jobs);
-    println!("  results  {} (and .csv)", results_path.display());
+    say!("sweep '{}'{}: {} cells run now ({} already there), {} scenario failures, {} could not run, {} without their subject", plan.name, if shard.count > 1 { format!(" shard {}/{}", shard.index, shard.count) } else { String::new() }, t.ran, already, t.scenario_failures, t.could_not_run, t.no_subject);
+    say!("  {:.1} s, {:.3} cells/s with --jobs {}", wall, t.ran as f64 / wall.max(1e-9), a.jobs);
+    say!("  results  {} (and .csv)", results_path.display());
     if sampler_is_adaptive(&plan) && !finished {
-        println!("  the search stopped before its last generation: --resume goes on");
+        say!("  the search stopped before its last generation: --resume goes on");
+    }
+    if !runner.records.is_empty() && runner.records.values().all(|r| r.status == Status::NoSubject) {
+        bail!("no cell saw its subject ({}): the plan validates nothing; is the [ego] a vType or vehicle of its scenarios?", subject_of(&plan));
     }
     Ok(match interrupt.requested() {
         Some(signal) => signal.exit_code(),
@@ -395,25 +417,40 @@ fn sampler_is_adaptive(plan: &Plan) -> bool {
     matches!(plan.sampler, Sampler::CrossEntropy { .. })
 }
 
-fn merge(out: &Path, shards: &[PathBuf]) -> Result<()> {
+/// What decides a plan's cells, for messages.
+fn subject_of(plan: &Plan) -> String {
+    match &plan.ego {
+        Some(ego) => match (&ego.vtype, &ego.id) {
+            (Some(t), _) => format!("[ego] vtype '{t}'"),
+            (None, id) => format!("[ego] id '{}'", id.as_deref().unwrap_or("")),
+        },
+        None => "the controlled vehicles: none was chosen".into(),
+    }
+}
+
+fn merge(out: &Path, shards: &[PathBuf], partial: bool) -> Result<()> {
     anyhow::ensure!(!shards.is_empty(), "name the shards' results files to merge");
     let csv = out.with_extension("csv");
     let inputs: Vec<(&str, &Path)> = shards.iter().map(|s| ("a shard to merge", s.as_path())).collect();
     if let Some(refused) = sumo_gail::output::clashes(&[("--out", out), ("--out's CSV", &csv)], &inputs) {
         anyhow::bail!(refused);
     }
-    let merged = results::merge(shards)?;
+    let merged = results::merge(shards, partial)?;
     results::write_sorted(out, &merged)?;
     results::write_csv(&out.with_extension("csv"), &merged)?;
-    println!("merged {} cells of {} shards into {}", merged.len(), shards.len(), out.display());
+    say!("merged {} cells of {} shards into {}", merged.len(), shards.len(), out.display());
+    let coverage = results::Coverage::of(&merged);
+    if !coverage.is_whole() {
+        say!("  partial (--partial): {}; its reports say so", coverage.describe());
+    }
     Ok(())
 }
 
 fn report(path: &Path, out: Option<PathBuf>, top: usize) -> Result<()> {
-    let (records, torn) = results::read(path)?;
+    let (records, torn) = results::read_existing(path)?;
     anyhow::ensure!(!records.is_empty(), "'{}' holds no cells", path.display());
     if torn {
-        eprintln!("note: '{}' ends in a torn line (a sweep killed mid-write), left out", path.display());
+        say_err!("note: '{}' ends in a torn line (a sweep killed mid-write), left out", path.display());
     }
     let adaptive = records.values().any(|r| r.job.generation > 0 || r.job.weight != 1.0);
     let name = records.values().next().map_or(String::new(), |r| r.provenance.plan_name.clone());
@@ -430,13 +467,13 @@ fn report(path: &Path, out: Option<PathBuf>, top: usize) -> Result<()> {
     }
     let report_path = dir.join("report.md");
     sumo_gail::output::write(&report_path, text.as_bytes()).with_context(|| format!("writing '{}'", report_path.display()))?;
-    print!("{text}");
-    println!("\nwritten: {}", report_path.display());
+    say_part!("{text}");
+    say!("\nwritten: {}", report_path.display());
     Ok(())
 }
 
 fn replay(path: &Path, cell: usize, fcd_out: Option<&Path>, gui: bool) -> Result<u8> {
-    let (records, _) = results::read(path)?;
+    let (records, _) = results::read_existing(path)?;
     let record = records.get(&cell).with_context(|| format!("'{}' has no cell {cell} ({} cells: {}..{})", path.display(), records.len(), records.keys().next().unwrap_or(&0), records.keys().last().unwrap_or(&0)))?;
     let gui = if gui { Some(sumo_gail::sumo::gui::launch((1280, 800))?) } else { None };
     let mut fcd = fcd_out.map(FcdWriter::create).transpose()?;
@@ -451,26 +488,27 @@ fn replay(path: &Path, cell: usize, fcd_out: Option<&Path>, gui: bool) -> Result
     if let Some(f) = fcd {
         f.finish()?;
     }
-    println!("cell {cell}: model '{}', scenario '{}', seed {}", record.job.model.name, record.job.scenario.name, record.job.seed);
-    println!("  failure {}  severity {:.3}  collision {}  min TTC {:?}  min PET {:?}  events {}", outcome.failure, outcome.severity, outcome.collision, outcome.min_ttc, outcome.min_pet, outcome.events.len());
+    say!("cell {cell}: model '{}', scenario '{}', seed {}", record.job.model.name, record.job.scenario.name, record.job.seed);
+    let seconds = |x: Option<f64>| x.map_or("none".to_string(), |v| format!("{v:.2} s"));
+    say!("  failure {}  severity {:.3}  collision {}  min TTC {}  min PET {}  events {}", outcome.failure, outcome.severity, outcome.collision, seconds(outcome.min_ttc), seconds(outcome.min_pet), outcome.events.len());
     for e in outcome.events.iter().take(5) {
-        println!("  {:>7.1} s  {} {} {}", e.time, e.kind, e.vehicle, e.other.as_deref().unwrap_or(""));
+        say!("  {:>7.1} s  {} {} {}", e.time, e.kind, e.vehicle, e.other.as_deref().unwrap_or(""));
     }
     if let Some(f) = fcd_out {
-        println!("  FCD      {}", f.display());
+        say!("  FCD      {}", f.display());
     }
-    println!("  SUMO log {}", sumo_log.display());
+    say!("  SUMO log {}", sumo_log.display());
     match &record.outcome {
         Some(recorded) if *recorded == outcome => {
-            println!("reproduced: every metric equals the record, bit for bit");
+            say!("reproduced: every metric equals the record, bit for bit");
             Ok(0)
         }
         Some(recorded) => {
-            println!("NOT reproduced: the record says {}", serde_json::to_string(recorded)?);
+            say!("NOT reproduced: the record says {}", serde_json::to_string(recorded)?);
             Ok(1)
         }
         None => {
-            println!("the record has no metrics to compare (it could not run then: {})", record.error.as_deref().unwrap_or("?"));
+            say!("the record has no metrics to compare (it could not run then: {})", record.error.as_deref().unwrap_or("?"));
             Ok(0)
         }
     }

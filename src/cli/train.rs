@@ -56,11 +56,12 @@ pub fn train(args: TrainArgs) -> Result<u8> {
     let config = TrainConfig::load_with(&args.config, &args.overrides)?;
     check_args(&args, &config)?;
     let created = !args.out.exists();
-    prepare_out(&args)?;
+    let lock = prepare_out(&args)?;
     let result = run_training(&args, &config);
     if result.is_err() {
         forget_failed_start(&args.out, created);
     }
+    drop(lock);
     result
 }
 
@@ -72,7 +73,8 @@ fn forget_failed_start(out: &Path, created: bool) {
         let _ = std::fs::remove_file(&log);
     }
     if created {
-        // only if empty
+        // only if empty but for the lock this run made
+        let _ = std::fs::remove_file(out.join(LOCK));
         let _ = std::fs::remove_dir(out);
     }
 }
@@ -91,7 +93,7 @@ fn run_training(args: &TrainArgs, config: &TrainConfig) -> Result<u8> {
         line(format!("samples,train_nll,holdout_nll,seconds\n{},{train_nll:.5},{holdout_nll:.5},{:.2}\n", gaussian.samples, started.elapsed().as_secs_f64()))?;
         let path = args.out.join("static_gaussian.json");
         gaussian.save(&path).with_context(|| format!("writing {}", path.display()))?;
-        println!(
+        say!(
             "sumo-gail train (static-gaussian): {} actions, mean ({:.3} m/s², {:.4} rad/s), held-out NLL {holdout_nll:.4}; model {}",
             gaussian.samples,
             gaussian.mean[0],
@@ -106,7 +108,7 @@ fn run_training(args: &TrainArgs, config: &TrainConfig) -> Result<u8> {
         let path = args.out.join("mixture_regression.json");
         model.save(&path).with_context(|| format!("writing {}", path.display()))?;
         let names: Vec<&str> = model.features.iter().map(|&i| sumo_gail::features::FEATURE_NAMES[i]).collect();
-        println!(
+        say!(
             "sumo-gail train (mixture-regression): {} components on {} actions, features [{}], held-out RMSE {:.3} m/s², {:.4} rad/s; model {}",
             model.mixture.weights.len(),
             model.samples,
@@ -141,7 +143,7 @@ fn run_training(args: &TrainArgs, config: &TrainConfig) -> Result<u8> {
         if let Some(resume) = args.resume.as_deref() {
             let restored = gail::has_trainer_state(resume);
             if !args.quiet || !restored {
-                eprintln!("{}", if restored { format!("resuming {} with its trainer state (critic, value baseline, reward scale, replay memory)", resume.display()) } else { format!("resuming {}: no trainer state beside it, so the critic and the value baseline start afresh", resume.display()) });
+                say_err!("{}", if restored { format!("resuming {} with its trainer state (critic, value baseline, reward scale, replay memory)", resume.display()) } else { format!("resuming {}: no trainer state beside it, so the critic and the value baseline start afresh", resume.display()) });
             }
         }
         let mut failed = None;
@@ -168,10 +170,10 @@ fn run_training(args: &TrainArgs, config: &TrainConfig) -> Result<u8> {
     policy.save(&path)?;
     let interrupted = interrupt.requested();
     if let Some(signal) = interrupted {
-        eprintln!("{}: stopped after the last finished {}", signal.name(), if config.method == Method::Bc { "epoch" } else { "iteration" });
+        say_err!("{}: stopped after the last finished {}", signal.name(), if config.method == Method::Bc { "epoch" } else { "iteration" });
     }
     let overrides = if config.overrides.is_empty() { String::new() } else { format!(" (with {})", config.overrides.join(", ")) };
-    println!("sumo-gail train ({}{overrides}): {summary}; policy {}", config.method.name(), path.display());
+    say!("sumo-gail train ({}{overrides}): {summary}; policy {}", config.method.name(), path.display());
     Ok(interrupted.map_or(0, |s| s.exit_code()))
 }
 
@@ -217,13 +219,17 @@ fn earlier_run(out: &Path) -> Vec<PathBuf> {
     found
 }
 
-/// Creates the output folder; one that holds an earlier run is refused, or
-/// emptied of that run with --overwrite.
-fn prepare_out(args: &TrainArgs) -> Result<()> {
+/// The lock a training holds on its --out.
+const LOCK: &str = ".sumo-gail.lock";
+
+/// Creates and locks the output folder; one that holds an earlier run is
+/// refused, or emptied of that run with --overwrite.
+fn prepare_out(args: &TrainArgs) -> Result<sumo_gail::output::FolderLock> {
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let lock = sumo_gail::output::lock_folder(&args.out, LOCK)?;
     let found = earlier_run(&args.out);
     if found.is_empty() {
-        return Ok(());
+        return Ok(lock);
     }
     let names: Vec<String> = found.iter().map(|p| p.file_name().unwrap_or_default().to_string_lossy().into_owned()).collect();
     if !args.overwrite {
@@ -244,7 +250,7 @@ fn prepare_out(args: &TrainArgs) -> Result<()> {
         let removed = if p.is_dir() { std::fs::remove_dir_all(p) } else { std::fs::remove_file(p) };
         removed.with_context(|| format!("deleting {}", p.display()))?;
     }
-    Ok(())
+    Ok(lock)
 }
 
 #[derive(Args, Debug)]
@@ -267,6 +273,6 @@ pub fn curves(args: CurvesArgs) -> Result<()> {
     let out = if args.out.extension().is_some_and(|e| e == "png") { args.out.with_extension("svg") } else { args.out.clone() };
     draw(&logs, &args.title, &out)?;
     let iterations: usize = logs.iter().map(|l| l.iterations().len()).sum();
-    println!("learning curves of {iterations} iterations in {} log(s): {} and {}", logs.len(), out.display(), out.with_extension("png").display());
+    say!("learning curves of {iterations} iterations in {} log(s): {} and {}", logs.len(), out.display(), out.with_extension("png").display());
     Ok(())
 }

@@ -130,6 +130,13 @@ pub struct Summary {
     pub jumps_repaired: usize,
     /// Samples filled in by interpolation (holes, missing positions, jumps).
     pub samples_interpolated: usize,
+    /// Frames a track has no row for: within a short hole (filled in, so
+    /// counted in `samples_interpolated` too), and within a hole longer than
+    /// MAX_GAP_FRAMES (not made up: the track is split there).
+    pub frames_missing: usize,
+    pub frames_in_long_gaps: usize,
+    /// Rows of tracks (or parts) without a single position: dropped.
+    pub rows_dropped: usize,
     /// Holes longer than MAX_GAP_FRAMES: each splits a track.
     pub tracks_split: usize,
     /// Tracks (or parts) without a single position: nothing to keep.
@@ -319,6 +326,9 @@ pub fn convert(files: &[PathBuf], road: &RoadNetwork, smoother: &Smoother) -> Re
         summary.jumps_repaired += c.jumps;
         summary.outliers_rejected += c.outliers;
         summary.samples_interpolated += c.interpolated;
+        summary.frames_missing += c.missing_frames;
+        summary.frames_in_long_gaps += c.long_gap_frames;
+        summary.rows_dropped += c.rows_dropped;
         summary.tracks_split += c.splits;
         summary.samples_off_network += c.off_network;
         summary.lane_compared += c.lane_compared;
@@ -353,6 +363,9 @@ struct Counts {
     jumps: usize,
     outliers: usize,
     interpolated: usize,
+    missing_frames: usize,
+    long_gap_frames: usize,
+    rows_dropped: usize,
     splits: usize,
     off_network: usize,
     lane_compared: usize,
@@ -408,6 +421,8 @@ fn build_tracks(period: usize, vehicle_id: u32, mut raw: RawVehicle, road: &Road
     let mut frames: Vec<u32> = Vec::new();
     let mut points: Vec<Option<(f64, f64)>> = Vec::new();
     let mut lanes: Vec<Option<u8>> = Vec::new();
+    // true for a frame without a row (a short hole's)
+    let mut frames_made_up: Vec<bool> = Vec::new();
     let mut parts: Vec<(usize, usize)> = Vec::new();
     let mut part_start = 0;
     for (i, s) in raw.samples.iter().enumerate() {
@@ -417,17 +432,21 @@ fn build_tracks(period: usize, vehicle_id: u32, mut raw: RawVehicle, road: &Road
                 parts.push((part_start, frames.len()));
                 part_start = frames.len();
                 c.splits += 1;
+                c.long_gap_frames += gap as usize;
             } else {
+                c.missing_frames += gap as usize;
                 for f in 1..=gap {
                     frames.push(raw.samples[i - 1].frame + f);
                     points.push(None);
                     lanes.push(None);
+                    frames_made_up.push(true);
                 }
             }
         }
         frames.push(s.frame);
         points.push(s.position_ft.map(|(x, y)| to_network(x, y)));
         lanes.push(s.lane);
+        frames_made_up.push(false);
     }
     parts.push((part_start, frames.len()));
 
@@ -441,6 +460,7 @@ fn build_tracks(period: usize, vehicle_id: u32, mut raw: RawVehicle, road: &Road
         c.jumps += mark_jumps(pts);
         let Some((xs, ys, repaired)) = fill_holes(pts) else {
             c.without_positions += 1;
+            c.rows_dropped += (b - a) - frames_made_up[a..b].iter().filter(|m| **m).count();
             continue;
         };
         c.interpolated += repaired.iter().filter(|r| **r).count();

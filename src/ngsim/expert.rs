@@ -155,7 +155,11 @@ fn parse_row(line: &str) -> Result<ExpertRow, String> {
         s: num(12)?,
         offset: num(13)?,
         ngsim_lane: if f[14].is_empty() { None } else { Some(f[14].parse().map_err(|_| format!("ngsim_lane '{}'", f[14]))?) },
-        repaired: f[15] == "1",
+        repaired: match f[15] {
+            "1" => true,
+            "0" => false,
+            other => return Err(format!("column 16 (repaired) '{other}' is neither 0 nor 1")),
+        },
     })
 }
 
@@ -184,5 +188,20 @@ impl Iterator for StoreReader {
             }
         }
         Some(Ok((time, frame)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_row;
+
+    #[test]
+    fn a_row_is_read_and_a_bad_repaired_flag_named() {
+        let row = |repaired: &str| parse_row(&format!("1.5,v1,10,2,0,12,0.1,0,4.5,1.8,2,e_0,5,0.1,1,{repaired}"));
+        assert!(row("1").unwrap().repaired && !row("0").unwrap().repaired);
+        for bad in ["", "x", "true"] {
+            let err = row(bad).unwrap_err();
+            assert!(err.contains("column 16 (repaired)") && err.contains(&format!("'{bad}'")), "{err}");
+        }
     }
 }

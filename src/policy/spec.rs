@@ -21,6 +21,8 @@ pub const ROUTE_PREFIX: &str = "route:";
 pub enum SpecError {
     #[error("unknown controller '{0}' (built in: {list}; or the path of a policy file; `safe:`, `lateral:` or `route:` before either for the safe-speed, the lateral or the route envelope)", list = BUILTIN.join(", "))]
     Unknown(String),
+    #[error("the policy file '{0}' does not exist")]
+    Missing(PathBuf),
     #[error("loading the policy '{path}': {own}; as TorchScript: {torchscript}")]
     Policy { path: PathBuf, own: String, torchscript: String },
     #[error(transparent)]
@@ -72,6 +74,9 @@ pub fn load_controller(spec: &str, options: &ControllerOptions) -> Result<Box<dy
         return Ok(Box::new(Route::new(load_controller(inner, options)?, p.idm, p.mobil)));
     }
     let path = Path::new(spec);
+    if (spec.ends_with(".json") || spec.ends_with(".pt")) && !path.exists() {
+        return Err(SpecError::Missing(path.to_path_buf()));
+    }
     if spec.ends_with(".json") {
         // a fitted baseline
         return Ok(match baseline::load(path)? {

@@ -134,6 +134,29 @@ impl CellJob {
     }
 }
 
+/// What the plan names outside itself, checked when it is read rather than
+/// when every cell has run: each model's driver loads (a policy file exists
+/// and is one), and an [ego] vType is named by some file of each scenario
+/// (else no cell could see its subject).
+pub fn check_plan_inputs(plan: &Plan, path: &std::path::Path) -> Result<(), SweepError> {
+    let bad = |message: String| SweepError::Plan { file: path.to_path_buf(), message };
+    for m in &plan.models {
+        load_controller(&m.driver, &ControllerOptions::default()).map_err(|e| bad(format!("model '{}': {e}", m.name)))?;
+    }
+    let Some(vtype) = plan.ego.as_ref().and_then(|e| e.vtype.as_deref()) else { return Ok(()) };
+    if vtype.starts_with("DEFAULT_") {
+        return Ok(()); // SUMO's own types, defined by no file
+    }
+    for s in plan.scenarios.iter().filter_map(|s| s.sumocfg.as_deref().map(|cfg| (s, cfg))) {
+        let (scenario, cfg) = s;
+        let named = results::scenario_files(cfg)?.iter().any(|f| std::fs::read_to_string(f).is_ok_and(|t| t.contains(&format!("\"{vtype}\""))));
+        if !named {
+            return Err(bad(format!("[ego] vtype '{vtype}' is defined by no file of scenario '{}' ('{}' and the files it names): no cell would see its subject", scenario.name, cfg.display())));
+        }
+    }
+    Ok(())
+}
+
 /// A safety event of a subject: its first collision, or its first TTC or
 /// PET under the plan's threshold.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -301,6 +301,15 @@ impl Distribution {
         }
     }
 
+    /// How many points the grid has, if it has a finite grid.
+    pub fn grid_len(&self) -> Option<usize> {
+        match self {
+            Distribution::Values(v) => Some(v.len()),
+            Distribution::Uniform { steps: Some(n), .. } => Some(*n),
+            _ => None,
+        }
+    }
+
     /// The grid's points, if it has a finite grid.
     pub fn grid(&self) -> Option<Vec<Value>> {
         match self {
@@ -311,6 +320,9 @@ impl Distribution {
         }
     }
 }
+
+/// The most cells a plan may have.
+pub const MAX_CELLS: usize = 1_000_000;
 
 /// The checked plan.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -333,7 +345,12 @@ pub struct Plan {
 impl Plan {
     pub fn load(path: &Path) -> Result<Plan, SweepError> {
         let bytes = std::fs::read(path).map_err(|e| SweepError::Io { file: path.to_path_buf(), message: e.to_string() })?;
-        Plan::parse(&String::from_utf8_lossy(&bytes), path)
+        let text = String::from_utf8(bytes).map_err(|e| {
+            let at = e.utf8_error().valid_up_to();
+            let line = 1 + e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count();
+            SweepError::Plan { file: path.to_path_buf(), message: format!("line {line}: not UTF-8 text (byte {at} is 0x{:02x}); TOML plans are UTF-8", e.as_bytes()[at]) }
+        })?;
+        Plan::parse(&text, path)
     }
 
     /// Parses and checks `text` (`path` names it in errors).
@@ -401,7 +418,35 @@ impl Plan {
         if has(Parameter::ControlFraction) && has(Parameter::ControlType) {
             return Err("`control_fraction` and `control_type` both choose the controlled vehicles: vary one".into());
         }
-        self.check_sampler()
+        self.check_sampler()?;
+        self.check_size()
+    }
+
+    /// Every cell is held in memory while the sweep runs, and a plan's size is
+    /// a product that a typo can make astronomic: it is bounded here, before
+    /// anything is drawn.
+    fn check_size(&self) -> Result<(), String> {
+        let cells = self.cell_count();
+        if cells > MAX_CELLS as u128 {
+            return Err(format!("the plan has {cells} cells, more than the {MAX_CELLS} one sweep holds: fewer points, seeds, grid steps or generations (or several plans)"));
+        }
+        Ok(())
+    }
+
+    /// How many cells the plan has (saturating: a product of the plan's counts).
+    fn cell_count(&self) -> u128 {
+        let per_point = (self.scenarios.len() as u128).saturating_mul(self.models.len() as u128);
+        let points = match self.sampler {
+            Sampler::Grid => self.parameters.iter().map(|(_, d)| d.grid_len().unwrap_or(1) as u128).fold(1u128, u128::saturating_mul),
+            Sampler::Random { points } | Sampler::Halton { points } => points as u128,
+            Sampler::CrossEntropy { generations, per_generation, .. } => (generations as u128).saturating_mul(per_generation as u128),
+        };
+        points.saturating_mul(self.seeds as u128).saturating_mul(per_point)
+    }
+
+    /// The plan's cell count (a checked plan's is at most `MAX_CELLS`).
+    pub fn cells(&self) -> usize {
+        self.cell_count() as usize
     }
 
     /// A scenario's files exist; a store scenario gets no parameter or ego
@@ -431,7 +476,7 @@ impl Plan {
     fn check_sampler(&self) -> Result<(), String> {
         match self.sampler {
             Sampler::Grid => {
-                if let Some((p, _)) = self.parameters.iter().find(|(_, d)| d.grid().is_none()) {
+                if let Some((p, _)) = self.parameters.iter().find(|(_, d)| d.grid_len().is_none()) {
                     return Err(format!("the grid sampler needs `values` or `range` with `steps` for '{}'", p.name()));
                 }
             }
@@ -461,7 +506,7 @@ impl Plan {
     /// The parameter points' count for the non-adaptive samplers.
     pub fn points(&self) -> Option<usize> {
         match self.sampler {
-            Sampler::Grid => Some(self.parameters.iter().map(|(_, d)| d.grid().map_or(1, |g| g.len())).product()),
+            Sampler::Grid => Some(self.parameters.iter().map(|(_, d)| d.grid_len().unwrap_or(1)).product()),
             Sampler::Random { points } | Sampler::Halton { points } => Some(points),
             Sampler::CrossEntropy { .. } => None,
         }
@@ -563,6 +608,15 @@ mod tests {
         assert!(err("[sampler]\nkind = \"grid\"\n[ego]\nvtype = \"a\"\nid = \"b\"\n").contains("exactly one of `vtype` and `id`"));
         assert!(err("[sampler]\nkind = \"cross-entropy\"\ngenerations = 2\nper_generation = 4\n").contains("needs parameters"));
         assert!(err("[sampler]\nkind = \"grid\"\n[failure]\ncollision = false\n").contains("counts nothing"));
+    }
+
+    #[test]
+    fn a_plan_too_large_to_hold_is_refused_with_its_count() {
+        let err = plan("[sampler]\nkind = \"random\"\npoints = 1000000000000\n").unwrap_err().to_string();
+        assert!(err.contains("1000000000000 cells") && err.contains(&MAX_CELLS.to_string()), "{err}");
+        let err = plan("[sampler]\nkind = \"grid\"\n[parameters.tau]\nrange = [0.5, 1.5]\nsteps = 100000\n[parameters.sigma]\nrange = [0.1, 0.9]\nsteps = 100000\n").unwrap_err().to_string();
+        assert!(err.contains("10000000000 cells"), "{err}");
+        assert_eq!(plan("[sampler]\nkind = \"halton\"\npoints = 7\n").unwrap().cells(), 7);
     }
 
     #[test]

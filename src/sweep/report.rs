@@ -11,7 +11,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::plan::{Parameter, Value};
-use super::results::{CellRecord, Status};
+use super::results::{CellRecord, Coverage, Status};
 use crate::plot::{draw_err, save, Figure, COLOURS};
 
 /// A failure probability.
@@ -20,8 +20,10 @@ pub struct Estimate {
     /// Cells that ran; of them, scenario failures.
     pub cells: usize,
     pub failures: usize,
-    /// Cells that could not run (not counted in the estimate).
+    /// Cells that could not run, and cells whose subject never appeared
+    /// (neither is counted in the estimate).
     pub crashed: usize,
+    pub no_subject: usize,
     pub p: f64,
     pub low: f64,
     pub high: f64,
@@ -67,14 +69,15 @@ pub fn estimates(records: &BTreeMap<usize, CellRecord>, adaptive: bool) -> Vec<(
             let ran: Vec<(f64, bool)> = cells.iter().filter_map(|r| r.outcome.as_ref().filter(|_| r.status == Status::Ok).map(|o| (r.job.weight, o.failure))).collect();
             let failures = ran.iter().filter(|c| c.1).count();
             let (p, low, high) = if adaptive { weighted(&ran) } else { wilson(failures, ran.len()) };
-            (model, scenario, Estimate { cells: ran.len(), failures, crashed: cells.len() - ran.len(), p, low, high })
+            let no_subject = cells.iter().filter(|r| r.status == Status::NoSubject).count();
+            (model, scenario, Estimate { cells: ran.len(), failures, crashed: cells.len() - ran.len() - no_subject, no_subject, p, low, high })
         })
         .collect()
 }
 
 /// The `k` worst scenario failures: by severity, then the smaller TTC, then index.
 pub fn top_failures(records: &BTreeMap<usize, CellRecord>, k: usize) -> Vec<&CellRecord> {
-    let mut failed: Vec<&CellRecord> = records.values().filter(|r| r.outcome.as_ref().is_some_and(|o| o.failure)).collect();
+    let mut failed: Vec<&CellRecord> = records.values().filter(|r| r.status == Status::Ok && r.outcome.as_ref().is_some_and(|o| o.failure)).collect();
     let key = |r: &CellRecord| {
         let o = r.outcome.as_ref().expect("failed cells have outcomes");
         (o.severity, -o.min_ttc.unwrap_or(f64::INFINITY))
@@ -99,12 +102,18 @@ fn short(v: &Value) -> String {
 pub fn markdown(name: &str, records: &BTreeMap<usize, CellRecord>, adaptive: bool, k: usize) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# Sweep '{name}'\n");
+    let coverage = Coverage::of(records);
+    if !coverage.is_whole() {
+        let _ = writeln!(s, "**Partial results: {}.** Every estimate below is over these cells alone.\n", coverage.describe());
+    }
     let estimator = if adaptive { "importance-weighted (cross-entropy proposals), normal 95 % interval" } else { "failures / cells, Wilson 95 % interval" };
     let _ = writeln!(s, "Failure probability per model and scenario ({estimator}):\n");
-    let _ = writeln!(s, "| model | scenario | cells | failures | could not run | failure probability | 95 % interval |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "| model | scenario | cells | failures | could not run | without subject | failure probability | 95 % interval |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
     for (model, scenario, e) in estimates(records, adaptive) {
-        let _ = writeln!(s, "| {model} | {scenario} | {} | {} | {} | {:.4} | [{:.4}, {:.4}] |", e.cells, e.failures, e.crashed, e.p, e.low, e.high);
+        // no cell that ran with its subject: no estimate at all, not 0 in [0, 1]
+        let p = if e.cells == 0 { "- | -".to_string() } else { format!("{:.4} | [{:.4}, {:.4}]", e.p, e.low, e.high) };
+        let _ = writeln!(s, "| {model} | {scenario} | {} | {} | {} | {} | {p} |", e.cells, e.failures, e.crashed, e.no_subject);
     }
     let top = top_failures(records, k);
     let _ = writeln!(s, "\nThe {} worst failures (replay one: `sumo-gail sweep replay RESULTS CELL`):\n", top.len());
@@ -115,6 +124,15 @@ pub fn markdown(name: &str, records: &BTreeMap<usize, CellRecord>, adaptive: boo
         let o = r.outcome.as_ref().expect("failed cells have outcomes");
         let first = o.events.first().map_or("-".to_string(), |e| format!("{} of {} at {:.1} s", e.kind, e.vehicle, e.time));
         let _ = writeln!(s, "| {} | {} | {} | {:.2} | {} | {} | {first} | {} |", r.job.index, r.job.model.name, r.job.scenario.name, o.severity, opt(o.min_ttc), opt(o.min_pet), parameters_text(r));
+    }
+    let without: Vec<String> = records.values().filter(|r| r.status == Status::NoSubject).map(|r| r.job.index.to_string()).collect();
+    if !without.is_empty() {
+        let subject = match records.values().find_map(|r| r.job.ego.as_ref()) {
+            Some(ego) => format!("the [ego] ({})", ego.vtype.as_ref().map(|t| format!("vtype '{t}'")).or(ego.id.as_ref().map(|i| format!("id '{i}'"))).unwrap_or_default()),
+            None => "no controlled vehicle".to_string(),
+        };
+        let more = if without.len() > 20 { ", ..." } else { "" };
+        let _ = writeln!(s, "\n{} cells without their subject ({subject} never appeared; not results, left out of the estimates): {}{more}", without.len(), without[..without.len().min(20)].join(", "));
     }
     let crashed: Vec<&CellRecord> = records.values().filter(|r| r.status == Status::Failed).collect();
     if !crashed.is_empty() {

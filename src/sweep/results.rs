@@ -25,6 +25,22 @@ pub enum Status {
     /// out-of-memory kill, an error): `error` says which. Not a safety
     /// failure of the scenario; `--retry-failed` runs it again.
     Failed,
+    /// It ran, but its subjects (the [ego], else the controlled vehicles)
+    /// never appeared: no result about them, whatever its outcome says.
+    /// Counted apart and kept out of every estimate.
+    #[serde(rename = "no_subject")]
+    NoSubject,
+}
+
+impl Status {
+    /// The word the results file and its CSV use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Failed => "failed",
+            Status::NoSubject => "no_subject",
+        }
+    }
 }
 
 /// What the results were made from.
@@ -40,6 +56,13 @@ pub struct Provenance {
     /// window the store, then its network's).
     pub scenario_files: String,
     pub sumo_gail: String,
+    /// The plan's cell count, and the share (index, count) of it the file
+    /// holding this line was run for: merge and report know a whole set from
+    /// a partial one (0 and none in files written before they were kept).
+    #[serde(default)]
+    pub plan_cells: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<[usize; 2]>,
 }
 
 /// One results line.
@@ -84,7 +107,7 @@ pub fn scenario_files(sumocfg: &Path) -> Result<Vec<PathBuf>, SweepError> {
 }
 
 /// Provenance of a cell of `plan` with `job`'s model and scenario.
-pub fn provenance(plan: &Plan, job: &CellJob) -> Result<Provenance, SweepError> {
+pub fn provenance(plan: &Plan, job: &CellJob, shard: [usize; 2]) -> Result<Provenance, SweepError> {
     let model_file = match crate::policy::spec_file(&job.model.driver) {
         Some(f) => Some(sha256_hex(&std::fs::read(f).map_err(io(f))?)),
         None => None,
@@ -100,7 +123,7 @@ pub fn provenance(plan: &Plan, job: &CellJob) -> Result<Provenance, SweepError> 
         hash.update(std::fs::read(&f).map_err(io(&f))?);
     }
     let scenario_files = hex(&hash.finalize());
-    Ok(Provenance { plan: plan.hash.clone(), plan_name: plan.name.clone(), model_file, scenario_files, sumo_gail: env!("CARGO_PKG_VERSION").to_string() })
+    Ok(Provenance { plan: plan.hash.clone(), plan_name: plan.name.clone(), model_file, scenario_files, sumo_gail: env!("CARGO_PKG_VERSION").to_string(), plan_cells: plan.cells(), shard: Some(shard) })
 }
 
 /// The records of a results file (none if it does not exist), the latest
@@ -130,6 +153,42 @@ pub fn read(path: &Path) -> Result<(BTreeMap<usize, CellRecord>, bool), SweepErr
     Ok((records, torn))
 }
 
+/// The records of a results file that must exist (a report's, a replay's).
+pub fn read_existing(path: &Path) -> Result<(BTreeMap<usize, CellRecord>, bool), SweepError> {
+    if !path.exists() {
+        return Err(SweepError::Io { file: path.to_path_buf(), message: "no such results file".into() });
+    }
+    read(path)
+}
+
+/// How much of its plan a set of records is: `missing` of the plan's
+/// `plan_cells` are not there (`plan_cells` 0: written before that was kept).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Coverage {
+    pub plan_cells: usize,
+    pub held: usize,
+    pub missing: Vec<usize>,
+}
+
+impl Coverage {
+    pub fn of(records: &BTreeMap<usize, CellRecord>) -> Coverage {
+        let plan_cells = records.values().map(|r| r.provenance.plan_cells).max().unwrap_or(0);
+        let missing = (0..plan_cells).filter(|i| !records.contains_key(i)).collect();
+        Coverage { plan_cells, held: records.len(), missing }
+    }
+
+    pub fn is_whole(&self) -> bool {
+        self.missing.is_empty()
+    }
+
+    /// "6 of 12 cells (missing: 1, 3, 5, ...)".
+    pub fn describe(&self) -> String {
+        let shown: Vec<String> = self.missing.iter().take(8).map(usize::to_string).collect();
+        let more = if self.missing.len() > 8 { ", ..." } else { "" };
+        format!("{} of the plan's {} cells (missing {}: {}{more})", self.plan_cells - self.missing.len(), self.plan_cells, self.missing.len(), shown.join(", "))
+    }
+}
+
 /// Appends one record as one whole line.
 pub fn append(path: &Path, record: &CellRecord) -> Result<(), SweepError> {
     let mut line = serde_json::to_string(record).expect("records serialise");
@@ -156,12 +215,15 @@ pub fn check_plan(path: &Path, records: &BTreeMap<usize, CellRecord>, plan: &str
     }
 }
 
-/// Joins shards' results: the same plan, no cell twice with different lines.
-pub fn merge(inputs: &[PathBuf]) -> Result<BTreeMap<usize, CellRecord>, SweepError> {
+/// Joins shards' results: the same plan, no cell twice with different lines,
+/// and (unless `partial`) every cell of the plan, so that no estimate is made
+/// over a set that silently lacks a shard.
+pub fn merge(inputs: &[PathBuf], partial: bool) -> Result<BTreeMap<usize, CellRecord>, SweepError> {
     let mut out: BTreeMap<usize, CellRecord> = BTreeMap::new();
     let mut plan: Option<(String, &Path)> = None;
+    let mut shards: std::collections::BTreeSet<[usize; 2]> = Default::default();
     for path in inputs {
-        let (records, torn) = read(path)?;
+        let (records, torn) = read_existing(path)?;
         if torn {
             return Err(SweepError::Mismatch(format!("'{}' ends in a torn line: that shard did not finish (run it again with --resume)", path.display())));
         }
@@ -178,10 +240,29 @@ pub fn merge(inputs: &[PathBuf]) -> Result<BTreeMap<usize, CellRecord>, SweepErr
                     return Err(SweepError::Mismatch(format!("cell {index} differs between the shards ('{}' is one)", path.display())));
                 }
             }
+            shards.extend(r.provenance.shard);
             out.insert(index, r);
         }
     }
+    let coverage = Coverage::of(&out);
+    if out.is_empty() && !partial {
+        return Err(SweepError::Mismatch(format!("the {} files hold no cells: nothing to merge", inputs.len())));
+    }
+    if !coverage.is_whole() && !partial {
+        return Err(SweepError::Mismatch(format!("the shards hold {}{}: run the missing shards (or --partial to merge what there is; its reports will say so)", coverage.describe(), missing_shards(&shards))));
+    }
     Ok(out)
+}
+
+/// "; shard 1 of 2 is not among them" when the shards' lines say which.
+fn missing_shards(seen: &std::collections::BTreeSet<[usize; 2]>) -> String {
+    let counts: std::collections::BTreeSet<usize> = seen.iter().map(|s| s[1]).collect();
+    let [count] = counts.into_iter().collect::<Vec<_>>()[..] else { return String::new() };
+    let absent: Vec<String> = (0..count).filter(|i| !seen.contains(&[*i, count])).map(|i| format!("{i}/{count}")).collect();
+    match absent.len() {
+        0 => String::new(),
+        _ => format!("; no lines of shard {} among them", absent.join(", ")),
+    }
 }
 
 /// The CSV export: one row per cell, one column per varied parameter.
@@ -202,7 +283,7 @@ pub fn write_csv(path: &Path, records: &BTreeMap<usize, CellRecord>) -> Result<(
             row.extend(names.iter().map(|p| j.parameters.iter().find(|(q, _)| q == p).map(|(_, v)| v.to_string()).unwrap_or_default()));
             let o = r.outcome.as_ref();
             let opt = |x: Option<f64>| x.map(|v| v.to_string()).unwrap_or_default();
-            row.push(format!("{:?}", r.status).to_lowercase());
+            row.push(r.status.name().to_string());
             row.extend([
                 o.map(|o| o.failure.to_string()).unwrap_or_default(),
                 opt(o.map(|o| o.severity)),

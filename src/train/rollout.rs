@@ -547,7 +547,7 @@ impl WorkerPool {
     }
 
     fn replace(&mut self, w: usize, why: &str) -> Result<(), TrainError> {
-        eprintln!("warning: rollout worker {w} {why}; starting a new one and running its episodes again");
+        crate::say_err!("warning: rollout worker {w} {why}; starting a new one and running its episodes again");
         self.workers[w].kill();
         self.workers[w] = spawn(&self.config, &self.overrides)?;
         self.replaced += 1;
