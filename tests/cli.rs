@@ -424,6 +424,39 @@ fn outputs_write_through_devices_and_symlinks() {
 }
 
 #[test]
+fn a_full_device_is_named_and_a_dash_is_stdout_with_the_summary_on_stderr() {
+    let _g = sumo_lock();
+    let cfg = synthetic_config();
+    let run = |fcd: &str| sumo_gail().args(["run", cfg.to_str().unwrap(), "--policy", "idm", "--steps", "200", "--quiet", "--fcd-out", fcd]).output().unwrap();
+    let full = run("/dev/full");
+    let said = String::from_utf8_lossy(&full.stderr);
+    assert!(!full.status.success() && said.contains("writing FCD output '/dev/full'") && said.contains("No space left") && !said.contains("controller"), "{said}");
+    let dash = run("-");
+    assert!(dash.status.success(), "{}", String::from_utf8_lossy(&dash.stderr));
+    let csv = String::from_utf8_lossy(&dash.stdout);
+    assert!(csv.starts_with("timestep_time;") && csv.lines().count() > 200 && csv.lines().all(|l| l.contains(';')), "stdout is the CSV alone: {}", &csv[..300.min(csv.len())]);
+    assert!(String::from_utf8_lossy(&dash.stderr).contains("sumo-gail run: 200 steps"), "the summary went to stderr");
+}
+
+#[test]
+fn a_training_refuses_a_held_folder_and_an_output_that_is_an_input() {
+    let dir = scratch_dir("cli_train_held");
+    let config = common::repo().join("tests/golden/mixture.toml");
+    let train = |out: &std::path::Path, demos: &std::path::Path| sumo_gail().arg("train").arg("--config").arg(&config).arg("--set").arg(format!("data.demonstrations=\"{}\"", demos.display())).arg("--out").arg(out).output().unwrap();
+    let held = dir.join("held");
+    std::fs::create_dir_all(&held).unwrap();
+    let lock = sumo_gail::output::lock_folder(&held, ".sumo-gail.lock").unwrap();
+    let out = train(&held, &dir.join("demos"));
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && said.contains(&format!("pid {}", std::process::id())), "{said}");
+    drop(lock);
+    // demonstrations named like the model the training writes into --out
+    let out = train(&dir, &dir.join("mixture_regression"));
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && said.contains("is the demonstrations"), "{said}");
+}
+
+#[test]
 fn any_u64_seed_runs_and_reproduces() {
     let _g = sumo_lock();
     let dir = scratch_dir("cli_seeds");

@@ -365,3 +365,206 @@ fn damaged_training_configs_never_panic_and_accepted_ones_are_in_range() {
     println!("training configs: {accepted} accepted, {refused} refused");
     assert!(accepted > 0 && refused > 0, "{accepted} accepted, {refused} refused");
 }
+
+/// A valid sweep plan of the test network: `points` random points of two parameters.
+fn valid_plan(points: usize) -> String {
+    let cfg = common::repo().join("sumo_nets/highway_cases/merge_end.sumocfg");
+    format!(
+        "name = \"fuzz\"\nseed = 5\nseeds = 2\ncell_timeout = 60\n[[models]]\nname = \"idm\"\ndriver = \"idm-mobil\"\n[[models]]\nname = \"cv\"\ndriver = \"constant-velocity\"\n[[scenarios]]\nname = \"merge\"\nsumocfg = \"{}\"\nsteps = 100\ncontrol_fraction = 0.3\n[ego]\nvtype = \"truck\"\n[parameters.tau]\nrange = [0.5, 1.5]\nsteps = 3\n[parameters.demand_scale]\nvalues = [1.0, 1.5]\n[sampler]\nkind = \"random\"\npoints = {points}\n[failure]\nttc_below = 1.5\n",
+        cfg.display()
+    )
+}
+
+#[test]
+fn damaged_sweep_plans_never_panic_and_accepted_ones_are_bounded_and_counted() {
+    use sumo_gail::sweep::plan::{Plan, Sampler, MAX_CELLS};
+    let dir = scratch().join("plans");
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = valid_plan(4);
+    let value = proptest::sample::select(&["0", "-1", "1000000000000", "18446744073709551615", "1e12", "nan", "inf", "\"x\"", "[]", "[1.5, 0.5]", "true", "3", "\"grid\"", "\"halton\"", "\"cross-entropy\""][..]);
+    let strategy = proptest::collection::vec((0usize..40, value, 0u8..12), 1..4);
+    let (accepted, refused) = (std::cell::Cell::new(0usize), std::cell::Cell::new(0usize));
+    runner()
+        .run(&strategy, |edits| {
+            let mut lines: Vec<String> = base.lines().map(String::from).collect();
+            let mut bytes_damage = false;
+            for (at, v, how) in &edits {
+                let i = at % lines.len();
+                match how {
+                    0 => {
+                        lines.remove(i);
+                    }
+                    1 => lines.insert(i, format!("unknown = {v}")),
+                    2 => bytes_damage = true,
+                    _ => {
+                        if let Some((key, _)) = lines[i].split_once(" = ") {
+                            lines[i] = format!("{key} = {v}");
+                        }
+                    }
+                }
+            }
+            let mut bytes = lines.join("\n").into_bytes();
+            if bytes_damage {
+                bytes.insert(bytes.len() / 2, 0xff);
+            }
+            let path = dir.join("p.toml");
+            std::fs::write(&path, &bytes).unwrap();
+            match Plan::load(&path) {
+                Err(e) => {
+                    prop_assert!(e.to_string().contains("p.toml"), "{e}");
+                    refused.set(refused.get() + 1);
+                }
+                Ok(plan) => {
+                    prop_assert!(!bytes_damage, "a plan that is not UTF-8 was accepted");
+                    prop_assert!(plan.cells() <= MAX_CELLS);
+                    if !matches!(plan.sampler, Sampler::CrossEntropy { .. }) {
+                        prop_assert_eq!(sumo_gail::sweep::sampler::fixed_cells(&plan).len(), plan.cells());
+                    }
+                    accepted.set(accepted.get() + 1);
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+    let (accepted, refused) = (accepted.get(), refused.get());
+    println!("plans: {accepted} accepted, {refused} refused");
+    assert!(accepted > 0 && refused > 0, "{accepted} accepted, {refused} refused");
+}
+
+/// The results lines of a plan's cells split into `shards` shard files, as the sweeps write them.
+fn shard_lines(shards: usize) -> (usize, Vec<Vec<String>>) {
+    use sumo_gail::sweep::results::{CellRecord, Provenance, Status};
+    let plan = sumo_gail::sweep::plan::Plan::parse(&valid_plan(3), Path::new("plan.toml")).unwrap();
+    let cells = sumo_gail::sweep::sampler::fixed_cells(&plan);
+    let mut files = vec![Vec::new(); shards];
+    for c in &cells {
+        let shard = c.index % shards;
+        let provenance = Provenance { plan: plan.hash.clone(), plan_name: plan.name.clone(), model_file: None, scenario_files: "s".into(), sumo_gail: "t".into(), plan_cells: plan.cells() };
+        let record = CellRecord { job: sumo_gail::sweep::CellJob::new(&plan, c), status: Status::Failed, error: Some("e".into()), outcome: None, provenance };
+        files[shard].push(serde_json::to_string(&record).unwrap());
+    }
+    (cells.len(), files)
+}
+
+#[test]
+fn shard_sets_merge_whole_or_say_what_is_missing() {
+    use sumo_gail::sweep::results::{merge, Coverage};
+    let dir = scratch().join("shards");
+    std::fs::create_dir_all(&dir).unwrap();
+    let sets: Vec<(usize, Vec<Vec<String>>)> = (1..=3).map(shard_lines).collect();
+    // per shard file: kept whole, dropped, emptied, cut to its first k lines, torn mid-line, or given twice
+    let strategy = (0usize..3, proptest::collection::vec((0u8..6, 0usize..20), 3), any::<bool>());
+    let (whole, refused) = (std::cell::Cell::new(0usize), std::cell::Cell::new(0usize));
+    runner()
+        .run(&strategy, |(set, damages, partial)| {
+            let (cells, files) = &sets[set];
+            let mut paths = Vec::new();
+            for (i, lines) in files.iter().enumerate() {
+                let (how, k) = damages[i % damages.len()];
+                let path = dir.join(format!("s{i}.jsonl"));
+                let text = match how {
+                    1 => continue,
+                    2 => String::new(),
+                    3 => lines[..k.min(lines.len())].iter().map(|l| format!("{l}\n")).collect(),
+                    4 => lines.iter().map(|l| format!("{l}\n")).collect::<String>() + &lines[0][..k.min(lines[0].len())],
+                    _ => lines.iter().map(|l| format!("{l}\n")).collect(),
+                };
+                std::fs::write(&path, text).unwrap();
+                paths.push(path.clone());
+                if how == 5 {
+                    paths.push(path);
+                }
+            }
+            match merge(&paths, partial) {
+                Ok(merged) => {
+                    let coverage = Coverage::of(&merged);
+                    prop_assert!(partial || (coverage.is_whole() && merged.len() == *cells), "an incomplete set merged without --partial: {}", coverage.describe());
+                    prop_assert_eq!(coverage.held + coverage.missing.len(), *cells);
+                    whole.set(whole.get() + coverage.is_whole() as usize);
+                }
+                Err(e) => {
+                    prop_assert!(!e.to_string().is_empty());
+                    refused.set(refused.get() + 1);
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+    assert!(whole.get() > 0 && refused.get() > 0, "{} whole, {} refused", whole.get(), refused.get());
+}
+
+/// An output path of one kind, made in `dir`; whether writing there must succeed.
+fn output_path(dir: &Path, kind: u8) -> (PathBuf, bool) {
+    match kind {
+        0 => {
+            std::fs::write(dir.join("old.csv"), "old").unwrap();
+            (dir.join("old.csv"), true)
+        }
+        1 => (dir.join("new.csv"), true),
+        2 => (dir.join("no/such/folder/x.csv"), false),
+        3 => {
+            std::fs::write(dir.join("target.csv"), "old").unwrap();
+            std::os::unix::fs::symlink("target.csv", dir.join("link.csv")).unwrap();
+            (dir.join("link.csv"), true)
+        }
+        4 => {
+            std::os::unix::fs::symlink("made.csv", dir.join("dangling.csv")).unwrap();
+            (dir.join("dangling.csv"), true)
+        }
+        5 => (PathBuf::from("/dev/null"), true),
+        6 => (PathBuf::from("/dev/full"), false),
+        7 => (dir.to_path_buf(), false),
+        _ => {
+            assert!(std::process::Command::new("mkfifo").arg(dir.join("pipe")).status().unwrap().success());
+            (dir.join("pipe"), true)
+        }
+    }
+}
+
+#[test]
+fn outputs_of_every_kind_are_written_whole_or_refused_and_never_touch_an_input() {
+    use sumo_gail::output::{clashes, is_stream, write};
+    let root = scratch().join("outputs");
+    let strategy = (0u8..9, proptest::collection::vec(any::<u8>(), 0..70_000), any::<bool>());
+    let case = std::cell::Cell::new(0usize);
+    let config = Config { cases: 120, failure_persistence: None, ..Config::default() };
+    let mut runner = TestRunner::new_with_rng(config, proptest::test_runner::TestRng::deterministic_rng(proptest::test_runner::RngAlgorithm::ChaCha));
+    runner
+        .run(&strategy, |(kind, bytes, as_input)| {
+            case.set(case.get() + 1);
+            let dir = root.join(case.get().to_string());
+            let _ = std::fs::remove_dir_all(&dir);
+            std::fs::create_dir_all(&dir).unwrap();
+            let (path, writable) = output_path(&dir, kind);
+            // the same file named as an input (through its link, or by another spelling): refused, untouched
+            if as_input && kind != 2 && kind != 7 {
+                let other = match kind {
+                    3 => dir.join("target.csv"),
+                    5 | 6 => path.clone(),
+                    _ => dir.join(".").join(path.file_name().unwrap()),
+                };
+                let said = clashes(&[("--out", &path)], &[("the input", &other)]);
+                prop_assert!(said.is_some_and(|s| s.contains("the input")), "{} as {} not caught", path.display(), other.display());
+                return Ok(());
+            }
+            let reader = (kind == 8).then(|| {
+                let pipe = path.clone();
+                std::thread::spawn(move || std::fs::read(pipe).unwrap())
+            });
+            let written = write(&path, &bytes);
+            let got = reader.map(|r| r.join().unwrap());
+            prop_assert_eq!(written.is_ok(), writable || (kind == 6 && bytes.is_empty()), "{:?} to {}", written, path.display());
+            match kind {
+                0 | 1 => prop_assert!(std::fs::read(&path).unwrap() == bytes),
+                3 => prop_assert!(std::fs::read(dir.join("target.csv")).unwrap() == bytes && std::fs::symlink_metadata(&path).unwrap().file_type().is_symlink()),
+                4 => prop_assert!(std::fs::read(dir.join("made.csv")).unwrap() == bytes),
+                8 => prop_assert!(got.unwrap() == bytes && is_stream(&path)),
+                _ => {}
+            }
+            let left: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+            prop_assert!(left.iter().all(|n| !n.ends_with(".tmp")), "{:?}", left);
+            Ok(())
+        })
+        .unwrap();
+    assert!(Path::new("/dev/null").exists() && is_stream(Path::new("/dev/null")) && is_stream(Path::new("/dev/full")));
+}

@@ -146,6 +146,7 @@ fn an_aborting_cell_is_recorded_as_failed_and_the_others_finish_and_a_replay_rep
     let fcd = dir.join("cell7.csv");
     let replay = ok(sumo_gail().args(["sweep", "replay"]).arg(&results).arg("7").arg("--fcd-out").arg(&fcd).output().unwrap());
     assert!(replay.contains("reproduced: every metric equals the record, bit for bit"), "{replay}");
+    assert!(!replay.contains("Some(") && replay.contains("min TTC "), "values, not Rust's debug text: {replay}");
     assert!(std::fs::read_to_string(&fcd).unwrap().lines().count() > 100);
     // a record edited by hand is told apart
     let edited = dir.join("edited.jsonl");
@@ -193,4 +194,144 @@ fn a_merge_whose_output_is_one_of_its_shards_is_refused() {
     let said = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && said.contains("a shard to merge"), "{said}");
     assert_eq!(std::fs::read_to_string(&shard).unwrap(), "not merged\n");
+}
+
+/// `plan`'s text with a small grid: `cells` cells of 60 steps.
+fn small_plan(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
+    let text = std::fs::read_to_string(plan(dir)).unwrap().replace("steps = 250", "steps = 60").replace("values = [1.0, 1.25, 1.5]", "values = [1.0]").replace("steps = 4", "steps = 2");
+    let path = dir.join(name);
+    std::fs::write(&path, edit(text)).unwrap();
+    path
+}
+
+fn failed_with(out: Output) -> String {
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!out.status.success(), "{}\n{stderr}", String::from_utf8_lossy(&out.stdout));
+    stderr
+}
+
+#[test]
+fn a_subject_that_never_appears_is_no_result_and_a_plan_of_such_cells_an_error() {
+    let dir = scratch_dir("sweep_no_subject");
+    // a vType no file of the scenario defines: refused as the plan is read
+    let typo = small_plan(&dir, "typo.toml", |t| t.replace("vtype = \"truck\"", "vtype = \"trucks\""));
+    let said = failed_with(sweep(&typo, &dir.join("typo"), &[]));
+    assert!(said.contains("typo.toml") && said.contains("vtype 'trucks' is defined by no file of scenario 'merge'"), "{said}");
+    assert!(!dir.join("typo/results.jsonl").exists(), "no cell ran");
+    // a vehicle that never appears: every cell ran, none is a result
+    let nobody = small_plan(&dir, "nobody.toml", |t| t.replace("vtype = \"truck\"", "id = \"nobody\""));
+    let out = dir.join("nobody");
+    let said = failed_with(sweep(&nobody, &out, &[]));
+    assert!(said.contains("no cell saw its subject ([ego] id 'nobody')"), "{said}");
+    let records = lines(&out.join("results.jsonl"));
+    assert!(records.len() == 2 && records.iter().all(|l| l.contains("\"status\":\"no_subject\"")), "{records:?}");
+    assert!(std::fs::read_to_string(out.join("results.csv")).unwrap().contains(",no_subject,"));
+    let report = ok(sumo_gail().args(["sweep", "report"]).arg(out.join("results.jsonl")).output().unwrap());
+    assert!(report.contains("| idm | merge | 0 | 0 | 0 | 2 | - | - |") && !report.contains("0.0000"), "no estimate over no result: {report}");
+    assert!(report.contains("2 cells without their subject (the [ego] (id 'nobody') never appeared"), "{report}");
+}
+
+#[test]
+fn merge_refuses_an_incomplete_set_unless_partial_and_its_reports_say_so() {
+    let dir = scratch_dir("sweep_partial");
+    let plan = small_plan(&dir, "plan.toml", |t| t);
+    let out = dir.join("run");
+    for shard in ["0/2", "1/2"] {
+        ok(sweep(&plan, &out, &["--shard", shard]));
+    }
+    let (a, b) = (out.join("results-shard-0-of-2.jsonl"), out.join("results-shard-1-of-2.jsonl"));
+    let merge = |shards: &[&Path], extra: &[&str]| sumo_gail().args(["sweep", "merge"]).args(extra).arg("--out").arg(dir.join("merged.jsonl")).args(shards).output().unwrap();
+    ok(merge(&[&a, &b], &[]));
+    // one shard of two
+    let said = failed_with(merge(&[&a], &[]));
+    assert!(said.contains("1 of the plan's 2 cells (missing 1: 1)") && said.contains("no shard 1/2 among them"), "{said}");
+    // an empty shard, and a shard cut at a line boundary
+    let empty = dir.join("empty.jsonl");
+    std::fs::write(&empty, "").unwrap();
+    assert!(failed_with(merge(&[&a, &empty], &[])).contains("missing 1"));
+    let cut = dir.join("cut.jsonl");
+    std::fs::write(&cut, "").unwrap();
+    assert!(failed_with(merge(&[&cut], &[])).contains("hold no cells"));
+    assert!(failed_with(merge(&[&a, &dir.join("absent.jsonl")], &[])).contains("absent.jsonl"), "a shard that does not exist is named");
+    // --partial merges what there is, and every report of it says so
+    let merged = ok(merge(&[&a], &["--partial"]));
+    assert!(merged.contains("partial (--partial): 1 of the plan's 2 cells"), "{merged}");
+    let report = ok(sumo_gail().args(["sweep", "report"]).arg(dir.join("merged.jsonl")).output().unwrap());
+    assert!(report.contains("**Partial results: 1 of the plan's 2 cells"), "{report}");
+    let shard_report = ok(sumo_gail().args(["sweep", "report"]).arg(&b).arg("--out").arg(dir.join("rb")).output().unwrap());
+    assert!(shard_report.contains("Partial results"), "a shard alone is partial too: {shard_report}");
+    // a replay's FCD onto its own results file, a report onto its results: refused, the file kept
+    let kept = std::fs::read(&a).unwrap();
+    let said = failed_with(sumo_gail().args(["sweep", "replay"]).arg(&a).arg("0").arg("--fcd-out").arg(&a).output().unwrap());
+    assert!(said.contains("--fcd-out") && said.contains("is the results file"), "{said}");
+    let report_md = dir.join("report.md");
+    std::fs::copy(&a, &report_md).unwrap();
+    assert!(failed_with(sumo_gail().args(["sweep", "report"]).arg(&report_md).output().unwrap()).contains("is the results file"));
+    assert_eq!(std::fs::read(&a).unwrap(), kept);
+    let missing = failed_with(sumo_gail().args(["sweep", "report"]).arg(dir.join("none.jsonl")).output().unwrap());
+    assert!(missing.contains("none.jsonl': no such results file"), "{missing}");
+}
+
+#[test]
+fn a_second_sweep_on_a_held_folder_is_refused_naming_the_holder() {
+    let dir = scratch_dir("sweep_lock");
+    let plan = small_plan(&dir, "plan.toml", |t| t.replace("seed = 5\n", "seed = 5\ncell_timeout = 30\n"));
+    let out = dir.join("run");
+    // the first holds the folder while its cell 0 hangs
+    let mut first = sumo_gail().arg("sweep").arg(&plan).arg("--out").arg(&out).args(["--quiet"]).env("SUMO_GAIL_SWEEP_HANG_CELL", "0").spawn().unwrap();
+    let lock = out.join(".results.jsonl.lock");
+    let started = std::time::Instant::now();
+    while !std::fs::read_to_string(&lock).is_ok_and(|t| t.contains("pid")) {
+        assert!(started.elapsed() < Duration::from_secs(30), "the first sweep never took its lock");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let said = failed_with(sweep(&plan, &out, &["--resume"]));
+    assert!(said.contains(&format!("pid {}", first.id())) && said.contains("use another --out"), "{said}");
+    // another shard of the plan may share the folder
+    ok(sweep(&plan, &out, &["--shard", "1/2"]));
+    // SAFETY: kill(2) on our own child's pid.
+    unsafe { libc::kill(first.id() as i32, libc::SIGTERM) };
+    first.wait().unwrap();
+    ok(sweep(&plan, &out, &["--resume"]));
+    assert_eq!(lines(&out.join("results.jsonl")).len(), 2);
+}
+
+#[test]
+fn closed_terminal_streams_stop_the_printing_never_the_sweep() {
+    let dir = scratch_dir("sweep_pipe");
+    let plan = small_plan(&dir, "plan.toml", |t| t);
+    let out = dir.join("run");
+    // both streams are pipes whose readers are gone; cell 1 aborts, so there is an error line to print
+    let mut child = sumo_gail().arg("sweep").arg(&plan).arg("--out").arg(&out).env("SUMO_GAIL_SWEEP_ABORT_CELL", "1").stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    drop(child.stdout.take());
+    drop(child.stderr.take());
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{status:?}");
+    assert_eq!(lines(&out.join("results.jsonl")).len(), 2);
+    assert!(out.join("results.csv").is_file(), "the final rewrite happened");
+    let mut report = sumo_gail().args(["sweep", "report"]).arg(out.join("results.jsonl")).stdout(std::process::Stdio::piped()).spawn().unwrap();
+    drop(report.stdout.take());
+    assert!(report.wait().unwrap().success());
+    assert!(out.join("report.md").is_file());
+}
+
+#[test]
+fn plans_too_large_not_utf8_or_with_a_missing_model_are_refused_at_once() {
+    let dir = scratch_dir("sweep_refused");
+    let huge = small_plan(&dir, "huge.toml", |t| t.replace("seed = 5\n", "seed = 5\nseeds = 1000000000000\n"));
+    let started = std::time::Instant::now();
+    let said = failed_with(sweep(&huge, &dir.join("huge"), &[]));
+    assert!(said.contains("the plan has 2000000000000 cells, more than the 1000000"), "{said}");
+    assert!(started.elapsed() < Duration::from_secs(20), "refused before anything is drawn");
+    let latin1 = dir.join("latin1.toml");
+    let mut bytes = std::fs::read(&plan(&dir)).unwrap();
+    let at = bytes.windows(11).position(|w| w == b"test-sweep\"").unwrap();
+    bytes[at + 4] = 0xe9;
+    std::fs::write(&latin1, bytes).unwrap();
+    let said = failed_with(sumo_gail().arg("sweep").arg(&latin1).output().unwrap());
+    assert!(said.contains("latin1.toml") && said.contains("line 1: not UTF-8"), "{said}");
+    let missing = small_plan(&dir, "missing.toml", |t| t.replace("driver = \"idm-mobil\"", "driver = \"safe:models/absent.pt\""));
+    let said = failed_with(sweep(&missing, &dir.join("missing"), &[]));
+    assert!(said.contains("model 'idm': the policy file 'models/absent.pt' does not exist") && !said.contains("frame #"), "{said}");
+    assert!(!dir.join("missing/results.jsonl").exists());
 }

@@ -1,6 +1,6 @@
 //! `ngsim_to_sumo convert`: NGSIM trajectory files -> per period a SUMO demand
 //! file, an expert-trajectory store and a .sumocfg, plus a summary.
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
@@ -73,8 +73,25 @@ impl ConvertArgs {
     }
 }
 
+/// Every file convert may write into --out (each period's store, routes and
+/// .sumocfg, the summary): none may be one of its inputs.
+fn check_outputs(args: &ConvertArgs) -> Result<()> {
+    let mut outputs = vec![args.out.join("summary.json")];
+    for (label, _) in PERIODS.iter() {
+        outputs.extend([format!("expert-{label}.csv"), format!("us101-{label}.rou.xml"), format!("us101-{label}.sumocfg")].map(|n| args.out.join(n)));
+    }
+    let outputs: Vec<(&str, &Path)> = outputs.iter().map(|p| ("an output in --out", p.as_path())).collect();
+    let mut inputs: Vec<(&str, &Path)> = args.files.iter().map(|f| ("an NGSIM file to convert", f.as_path())).collect();
+    inputs.push(("the --net", &args.net));
+    match sumo_gail::output::clashes(&outputs, &inputs) {
+        Some(refused) => anyhow::bail!(refused),
+        None => Ok(()),
+    }
+}
+
 pub fn run(args: ConvertArgs) -> Result<()> {
     let started = Instant::now();
+    check_outputs(&args)?;
     let road = road_of_network(&args.net).with_context(|| format!("reading the network {}", args.net.display()))?;
     let smoother = args.smoother()?;
     let (tracks, summary) = convert(&args.files, &road, &smoother)?;

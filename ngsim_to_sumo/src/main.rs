@@ -64,6 +64,10 @@ fn run() -> Result<()> {
         Command::Convert(args) => convert::run(args),
         Command::Demos { store, network, out } => {
             let started = std::time::Instant::now();
+            let (bin, json) = (out.with_extension("bin"), out.with_extension("json"));
+            if let Some(refused) = sumo_gail::output::clashes(&[("--out's .bin", &bin), ("--out's .json", &json)], &[("the store", &store), ("the --network", &network)]) {
+                anyhow::bail!(refused);
+            }
             let meta = sumo_gail::demonstrations::extract(&store, &network, &out)?;
             let seconds = started.elapsed().as_secs_f64();
             say!(

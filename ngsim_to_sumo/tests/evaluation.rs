@@ -139,6 +139,21 @@ fn eval_writes_its_tables_the_same_for_the_same_seed_and_names_bad_models() {
     for model in ["log", "constant-velocity", "idm-mobil"] {
         assert!(said.lines().any(|l| l.trim_start().starts_with(model)), "{said}");
     }
+    // the terminal's columns are the horizons evaluated (5 s here, no 20 s)
+    assert!(said.contains("position RMSE 5.0 s [m]") && !said.contains("RMSE 20"), "{said}");
+    // a held --out is refused naming its holder, and an output that is an input is refused
+    let held = scratch("eval_cli_held");
+    let lock = sumo_gail::output::lock_folder(&held, ".sumo-gail.lock").unwrap();
+    let refused = run(&held, "constant-velocity");
+    let text = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success() && text.contains(&format!("pid {}", std::process::id())), "{text}");
+    drop(lock);
+    let own = held.join("eval.csv");
+    std::fs::copy(&path, &own).unwrap();
+    let clash = Command::new(&sumo_gail).current_dir(repo()).args(["eval", "--models", "constant-velocity", "--store"]).arg(&own).args(["--scenes", "1", "--quiet", "--out"]).arg(&held).output().unwrap();
+    let text = String::from_utf8_lossy(&clash.stderr);
+    assert!(!clash.status.success() && text.contains("is the --store"), "{text}");
+    assert_eq!(std::fs::read(&own).unwrap(), std::fs::read(&path).unwrap(), "the store is untouched");
     // the same run in two worker processes: the scenes are shared, the numbers are the same
     ok(run_in(&b, "log,constant-velocity,idm-mobil", "2", "2"));
     let csv = std::fs::read_to_string(a.join("eval.csv")).unwrap();

@@ -306,6 +306,25 @@ fn bad_inputs_are_clear_errors() {
 }
 
 #[test]
+fn convert_and_demos_refuse_an_output_that_is_an_input() {
+    let dir = scratch("output_is_input");
+    // an NGSIM file in --out under the name of the summary convert writes there
+    let input = dir.join("summary.json");
+    std::fs::write(&input, "1 2 3\n").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_ngsim_to_sumo")).current_dir(repo()).args(["convert", input.to_str().unwrap(), "--out", dir.to_str().unwrap()]).output().unwrap();
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && said.contains("is an NGSIM file to convert"), "{said}");
+    assert_eq!(std::fs::read_to_string(&input).unwrap(), "1 2 3\n");
+    // a store named as the metadata the demonstrations would get
+    let store = dir.join("d.json");
+    std::fs::write(&store, "kept").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_ngsim_to_sumo")).current_dir(repo()).args(["demos", store.to_str().unwrap(), "--out", dir.join("d").to_str().unwrap()]).output().unwrap();
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && said.contains("is the store"), "{said}");
+    assert_eq!(std::fs::read_to_string(&store).unwrap(), "kept");
+}
+
+#[test]
 fn repairs_are_counted() {
     let dir = scratch("repairs");
     // one car: frames 1..=40 with frame 10 duplicated, frames 20-22 missing, a spike at 30,

@@ -144,11 +144,6 @@ impl Shard {
         }
     }
 
-    /// (index, count), as the results lines keep it.
-    fn pair(self) -> [usize; 2] {
-        [self.index, self.count]
-    }
-
     fn results_name(self) -> String {
         if self.count == 1 {
             "results.jsonl".into()
@@ -211,7 +206,6 @@ struct Runner<'a> {
     plan: &'a Plan,
     dir: PathBuf,
     results: PathBuf,
-    shard: Shard,
     records: BTreeMap<usize, CellRecord>,
     jobs: usize,
     retry_failed: bool,
@@ -276,7 +270,7 @@ impl Runner<'_> {
         if let Some(p) = self.provenance.get(&key) {
             return Ok(p.clone());
         }
-        let p = results::provenance(self.plan, job, self.shard.pair())?;
+        let p = results::provenance(self.plan, job)?;
         self.provenance.insert(key, p.clone());
         Ok(p)
     }
@@ -372,7 +366,7 @@ fn run_plan(a: RunPlanArgs) -> Result<u8> {
     let bar = if a.quiet { ProgressBar::hidden() } else { ProgressBar::new(0) };
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} cells  {per_sec}  eta {eta}  {msg}").expect("valid template"));
     let already = records.len();
-    let mut runner = Runner { plan: &plan, dir: dir.clone(), results: results_path.clone(), shard, records, jobs: a.jobs, retry_failed: a.retry_failed, provenance: BTreeMap::new(), bar, tally: Tally::default(), interrupt: &interrupt, running: Arc::default() };
+    let mut runner = Runner { plan: &plan, dir: dir.clone(), results: results_path.clone(), records, jobs: a.jobs, retry_failed: a.retry_failed, provenance: BTreeMap::new(), bar, tally: Tally::default(), interrupt: &interrupt, running: Arc::default() };
     let started = Instant::now();
     let finished = match plan.sampler {
         Sampler::CrossEntropy { generations, .. } => {
@@ -455,6 +449,10 @@ fn report(path: &Path, out: Option<PathBuf>, top: usize) -> Result<()> {
     let adaptive = records.values().any(|r| r.job.generation > 0 || r.job.weight != 1.0);
     let name = records.values().next().map_or(String::new(), |r| r.provenance.plan_name.clone());
     let dir = out.unwrap_or_else(|| path.parent().unwrap_or(Path::new(".")).to_path_buf());
+    let report_path = dir.join("report.md");
+    if let Some(refused) = sumo_gail::output::clashes(&[("the report", &report_path)], &[("the results file", path)]) {
+        bail!(refused);
+    }
     std::fs::create_dir_all(&dir).with_context(|| format!("creating '{}'", dir.display()))?;
     let mut text = report::markdown(&name, &records, adaptive, top);
     let figures = report::figures(&records, &dir).with_context(|| format!("drawing the figures in '{}'", dir.display()))?;
@@ -465,7 +463,6 @@ fn report(path: &Path, out: Option<PathBuf>, top: usize) -> Result<()> {
             text.push_str(&format!("![{file}]({})\n", file.replace(".svg", ".png")));
         }
     }
-    let report_path = dir.join("report.md");
     sumo_gail::output::write(&report_path, text.as_bytes()).with_context(|| format!("writing '{}'", report_path.display()))?;
     say_part!("{text}");
     say!("\nwritten: {}", report_path.display());
@@ -475,6 +472,19 @@ fn report(path: &Path, out: Option<PathBuf>, top: usize) -> Result<()> {
 fn replay(path: &Path, cell: usize, fcd_out: Option<&Path>, gui: bool) -> Result<u8> {
     let (records, _) = results::read_existing(path)?;
     let record = records.get(&cell).with_context(|| format!("'{}' has no cell {cell} ({} cells: {}..{})", path.display(), records.len(), records.keys().next().unwrap_or(&0), records.keys().last().unwrap_or(&0)))?;
+    if let Some(fcd) = fcd_out {
+        let mut inputs: Vec<(&str, PathBuf)> = vec![("the results file", path.to_path_buf())];
+        inputs.extend(sumo_gail::policy::spec_file(&record.job.model.driver).map(|f| ("the model's file", f.to_path_buf())));
+        let scenario = record.job.scenario.sumocfg.iter().chain(record.job.scenario.store.iter().flat_map(|s| [&s.file, &s.network]));
+        for cfg in scenario {
+            let files = if cfg.extension().is_some_and(|e| e == "sumocfg") { results::scenario_files(cfg).unwrap_or_else(|_| vec![cfg.clone()]) } else { vec![cfg.clone()] };
+            inputs.extend(files.into_iter().map(|f| ("a file of the cell's scenario", f)));
+        }
+        let inputs: Vec<(&str, &Path)> = inputs.iter().map(|(w, p)| (*w, p.as_path())).collect();
+        if let Some(refused) = sumo_gail::output::clashes(&[("--fcd-out", fcd)], &inputs) {
+            bail!(refused);
+        }
+    }
     let gui = if gui { Some(sumo_gail::sumo::gui::launch((1280, 800))?) } else { None };
     let mut fcd = fcd_out.map(FcdWriter::create).transpose()?;
     let sumo_log = std::env::temp_dir().join(format!("sumo-gail-replay-{cell}.sumo.log"));

@@ -183,8 +183,24 @@ fn bar(quiet: bool, len: usize, template: &str) -> ProgressBar {
     bar
 }
 
+/// No file a training writes into --out is one it reads (the config, the
+/// demonstrations, --resume: resuming from --out's own policy.pt is what
+/// --overwrite's check refuses).
+fn check_outputs(args: &TrainArgs, config: &TrainConfig) -> Result<()> {
+    let outputs = ["train_log.csv", "static_gaussian.json", "mixture_regression.json"].map(|n| args.out.join(n));
+    let outputs: Vec<(&str, &Path)> = outputs.iter().map(|p| ("an output in --out", p.as_path())).collect();
+    let demos = &config.data.demonstrations;
+    let (bin, json) = (demos.with_extension("bin"), demos.with_extension("json"));
+    let inputs = [("the --config", args.config.as_path()), ("the demonstrations", bin.as_path()), ("the demonstrations' metadata", json.as_path())];
+    match sumo_gail::output::clashes(&outputs, &inputs) {
+        Some(refused) => bail!(refused),
+        None => Ok(()),
+    }
+}
+
 /// The flags' values, checked before anything runs.
 fn check_args(args: &TrainArgs, config: &TrainConfig) -> Result<()> {
+    check_outputs(args, config)?;
     if let Some(t) = args.max_wall_time {
         if !(t.is_finite() && t > 0.0) {
             bail!("--max-wall-time {t} is not a number of seconds above 0");

@@ -56,13 +56,11 @@ pub struct Provenance {
     /// window the store, then its network's).
     pub scenario_files: String,
     pub sumo_gail: String,
-    /// The plan's cell count, and the share (index, count) of it the file
-    /// holding this line was run for: merge and report know a whole set from
-    /// a partial one (0 and none in files written before they were kept).
+    /// The plan's cell count: merge and report know a whole set from a
+    /// partial one (0 in files written before it was kept). Not the shard a
+    /// line was run in: merged shards are the unsharded file, byte for byte.
     #[serde(default)]
     pub plan_cells: usize,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub shard: Option<[usize; 2]>,
 }
 
 /// One results line.
@@ -107,7 +105,7 @@ pub fn scenario_files(sumocfg: &Path) -> Result<Vec<PathBuf>, SweepError> {
 }
 
 /// Provenance of a cell of `plan` with `job`'s model and scenario.
-pub fn provenance(plan: &Plan, job: &CellJob, shard: [usize; 2]) -> Result<Provenance, SweepError> {
+pub fn provenance(plan: &Plan, job: &CellJob) -> Result<Provenance, SweepError> {
     let model_file = match crate::policy::spec_file(&job.model.driver) {
         Some(f) => Some(sha256_hex(&std::fs::read(f).map_err(io(f))?)),
         None => None,
@@ -123,7 +121,7 @@ pub fn provenance(plan: &Plan, job: &CellJob, shard: [usize; 2]) -> Result<Prove
         hash.update(std::fs::read(&f).map_err(io(&f))?);
     }
     let scenario_files = hex(&hash.finalize());
-    Ok(Provenance { plan: plan.hash.clone(), plan_name: plan.name.clone(), model_file, scenario_files, sumo_gail: env!("CARGO_PKG_VERSION").to_string(), plan_cells: plan.cells(), shard: Some(shard) })
+    Ok(Provenance { plan: plan.hash.clone(), plan_name: plan.name.clone(), model_file, scenario_files, sumo_gail: env!("CARGO_PKG_VERSION").to_string(), plan_cells: plan.cells() })
 }
 
 /// The records of a results file (none if it does not exist), the latest
@@ -221,7 +219,6 @@ pub fn check_plan(path: &Path, records: &BTreeMap<usize, CellRecord>, plan: &str
 pub fn merge(inputs: &[PathBuf], partial: bool) -> Result<BTreeMap<usize, CellRecord>, SweepError> {
     let mut out: BTreeMap<usize, CellRecord> = BTreeMap::new();
     let mut plan: Option<(String, &Path)> = None;
-    let mut shards: std::collections::BTreeSet<[usize; 2]> = Default::default();
     for path in inputs {
         let (records, torn) = read_existing(path)?;
         if torn {
@@ -240,28 +237,34 @@ pub fn merge(inputs: &[PathBuf], partial: bool) -> Result<BTreeMap<usize, CellRe
                     return Err(SweepError::Mismatch(format!("cell {index} differs between the shards ('{}' is one)", path.display())));
                 }
             }
-            shards.extend(r.provenance.shard);
             out.insert(index, r);
         }
     }
     let coverage = Coverage::of(&out);
-    if out.is_empty() && !partial {
+    if out.is_empty() {
         return Err(SweepError::Mismatch(format!("the {} files hold no cells: nothing to merge", inputs.len())));
     }
     if !coverage.is_whole() && !partial {
-        return Err(SweepError::Mismatch(format!("the shards hold {}{}: run the missing shards (or --partial to merge what there is; its reports will say so)", coverage.describe(), missing_shards(&shards))));
+        return Err(SweepError::Mismatch(format!("the shards hold {}{}: run the missing shards (or --partial to merge what there is; its reports will say so)", coverage.describe(), missing_shards(inputs))));
     }
     Ok(out)
 }
 
-/// "; shard 1 of 2 is not among them" when the shards' lines say which.
-fn missing_shards(seen: &std::collections::BTreeSet<[usize; 2]>) -> String {
-    let counts: std::collections::BTreeSet<usize> = seen.iter().map(|s| s[1]).collect();
+/// "; no shard 1/2 among them" when the inputs have the names sweeps give
+/// shards (`results-shard-I-of-N.jsonl`) and some I of their N is absent.
+fn missing_shards(inputs: &[PathBuf]) -> String {
+    let shard = |p: &PathBuf| -> Option<(usize, usize)> {
+        let name = p.file_name()?.to_str()?.strip_prefix("results-shard-")?.strip_suffix(".jsonl")?;
+        let (i, n) = name.split_once("-of-")?;
+        Some((i.parse().ok()?, n.parse().ok()?))
+    };
+    let seen: std::collections::BTreeSet<(usize, usize)> = inputs.iter().filter_map(shard).collect();
+    let counts: std::collections::BTreeSet<usize> = seen.iter().map(|s| s.1).collect();
     let [count] = counts.into_iter().collect::<Vec<_>>()[..] else { return String::new() };
-    let absent: Vec<String> = (0..count).filter(|i| !seen.contains(&[*i, count])).map(|i| format!("{i}/{count}")).collect();
+    let absent: Vec<String> = (0..count).filter(|i| !seen.contains(&(*i, count))).map(|i| format!("{i}/{count}")).collect();
     match absent.len() {
         0 => String::new(),
-        _ => format!("; no lines of shard {} among them", absent.join(", ")),
+        _ => format!("; no shard {} among them", absent.join(", ")),
     }
 }
 
