@@ -4,6 +4,7 @@
 //! `sumo-gail sweep`'s driver lives in the CLI); its outcome, with the cell's
 //! full description and provenance, is one line of the results file
 //! (`results`); `report` turns the lines into failure probabilities.
+pub mod parameters;
 pub mod plan;
 pub mod report;
 pub mod results;
@@ -147,8 +148,7 @@ pub fn check_plan_inputs(plan: &Plan, path: &std::path::Path) -> Result<(), Swee
     if vtype.starts_with("DEFAULT_") {
         return Ok(()); // SUMO's own types, defined by no file
     }
-    for s in plan.scenarios.iter().filter_map(|s| s.sumocfg.as_deref().map(|cfg| (s, cfg))) {
-        let (scenario, cfg) = s;
+    for (scenario, cfg) in plan.scenarios.iter().filter_map(|s| s.sumocfg.as_deref().map(|cfg| (s, cfg))) {
         let named = results::scenario_files(cfg)?.iter().any(|f| std::fs::read_to_string(f).is_ok_and(|t| t.contains(&format!("\"{vtype}\""))));
         if !named {
             return Err(bad(format!("[ego] vtype '{vtype}' is defined by no file of scenario '{}' ('{}' and the files it names): no cell would see its subject", scenario.name, cfg.display())));
