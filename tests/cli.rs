@@ -495,4 +495,10 @@ fn curves_draws_the_shipped_training_logs_and_names_a_bad_one() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("bad_log.csv, line 3: kl 'fast' is not a number"), "{err}");
     assert!(!dir.join("bad.svg").exists(), "nothing written for a bad log");
+    // a figure onto a log it draws: refused, the log kept
+    let log = dir.join("log.png");
+    std::fs::copy(&logs[0], &log).unwrap();
+    let out = sumo_gail().arg("curves").arg(&log).arg("--out").arg(dir.join("log.svg")).output().unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("is a training log"), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(std::fs::read(&log).unwrap(), std::fs::read(&logs[0]).unwrap());
 }

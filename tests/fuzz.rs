@@ -297,6 +297,23 @@ fn damaged_policy_metadata_never_panics_and_what_loads_acts_finitely() {
     assert!(loaded > 0 && refused > 0, "{loaded} loaded, {refused} refused");
 }
 
+/// One damage to a TOML file's lines: line `at` removed (`how` 0), an
+/// unknown key inserted before it (1), or its value replaced by `v`.
+fn edit_toml(lines: &mut Vec<String>, at: usize, v: &str, how: u8) {
+    let i = at % lines.len();
+    match how {
+        0 => {
+            lines.remove(i);
+        }
+        1 => lines.insert(i, format!("unknown_key = {v}")),
+        _ => {
+            if let Some((key, _)) = lines[i].split_once(" = ") {
+                lines[i] = format!("{key} = {v}");
+            }
+        }
+    }
+}
+
 #[test]
 fn damaged_training_configs_never_panic_and_accepted_ones_are_in_range() {
     use sumo_gail::train::{SceneConfig, TrainConfig};
@@ -317,18 +334,7 @@ fn damaged_training_configs_never_panic_and_accepted_ones_are_in_range() {
         .run(&strategy, |(which, edits)| {
             let mut lines: Vec<String> = configs[which].lines().map(String::from).collect();
             for (at, v, how) in &edits {
-                let i = at % lines.len();
-                match how {
-                    0 => {
-                        lines.remove(i);
-                    }
-                    1 => lines.insert(i, format!("unknown_key = {v}")),
-                    _ => {
-                        if let Some((key, _)) = lines[i].split_once(" = ") {
-                            lines[i] = format!("{key} = {v}");
-                        }
-                    }
-                }
+                edit_toml(&mut lines, *at, v, *how);
             }
             let path = dir.join("c.toml");
             std::fs::write(&path, lines.join("\n")).unwrap();
@@ -389,18 +395,9 @@ fn damaged_sweep_plans_never_panic_and_accepted_ones_are_bounded_and_counted() {
             let mut lines: Vec<String> = base.lines().map(String::from).collect();
             let mut bytes_damage = false;
             for (at, v, how) in &edits {
-                let i = at % lines.len();
                 match how {
-                    0 => {
-                        lines.remove(i);
-                    }
-                    1 => lines.insert(i, format!("unknown = {v}")),
                     2 => bytes_damage = true,
-                    _ => {
-                        if let Some((key, _)) = lines[i].split_once(" = ") {
-                            lines[i] = format!("{key} = {v}");
-                        }
-                    }
+                    _ => edit_toml(&mut lines, *at, v, *how),
                 }
             }
             let mut bytes = lines.join("\n").into_bytes();

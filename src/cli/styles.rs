@@ -85,6 +85,13 @@ pub fn styles(args: StylesArgs) -> Result<()> {
 fn vae(dir: &std::path::Path, epochs: usize, batch: i64, seed: i64, kl_weight: f64, out: Option<&std::path::Path>) -> Result<()> {
     anyhow::ensure!(epochs >= 1 && batch >= 1, "--epochs and --batch must be 1 or more");
     anyhow::ensure!(kl_weight.is_finite() && kl_weight >= 0.0, "--kl-weight must be 0 or more");
+    if let Some(path) = out {
+        let inputs = ["styles-train.bin", "styles-train.json", "styles-validation.bin", "styles-validation.json"].map(|n| dir.join(n));
+        let inputs: Vec<(&str, &std::path::Path)> = inputs.iter().map(|p| ("a demonstrations file", p.as_path())).collect();
+        if let Some(refused) = sumo_gail::output::clashes(&[("--out", path)], &inputs) {
+            anyhow::bail!(refused);
+        }
+    }
     let load = |name: &str| demonstration_sequences(&dir.join(name)).with_context(|| format!("the demonstrations '{}'", dir.join(name).display()));
     let (train_obs, train_actions, train_ids) = load("styles-train")?;
     let (val_obs, val_actions, val_ids) = load("styles-validation")?;

@@ -287,6 +287,11 @@ pub fn curves(args: CurvesArgs) -> Result<()> {
     use sumo_gail::train::curves::{draw, TrainLog};
     let logs = args.logs.iter().map(|p| TrainLog::read(p)).collect::<Result<Vec<_>, _>>()?;
     let out = if args.out.extension().is_some_and(|e| e == "png") { args.out.with_extension("svg") } else { args.out.clone() };
+    let png = out.with_extension("png");
+    let inputs: Vec<(&str, &Path)> = args.logs.iter().map(|l| ("a training log", l.as_path())).collect();
+    if let Some(refused) = sumo_gail::output::clashes(&[("--out", &out), ("--out's PNG", &png)], &inputs) {
+        bail!(refused);
+    }
     draw(&logs, &args.title, &out)?;
     let iterations: usize = logs.iter().map(|l| l.iterations().len()).sum();
     say!("learning curves of {iterations} iterations in {} log(s): {} and {}", logs.len(), out.display(), out.with_extension("png").display());
