@@ -6,7 +6,8 @@
 
 use crate::control::{ControlError, Controller};
 use crate::dynamics::Action;
-use crate::env::{EnvError, Environment, RunMetrics, StepResult};
+use crate::env::{BackgroundMetrics, EnvError, Environment, RunMetrics, StepResult};
+use crate::scene::VehicleKey;
 use crate::math;
 use crate::scenario::{self, ExpertLog, ScenarioConfig, ScenarioError, Window};
 
@@ -168,6 +169,14 @@ fn ended_before(env: &mut Environment, background: Background, last: &StepResult
 }
 
 /// The run metrics as an observer.
+impl Observer for BackgroundMetrics {
+    fn step(&mut self, env: &mut Environment, _step: &Step) -> Result<(), EpisodeError> {
+        let controlled: std::collections::HashSet<VehicleKey> = env.agents().iter().map(|a| a.key).collect();
+        self.record(env.scene().vehicles().iter().map(|v| (v.state.key, v.state.speed, v.state.accel)), &controlled);
+        Ok(())
+    }
+}
+
 impl Observer for RunMetrics {
     fn start(&mut self, _env: &mut Environment, first: &StepResult) -> Result<(), EpisodeError> {
         self.record(first);

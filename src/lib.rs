@@ -33,6 +33,7 @@ pub mod ffi;
 pub mod fonts;
 pub mod ngsim;
 pub mod math;
+pub mod nets;
 pub mod output;
 pub mod plot;
 pub mod road;

@@ -10,6 +10,7 @@ mod eval_styles;
 mod fcd;
 mod gui;
 mod interrupt;
+mod nets;
 mod render;
 mod run;
 mod styles;
@@ -40,6 +41,8 @@ enum Command {
     Train(train::TrainArgs),
     /// Batch safety-validation sweep of a plan (models x scenarios x parameters), crash-isolated and resumable; `sweep merge|report|replay` on its results.
     Sweep(sweep::SweepArgs),
+    /// Generate scenarios: `nets random` writes random highways (network, demand, .sumocfg).
+    Nets(nets::NetsArgs),
     /// The driving-styles experiment on the oval track: `styles demos` writes its demonstrations.
     Styles(styles::StylesArgs),
     /// Draw learning curves from training logs (train_log.csv; the phases of one run in order).
@@ -84,6 +87,7 @@ pub fn main() -> ExitCode {
         Command::Curves(args) => train::curves(args).map(|_| 0),
         Command::Sweep(args) => sweep::sweep(args),
         Command::Styles(args) => styles::styles(args).map(|_| 0),
+        Command::Nets(args) => nets::nets(args).map(|_| 0),
         Command::SweepCell { sumo_log } => sweep::cell_worker(sumo_log).map(|_| 0),
         Command::RolloutWorker { config, overrides } => train::rollout_worker(config, &overrides).map(|_| 0),
     };

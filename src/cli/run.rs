@@ -6,7 +6,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use sumo_gail::control::Controller;
-use sumo_gail::env::{EnvConfig, Environment, NonFiniteActions, RunMetrics, Selection};
+use sumo_gail::env::{BackgroundMetrics, EnvConfig, Environment, NonFiniteActions, RunMetrics, Selection};
 use sumo_gail::episode::{self, Background, Ended, EpisodeError, Limits, Observer, Step};
 use sumo_gail::output::{self, AtomicFile};
 use sumo_gail::policy::{load_controller, ControllerOptions};
@@ -240,6 +240,7 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
         gui::GuiView::new(&args.policy, args.gui_track.clone(), args.gui_delay)
     });
     let mut metrics = RunMetrics::default();
+    let mut background = BackgroundMetrics::default();
 
     let total = match args.steps {
         Some(n) => Some(n as u64),
@@ -248,7 +249,7 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
     let mut progress = Progress(progress_bar(total, args.quiet));
     let stop = || interrupt.requested().is_some();
     let limits = Limits { steps: args.steps, without_agents: false, stop: Some(&stop) };
-    let mut observers: Vec<&mut dyn Observer> = vec![&mut metrics];
+    let mut observers: Vec<&mut dyn Observer> = vec![&mut metrics, &mut background];
     if let Some(f) = fcd.as_mut() {
         observers.push(f);
     }
@@ -282,10 +283,10 @@ pub fn run(args: RunArgs, verbose: bool) -> Result<Outcome> {
     let report = env.close().context("closing SUMO")?;
     output::write(&sumo_log, report.log.as_bytes()).with_context(|| format!("writing SUMO's log to '{}'", sumo_log.display()))?;
     if let Some(file) = metrics_file {
-        let summary = RunSummary { args: &args, controller: controller.as_ref(), metrics: &metrics, report: &report, unmatched, unmatched_type, interrupted, steps };
+        let summary = RunSummary { args: &args, controller: controller.as_ref(), metrics: &metrics, background: &background, report: &report, unmatched, unmatched_type, interrupted, steps };
         write_metrics(file, &summary)?;
     }
-    print_summary(&metrics, &report, end_time, started.elapsed().as_secs_f64(), controller.as_ref(), &sumo_log);
+    print_summary(&metrics, &background, &report, end_time, started.elapsed().as_secs_f64(), controller.as_ref(), &sumo_log);
     if let Some(shot) = shot {
         say!("  screenshot            {}", shot.display());
     }
@@ -392,6 +393,7 @@ struct RunSummary<'a> {
     args: &'a RunArgs,
     controller: &'a dyn Controller,
     metrics: &'a RunMetrics,
+    background: &'a BackgroundMetrics,
     report: &'a SumoReport,
     unmatched: Vec<String>,
     unmatched_type: Option<String>,
@@ -411,6 +413,7 @@ fn write_metrics(mut file: AtomicFile, s: &RunSummary) -> Result<()> {
     json["interrupted"] = serde_json::Value::Bool(s.interrupted.is_some());
     json["interrupted_by"] = serde_json::to_value(s.interrupted.map(|i| i.name()))?;
     json["sumo"] = serde_json::to_value(s.report)?;
+    json["background"] = serde_json::to_value(s.background)?;
     json["sumo_step_length"] = serde_json::Value::from(s.steps.0);
     json["config_step_length"] = serde_json::to_value(s.steps.1)?;
     let path = file.path().to_path_buf();
@@ -418,7 +421,7 @@ fn write_metrics(mut file: AtomicFile, s: &RunSummary) -> Result<()> {
     file.write_all(text.as_bytes()).and_then(|_| file.commit()).with_context(|| format!("writing metrics to '{}'", path.display()))
 }
 
-fn print_summary(m: &RunMetrics, report: &SumoReport, end: f64, wall: f64, controller: &dyn Controller, sumo_log: &Path) {
+fn print_summary(m: &RunMetrics, background: &BackgroundMetrics, report: &SumoReport, end: f64, wall: f64, controller: &dyn Controller, sumo_log: &Path) {
     say!("sumo-gail run: {} steps ({:.1} s simulated, until t = {:.1} s) in {:.2} s wall", m.steps, m.simulated_seconds, end, wall);
     say!("  controller            {}", controller.name());
     say!("  vehicles controlled   {}", m.controlled_vehicles);
@@ -443,6 +446,9 @@ fn print_summary(m: &RunMetrics, report: &SumoReport, end: f64, wall: f64, contr
         say!("  non-finite actions    {} vehicles handed back to SUMO", m.non_finite_actions);
     }
     say!("  mean speed            {:.2} m/s (lateral wobble: lane-offset rate sd {:.3} m/s)", m.mean_speed, m.lateral_speed_sd);
+    if background.vehicle_steps > 0 {
+        say!("  SUMO's own cars       mean speed {:.2} m/s, hard brakes {:.4} of their vehicle-steps", background.mean_speed, background.hard_brake_rate);
+    }
     print_sumo_report(report, sumo_log);
 }
 

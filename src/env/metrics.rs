@@ -137,3 +137,33 @@ impl RunMetrics {
         self.lateral_speed_sd = (self.lateral_sq_sum / n - mean * mean).max(0.0).sqrt();
     }
 }
+
+/// SUMO's own vehicles (those no controller drives) over the same steps:
+/// the yardstick a controlled car's speed and braking are read against.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct BackgroundMetrics {
+    /// (vehicle, step) samples of SUMO's own vehicles.
+    pub vehicle_steps: usize,
+    /// Their mean speed, m/s.
+    pub mean_speed: f64,
+    /// The share of their samples braking at -3 m/s² or harder.
+    pub hard_brake_rate: f64,
+    #[serde(skip)]
+    speed_sum: f64,
+    #[serde(skip)]
+    hard_brake_steps: usize,
+}
+
+impl BackgroundMetrics {
+    /// Accounts for one scene: every vehicle but the `controlled` ones.
+    pub fn record(&mut self, vehicles: impl Iterator<Item = (VehicleKey, f64, f64)>, controlled: &HashSet<VehicleKey>) {
+        for (_, speed, accel) in vehicles.filter(|(k, _, _)| !controlled.contains(k)) {
+            self.vehicle_steps += 1;
+            self.speed_sum += speed;
+            self.hard_brake_steps += (accel <= crate::features::HARD_BRAKE) as usize;
+        }
+        let n = self.vehicle_steps.max(1) as f64;
+        self.mean_speed = self.speed_sum / n;
+        self.hard_brake_rate = self.hard_brake_steps as f64 / n;
+    }
+}

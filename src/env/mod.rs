@@ -30,7 +30,7 @@ use crate::scene::{Scene, VehicleKey, VehicleState};
 use crate::sumo::{ControlCommand, GuiLaunch, LaunchOptions, Simulation, SumoError, SumoReport, VehicleHandle, VehicleRecord};
 
 pub mod metrics;
-pub use metrics::RunMetrics;
+pub use metrics::{BackgroundMetrics, RunMetrics};
 
 /// Where a step's time goes, accumulated over steps (for `bench`).
 #[derive(Debug, Clone, Copy, Default)]
@@ -629,6 +629,9 @@ impl Environment {
             for (agent, action) in self.episode.agents.iter_mut().zip(actions) {
                 if !lost.contains_key(&agent.key) {
                     agent.state = agent.state.advance(*action, self.sumo_dt, self.substeps_per_sumo_step);
+                    if let Some(across) = across_junction(&self.road, &agent.state, agent.length, sumo_lane.get(&agent.key).copied()) {
+                        agent.state = across;
+                    }
                 }
             }
             let commands = self.control_commands(&sumo_lane, &lost);
@@ -1369,6 +1372,44 @@ fn lane_start(road: &RoadNetwork, sumo_lane: Option<LaneIndex>, lane: LaneIndex,
     let start = front - speed.max(0.0) * dt;
     (on_its_edge && !l.internal && start >= length && front <= l.nominal_length - 1.0).then_some((lane, start))
 }
+
+/// A controlled car's pose once its front has run past the end of its lane
+/// where no internal lane leads across the junction (a network built without
+/// internal links): on the successor lane nearest its front, as far along it
+/// (and as far off its centre, at the same relative heading) as it ran past
+/// the end. SUMO moves its own cars across such a junction in no time; a car
+/// driving through the junction's area is on no lane, and SUMO takes it off
+/// the road. None where there is no such gap.
+fn across_junction(road: &RoadNetwork, state: &UnicycleState, length: f64, hint: Option<LaneIndex>) -> Option<UnicycleState> {
+    let (sin, cos) = math::sin_cos(state.heading);
+    let front = (state.x + 0.5 * length * cos, state.y + 0.5 * length * sin);
+    let p = road.locate(front.0, front.1, state.heading, hint)?;
+    let l = road.lane(p.lane);
+    let over = p.frenet.s - l.centre.length();
+    if over <= 0.0 || l.internal {
+        return None;
+    }
+    let (end, _) = l.centre.point_at(l.centre.length());
+    let gap = |n: LaneIndex| {
+        let (start, _) = road.lane(n).centre.point_at(0.0);
+        math::hypot(start.x - end.x, start.y - end.y)
+    };
+    let next = l.successors.iter().copied().filter(|&n| !road.lane(n).internal).min_by(|&a, &b| gap(a).total_cmp(&gap(b)))?;
+    if gap(next) < JUNCTION_GAP {
+        return None;
+    }
+    let centre = &road.lane(next).centre;
+    let (at, lane_heading) = centre.point_at(over.min(centre.length()));
+    let heading = lane_heading + p.frenet.heading;
+    let (sin_l, cos_l) = math::sin_cos(lane_heading);
+    let (sin_h, cos_h) = math::sin_cos(heading);
+    let front = (at.x - p.frenet.offset * sin_l, at.y + p.frenet.offset * cos_l);
+    Some(UnicycleState { x: front.0 - 0.5 * length * cos_h, y: front.1 - 0.5 * length * sin_h, heading, ..*state })
+}
+
+/// A gap between a lane's end and its successor's start past which a car is
+/// moved across (m): below it the pose is on one of the two lanes anyway.
+const JUNCTION_GAP: f64 = 0.5;
 
 /// A placed vehicle SUMO does not carry, as the scene receives it: the
 /// caller's pose, on the lane the caller gives (as SUMO's lane is for the

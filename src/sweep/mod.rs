@@ -15,7 +15,7 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::env::{EnvConfig, EnvError, Environment, RunMetrics, Selection};
+use crate::env::{BackgroundMetrics, EnvConfig, EnvError, Environment, RunMetrics, Selection};
 use crate::episode::{self, Background, EpisodeError, Limits, Observer, Step};
 use crate::features::safety;
 use crate::policy::{load_controller, ControllerOptions, SpecError};
@@ -193,6 +193,21 @@ pub struct CellOutcome {
     pub off_road_rate: f64,
     pub hard_brake_rate: f64,
     pub mean_speed: f64,
+    /// Distinct controlled vehicles that collided, were put on no lane, drove off their routes;
+    /// the lateral wobble (sd of the lane-offset rate, m/s), as `run` reports them.
+    #[serde(default)]
+    pub colliding_vehicles: usize,
+    #[serde(default)]
+    pub placed_on_no_lane: usize,
+    #[serde(default)]
+    pub off_route: usize,
+    #[serde(default)]
+    pub lateral_speed_sd: f64,
+    /// SUMO's own vehicles' mean speed (m/s) and hard-brake rate per (vehicle, step), the same steps.
+    #[serde(default)]
+    pub background_mean_speed: f64,
+    #[serde(default)]
+    pub background_hard_brake_rate: f64,
     pub steps: usize,
     /// At most `MAX_EVENTS`, in time order.
     pub events: Vec<SafetyEvent>,
@@ -372,9 +387,10 @@ pub fn run_cell(job: &CellJob, options: CellOptions, extra: &mut [&mut dyn Obser
     let sumo = env.simulation().version().map_err(EnvError::from)?;
     controller.reset(job.seed);
     let mut metrics = RunMetrics::default();
+    let mut background = BackgroundMetrics::default();
     let mut watch = SafetyWatch::new(job.ego.as_ref(), job.failure);
     {
-        let mut observers: Vec<&mut dyn Observer> = vec![&mut metrics, &mut watch];
+        let mut observers: Vec<&mut dyn Observer> = vec![&mut metrics, &mut background, &mut watch];
         observers.extend(extra.iter_mut().map(|o| &mut **o as &mut dyn Observer));
         match &job.scenario.store {
             None => {
@@ -401,6 +417,12 @@ pub fn run_cell(job: &CellJob, options: CellOptions, extra: &mut [&mut dyn Obser
         off_road_rate: metrics.off_road_rate,
         hard_brake_rate: metrics.hard_brake_rate,
         mean_speed: metrics.mean_speed,
+        colliding_vehicles: metrics.colliding_vehicles,
+        placed_on_no_lane: metrics.placed_on_no_lane,
+        off_route: metrics.off_route,
+        lateral_speed_sd: metrics.lateral_speed_sd,
+        background_mean_speed: background.mean_speed,
+        background_hard_brake_rate: background.hard_brake_rate,
         steps: metrics.steps,
         events: watch.events,
         sumo,
