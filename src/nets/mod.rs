@@ -59,6 +59,7 @@ pub fn generate(seed: u64, level: DemandLevel, dir: &Path) -> Result<Generated, 
     write("sumocfg", &sumocfg(&name, step_length, seed))?;
     netconvert(&file("netccfg"))?;
     let mut elements: Vec<&'static str> = layout.sections.iter().map(|s| s.element.name()).filter(|n| *n != "plain").collect();
+    elements.sort_unstable();
     elements.dedup();
     Ok(Generated { seed, sumocfg: file("sumocfg"), length_m: layout.sections.iter().map(|s| s.length).sum(), elements, internal_links, step_length, demand })
 }

@@ -5,6 +5,7 @@
 //! full description and provenance, is one line of the results file
 //! (`results`); `report` turns the lines into failure probabilities.
 pub mod parameters;
+pub mod networks;
 pub mod plan;
 pub mod report;
 pub mod results;
