@@ -1373,8 +1373,8 @@ fn lane_start(road: &RoadNetwork, sumo_lane: Option<LaneIndex>, lane: LaneIndex,
     (on_its_edge && !l.internal && start >= length && front <= l.nominal_length - 1.0).then_some((lane, start))
 }
 
-/// A controlled car's pose once its front has run past the end of its lane
-/// where no internal lane leads across the junction (a network built without
+/// A controlled car's pose once its front has run past (or within a metre
+/// of) the end of its lane where no internal lane leads across the junction (a network built without
 /// internal links): on the successor lane nearest its front, as far along it
 /// (and as far off its centre, at the same relative heading) as it ran past
 /// the end. SUMO moves its own cars across such a junction in no time; a car
@@ -1385,19 +1385,29 @@ fn across_junction(road: &RoadNetwork, state: &UnicycleState, length: f64, hint:
     let front = (state.x + 0.5 * length * cos, state.y + 0.5 * length * sin);
     let p = road.locate(front.0, front.1, state.heading, hint)?;
     let l = road.lane(p.lane);
-    let over = p.frenet.s - l.centre.length();
-    if over <= 0.0 || l.internal {
+    if l.internal {
         return None;
     }
-    let (end, _) = l.centre.point_at(l.centre.length());
-    let gap = |n: LaneIndex| {
-        let (start, _) = road.lane(n).centre.point_at(0.0);
-        math::hypot(start.x - end.x, start.y - end.y)
+    let (next, over) = if p.frenet.s < 0.0 {
+        // already nearer the next lane, still in the junction before it
+        if !l.predecessors.iter().any(|&q| !road.lane(q).internal) {
+            return None;
+        }
+        (p.lane, 0.0)
+    } else {
+        // within a metre of the end SUMO's map matching may already put it
+        // in the junction (a gap of any size, even a seam): it crosses from there
+        let over = p.frenet.s - l.centre.length();
+        if over <= -NEAR_END {
+            return None;
+        }
+        let (end, _) = l.centre.point_at(l.centre.length());
+        let gap = |n: LaneIndex| {
+            let (start, _) = road.lane(n).centre.point_at(0.0);
+            math::hypot(start.x - end.x, start.y - end.y)
+        };
+        (l.successors.iter().copied().filter(|&n| !road.lane(n).internal).min_by(|&a, &b| gap(a).total_cmp(&gap(b)))?, over.max(0.0))
     };
-    let next = l.successors.iter().copied().filter(|&n| !road.lane(n).internal).min_by(|&a, &b| gap(a).total_cmp(&gap(b)))?;
-    if gap(next) < JUNCTION_GAP {
-        return None;
-    }
     let centre = &road.lane(next).centre;
     let (at, lane_heading) = centre.point_at(over.min(centre.length()));
     let heading = lane_heading + p.frenet.heading;
@@ -1407,9 +1417,8 @@ fn across_junction(road: &RoadNetwork, state: &UnicycleState, length: f64, hint:
     Some(UnicycleState { x: front.0 - 0.5 * length * cos_h, y: front.1 - 0.5 * length * sin_h, heading, ..*state })
 }
 
-/// A gap between a lane's end and its successor's start past which a car is
-/// moved across (m): below it the pose is on one of the two lanes anyway.
-const JUNCTION_GAP: f64 = 0.5;
+/// How near its lane's end (m) a car's front crosses a junction without internal lanes.
+const NEAR_END: f64 = 1.0;
 
 /// A placed vehicle SUMO does not carry, as the scene receives it: the
 /// caller's pose, on the lane the caller gives (as SUMO's lane is for the
