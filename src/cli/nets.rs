@@ -111,7 +111,7 @@ fn check(c: &Check, out: &std::path::Path) -> Result<()> {
     write("plan.toml", &networks::plan("networks-check", &models, &list, &c.fractions, c.steps))?;
     say!("{} networks x {} shares x {} models: {} runs", list.len(), c.fractions.len(), models.len(), list.len() * c.fractions.len() * models.len());
     let status = std::process::Command::new(std::env::current_exe()?)
-        .arg("sweep").arg(out.join("plan.toml")).arg("--out").arg(out.join("sweep")).arg("--jobs").arg(c.jobs.to_string()).arg("--resume")
+        .arg("sweep").arg(out.join("plan.toml")).arg("--out").arg(out.join("sweep")).arg("--jobs").arg(c.jobs.to_string()).arg("--retry-failed")
         .status().context("running the sweep")?;
     anyhow::ensure!(status.success(), "the check's sweep stopped ({status}); run the check again to resume it");
     let (records, _) = sumo_gail::sweep::results::read_existing(&out.join("sweep/results.jsonl"))?;

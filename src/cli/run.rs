@@ -414,6 +414,7 @@ fn write_metrics(mut file: AtomicFile, s: &RunSummary) -> Result<()> {
     json["interrupted_by"] = serde_json::to_value(s.interrupted.map(|i| i.name()))?;
     json["sumo"] = serde_json::to_value(s.report)?;
     json["background"] = serde_json::to_value(s.background)?;
+    json["envelopes"] = serde_json::to_value(s.controller.envelopes())?;
     json["sumo_step_length"] = serde_json::Value::from(s.steps.0);
     json["config_step_length"] = serde_json::to_value(s.steps.1)?;
     let path = file.path().to_path_buf();
@@ -448,6 +449,9 @@ fn print_summary(m: &RunMetrics, background: &BackgroundMetrics, report: &SumoRe
     say!("  mean speed            {:.2} m/s (lateral wobble: lane-offset rate sd {:.3} m/s)", m.mean_speed, m.lateral_speed_sd);
     if background.vehicle_steps > 0 {
         say!("  SUMO's own cars       mean speed {:.2} m/s, hard brakes {:.4} of their vehicle-steps", background.mean_speed, background.hard_brake_rate);
+    }
+    for e in controller.envelopes() {
+        say!("  envelope              {}", e.describe());
     }
     print_sumo_report(report, sumo_log);
 }

@@ -1,7 +1,7 @@
 //! An envelope: another controller whose every action a guard may bound
 //! (`safe:SPEC`, `lateral:SPEC`). The inner controller sees, and is reset,
 //! exactly as it would alone.
-use super::{ControlError, Controller};
+use super::{ControlError, Controller, EnvelopeUse};
 use crate::dynamics::Action;
 use crate::env::AgentStep;
 use crate::features::FeatureLayout;
@@ -18,12 +18,13 @@ pub struct Envelope<G: Guard> {
     inner: Box<dyn Controller>,
     name: String,
     guard: G,
+    used: EnvelopeUse,
 }
 
 impl<G: Guard> Envelope<G> {
     pub fn new(inner: Box<dyn Controller>, guard: G) -> Envelope<G> {
         let name = format!("{}:{}", G::PREFIX, inner.name());
-        Envelope { inner, name, guard }
+        Envelope { inner, name, guard, used: EnvelopeUse::new(G::PREFIX) }
     }
 }
 
@@ -44,9 +45,14 @@ impl<G: Guard> Controller for Envelope<G> {
         let mut actions = self.inner.act(agents)?;
         let layout = self.inner.feature_layout();
         for (action, agent) in actions.iter_mut().zip(agents) {
+            let inner = *action;
             self.guard.guard(action, agent, layout);
+            self.used.note(inner, *action);
         }
         Ok(actions)
+    }
+    fn envelopes(&self) -> Vec<EnvelopeUse> {
+        std::iter::once(self.used.clone()).chain(self.inner.envelopes()).collect()
     }
     // no raw_actions: the inner's raw samples are not what acted (no training through it)
 }

@@ -121,6 +121,58 @@ pub trait Controller {
     fn raw_actions(&self) -> Option<&[[f32; 2]]> {
         None
     }
+
+    /// What each envelope around the inner controller did so far (outermost
+    /// first); none for a controller that is no envelope.
+    fn envelopes(&self) -> Vec<EnvelopeUse> {
+        Vec::new()
+    }
+}
+
+/// How often an envelope changed its inner controller's action, and by how
+/// much: what the envelope, not the driver inside it, decided.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EnvelopeUse {
+    /// Its spec prefix: "route", "safe", "lateral".
+    pub envelope: String,
+    /// Actions it saw, and those it changed.
+    pub actions: usize,
+    pub changed: usize,
+    /// Sums of |the change| over the actions it changed: m/s², rad/s.
+    pub accel_change: f64,
+    pub turn_rate_change: f64,
+}
+
+impl EnvelopeUse {
+    pub fn new(envelope: &str) -> EnvelopeUse {
+        EnvelopeUse { envelope: envelope.to_string(), ..EnvelopeUse::default() }
+    }
+
+    /// Accounts for one action: the inner's and what the envelope made of it,
+    /// both as they would act (in the action box: a policy's raw output may
+    /// lie far outside it, and what the box cuts off is no envelope's doing).
+    pub fn note(&mut self, inner: Action, outer: Action) {
+        let action_box = crate::dynamics::ActionBox::default();
+        let (inner, outer) = (action_box.clip(inner), action_box.clip(outer));
+        self.actions += 1;
+        let (da, dw) = ((outer.accel - inner.accel).abs(), (outer.turn_rate - inner.turn_rate).abs());
+        if da > 1e-9 || dw > 1e-9 {
+            self.changed += 1;
+            self.accel_change += da;
+            self.turn_rate_change += dw;
+        }
+    }
+
+    /// The share of the actions it changed.
+    pub fn share(&self) -> f64 {
+        self.changed as f64 / self.actions.max(1) as f64
+    }
+
+    /// "route 12.3 % of actions (mean change 0.81 m/s², 0.0100 rad/s)".
+    pub fn describe(&self) -> String {
+        let n = self.changed.max(1) as f64;
+        format!("{} {:.1} % of actions (mean change {:.2} m/s², {:.4} rad/s)", self.envelope, 100.0 * self.share(), self.accel_change / n, self.turn_rate_change / n)
+    }
 }
 
 /// The constant-velocity baseline: every car keeps its speed and heading

@@ -15,7 +15,7 @@
 //! road ahead allows (its leader, its lane's end, the limit, the curves).
 
 use super::mobil::IdmMobilController;
-use super::{limit_accel, safe_accel, ControlError, Controller, IdmParams, MobilParams, SafeSpeedParams};
+use super::{limit_accel, safe_accel, ControlError, Controller, EnvelopeUse, IdmParams, MobilParams, SafeSpeedParams};
 use crate::dynamics::{Action, POLICY_STEP as STEP};
 use crate::env::AgentStep;
 use crate::features::context::{LaneView, Steering};
@@ -55,6 +55,7 @@ pub struct Route {
     /// leader: Krauss's safe speed at SUMO's 1 s reaction, a gap it can keep
     /// without braking hard.
     comfort: SafeSpeedParams,
+    used: EnvelopeUse,
 }
 
 impl Route {
@@ -63,7 +64,7 @@ impl Route {
         // an infinite threshold: no change is ever worth it by choice alone
         let strategic = IdmMobilController::new(idm, MobilParams { threshold: f64::INFINITY, ..mobil });
         let stop = SafeSpeedParams::default();
-        Route { inner, strategic, name, stop, forced_decel: mobil.forced_decel, comfort: SafeSpeedParams { reaction: 1.0, ..stop } }
+        Route { inner, strategic, name, stop, forced_decel: mobil.forced_decel, comfort: SafeSpeedParams { reaction: 1.0, ..stop }, used: EnvelopeUse::new("route") }
     }
 }
 
@@ -123,8 +124,12 @@ impl Controller for Route {
     fn feature_layout(&self) -> FeatureLayout {
         self.inner.feature_layout()
     }
+    fn envelopes(&self) -> Vec<EnvelopeUse> {
+        std::iter::once(self.used.clone()).chain(self.inner.envelopes()).collect()
+    }
     fn act(&mut self, agents: &[&AgentStep]) -> Result<Vec<Action>, ControlError> {
         let mut actions = self.inner.act(agents)?;
+        let inner = actions.clone();
         // MOBIL keeps its state (a change under way) for every agent, so a
         // forced change it starts is carried through
         let strategic = self.strategic.act(agents)?;
@@ -176,6 +181,9 @@ impl Controller for Route {
                     action.turn_rate = if side > 0 { action.turn_rate.min(back) } else { action.turn_rate.max(back) };
                 }
             }
+        }
+        for (before, after) in inner.iter().zip(&actions) {
+            self.used.note(*before, *after);
         }
         Ok(actions)
     }

@@ -209,6 +209,9 @@ pub struct CellOutcome {
     pub background_mean_speed: f64,
     #[serde(default)]
     pub background_hard_brake_rate: f64,
+    /// What each envelope of the model changed (outermost first; none for a bare driver).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub envelopes: Vec<crate::control::EnvelopeUse>,
     pub steps: usize,
     /// At most `MAX_EVENTS`, in time order.
     pub events: Vec<SafetyEvent>,
@@ -424,6 +427,7 @@ pub fn run_cell(job: &CellJob, options: CellOptions, extra: &mut [&mut dyn Obser
         lateral_speed_sd: metrics.lateral_speed_sd,
         background_mean_speed: background.mean_speed,
         background_hard_brake_rate: background.hard_brake_rate,
+        envelopes: controller.envelopes(),
         steps: metrics.steps,
         events: watch.events,
         sumo,

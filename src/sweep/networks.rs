@@ -54,6 +54,8 @@ struct Tally {
     speed: f64,
     background_speed: f64,
     wobble: f64,
+    /// Per envelope, outermost first: actions seen and changed.
+    envelopes: Vec<(String, usize, usize)>,
 }
 
 impl Tally {
@@ -75,13 +77,19 @@ impl Tally {
         self.speed += w * o.mean_speed;
         self.background_speed += w * o.background_mean_speed;
         self.wobble += w * o.lateral_speed_sd;
+        for e in &o.envelopes {
+            match self.envelopes.iter_mut().find(|(name, _, _)| *name == e.envelope) {
+                Some(t) => (t.1, t.2) = (t.1 + e.actions, t.2 + e.changed),
+                None => self.envelopes.push((e.envelope.clone(), e.actions, e.changed)),
+            }
+        }
     }
 
     fn row(&self) -> String {
         let w = self.agent_steps.max(1) as f64;
         let share = |k: usize| if self.cars == 0 { "-".to_string() } else { format!("{} ({:.2} %)", k, 100.0 * k as f64 / self.cars as f64) };
         format!(
-            "| {} | {} | {} | {} | {} | {} | {:.4} / {:.4} | {:.2} m/s | {:.1} / {:.1} m/s |",
+            "| {} | {} | {} | {} | {} | {} | {:.4} / {:.4} | {:.2} m/s | {:.1} / {:.1} m/s | {} |",
             self.cells,
             self.not_run,
             self.cars,
@@ -92,14 +100,15 @@ impl Tally {
             self.background_hard_brake / w,
             self.wobble / w,
             self.speed / w,
-            self.background_speed / w
+            self.background_speed / w,
+            if self.envelopes.is_empty() { "-".to_string() } else { self.envelopes.iter().map(|(n, a, c)| format!("{n} {:.1} %", 100.0 * *c as f64 / (*a).max(1) as f64)).collect::<Vec<_>>().join(", ") }
         )
     }
 }
 
 /// The columns of every table after its keys, and their alignment row.
-const COLUMNS: &str = "| cells | could not run | cars | cars that collided | on no lane (removed) | drove off route | hard brakes / agent-step (SUMO's own) | lateral wobble | mean speed (SUMO's own) |";
-const ALIGN: &str = "---:|---:|---:|---:|---:|---:|---:|---:|---:|";
+const COLUMNS: &str = "| cells | could not run | cars | cars that collided | on no lane (removed) | drove off route | hard brakes / agent-step (SUMO's own) | lateral wobble | mean speed (SUMO's own) | actions the envelopes changed |";
+const ALIGN: &str = "---:|---:|---:|---:|---:|---:|---:|---:|---:|---|";
 
 fn fraction(r: &CellRecord) -> String {
     r.job.parameters.iter().find_map(|(_, v)| v.number()).map_or("-".into(), |f| format!("{:.0} %", 100.0 * f))
