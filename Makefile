@@ -6,6 +6,7 @@
 #   make bench   coupled agent-steps/s vs SUMO alone on the congested US-101-like scene
 #   make bench-peers   the same, then the peer programs of ../shared/peers on the same scene
 #   make nets    regenerate the committed networks with netconvert
+#   make networks-check   the drivers on 100 generated highways x 3 demands x 2 shares (report in out/networks-check)
 #   make ngsim-demo   the NGSIM pipeline on generated NGSIM-format data (45 min of traffic)
 #   make levers   issue 14's lever experiments (docs/fidelity/experiments.md)
 #   make sweep-example   the README's sweep (docs/sweeps.md): report and figures in docs/sweeps/
@@ -21,7 +22,7 @@ OUT ?= out
 PEERS ?= ../shared/peers
 PEERS_RUN ?= /tmp/sumo-gail-peers
 
-.PHONY: deps build demo demo-gif us101-demo-demand test check-golden record-golden bench bench-peers nets ngsim-demo ngsim-free results styles-results schedule levers sweep-example clean
+.PHONY: deps build demo demo-gif us101-demo-demand test check-golden record-golden bench bench-peers nets networks-check ngsim-demo ngsim-free results styles-results schedule levers sweep-example clean
 
 # Installs only what is missing, so the second run costs nothing.
 deps:
@@ -141,6 +142,13 @@ nets:
 	cd sumo_nets/highway_cases && for n in merge_end offramp cloverleaf lane_drop; do netconvert -c $$n.netccfg; done
 	cd sumo_nets/urban_grid && netgenerate -c urban_grid.netgcfg
 	cd sumo_nets/oval && netconvert -c oval.netccfg
+
+# The drivers on generated highways (sumo-gail nets check): 100 networks of the measuring
+# seeds (from 1000; the tests use seeds below) x 3 demand levels x 30 % and 100 % control
+# x IDM + MOBIL, the shipped driver, the raw policy and the envelopes around IDM and around
+# constant velocity; the report by model, demand and network element in $(OUT)/networks-check.
+networks-check: build
+	./target/release/sumo-gail nets check --networks 100 --jobs 2 --out $(OUT)/networks-check
 
 # The README's sweep example (docs/sweeps.md): 72 cells of US-101 with an automated ego car,
 # the learned drivers' share and the demand varied; its report and figures in docs/sweeps/

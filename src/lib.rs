@@ -13,7 +13,8 @@
 //! - [`control`], [`policy`], [`scenario`], [`demonstrations`], [`style_demos`]: the rule-based
 //!   drivers (IDM, IDM + MOBIL, the oval's four styles), learned policies (driven by a
 //!   plain-Rust forward pass, `policy::net`, libtorch's only for training), NGSIM scenarios,
-//!   demonstration extraction and the oval's style demonstrations;
+//!   demonstration extraction and the oval's style demonstrations; [`nets`]: random highway
+//!   scenarios (a layout per seed, written as plain XML for netconvert, with demand);
 //! - [`episode`]: the one episode loop, which hands every step to observers;
 //! - [`train`]: behavioural cloning and the adversarial trainer; [`evaluation`]: models
 //!   against the log (RMSE by horizon, emergent metrics) and against each other;

@@ -45,3 +45,31 @@ fn generated_networks_build_load_and_lose_no_car() {
         }
     }
 }
+
+#[test]
+fn a_networks_check_runs_its_sweep_and_tabulates_by_model_demand_and_element() {
+    let dir = scratch_dir("networks_check");
+    let run = || {
+        sumo_gail()
+            .current_dir(common::repo())
+            .args(["nets", "check", "--networks", "2", "--first-seed", "3", "--demands", "free", "--fractions", "0.3", "--steps", "200", "--models", "idm-mobil,env=route:safe:lateral:idm", "--out"])
+            .arg(&dir)
+            .output()
+            .unwrap()
+    };
+    let out = run();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    for row in ["| idm-mobil | 30 % | all |", "| env | 30 % | all |", "| idm-mobil | 30 % | free |"] {
+        assert!(report.contains(row), "{row} in {report}");
+    }
+    // the envelopes' account of the enveloped model, none for the bare one
+    let env_row = report.lines().find(|l| l.starts_with("| env | 30 % | all |")).unwrap();
+    assert!(env_row.contains("route ") && env_row.contains("safe ") && env_row.contains("lateral "), "{env_row}");
+    assert!(report.lines().find(|l| l.starts_with("| idm-mobil | 30 % | all |")).unwrap().ends_with("| - |"));
+    assert_eq!(std::fs::read_to_string(dir.join("sweep/results.jsonl")).unwrap().lines().count(), 4);
+    // run again: every cell is there already, the same report
+    let again = run();
+    assert!(again.status.success() && String::from_utf8_lossy(&again.stdout).contains("0 cells run now (4 already there)"), "{}", String::from_utf8_lossy(&again.stdout));
+    assert_eq!(std::fs::read_to_string(dir.join("report.md")).unwrap(), report);
+}

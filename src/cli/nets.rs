@@ -41,7 +41,7 @@ enum NetsCommand {
         #[arg(long, default_value_t = 1000)]
         first_seed: u64,
         /// The models, `name=spec` (a `--policy` spec), comma separated.
-        #[arg(long, value_delimiter = ',', default_value = "idm-mobil=idm-mobil,shipped=route:safe:lateral:configs/policies/us101_rail_reactive.pt,raw=configs/policies/us101_rail_reactive.pt")]
+        #[arg(long, value_delimiter = ',', default_value = "idm-mobil=idm-mobil,shipped=route:safe:lateral:configs/policies/us101_rail_reactive.pt,raw=configs/policies/us101_rail_reactive.pt,envelopes-idm=route:safe:lateral:idm,envelopes-cv=route:safe:lateral:constant-velocity")]
         models: Vec<String>,
         /// The controlled shares, comma separated.
         #[arg(long, value_delimiter = ',', default_value = "0.3,1")]

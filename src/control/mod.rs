@@ -202,3 +202,23 @@ pub fn builtin_with(name: &str, params: DriverParams) -> Result<Box<dyn Controll
         other => Err(ControlError::Unknown(other.to_string())),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_envelope_counts_the_actions_it_changed_inside_the_action_box() {
+        let mut used = EnvelopeUse::new("safe");
+        let a = |accel: f64, turn_rate: f64| Action { accel, turn_rate };
+        used.note(a(1.0, 0.0), a(1.0, 0.0));
+        used.note(a(1.0, 0.0), a(-2.0, 0.0));
+        // both outside the box the same way: what acts is the same
+        used.note(a(50.0, 0.0), a(9.0, 0.0));
+        used.note(a(0.0, 0.1), a(0.0, 0.0));
+        assert_eq!((used.actions, used.changed), (4, 2));
+        assert!((used.accel_change - 3.0).abs() < 1e-12 && (used.turn_rate_change - 0.1).abs() < 1e-12);
+        assert!((used.share() - 0.5).abs() < 1e-12);
+        assert!(used.describe().starts_with("safe 50.0 % of actions (mean change 1.50 m/s², 0.0500 rad/s)"), "{}", used.describe());
+    }
+}
