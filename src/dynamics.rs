@@ -48,6 +48,51 @@ impl ActionBox {
     }
 }
 
+/// A passenger car's wheelbase (m) and its road wheels' largest steering
+/// angle (rad, 24 degrees): the tightest turn it makes, L / tan(delta), is
+/// about 6 m of radius.
+pub const WHEELBASE: f64 = 2.7;
+pub const MAX_STEER: f64 = 0.42;
+/// m/s²: the most lateral acceleration a driver turns with (tyres hold about
+/// 8; drivers on a motorway stay well under half of that).
+pub const MAX_LATERAL_ACCEL: f64 = 4.0;
+
+/// The highest turn rate (rad/s, either way) a car at `speed` can steer: the
+/// steering angle's curvature limit at low speed, the lateral acceleration's
+/// at high speed. (The action box's 0.15 rad/s is what a policy commands; at
+/// 0.9 m/s the steering and above 27 m/s the lateral limit is tighter.)
+pub fn steerable_turn_rate(speed: f64) -> f64 {
+    let speed = speed.max(0.0);
+    let curvature = math::tan(MAX_STEER) / WHEELBASE;
+    (speed * curvature).min(MAX_LATERAL_ACCEL / speed.max(1e-9))
+}
+
+/// m: the bumper gap an emergency stop aims to keep to its leader.
+const EMERGENCY_MARGIN: f64 = 0.2;
+
+/// The braking beyond the action box that a car does on its own: where even
+/// the box's hardest braking (`box_decel`, m/s², positive) could no longer
+/// keep a car at `speed` from running into its leader (`leader`: bumper gap
+/// and speed, the leader keeping its speed), it brakes as hard as just
+/// reaches the leader's speed `EMERGENCY_MARGIN` m behind it, up to its
+/// vType's `emergency_decel`. None where the box's braking is enough, or
+/// `accel` brakes as hard already. (A car's brakes are not the policy's box:
+/// SUMO's own drivers brake to their emergencyDecel.)
+pub fn emergency_accel(accel: f64, speed: f64, leader: Option<(f64, f64)>, box_decel: f64, emergency_decel: f64) -> Option<f64> {
+    let (gap, leader_speed) = leader?;
+    let closing = speed - leader_speed;
+    if closing <= 0.0 || emergency_decel <= box_decel {
+        return None;
+    }
+    let room = gap - EMERGENCY_MARGIN;
+    let needed = if room > 0.0 { closing * closing / (2.0 * room) } else { f64::INFINITY };
+    if needed <= box_decel {
+        return None;
+    }
+    let brake = -needed.min(emergency_decel);
+    (brake < accel).then_some(brake)
+}
+
 /// The state the unicycle model integrates: centre position, heading, speed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct UnicycleState {
@@ -127,6 +172,41 @@ mod tests {
         }
         let (cx, cy) = (100.0 * math::sin(1f64), 100.0 * (1.0 - math::cos(1f64)));
         assert!(math::hypot(s2.x - cx, s2.y - cy) < 0.3, "{s2:?}");
+    }
+
+    #[test]
+    fn a_car_steers_no_tighter_than_its_wheels_nor_harder_than_its_driver_turns() {
+        // standing: no turn; slow: the 6 m radius of full steer
+        assert_eq!(steerable_turn_rate(0.0), 0.0);
+        let radius = WHEELBASE / math::tan(MAX_STEER);
+        assert!((radius - 6.0).abs() < 0.1, "{radius}");
+        assert_abs_diff_eq!(steerable_turn_rate(1.0), 1.0 / radius, epsilon = 1e-12);
+        // fast: 4 m/s² of lateral acceleration, 0.12 rad/s at 33.3 m/s
+        assert_abs_diff_eq!(steerable_turn_rate(100.0 / 3.0), 0.12, epsilon = 1e-12);
+        // where the two meet, sqrt(4 x 6) = 4.9 m/s, both give the same
+        let v = (MAX_LATERAL_ACCEL * radius).sqrt();
+        assert_abs_diff_eq!(v / radius, MAX_LATERAL_ACCEL / v, epsilon = 1e-9);
+        assert_abs_diff_eq!(steerable_turn_rate(v), v / radius, epsilon = 1e-9);
+    }
+
+    #[test]
+    fn a_car_brakes_beyond_the_box_only_where_the_box_cannot_stop_it() {
+        let (box_decel, emergency) = (4.0, 9.0);
+        // no leader, or one not slower: nothing
+        assert_eq!(emergency_accel(1.0, 20.0, None, box_decel, emergency), None);
+        assert_eq!(emergency_accel(1.0, 20.0, Some((5.0, 21.0)), box_decel, emergency), None);
+        // 10 m/s faster, 20.2 m back: 100 / (2 x 20) = 2.5 m/s², the box suffices
+        assert_eq!(emergency_accel(1.0, 20.0, Some((20.2, 10.0)), box_decel, emergency), None);
+        // 10 m/s faster, 10.2 m back: 5 m/s² just reaches its speed, whatever the action
+        assert!((emergency_accel(1.0, 20.0, Some((10.2, 10.0)), box_decel, emergency).unwrap() + 5.0).abs() < 1e-12);
+        assert!((emergency_accel(-4.0, 20.0, Some((10.2, 10.0)), box_decel, emergency).unwrap() + 5.0).abs() < 1e-12);
+        // an action braking as hard already is left alone
+        assert_eq!(emergency_accel(-6.0, 20.0, Some((10.2, 10.0)), box_decel, emergency), None);
+        // hopeless, or already touching: the vehicle's hardest
+        assert_eq!(emergency_accel(0.0, 30.0, Some((3.0, 0.0)), box_decel, emergency), Some(-emergency));
+        assert_eq!(emergency_accel(0.0, 5.0, Some((0.1, 0.0)), box_decel, emergency), Some(-emergency));
+        // a vType that cannot brake harder than the box: nothing to add
+        assert_eq!(emergency_accel(0.0, 30.0, Some((3.0, 0.0)), box_decel, 4.0), None);
     }
 
     #[test]

@@ -49,7 +49,14 @@ pub struct Footprint {
     pub radius: f64,
     pub vx: f64,
     pub vy: f64,
+    /// Located on a normal (not a junction's internal) lane: see `on_one_level`.
+    pub on_normal_lane: bool,
 }
+
+/// cos 45 degrees: two normal lanes crossing at a wider angle are on two
+/// levels (a motorway crosses another road only on a bridge; an at-grade
+/// crossing is a junction, whose lanes are internal ones).
+const CROSSING_COS: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
 impl Footprint {
     pub fn of(s: &VehicleState) -> Footprint {
@@ -64,7 +71,16 @@ impl Footprint {
             radius: s.radius(),
             vx: s.speed * cos,
             vy: s.speed * sin,
+            on_normal_lane: false,
         }
+    }
+
+    /// Whether this vehicle and `other` can touch: not when both are on
+    /// normal lanes crossing at more than 45 degrees, as a ramp's lead on its
+    /// bridge over the motorway (the network is drawn flat; their boxes
+    /// overlap on the map, not on the road). Neither sees the other then.
+    pub fn on_one_level(&self, other: &Footprint) -> bool {
+        !(self.on_normal_lane && other.on_normal_lane && self.cos * other.cos + self.sin * other.sin < CROSSING_COS)
     }
 }
 
@@ -106,7 +122,7 @@ impl Scene {
         let mut along_lane: Vec<(LaneIndex, f64, usize)> =
             vehicles.iter().enumerate().filter_map(|(i, v)| v.position.map(|p| (p.lane, p.frenet.s, i))).collect();
         along_lane.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
-        let footprints: Vec<Footprint> = vehicles.iter().map(|v| Footprint::of(&v.state)).collect();
+        let footprints: Vec<Footprint> = vehicles.iter().map(|v| Footprint { on_normal_lane: v.position.is_some_and(|p| !road.lane(p.lane).internal), ..Footprint::of(&v.state) }).collect();
         let max_radius = footprints.iter().map(|f| f.radius).fold(0.0, f64::max);
         let grid = VehicleGrid::new(&vehicles);
         Scene { time, vehicles, footprints, grid, along_lane, max_radius }

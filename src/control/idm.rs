@@ -8,14 +8,11 @@
 use serde::Deserialize;
 
 use super::{ControlError, Controller};
-use crate::dynamics::{Action, ActionBox};
+use crate::dynamics::{steerable_turn_rate, Action, ActionBox};
 use crate::env::AgentStep;
 use crate::features::context::DrivingContext;
 use crate::features::index;
 use crate::math;
-
-/// The tightest turn a car makes, m (a turn rate of at most v / R).
-pub const MIN_TURN_RADIUS: f64 = 6.0;
 
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -102,11 +99,12 @@ impl IdmController {
     }
 
     /// `turn_rate` with another lateral convergence rate (a lane change's).
-    /// A car turns no tighter than `MIN_TURN_RADIUS`: standing, it does not turn.
+    /// A car turns no harder than it can steer (`steerable_turn_rate`):
+    /// standing, it does not turn.
     pub fn turn_rate_with(&self, v: f64, offset: f64, heading_error: f64, curvature: f64, lateral_gain: Option<f64>) -> f64 {
         let p = &self.params;
         let target_heading = math::atan(-lateral_gain.unwrap_or(p.lateral_gain) * offset / v.max(1.0));
-        let limit = v.max(0.0) / MIN_TURN_RADIUS;
+        let limit = steerable_turn_rate(v);
         (v * curvature + p.heading_gain * (target_heading - heading_error)).clamp(-limit, limit)
     }
 
@@ -239,6 +237,7 @@ mod tests {
 
     #[test]
     fn lane_centering_turns_back_towards_the_centre() {
+        use crate::dynamics::MAX_LATERAL_ACCEL;
         let c = IdmController::new(IdmParams::default());
         // left of centre and parallel: turn right (negative)
         assert!(c.turn_rate(20.0, 0.5, 0.0, 0.0) < 0.0);
@@ -248,6 +247,8 @@ mod tests {
         assert!((c.turn_rate(20.0, 0.0, 0.0, 0.002) - 0.04).abs() < 1e-12);
         // standing, it does not turn; slowly, no tighter than the minimum radius
         assert_eq!(c.turn_rate(0.0, 1.0, 0.3, 0.0), 0.0);
-        assert!((c.turn_rate(0.6, 1.0, 0.3, 0.0).abs() - 0.1).abs() < 1e-12);
+        assert!((c.turn_rate(0.6, 1.0, 0.3, 0.0).abs() - steerable_turn_rate(0.6)).abs() < 1e-12);
+        // fast, no harder than the lateral acceleration a driver turns with
+        assert!((c.turn_rate(35.0, 0.0, 0.0, 0.01).abs() - MAX_LATERAL_ACCEL / 35.0).abs() < 1e-12);
     }
 }

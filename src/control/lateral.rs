@@ -9,13 +9,15 @@
 //! margin (one that lagged in a curve) back out of it instead of on along
 //! it, holds the heading within 0.1 rad of the
 //! lane's, and keeps the car slow enough in a tight curve that following it
-//! leaves a fifth of the turn rate for corrections. Elsewhere the inner
+//! leaves a fifth of the turn rate (and of the lateral acceleration a car
+//! turns with) for corrections, and turns no harder than the car can steer
+//! at its speed (`dynamics::steerable_turn_rate`). Elsewhere the inner
 //! controller's action passes unchanged. (IDM's curve law, braking ahead of
 //! every curve, was tried in its place: the learned drivers then stopped at
 //! the cloverleaf's loop and left the road more; docs/fidelity/experiments.md.)
 
 use super::envelope::{Envelope, Guard};
-use crate::dynamics::{Action, POLICY_STEP as STEP};
+use crate::dynamics::{steerable_turn_rate, Action, MAX_LATERAL_ACCEL, POLICY_STEP as STEP};
 use crate::env::AgentStep;
 use crate::features::index::{CURVATURE, HEADING, LIDAR_RANGE, ROAD_EDGE_LEFT, ROAD_EDGE_RIGHT, SPEED};
 use crate::features::lidar::{beam_angle, BEAMS, MAX_RANGE};
@@ -122,6 +124,14 @@ pub fn turn_rate_limits(speed: f64, drift_speed: f64, heading: f64, curvature: f
     }
 }
 
+/// The highest speed in a curve of `curvature` (1/m) that leaves a fifth of
+/// the turn rate `max_turn` and of the lateral acceleration a car turns with
+/// (`MAX_LATERAL_ACCEL`) for correcting a drift.
+pub fn tight_curve_speed(curvature: f64, max_turn: f64) -> f64 {
+    let k = curvature.abs().max(1e-9);
+    (CURVE_SHARE * max_turn / k).min((CURVE_SHARE * MAX_LATERAL_ACCEL / k).sqrt())
+}
+
 /// The lateral envelope around a controller.
 pub type Lateral = Envelope<LateralParams>;
 
@@ -139,12 +149,14 @@ impl Guard for LateralParams {
         // neighbour's it only stops closing (moving away from a replayed car
         // that drifts into it took cars off the road)
         let back_out = (f[ROAD_EDGE_LEFT] < self.edge_margin, f[ROAD_EDGE_RIGHT] < self.edge_margin);
-        let (lower, upper) = turn_rate_limits(speed, drift_speed, f[HEADING], f[CURVATURE], room, back_out, self.max_turn_rate);
-        action.turn_rate = action.turn_rate.clamp(lower, upper);
+        // no harder than the car can steer (the box allows more when slow or fast)
+        let max_turn = self.max_turn_rate.min(steerable_turn_rate(speed));
+        let (lower, upper) = turn_rate_limits(speed, drift_speed, f[HEADING], f[CURVATURE], room, back_out, max_turn);
+        action.turn_rate = action.turn_rate.clamp(lower, upper).clamp(-max_turn, max_turn);
         // where the lane curves so tightly that following it takes most of the
-        // box's turn rate, no turn is left to correct a drift: no faster there
-        let curve_speed = CURVE_SHARE * self.max_turn_rate / f[CURVATURE].abs().max(1e-9);
-        action.accel = action.accel.min((curve_speed - speed) / STEP);
+        // box's turn rate or of the lateral acceleration a car turns with, no
+        // turn is left to correct a drift: no faster there
+        action.accel = action.accel.min((tight_curve_speed(f[CURVATURE], self.max_turn_rate) - speed) / STEP);
     }
 }
 
@@ -233,6 +245,17 @@ mod tests {
         // past a neighbour's margin instead: it only stops closing
         let (_, upper) = turn_rate_limits(speed, speed, 0.0, curvature, (-0.4, 10.0), (false, false), max_turn);
         assert!((upper - speed * curvature).abs() < 1e-12, "{upper}");
+    }
+
+    #[test]
+    fn a_tight_curve_is_taken_no_faster_than_leaves_room_to_correct() {
+        // the cloverleaf's loop, R = 55 m: 0.8 x 0.15 x 55 = 6.6 m/s by the
+        // turn rate, sqrt(0.8 x 4 x 55) = 13.3 by the lateral acceleration
+        assert!((tight_curve_speed(-1.0 / 55.0, 0.15) - 6.6).abs() < 1e-9);
+        // a motorway curve, R = 600 m: the lateral acceleration's 43.8 m/s binds, not 72 m/s
+        assert!((tight_curve_speed(1.0 / 600.0, 0.15) - (0.8f64 * 4.0 * 600.0).sqrt()).abs() < 1e-9);
+        // straight: no limit to speak of
+        assert!(tight_curve_speed(0.0, 0.15) > 1e4);
     }
 
     #[test]

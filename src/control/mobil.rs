@@ -66,6 +66,9 @@ impl Default for MobilParams {
     }
 }
 
+/// s: the driving a needed lane change is planned over (`change_distance`).
+const CHANGE_TIME: f64 = 10.0;
+
 /// A lane change under way.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct LaneChange {
@@ -180,17 +183,27 @@ impl IdmMobilController {
         self.yielding.contains(&key)
     }
 
-    /// Whether the road forces a change on the ego now: one is needed and the
-    /// place where it must be made is within `urgency_distance`.
-    pub(super) fn change_forced(&self, c: &DrivingContext) -> bool {
-        self.needed(c).is_some() && self.urgency(c) > 0.0
+    /// Whether the road forces a change on the ego at speed `v` now: one is
+    /// needed and the place where it must be made is within `change_distance`.
+    pub(super) fn change_forced(&self, c: &DrivingContext, v: f64) -> bool {
+        self.needed(c).is_some() && self.urgency(c, v) > 0.0
+    }
+
+    /// How far before the place where its lane stops carrying it a car at
+    /// speed `v` that needs `changes` lane changes begins to insist on them:
+    /// `urgency_distance`, or `CHANGE_TIME` s of driving if that is more, per
+    /// change (SUMO's drivers too look further ahead the more changes they
+    /// need and the faster they go; 250 m alone left a car at 33 m/s needing
+    /// three changes to an exit 8 s for them).
+    pub fn change_distance(&self, v: f64, changes: u32) -> f64 {
+        self.mobil.urgency_distance.max(v.max(0.0) * CHANGE_TIME) * changes.max(1) as f64
     }
 
     /// How urgent a needed change is: 0 far from where it must be done,
-    /// rising to 1 over the last `urgency_distance` metres.
-    fn urgency(&self, c: &DrivingContext) -> f64 {
+    /// rising to 1 over the last `change_distance` metres.
+    fn urgency(&self, c: &DrivingContext, v: f64) -> f64 {
         let remaining = c.own.route_remaining.min(c.own.lane_end.unwrap_or(f64::INFINITY));
-        (1.0 - remaining / self.mobil.urgency_distance).clamp(0.0, 1.0)
+        (1.0 - remaining / self.change_distance(v, c.own.route_offset.unsigned_abs())).clamp(0.0, 1.0)
     }
 
     /// The lane change the ego should start now, if any: a needed change when
@@ -198,14 +211,14 @@ impl IdmMobilController {
     fn decide(&self, c: &DrivingContext, v: f64, own_accel: f64) -> Option<i32> {
         if let Some(needed) = self.needed(c) {
             let target = side(c, needed)?;
-            return self.safe_with(target, v, self.urgency(c)).then_some(needed);
+            return self.safe_with(target, v, self.urgency(c, v)).then_some(needed);
         }
         let mut best: Option<(f64, i32)> = None;
         for direction in [1, -1] {
             let Some(target) = side(c, direction) else { continue };
             // a discretionary change never leaves the route, nor goes into a lane that ends,
             // nor starts beside someone two lanes over who may be heading for the same lane
-            if target.route_offset != 0 || target.lane_end.is_some() || target.route_remaining < c.own.route_remaining.min(self.mobil.urgency_distance) || target.beyond_alongside.is_some() {
+            if target.route_offset != 0 || target.lane_end.is_some() || target.route_remaining < c.own.route_remaining.min(self.change_distance(v, 1)) || target.beyond_alongside.is_some() {
                 continue;
             }
             let bias = if direction < 0 { self.mobil.right_bias } else { -self.mobil.right_bias };
@@ -227,7 +240,7 @@ impl IdmMobilController {
         let target = side(c, self.needed(c)?)?;
         let follower = target.follower?;
         let v = a.observation.features[index::SPEED];
-        (!self.safe_with(target, v, self.urgency(c))).then_some((follower.key, Neighbour { key: a.key, gap: follower.gap, speed: v }))
+        (!self.safe_with(target, v, self.urgency(c, v))).then_some((follower.key, Neighbour { key: a.key, gap: follower.gap, speed: v }))
     }
 
     /// The ego's action and its next state. `yield_to`: a controlled car in
@@ -255,7 +268,7 @@ impl IdmMobilController {
                     state.change = None;
                     state.since_change = 0;
                 }
-            } else if c.own.lane != change.from || side(c, change.direction).map_or(true, |t| t.lane != change.target || !self.safe_with(t, v, self.urgency(c))) {
+            } else if c.own.lane != change.from || side(c, change.direction).map_or(true, |t| t.lane != change.target || !self.safe_with(t, v, self.urgency(c, v))) {
                 state.change = None;
             }
         }
@@ -272,7 +285,7 @@ impl IdmMobilController {
         if state.change.is_none() {
             if let Some(t) = self.needed(c).and_then(|d| side(c, d)) {
                 let leader_blocks = t.leader.is_some_and(|l| l.gap < self.mobil.min_gap || self.follow(v, t.speed_limit, Some(l)) < -self.mobil.safe_decel);
-                let follower_blocks = !self.safe_with(t, v, self.urgency(c));
+                let follower_blocks = !self.safe_with(t, v, self.urgency(c, v));
                 // a follower close behind is let by (IDM will not pull far ahead of it)
                 let pace = match (leader_blocks, follower_blocks, t.leader, t.follower) {
                     (true, _, Some(l), _) => Some(l.speed - 2.0),
@@ -398,6 +411,25 @@ mod tests {
         // half-way: braking and time gap half-way between the two bounds
         let (decel, headway) = m.insistence(0.5);
         assert!((decel - 3.5).abs() < 1e-12 && (headway - 1.05).abs() < 1e-12, "{decel} {headway}");
+    }
+
+    #[test]
+    fn a_change_is_insisted_on_earlier_the_faster_and_the_more_changes_it_takes() {
+        let m = IdmMobilController::new(IdmParams::default(), MobilParams::default());
+        // slow: the urgency distance per change
+        assert_eq!(m.change_distance(10.0, 1), 250.0);
+        assert_eq!(m.change_distance(10.0, 0), 250.0, "a lane end without a route offset: one change");
+        // 33 m/s: 10 s of driving per change, three changes 990 m
+        assert!((m.change_distance(33.0, 3) - 990.0).abs() < 1e-9);
+        // so a car 500 m before its exit, two lanes off it, already insists at
+        // 30 m/s (1 - 500 / 600) but not at 10 m/s (2 x 250 m)
+        let road = three_lanes();
+        let scene = Scene::new(0.0, vec![car(0, 100.0, 3.5, 0.0, 30.0)], &road);
+        let mut c = driving_context(&scene, &road, 0, &[]).unwrap();
+        c.own.route_offset = -2;
+        c.own.route_remaining = 500.0;
+        assert!(m.change_forced(&c, 30.0) && !m.change_forced(&c, 10.0));
+        assert!((m.urgency(&c, 30.0) - 1.0 / 6.0).abs() < 1e-12);
     }
 
     #[test]

@@ -163,6 +163,32 @@ impl EnvelopeUse {
         }
     }
 
+    /// What it did between `earlier` (an account of the same envelope) and now.
+    pub fn since(&self, earlier: &EnvelopeUse) -> EnvelopeUse {
+        EnvelopeUse {
+            envelope: self.envelope.clone(),
+            actions: self.actions - earlier.actions,
+            changed: self.changed - earlier.changed,
+            accel_change: self.accel_change - earlier.accel_change,
+            turn_rate_change: self.turn_rate_change - earlier.turn_rate_change,
+        }
+    }
+
+    /// Adds accounts to `total`, envelope by envelope (by name, first seen first).
+    pub fn add_all(total: &mut Vec<EnvelopeUse>, more: &[EnvelopeUse]) {
+        for m in more {
+            match total.iter_mut().find(|t| t.envelope == m.envelope) {
+                Some(t) => {
+                    t.actions += m.actions;
+                    t.changed += m.changed;
+                    t.accel_change += m.accel_change;
+                    t.turn_rate_change += m.turn_rate_change;
+                }
+                None => total.push(m.clone()),
+            }
+        }
+    }
+
     /// The share of the actions it changed.
     pub fn share(&self) -> f64 {
         self.changed as f64 / self.actions.max(1) as f64
@@ -220,5 +246,14 @@ mod tests {
         assert!((used.accel_change - 3.0).abs() < 1e-12 && (used.turn_rate_change - 0.1).abs() < 1e-12);
         assert!((used.share() - 0.5).abs() < 1e-12);
         assert!(used.describe().starts_with("safe 50.0 % of actions (mean change 1.50 m/s², 0.0500 rad/s)"), "{}", used.describe());
+        // accounts of parts add up to the whole, and the part since a point is the rest
+        let half = EnvelopeUse { actions: 2, changed: 1, accel_change: 3.0, ..EnvelopeUse::new("safe") };
+        let rest = used.since(&half);
+        assert_eq!((rest.actions, rest.changed), (2, 1));
+        let mut total = vec![EnvelopeUse::new("route")];
+        EnvelopeUse::add_all(&mut total, &[half, rest]);
+        assert_eq!(total.len(), 2);
+        assert_eq!((total[1].envelope.as_str(), total[1].actions, total[1].changed), ("safe", 4, 2));
+        assert!((total[1].turn_rate_change - 0.1).abs() < 1e-12);
     }
 }

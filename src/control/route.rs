@@ -13,6 +13,9 @@
 //! follower closing in that would run into the car unless it braked (a
 //! replayed car does not) has the car speed up out of its way, as far as the
 //! road ahead allows (its leader, its lane's end, the limit, the curves).
+//! Nor is the inner let drift into a lane that leaves the route sooner than
+//! the car could change back (MOBIL's `change_distance`, which grows with
+//! the speed and the changes needed).
 
 use super::mobil::IdmMobilController;
 use super::{limit_accel, safe_accel, ControlError, Controller, EnvelopeUse, IdmParams, MobilParams, SafeSpeedParams};
@@ -141,7 +144,7 @@ impl Controller for Route {
             // MOBIL's safe braking for one the inner chose, its forced braking
             // for one the road forces
             let mut decel = CHANGE_DECEL;
-            if self.strategic.change_forced(c) {
+            if self.strategic.change_forced(c, speed) {
                 *action = forced;
                 decel = self.forced_decel;
             } else {
@@ -173,10 +176,13 @@ impl Controller for Route {
                 floor = floor.min((self.strategic.idm().curve_speed_ahead(c) - speed) / STEP);
                 action.accel = action.accel.max(floor);
             }
-            // a drift toward a lane with no safe gap: back to the own lane's centre
+            // a drift toward a lane with no safe gap, or one that takes the car
+            // off its route sooner than it could change back: back to the own
+            // lane's centre
             if let Some(side) = drifting_toward(speed, &c.steer, c.own.width, 0.5 * f[4]) {
                 let target = if side > 0 { c.left.as_ref() } else { c.right.as_ref() };
-                if target.is_some_and(|t| !change_is_safe(speed, t, decel, &self.stop)) {
+                let leaves_route = |t: &LaneView| t.route_offset.unsigned_abs() > c.own.route_offset.unsigned_abs() && t.route_remaining < self.strategic.change_distance(speed, t.route_offset.unsigned_abs());
+                if target.is_some_and(|t| !change_is_safe(speed, t, decel, &self.stop) || leaves_route(t)) {
                     let back = self.strategic.idm().turn_rate(speed, c.steer.offset, c.steer.heading, c.steer.curvature);
                     action.turn_rate = if side > 0 { action.turn_rate.min(back) } else { action.turn_rate.max(back) };
                 }

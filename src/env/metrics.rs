@@ -29,6 +29,13 @@ pub struct RunMetrics {
     /// Hard brakes: times a controlled vehicle started braking at -3 m/s^2 or harder.
     pub hard_brakes: usize,
     pub hard_brake_steps: usize,
+    /// Emergency brakes: times a controlled vehicle started braking beyond
+    /// the action box on its own, where the box could not have kept it off
+    /// its leader (`dynamics::emergency_accel`), and its agent-steps so.
+    #[serde(default)]
+    pub emergency_brakes: usize,
+    #[serde(default)]
+    pub emergency_brake_steps: usize,
     pub left_network: usize,
     /// Of those: vehicles SUMO put on no lane after they were moved (removed then).
     pub placed_on_no_lane: usize,
@@ -56,6 +63,8 @@ pub struct RunMetrics {
     pub collision_rate: f64,
     pub off_road_rate: f64,
     pub hard_brake_rate: f64,
+    #[serde(default)]
+    pub emergency_brake_rate: f64,
     #[serde(skip)]
     speed_sum: f64,
     #[serde(skip)]
@@ -116,6 +125,8 @@ impl RunMetrics {
                 self.collisions += (e.collision && !before.collision) as usize;
                 self.off_road += (e.off_road && !before.off_road) as usize;
                 self.hard_brakes += (e.hard_brake && !before.hard_brake) as usize;
+                self.emergency_brake_steps += e.emergency_brake as usize;
+                self.emergency_brakes += (e.emergency_brake && !before.emergency_brake) as usize;
             }
             self.off_route += a.off_route as usize;
             self.stranded += matches!(a.end_reason, Some(EndReason::Stranded { .. })) as usize;
@@ -132,6 +143,7 @@ impl RunMetrics {
         self.collision_rate = self.collision_steps as f64 / n;
         self.off_road_rate = self.off_road_steps as f64 / n;
         self.hard_brake_rate = self.hard_brake_steps as f64 / n;
+        self.emergency_brake_rate = self.emergency_brake_steps as f64 / n;
         self.colliding_vehicles = self.collided.len();
         let mean = self.lateral_sum / n;
         self.lateral_speed_sd = (self.lateral_sq_sum / n - mean * mean).max(0.0).sqrt();

@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::dynamics::{Action, ActionBox, UnicycleState, POLICY_STEP, SUBSTEPS_PER_POLICY_STEP};
+use crate::dynamics::{emergency_accel, Action, ActionBox, UnicycleState, POLICY_STEP, SUBSTEPS_PER_POLICY_STEP};
 use crate::features::context::{driving_context, DrivingContext, RouteLane};
 use crate::features::FeatureLayout;
 use crate::features::{self, Events, Kinematics, MotionTracker, Observation, FEATURE_COUNT};
@@ -150,6 +150,9 @@ impl std::fmt::Display for EndReason {
 const JUNCTION_LEAD: f64 = 30.0;
 const JUNCTION_LEAD_TIME: f64 = 3.0;
 const STRANDED_STEPS: u32 = 30;
+/// m/s²: how hard a car SUMO does not carry can brake (SUMO's default
+/// emergencyDecel for a passenger car).
+const DEFAULT_EMERGENCY_DECEL: f64 = 9.0;
 
 /// Which vehicles the controller drives.
 #[derive(Debug, Clone, PartialEq)]
@@ -268,6 +271,12 @@ pub struct Agent {
     /// dynamics integrate, on the lane it was last located on.
     pub in_sumo: bool,
     last_lane: Option<LaneIndex>,
+    /// Its leader when last observed (bumper gap, speed), and how hard it
+    /// can brake (its vType's emergencyDecel, m/s²): what the step's
+    /// emergency braking decides from; whether the last step braked so.
+    leader: Option<(f64, f64)>,
+    emergency_decel: f64,
+    emergency_braked: bool,
 }
 
 /// Where the caller puts a vehicle it drives itself (a replayed log) for the
@@ -571,7 +580,9 @@ impl Environment {
             let context = contexts.next().expect("one context slot per agent");
             let (observation, done, end_reason) = match slot {
                 Ok(i) => {
-                    let o = observed.next().expect("one observation per present agent");
+                    let mut o = observed.next().expect("one observation per present agent");
+                    o.events.emergency_brake = agent.emergency_braked;
+                    agent.leader = o.leader;
                     agent.last_lane = self.scene.vehicles()[i].position.map(|p| p.lane);
                     // SUMO cannot take a car it does not carry through a junction
                     let handed = self.stranded(&mut agent, i).or_else(|| if agent.in_sumo { self.before_junction(i) } else { None });
@@ -677,7 +688,9 @@ impl Environment {
         self.episode.handed_to_sumo || self.records.iter().any(|r| !self.episode.controlled_once.contains(&VehicleKey(r.handle.0)))
     }
 
-    /// Clips the actions into the box. A non-finite one is an error or, with
+    /// Clips the actions into the box, and brakes beyond it where a car could
+    /// otherwise not keep off its leader (`emergency_accel`: the box is the
+    /// policy's, the brakes are the car's). A non-finite one is an error or, with
     /// `NonFiniteActions::HandBack`, gives its vehicle back to SUMO before the
     /// step: those vehicles come back with their action, and are no agents now.
     fn screen_actions(&mut self, actions: &[Action]) -> Result<(Vec<Action>, Vec<(Agent, Action)>)> {
@@ -689,9 +702,13 @@ impl Environment {
         }
         let mut kept = Vec::with_capacity(actions.len());
         let mut handed_back = Vec::new();
-        for (agent, action) in std::mem::take(&mut self.episode.agents).into_iter().zip(actions) {
+        for (mut agent, action) in std::mem::take(&mut self.episode.agents).into_iter().zip(actions) {
             if finite(action) {
-                kept.push(self.config.action_box.clip(*action));
+                let mut action = self.config.action_box.clip(*action);
+                let brake = emergency_accel(action.accel, agent.state.speed, agent.leader, -self.config.action_box.accel.0, agent.emergency_decel);
+                agent.emergency_braked = brake.is_some();
+                action.accel = brake.unwrap_or(action.accel);
+                kept.push(action);
                 self.episode.agents.push(agent);
             } else {
                 self.hand_back(&agent, false)?;
@@ -819,6 +836,7 @@ impl Environment {
         // gone from SUMO since the last step: no agent (an agent without an
         // observation would leave the caller's actions one short)
         let Some(i) = self.scene_index(key) else { return Ok(None) };
+        let emergency_decel = if outside { DEFAULT_EMERGENCY_DECEL } else { self.sim_mut().emergency_decel(VehicleHandle(key.0))? };
         self.episode.agents.push(Agent {
             key,
             id: p.id.clone(),
@@ -832,8 +850,12 @@ impl Environment {
             off_route: false,
             in_sumo: !outside,
             last_lane: self.scene.vehicles()[i].position.map(|p| p.lane),
+            leader: None,
+            emergency_decel,
+            emergency_braked: false,
         });
         let observation = self.observe(&[i]).pop().expect("one observation");
+        self.episode.agents.last_mut().expect("just pushed").leader = observation.leader;
         Ok(Some(AgentStep { key, id: p.id, observation, done: false, new: true, end_reason: None, non_finite_action: None, context: None, off_route: false }))
     }
 
@@ -1224,6 +1246,7 @@ impl Environment {
         let key = VehicleKey(r.handle.0);
         self.sim_mut().take_over(r.handle)?;
         let route_edges = self.sim_mut().route(r.handle)?;
+        let emergency_decel = self.sim_mut().emergency_decel(r.handle)?;
         let id = self.vehicle_id(key)?.to_string();
         self.episode.controlled_once.insert(key);
         self.episode.agents.push(Agent {
@@ -1239,6 +1262,9 @@ impl Environment {
             off_route: false,
             in_sumo: true,
             last_lane: r.lane,
+            leader: None,
+            emergency_decel,
+            emergency_braked: false,
         });
         Ok(())
     }
@@ -1266,6 +1292,9 @@ impl Environment {
         }
         let egos: Vec<usize> = self.episode.agents[from..].iter().map(|a| index_of[&a.key]).collect();
         let observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos, self.config.feature_layout);
+        for (a, o) in self.episode.agents[from..].iter_mut().zip(&observed) {
+            a.leader = o.leader;
+        }
         let contexts = self.contexts(from, &egos.iter().map(|&i| Some(i)).collect::<Vec<_>>())?;
         Ok(self.episode.agents[from..]
             .iter()

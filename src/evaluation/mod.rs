@@ -17,7 +17,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use crate::control::{ControlError, Controller};
+use crate::control::{ControlError, Controller, EnvelopeUse};
 use crate::dynamics::Action;
 use crate::env::{AgentStep, Environment, RunMetrics, StepResult};
 use crate::episode::{self, Background, EpisodeError, Limits, LogErrors, Observer, Step, TruthError};
@@ -146,6 +146,8 @@ pub struct ModelReport {
     /// Scenes run and rollouts in all.
     pub scenes: usize,
     pub rollouts: usize,
+    /// What each envelope of the model changed (outermost first; none for a bare driver).
+    pub envelopes: Vec<EnvelopeUse>,
 }
 
 /// Counts each controlled car's events, steps and distance.
@@ -332,6 +334,9 @@ pub fn evaluate(env: &mut Environment, log: &ExpertLog, windows: &[Window], conf
 pub struct SceneResults {
     scenes: Vec<SceneResult>,
     histograms: Vec<realism::Histogram>,
+    /// What the model's envelopes changed over these scenes (none for a bare driver).
+    #[serde(default)]
+    envelopes: Vec<EnvelopeUse>,
 }
 
 /// One scene over its rollouts: its index, its errors against the log and its emergent counts.
@@ -345,6 +350,7 @@ struct SceneResult {
 impl SceneResults {
     pub fn merge(&mut self, other: SceneResults) {
         self.scenes.extend(other.scenes);
+        EnvelopeUse::add_all(&mut self.envelopes, &other.envelopes);
         if self.histograms.is_empty() {
             self.histograms = other.histograms;
         } else {
@@ -361,6 +367,8 @@ impl SceneResults {
 pub fn run_scenes(env: &mut Environment, log: &ExpertLog, scenes: &[(usize, Window)], config: &EvalConfig, mut model: Model, progress: &mut dyn FnMut()) -> Result<SceneResults, EpisodeError> {
     let mut out = SceneResults::default();
     let mut samples = realism::Samples::default();
+    let envelopes = |model: &Model| if let Model::Controller(c) = model { c.envelopes() } else { Vec::new() };
+    let before = envelopes(&model);
     for (s, window) in scenes {
         let mut scene = SceneResult { index: *s, errors: Vec::new(), totals: EmergentTotals::default() };
         for r in 0..config.rollouts {
@@ -373,6 +381,8 @@ pub fn run_scenes(env: &mut Environment, log: &ExpertLog, scenes: &[(usize, Wind
         out.scenes.push(scene);
     }
     out.histograms = samples.histograms;
+    // the controller's account runs on over calls: this call's part
+    out.envelopes = envelopes(&model).iter().map(|now| before.iter().find(|b| b.envelope == now.envelope).map_or(now.clone(), |b| now.since(b))).collect();
     Ok(out)
 }
 
@@ -393,6 +403,7 @@ pub fn report(name: &str, mut results: SceneResults, config: &EvalConfig) -> Mod
         realism: None,
         scenes: per_scene.len(),
         rollouts: per_scene.len() * config.rollouts,
+        envelopes: results.envelopes,
     }
 }
 

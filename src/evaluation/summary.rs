@@ -85,8 +85,41 @@ pub fn markdown(reports: &[ModelReport], config: &EvalConfig) -> String {
         let _ = writeln!(out, "{row}");
     }
     out.push('\n');
+    envelope_table(&mut out, reports);
     realism_table(&mut out, reports);
     out
+}
+
+/// The envelopes' account: per model with envelopes, the share of actions
+/// each changed and the mean change (what the envelope, not the driver
+/// inside it, decided).
+fn envelope_table(out: &mut String, reports: &[ModelReport]) {
+    let mut names: Vec<&str> = Vec::new();
+    for e in reports.iter().flat_map(|r| &r.envelopes) {
+        if !names.contains(&e.envelope.as_str()) {
+            names.push(&e.envelope);
+        }
+    }
+    if names.is_empty() {
+        return;
+    }
+    let _ = writeln!(out, "The envelopes' account: the share of the controlled cars' actions each envelope changed, and the mean change (acceleration, turn rate).\n");
+    let header = format!("| model | {} |", names.join(" | "));
+    let _ = writeln!(out, "{header}\n|{}", "---|".repeat(names.len() + 1));
+    for r in reports.iter().filter(|r| !r.envelopes.is_empty()) {
+        let cells: Vec<String> = names
+            .iter()
+            .map(|n| match r.envelopes.iter().find(|e| e.envelope == *n) {
+                Some(e) => {
+                    let k = e.changed.max(1) as f64;
+                    format!("{:.1} % ({:.2} m/s², {:.4} rad/s)", 100.0 * e.share(), e.accel_change / k, e.turn_rate_change / k)
+                }
+                None => "-".into(),
+            })
+            .collect();
+        let _ = writeln!(out, "| {} | {} |", r.model, cells.join(" | "));
+    }
+    out.push('\n');
 }
 
 /// Jensen-Shannon divergence of each quantity from the log's, and the grouped likelihood scores.

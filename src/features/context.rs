@@ -10,10 +10,26 @@ use crate::scene::Scene;
 
 /// How far ahead (and behind) neighbours are searched, m.
 pub const NEIGHBOUR_RANGE: f64 = 150.0;
-/// How far ahead the curvature of the route is sampled, m.
+/// How far ahead the curvature of the route is sampled, m, at the least
+/// (`curvature_range`).
 pub const CURVATURE_RANGE: f64 = 400.0;
-/// Spacing of the curvature samples, m.
+/// Spacing of the curvature samples, m: within `CURVATURE_RANGE`, and beyond.
 pub const CURVATURE_STEP: f64 = 5.0;
+const CURVATURE_STEP_FAR: f64 = 10.0;
+/// m/s²: the gentlest braking a driver plans for a curve (IDM's default
+/// `curve_decel`), and how far over its limit a car may drive (the safe-speed
+/// envelope's factor): together, how far ahead a curve must be seen.
+const CURVE_PLAN_DECEL: f64 = 1.0;
+const OVER_LIMIT: f64 = 1.2;
+
+/// How far ahead the route's curves are sampled for a car at `speed` on a
+/// lane limited to `limit`: far enough to brake to a standstill at
+/// `CURVE_PLAN_DECEL` from its speed or a fifth over the limit, whichever is
+/// higher (from 33 m/s that is 800 m; a fixed 400 m saw a loop ramp too late).
+pub fn curvature_range(speed: f64, limit: f64) -> f64 {
+    let v = speed.max(if limit.is_finite() { OVER_LIMIT * limit } else { 0.0 });
+    (v * v / (2.0 * CURVE_PLAN_DECEL)).max(CURVATURE_RANGE)
+}
 
 /// One lane of a vehicle's edge as its route sees it (from SUMO's best lanes).
 #[derive(Debug, Clone, PartialEq)]
@@ -128,7 +144,7 @@ pub fn driving_context(scene: &Scene, road: &RoadNetwork, ego: usize, route: &[R
         own: view(pos.lane),
         left: lane.left.map(|l| side_view(l, true)),
         right: lane.right.map(|l| side_view(l, false)),
-        curvature_ahead: curvature_ahead(road, pos.lane, pos.frenet.s, route),
+        curvature_ahead: curvature_ahead(road, pos.lane, pos.frenet.s, route, curvature_range(me.state.speed, lane.max_speed)),
     })
 }
 
@@ -216,20 +232,22 @@ fn next_on_route(road: &RoadNetwork, lane: LaneIndex, wanted: &[LaneIndex]) -> O
     successors.iter().copied().min_by(|&a, &b| road.lane(a).centre.curvature_at(0.0).abs().total_cmp(&road.lane(b).centre.curvature_at(0.0).abs()))
 }
 
-/// The curvature every `CURVATURE_STEP` m ahead of arc length `s` on `lane`,
+/// The curvature every `CURVATURE_STEP` m (beyond `CURVATURE_RANGE`, every
+/// `CURVATURE_STEP_FAR` m) up to `range` m ahead of arc length `s` on `lane`,
 /// following the route's lanes. The route's lanes for the next edges are the
 /// best lane's continuation.
-fn curvature_ahead(road: &RoadNetwork, mut lane: LaneIndex, mut s: f64, route: &[RouteLane]) -> Vec<(f64, f64)> {
+fn curvature_ahead(road: &RoadNetwork, mut lane: LaneIndex, mut s: f64, route: &[RouteLane], range: f64) -> Vec<(f64, f64)> {
     let wanted = best_continuation(route, lane);
     let mut out = Vec::new();
     let mut ahead = 0.0;
     let mut hops = 0;
-    while ahead <= CURVATURE_RANGE {
+    while ahead <= range {
         let centre = &road.lane(lane).centre;
         if s <= centre.length() {
             out.push((ahead, centre.curvature_at(s)));
-            s += CURVATURE_STEP;
-            ahead += CURVATURE_STEP;
+            let step = if ahead < CURVATURE_RANGE { CURVATURE_STEP } else { CURVATURE_STEP_FAR };
+            s += step;
+            ahead += step;
             continue;
         }
         let over = s - centre.length();
@@ -263,6 +281,23 @@ mod tests {
             .collect();
         let ramp = LaneSpec { id: "ramp_0".into(), edge: "ramp".into(), index_in_edge: 0, width: 3.5, length: 100.0, max_speed: 20.0, internal: false, urban: false, shape: arc, successors: vec![] };
         RoadNetwork::new(&[straight("a_0", "a", 0, 0.0, 0.0, 200.0, vec![2]), straight("a_1", "a", 1, 3.5, 0.0, 200.0, vec![3]), ramp, straight("b_1", "b", 0, 3.5, 200.0, 300.0, vec![])]).unwrap()
+    }
+
+    #[test]
+    fn curves_are_seen_far_enough_ahead_to_brake_for_them_from_over_the_limit() {
+        // slow on a slow lane: the least range
+        assert_eq!(curvature_range(10.0, 15.0), CURVATURE_RANGE);
+        // a 33.3 m/s limit: 1.2 x 33.3 = 40 m/s, 1600 / 2 = 800 m
+        assert!((curvature_range(20.0, 100.0 / 3.0) - 800.0).abs() < 1e-9);
+        // faster still than that: its own speed
+        assert!((curvature_range(45.0, 100.0 / 3.0) - 45.0 * 45.0 / 2.0).abs() < 1e-9);
+        assert_eq!(curvature_range(10.0, f64::INFINITY), CURVATURE_RANGE);
+        // the samples reach that far along the route, 5 m apart
+        let road = fork();
+        let route = [RouteLane { lane: 0, length: 300.0, offset: 0, next: vec![] }];
+        let ahead = curvature_ahead(&road, 0, 0.0, &route, 290.0);
+        assert_eq!((ahead[0].0, ahead[1].0), (0.0, CURVATURE_STEP));
+        assert!(ahead.last().unwrap().0 >= 280.0, "{:?}", ahead.last());
     }
 
     #[test]

@@ -104,6 +104,9 @@ pub fn scan(scene: &Scene, ego: usize, scratch: &mut Vec<usize>, layout: Feature
             continue;
         }
         let o = &footprints[i];
+        if !e.on_one_level(o) {
+            continue;
+        }
         let (rx, ry) = (o.x - e.x, o.y - e.y);
         let dist = (rx * rx + ry * ry).sqrt();
         if dist - o.radius > MAX_RANGE {

@@ -199,6 +199,11 @@ pub struct Events {
     pub hard_brake: bool,
     /// It left the network (set by the environment).
     pub left_network: bool,
+    /// It braked beyond the action box on its own in the step, where the
+    /// box's braking could not have kept it off its leader
+    /// (`dynamics::emergency_accel`; set by the environment).
+    #[serde(default)]
+    pub emergency_brake: bool,
 }
 
 /// The observation of one vehicle plus what controllers and events need.
@@ -298,6 +303,7 @@ pub fn observe(scene: &Scene, road: &RoadNetwork, kinematics: &[Kinematics], ego
         off_road: rl.min(rr) < OFF_ROAD_EDGE,
         hard_brake: kin.accel <= HARD_BRAKE,
         left_network: false,
+        emergency_brake: false,
     };
     let leader = leader.map(|l| (l.gap, scene.vehicles()[l.index].state.speed));
     Observation { features: f, events, leader, lane_speed_limit }

@@ -38,7 +38,7 @@ pub fn measure(scene: &Scene, road: &RoadNetwork, i: usize) -> Safety {
     let me = &vehicles[i].state;
     let mut near = Vec::new();
     scene.near(me.x, me.y, me.radius() + scene.max_radius(), &mut near);
-    let colliding_with = near.iter().copied().filter(|&j| j != i).find(|&j| boxes_overlap(&footprints[i], &footprints[j]));
+    let colliding_with = near.iter().copied().filter(|&j| j != i).find(|&j| footprints[i].on_one_level(&footprints[j]) && boxes_overlap(&footprints[i], &footprints[j]));
     let (mut ttc, mut pet, mut leader) = (f64::INFINITY, f64::INFINITY, None);
     if let Some(l) = scene.leader(road, i, LEADER_RANGE) {
         let gap = l.gap.max(0.0);
@@ -84,5 +84,30 @@ mod tests {
         assert_eq!(measure(&scene, &road, 0).colliding_with, Some(1));
         assert_eq!(measure(&scene, &road, 1).colliding_with, Some(0));
         assert_eq!(measure(&scene, &road, 2).colliding_with, None);
+    }
+
+    #[test]
+    fn cars_on_a_bridge_over_the_road_neither_collide_nor_see_each_other() {
+        use crate::road::tests::straight;
+        use crate::road::LaneSpec;
+        // a ramp's lead crossing the motorway lane at 90 degrees, and a junction lane crossing it too
+        let across = |id: &str, internal: bool| LaneSpec { id: id.into(), edge: id.into(), internal, shape: vec![[50.0, -50.0], [50.0, 50.0]], length: 100.0, ..straight(id, id, 0, 0.0, 0.0, 100.0, vec![]) };
+        let road = RoadNetwork::new(&[straight("m_0", "m", 0, 0.0, 0.0, 100.0, vec![]), across("r_0", false), across(":j_0", true)]).unwrap();
+        let north = std::f64::consts::FRAC_PI_2;
+        let mut on_ramp = car(1, 50.0, 0.5, north, 10.0);
+        on_ramp.lane_hint = Some(1);
+        let scene = Scene::new(0.0, vec![car(0, 50.0, 0.0, 0.0, 20.0), on_ramp], &road);
+        assert!(scene.vehicles().iter().all(|v| v.position.is_some()), "both located");
+        assert_eq!(measure(&scene, &road, 0).colliding_with, None);
+        let reading = crate::features::lidar::scan(&scene, 0, &mut Vec::new(), crate::features::FeatureLayout::V2);
+        assert!(!reading.overlap && reading.range.iter().all(|&r| r >= crate::features::MAX_RANGE), "{reading:?}");
+        // the same crossing inside a junction is on one level
+        let mut in_junction = car(1, 50.0, 0.5, north, 10.0);
+        in_junction.lane_hint = Some(2);
+        let scene = Scene::new(0.0, vec![car(0, 50.0, 0.0, 0.0, 20.0), in_junction], &road);
+        assert_eq!(measure(&scene, &road, 0).colliding_with, Some(1));
+        // and two cars on one lane, one slewed across it (not a bridge: under 45 degrees), touch
+        let scene = Scene::new(0.0, vec![car(0, 50.0, 0.0, 0.0, 20.0), car(1, 52.0, 0.5, 0.5, 20.0)], &road);
+        assert_eq!(measure(&scene, &road, 0).colliding_with, Some(1));
     }
 }

@@ -487,6 +487,11 @@ sg_status sg_vehicle_route(int32_t handle, const char** out) {
     })
 }
 
+sg_status sg_vehicle_emergency_decel(int32_t handle, double* out) {
+    if (!valid_handle(handle)) return fail(SG_BAD_ARGUMENT, "unknown vehicle handle " + std::to_string(handle));
+    GUARD({ *out = libsumo::Vehicle::getEmergencyDecel(g.vehicles[handle].id); })
+}
+
 sg_status sg_change_target(int32_t handle, const char* target) {
     if (!valid_handle(handle)) return fail(SG_BAD_ARGUMENT, "unknown vehicle handle " + std::to_string(handle));
     GUARD({ libsumo::Vehicle::changeTarget(g.vehicles[handle].id, target); })

@@ -151,6 +151,8 @@ sg_status sg_add_vehicle(const char* id, const char* const* edges, int32_t n_edg
 sg_status sg_best_lanes(int32_t handle, sg_best_lane* buf, int32_t cap, int32_t* n_out);
 /* The edges of a vehicle's route, newline-separated. */
 sg_status sg_vehicle_route(int32_t handle, const char** out);
+/* The hardest a vehicle can brake, m/s^2, positive (its vType's emergencyDecel). */
+sg_status sg_vehicle_emergency_decel(int32_t handle, double* out);
 /* Routes a vehicle from where it is to edge `target` (SUMO's own router). */
 sg_status sg_change_target(int32_t handle, const char* target);
 /* Replaces a vehicle's route (it must start with the vehicle's current edge). */

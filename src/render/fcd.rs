@@ -13,6 +13,8 @@ use crate::sumo::heading_from_sumo_angle;
 pub enum Event {
     Collision,
     OffRoad,
+    /// Braked beyond the action box on its own (`dynamics::emergency_accel`).
+    EmergencyBrake,
 }
 
 /// One vehicle at one time, in the project's frame.
@@ -150,7 +152,8 @@ fn parse_row(record: &csv::StringRecord, c: &Columns) -> Result<(f64, FcdVehicle
         None | Some("") => None,
         Some("collision") => Some(Event::Collision),
         Some("off_road") => Some(Event::OffRoad),
-        Some(other) => return Err(format!("vehicle_event '{other}' is none of collision, off_road or empty")),
+        Some("emergency_brake") => Some(Event::EmergencyBrake),
+        Some(other) => return Err(format!("vehicle_event '{other}' is none of collision, off_road, emergency_brake or empty")),
     };
     Ok((time, FcdVehicle { id, front, heading, length, width, controlled, event }))
 }

@@ -29,8 +29,9 @@ pub const SUMO_CAR: [u8; 3] = [240, 200, 60];
 pub const CONTROLLED: [u8; 3] = [30, 144, 255];
 pub const COLLISION: [u8; 3] = [255, 0, 0];
 pub const OFF_ROAD: [u8; 3] = [255, 0, 255];
+pub const EMERGENCY_BRAKE: [u8; 3] = [255, 120, 0];
 pub const TEXT: [u8; 3] = [255, 255, 255];
-const PALETTE: [[u8; 3]; 8] = [BACKGROUND, ROAD, MARKING, SUMO_CAR, CONTROLLED, COLLISION, OFF_ROAD, TEXT];
+const PALETTE: [[u8; 3]; 9] = [BACKGROUND, ROAD, MARKING, SUMO_CAR, CONTROLLED, COLLISION, OFF_ROAD, EMERGENCY_BRAKE, TEXT];
 /// The palette index that means "as in the previous frame".
 const UNCHANGED: u8 = PALETTE.len() as u8;
 /// Frames drawn at once (each holds an RGB buffer while it is drawn).
@@ -301,6 +302,7 @@ fn draw(buf: &mut [u8], view: &View, road: &RoadShape, step: &FcdStep, time: f64
             let colour = match (v.event, v.controlled) {
                 (Some(Event::Collision), _) => COLLISION,
                 (Some(Event::OffRoad), _) => OFF_ROAD,
+                (Some(Event::EmergencyBrake), _) => EMERGENCY_BRAKE,
                 (None, true) => CONTROLLED,
                 (None, false) => SUMO_CAR,
             };

@@ -682,6 +682,17 @@ impl Simulation {
         Ok(unsafe { copy_str(p) }.lines().map(String::from).collect())
     }
 
+    /// The hardest the vehicle can brake, m/s², positive: its vType's
+    /// `emergencyDecel` (SUMO's default 9).
+    pub fn emergency_decel(&mut self, handle: VehicleHandle) -> Result<f64> {
+        self.ensure_open()?;
+        let mut decel = 0.0;
+        // SAFETY: the shim writes only through the out-pointer, which points to a live local; it catches every exception.
+        let s = unsafe { ffi::sg_vehicle_emergency_decel(handle.0, &mut decel) };
+        self.check("getEmergencyDecel", s)?;
+        Ok(decel)
+    }
+
     /// Routes a vehicle from where it is to edge `target` (SUMO's router).
     pub fn change_target(&mut self, handle: VehicleHandle, target: &str) -> Result<()> {
         self.ensure_open()?;

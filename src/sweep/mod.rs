@@ -204,6 +204,9 @@ pub struct CellOutcome {
     pub off_route: usize,
     #[serde(default)]
     pub lateral_speed_sd: f64,
+    /// The controlled vehicles' emergency brakes per (vehicle, step) (`RunMetrics::emergency_brake_rate`).
+    #[serde(default)]
+    pub emergency_brake_rate: f64,
     /// SUMO's own vehicles' mean speed (m/s) and hard-brake rate per (vehicle, step), the same steps.
     #[serde(default)]
     pub background_mean_speed: f64,
@@ -425,6 +428,7 @@ pub fn run_cell(job: &CellJob, options: CellOptions, extra: &mut [&mut dyn Obser
         placed_on_no_lane: metrics.placed_on_no_lane,
         off_route: metrics.off_route,
         lateral_speed_sd: metrics.lateral_speed_sd,
+        emergency_brake_rate: metrics.emergency_brake_rate,
         background_mean_speed: background.mean_speed,
         background_hard_brake_rate: background.hard_brake_rate,
         envelopes: controller.envelopes(),

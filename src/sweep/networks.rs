@@ -51,6 +51,7 @@ struct Tally {
     agent_steps: usize,
     hard_brake: f64,
     background_hard_brake: f64,
+    emergency_brake: f64,
     speed: f64,
     background_speed: f64,
     wobble: f64,
@@ -74,6 +75,7 @@ impl Tally {
         // weighted by the cell's agent-steps: a run that drove more counts more
         self.hard_brake += w * o.hard_brake_rate;
         self.background_hard_brake += w * o.background_hard_brake_rate;
+        self.emergency_brake += w * o.emergency_brake_rate;
         self.speed += w * o.mean_speed;
         self.background_speed += w * o.background_mean_speed;
         self.wobble += w * o.lateral_speed_sd;
@@ -89,7 +91,7 @@ impl Tally {
         let w = self.agent_steps.max(1) as f64;
         let share = |k: usize| if self.cars == 0 { "-".to_string() } else { format!("{} ({:.2} %)", k, 100.0 * k as f64 / self.cars as f64) };
         format!(
-            "| {} | {} | {} | {} | {} | {} | {:.4} / {:.4} | {:.2} m/s | {:.1} / {:.1} m/s | {} |",
+            "| {} | {} | {} | {} | {} | {} | {:.4} / {:.4} | {:.4} | {:.2} m/s | {:.1} / {:.1} m/s | {} |",
             self.cells,
             self.not_run,
             self.cars,
@@ -98,6 +100,7 @@ impl Tally {
             share(self.off_route),
             self.hard_brake / w,
             self.background_hard_brake / w,
+            self.emergency_brake / w,
             self.wobble / w,
             self.speed / w,
             self.background_speed / w,
@@ -107,8 +110,8 @@ impl Tally {
 }
 
 /// The columns of every table after its keys, and their alignment row.
-const COLUMNS: &str = "| cells | could not run | cars | cars that collided | on no lane (removed) | drove off route | hard brakes / agent-step (SUMO's own) | lateral wobble | mean speed (SUMO's own) | actions the envelopes changed |";
-const ALIGN: &str = "---:|---:|---:|---:|---:|---:|---:|---:|---:|---|";
+const COLUMNS: &str = "| cells | could not run | cars | cars that collided | on no lane (removed) | drove off route | hard brakes / agent-step (SUMO's own) | emergency brakes / agent-step | lateral wobble | mean speed (SUMO's own) | actions the envelopes changed |";
+const ALIGN: &str = "---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|";
 
 fn fraction(r: &CellRecord) -> String {
     r.job.parameters.iter().find_map(|(_, v)| v.number()).map_or("-".into(), |f| format!("{:.0} %", 100.0 * f))
