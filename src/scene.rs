@@ -260,24 +260,43 @@ impl Scene {
 
     /// Vehicles on the lanes that merge with `lane` into a common successor,
     /// nearer to the merge point than the ego (whose distance to it is
-    /// `to_merge`): they go first, so they are leaders. A queue at the end of
-    /// a merging lane is ahead of the cars behind it on the other lane.
+    /// `to_merge`): they go first, so they are leaders; the nearest of them
+    /// to the ego is the one it follows. A queue at the end of a merging lane
+    /// is ahead of the cars behind it on the other lane. The other lanes are
+    /// followed back through the lanes that lead into them (an on-ramp's cars
+    /// are on the ramp, not yet on the junction's short internal lane: seen
+    /// only there, a car at 20 m/s came into a queue with under a second's
+    /// warning).
     fn merging_ahead(&self, road: &RoadNetwork, lane: LaneIndex, ego: usize, to_merge: f64, max_distance: f64) -> Option<(usize, f64)> {
         let lane_ref = road.lane(lane);
         let mut best: Option<(usize, f64)> = None;
         for &next in &lane_ref.successors {
             for &other in road.lane(next).predecessors.iter().filter(|&&o| o != lane) {
-                let length = road.lane(other).centre.length();
-                let start = self.along_lane.partition_point(|e| e.0 < other);
-                // the one nearest to the merge point: the last on the lane
-                let Some(&(_, sv, i)) = self.along_lane[start..].iter().take_while(|e| e.0 == other).filter(|e| e.2 != ego).last() else { continue };
-                let d = to_merge - (length - sv);
-                if d > 0.0 && d <= max_distance && best.map_or(true, |b| d < b.1) {
-                    best = Some((i, d));
-                }
+                self.merging_on(road, other, 0.0, ego, to_merge, max_distance, &mut best, 0);
             }
         }
         best
+    }
+
+    /// `merging_ahead`'s walk back along `lane`, whose end is `beyond` m from
+    /// the merge point, and the lanes that lead into it.
+    #[allow(clippy::too_many_arguments)]
+    fn merging_on(&self, road: &RoadNetwork, lane: LaneIndex, beyond: f64, ego: usize, to_merge: f64, max_distance: f64, best: &mut Option<(usize, f64)>, depth: usize) {
+        // vehicles farther from the merge point than the ego are behind it
+        if beyond >= to_merge || depth > 8 {
+            return;
+        }
+        let length = road.lane(lane).centre.length();
+        let start = self.along_lane.partition_point(|e| e.0 < lane);
+        for &(_, sv, i) in self.along_lane[start..].iter().take_while(|e| e.0 == lane).filter(|e| e.2 != ego) {
+            let d = to_merge - (beyond + length - sv);
+            if d > 0.0 && d <= max_distance && best.map_or(true, |b| d < b.1) {
+                *best = Some((i, d));
+            }
+        }
+        for &p in &road.lane(lane).predecessors {
+            self.merging_on(road, p, beyond + length, ego, to_merge, max_distance, best, depth + 1);
+        }
     }
 }
 
@@ -449,6 +468,19 @@ pub(crate) mod tests {
         // a car on the ramp farther from the merge than the ego is not its leader
         let scene = Scene::new(0.0, vec![car(0, 90.0, 0.0, 0.0, 10.0), car(1, 50.0, -3.5, 0.0, 10.0)], &road);
         assert!(scene.leader(&road, 0, 100.0).is_none());
+    }
+
+    #[test]
+    fn a_car_on_a_ramp_before_its_junction_lane_merges_ahead_and_the_nearest_leads() {
+        // the ramp r_0 reaches the merge through a 10 m junction lane; the mainline m_0 joins c_0 directly
+        let lane = crate::road::tests::straight;
+        let junction = crate::road::LaneSpec { internal: true, ..lane(":j_0", ":j", 0, -3.5, 90.0, 100.0, vec![3]) };
+        let road = RoadNetwork::new(&[lane("m_0", "m", 0, 0.0, 0.0, 100.0, vec![3]), lane("r_0", "r", 0, -3.5, 0.0, 90.0, vec![2]), junction, lane("c_0", "c", 0, 0.0, 100.0, 200.0, vec![])]).unwrap();
+        // the ego on m_0 at x = 40 (60 m from the merge); ramp cars 20 m (x = 80) and 45 m (x = 55) from it
+        let scene = Scene::new(0.0, vec![car(0, 40.0, 0.0, 0.0, 10.0), car(1, 80.0, -3.5, 0.0, 20.0), car(2, 55.0, -3.5, 0.0, 20.0)], &road);
+        let l = scene.leader(&road, 0, 100.0).expect("the ramp's cars go first");
+        assert_eq!(l.index, 2, "the nearer of the two in the merge's order");
+        assert!((l.distance - 15.0).abs() < 1e-9, "{l:?}");
     }
 
     #[test]

@@ -14,6 +14,11 @@ use crate::features::context::DrivingContext;
 use crate::features::index;
 use crate::math;
 
+/// rad: the largest heading off the lane a car steers to for a lane change
+/// (11 degrees). Without it a car changing lanes in a queue at 2 m/s aimed
+/// 50 degrees off its lane, stood there across two lanes, and was run into.
+pub const MAX_CHANGE_HEADING: f64 = 0.2;
+
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct IdmParams {
@@ -100,10 +105,11 @@ impl IdmController {
 
     /// `turn_rate` with another lateral convergence rate (a lane change's).
     /// A car turns no harder than it can steer (`steerable_turn_rate`):
-    /// standing, it does not turn.
+    /// standing, it does not turn. It heads at most `MAX_CHANGE_HEADING` off
+    /// its lane toward its target.
     pub fn turn_rate_with(&self, v: f64, offset: f64, heading_error: f64, curvature: f64, lateral_gain: Option<f64>) -> f64 {
         let p = &self.params;
-        let target_heading = math::atan(-lateral_gain.unwrap_or(p.lateral_gain) * offset / v.max(1.0));
+        let target_heading = math::atan(-lateral_gain.unwrap_or(p.lateral_gain) * offset / v.max(1.0)).clamp(-MAX_CHANGE_HEADING, MAX_CHANGE_HEADING);
         let limit = steerable_turn_rate(v);
         (v * curvature + p.heading_gain * (target_heading - heading_error)).clamp(-limit, limit)
     }
@@ -248,6 +254,12 @@ mod tests {
         // standing, it does not turn; slowly, no tighter than the minimum radius
         assert_eq!(c.turn_rate(0.0, 1.0, 0.3, 0.0), 0.0);
         assert!((c.turn_rate(0.6, 1.0, 0.3, 0.0).abs() - steerable_turn_rate(0.6)).abs() < 1e-12);
+        // a change in a queue aims no more than MAX_CHANGE_HEADING off the lane:
+        // from 3.5 m left of the target at 2 m/s, the turn rate that holds that heading is 0
+        assert!(c.turn_rate(2.0, 3.5, -MAX_CHANGE_HEADING, 0.0).abs() < 1e-12);
+        // at 5 m/s the uncapped aim, atan(0.4 x 3.5 / 5) = 0.27 rad, is capped at 0.2
+        let gain = IdmParams::default().heading_gain;
+        assert!((c.turn_rate(5.0, 3.5, -0.1, 0.0) - gain * (-MAX_CHANGE_HEADING + 0.1)).abs() < 1e-12);
         // fast, no harder than the lateral acceleration a driver turns with
         assert!((c.turn_rate(35.0, 0.0, 0.0, 0.01).abs() - MAX_LATERAL_ACCEL / 35.0).abs() < 1e-12);
     }

@@ -40,6 +40,11 @@ pub enum Element {
 }
 
 impl Element {
+    /// Whether it adds, ends or branches off a lane on the right.
+    pub fn on_the_right(self) -> bool {
+        !matches!(self, Element::Plain | Element::LeftExit { .. })
+    }
+
     /// The name the checks' tables use.
     pub fn name(self) -> &'static str {
         match self {
@@ -130,6 +135,14 @@ impl Layout {
         let mut heading = 0.0f64;
         while sections.len() < elements + 1 {
             let element = element(&mut rng, lanes);
+            // two elements on the right back to back meet at one node: an
+            // on-ramp's last metres lay on the exit lane or the dropped lane
+            // before it, and its cars drove through that lane's (a weave is
+            // its own element): a plain section between them
+            if element.on_the_right() && sections.last().is_some_and(|s| s.element.on_the_right()) {
+                sections.push(plain(&mut rng, lanes, speed, 0.0));
+                continue;
+            }
             let section = match element {
                 Element::Plain => {
                     if rng.gen_bool(0.4) {
@@ -254,6 +267,8 @@ mod tests {
                 assert!((2..=7).contains(&s.lanes) && s.length >= 80.0 && s.speed > 10.0, "{seed}/{i}: {s:?}");
                 assert!((2..=6).contains(&l.through_lanes(i)), "{seed}/{i}");
                 seen.insert(s.element.name());
+                // no two elements on the right meet at one node
+                assert!(i == 0 || !(s.element.on_the_right() && l.sections[i - 1].element.on_the_right()), "{seed}/{i}");
             }
         }
         for name in ["plain", "on-ramp", "loop on-ramp", "off-ramp", "loop off-ramp", "taper exit", "weave", "lane drop", "lane gain", "left exit"] {
