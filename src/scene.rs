@@ -112,8 +112,29 @@ pub struct Scene {
     max_radius: f64,
 }
 
+/// m: how far a box must reach over its lane's marking to be on the lane
+/// beyond too (a car keeping its lane wobbles less).
+const STRADDLE: f64 = 0.3;
+
+/// The lanes beside a vehicle's own that its box reaches into by more than
+/// `STRADDLE`: a car changing lanes is on both for the cars behind and ahead
+/// on either (as SUMO's lane-changing cars are), not on the one its centre
+/// is on alone: a car standing across two lanes in a queue was run into by
+/// cars on the lane it reached into, which saw no leader.
+fn straddled(road: &RoadNetwork, v: &SceneVehicle) -> impl Iterator<Item = LaneIndex> {
+    let beside = v.position.map(|p| {
+        let lane = road.lane(p.lane);
+        let psi = p.frenet.heading;
+        let reach = 0.5 * v.state.width * math::cos(psi).abs() + 0.5 * v.state.length * math::sin(psi).abs();
+        let edge = 0.5 * lane.width + STRADDLE;
+        [lane.left.filter(|_| p.frenet.offset + reach > edge), lane.right.filter(|_| reach - p.frenet.offset > edge)]
+    });
+    beside.into_iter().flatten().flatten()
+}
+
 impl Scene {
-    /// Locates every vehicle on the road and builds the indices.
+    /// Locates every vehicle on the road and builds the indices (a vehicle
+    /// across two lanes is on both: `straddled`).
     pub fn new(time: f64, states: Vec<VehicleState>, road: &RoadNetwork) -> Scene {
         let vehicles: Vec<SceneVehicle> = states
             .into_par_iter()
@@ -121,6 +142,11 @@ impl Scene {
             .collect();
         let mut along_lane: Vec<(LaneIndex, f64, usize)> =
             vehicles.iter().enumerate().filter_map(|(i, v)| v.position.map(|p| (p.lane, p.frenet.s, i))).collect();
+        for (i, v) in vehicles.iter().enumerate() {
+            for lane in straddled(road, v) {
+                along_lane.push((lane, road.project_on(lane, v.state.x, v.state.y, v.state.heading).frenet.s, i));
+            }
+        }
         along_lane.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
         let footprints: Vec<Footprint> = vehicles.iter().map(|v| Footprint { on_normal_lane: v.position.is_some_and(|p| !road.lane(p.lane).internal), ..Footprint::of(&v.state) }).collect();
         let max_radius = footprints.iter().map(|f| f.radius).fold(0.0, f64::max);
@@ -468,6 +494,24 @@ pub(crate) mod tests {
         // a car on the ramp farther from the merge than the ego is not its leader
         let scene = Scene::new(0.0, vec![car(0, 90.0, 0.0, 0.0, 10.0), car(1, 50.0, -3.5, 0.0, 10.0)], &road);
         assert!(scene.leader(&road, 0, 100.0).is_none());
+    }
+
+    #[test]
+    fn a_car_across_two_lanes_leads_and_follows_on_both() {
+        let road = road();
+        // a_0 at y = 0, a_1 at y = 3.5 (3.5 m wide lanes): car 1, a 4 x 2 box
+        // centred 1.5 m left on a_0 and heading 0.2 rad toward a_1, reaches
+        // 1.5 + 1 cos 0.2 + 2 sin 0.2 = 2.88 m left, 1.1 m over the marking
+        let scene = Scene::new(0.0, vec![car(0, 10.0, 3.5, 0.0, 20.0), car(1, 40.0, 1.5, 0.2, 5.0), car(2, 70.0, 3.5, 0.0, 20.0)], &road);
+        assert_eq!(scene.vehicles()[1].position.map(|p| p.lane), Some(0));
+        let l = scene.leader(&road, 0, 100.0).expect("the car reaching into a_1 leads there");
+        assert_eq!(l.index, 1);
+        assert_eq!(scene.leader(&road, 1, 100.0).map(|l| l.index), None, "on its own lane nobody is ahead");
+        // car 2 on a_1 has it behind it
+        assert_eq!(scene.follower_at(&road, 1, 70.0, 2, 100.0).map(|f| f.index), Some(1));
+        // keeping its lane 0.3 m off centre it is on its own lane alone
+        let scene = Scene::new(0.0, vec![car(0, 10.0, 3.5, 0.0, 20.0), car(1, 40.0, 0.3, 0.0, 5.0), car(2, 70.0, 3.5, 0.0, 20.0)], &road);
+        assert_eq!(scene.leader(&road, 0, 100.0).map(|l| l.index), Some(2));
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! SUMO's xml2csv (`;`-separated, SUMO's own frame: front-bumper x/y and
 //! degrees clockwise from north), plus a `vehicle_controlled` flag, the
 //! vehicle's size and a controlled vehicle's event of the step (`collision`,
-//! `emergency_brake`, `off_road`, or empty), which `sumo-gail render` draws. The file appears at
+//! `emergency_brake`, `insertion_overlap`, `off_road`, or empty), which `sumo-gail render` draws. The file appears at
 //! its path when the run ends (written whole, see `output`).
 use std::path::Path;
 
@@ -71,6 +71,7 @@ impl FcdWriter {
                 match events.get(&s.key) {
                     Some(e) if e.collision => "collision",
                     Some(e) if e.emergency_brake => "emergency_brake",
+                    Some(e) if e.insertion_overlap => "insertion_overlap",
                     Some(e) if e.off_road => "off_road",
                     _ => "",
                 }

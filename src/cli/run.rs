@@ -431,6 +431,9 @@ fn print_summary(m: &RunMetrics, background: &BackgroundMetrics, report: &SumoRe
     say!("  off-road              {} ({:.4} of agent steps)", m.off_road, m.off_road_rate);
     say!("  hard brakes           {} ({:.4} of agent steps)", m.hard_brakes, m.hard_brake_rate);
     say!("  emergency brakes      {} ({:.4} of agent steps: beyond the action box, where it could not have kept the car off its leader)", m.emergency_brakes, m.emergency_brake_rate);
+    if m.insertion_overlaps > 0 {
+        say!("  insertion overlaps    {} (SUMO inserted a car onto a controlled car's box: not counted as collisions)", m.insertion_overlaps);
+    }
     say!("  left the network      {}", m.left_network);
     if m.off_route > 0 {
         say!("  off route             {} drove off their routes (SUMO's routes follow them)", m.off_route);

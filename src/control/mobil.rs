@@ -143,7 +143,11 @@ impl IdmMobilController {
             return gaps_ok;
         }
         let follower_ok = lane.follower.map_or(true, |f| self.idm.accel_with_headway(f.speed, self.idm.desired_speed(lane.speed_limit), Some((f.gap, v)), headway) >= -decel);
-        gaps_ok && follower_ok
+        // nor into a gap behind a slower car closer than the ego could brake
+        // for at the same bound (a forced change took cars in 4 m behind one
+        // 5 m/s slower)
+        let leader_ok = lane.leader.map_or(true, |l| self.idm.accel_with_headway(v, self.idm.desired_speed(lane.speed_limit), Some((l.gap, l.speed)), headway) >= -decel);
+        gaps_ok && follower_ok && leader_ok
     }
 
     /// MOBIL's incentive to change to `target` (positive: worth it), before the threshold.

@@ -36,6 +36,10 @@ pub struct RunMetrics {
     pub emergency_brakes: usize,
     #[serde(default)]
     pub emergency_brake_steps: usize,
+    /// Insertion overlaps: times SUMO inserted a car onto a controlled
+    /// vehicle's box (`env::insertion`; not collisions).
+    #[serde(default)]
+    pub insertion_overlaps: usize,
     pub left_network: usize,
     /// Of those: vehicles SUMO put on no lane after they were moved (removed then).
     pub placed_on_no_lane: usize,
@@ -127,6 +131,7 @@ impl RunMetrics {
                 self.hard_brakes += (e.hard_brake && !before.hard_brake) as usize;
                 self.emergency_brake_steps += e.emergency_brake as usize;
                 self.emergency_brakes += (e.emergency_brake && !before.emergency_brake) as usize;
+                self.insertion_overlaps += (e.insertion_overlap && !before.insertion_overlap) as usize;
             }
             self.off_route += a.off_route as usize;
             self.stranded += matches!(a.end_reason, Some(EndReason::Stranded { .. })) as usize;

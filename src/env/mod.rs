@@ -29,6 +29,7 @@ use crate::road::{LaneIndex, LanePosition, LaneSpec, RoadError, RoadNetwork};
 use crate::scene::{Scene, VehicleKey, VehicleState};
 use crate::sumo::{ControlCommand, GuiLaunch, LaunchOptions, Simulation, SumoError, SumoReport, VehicleHandle, VehicleRecord};
 
+mod insertion;
 pub mod metrics;
 pub use metrics::{BackgroundMetrics, RunMetrics};
 
@@ -150,6 +151,10 @@ impl std::fmt::Display for EndReason {
 const JUNCTION_LEAD: f64 = 30.0;
 const JUNCTION_LEAD_TIME: f64 = 3.0;
 const STRANDED_STEPS: u32 = 30;
+/// m: the farthest from its lane's centre a car is handed over before a
+/// junction, unless it is within `HANDOVER_LAST` m of the lane's end.
+const HANDOVER_OFFSET: f64 = 0.5;
+const HANDOVER_LAST: f64 = 10.0;
 /// m/s²: how hard a car SUMO does not carry can brake (SUMO's default
 /// emergencyDecel for a passenger car).
 const DEFAULT_EMERGENCY_DECEL: f64 = 9.0;
@@ -377,6 +382,8 @@ struct EpisodeState {
     names: HashMap<VehicleKey, String>,
     type_names: HashMap<usize, String>,
     seen: HashSet<VehicleKey>,
+    /// Overlaps SUMO's insertion made (see `insertion`).
+    insertions: insertion::InsertionOverlaps,
     /// Ever controlled in this episode: a vehicle is taken over at most once.
     controlled_once: HashSet<VehicleKey>,
     /// A vehicle was given to SUMO's drivers in this episode (released,
@@ -402,6 +409,7 @@ impl Default for EpisodeState {
             names: HashMap::new(),
             type_names: HashMap::new(),
             seen: HashSet::new(),
+            insertions: insertion::InsertionOverlaps::default(),
             controlled_once: HashSet::new(),
             handed_to_sumo: false,
             pending_ids: HashSet::new(),
@@ -520,6 +528,7 @@ impl Environment {
         for r in &self.records {
             self.episode.seen.insert(VehicleKey(r.handle.0));
         }
+        self.episode.insertions.note(&self.scene);
         let time = self.scene.time;
         let agents = self.observe_new(self.episode.agents.len() - initial.len(), &self.index_by_key())?;
         Ok(StepResult { time, agents })
@@ -546,6 +555,7 @@ impl Environment {
         for r in &self.records {
             self.episode.seen.insert(VehicleKey(r.handle.0));
         }
+        self.episode.insertions.note(&self.scene);
         self.timings.bookkeeping += t_book.elapsed();
         self.timings.steps += 1;
         Ok(StepResult { time: self.scene.time, agents: steps })
@@ -569,7 +579,10 @@ impl Environment {
     /// before a junction, or an event that ends control); hands those back.
     fn settle(&mut self, presence: Vec<std::result::Result<usize, EndReason>>, index_of: &HashMap<VehicleKey, usize>, t_observe: Instant) -> Result<Vec<AgentStep>> {
         let egos: Vec<usize> = presence.iter().filter_map(|p| p.as_ref().ok().copied()).collect();
-        let mut observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos, self.config.feature_layout).into_iter();
+        let observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos, self.config.feature_layout);
+        let colliding: Vec<(VehicleKey, usize)> = egos.iter().zip(&observed).filter(|(_, o)| o.events.collision).map(|(&i, _)| (self.scene.vehicles()[i].state.key, i)).collect();
+        let inserted_onto = self.episode.insertions.judge(&self.scene, &colliding);
+        let mut observed = observed.into_iter();
         let at: Vec<Option<usize>> = presence.iter().map(|p| p.as_ref().ok().copied()).collect();
         let mut contexts = self.contexts(0, &at)?.into_iter();
         self.timings.observe += t_observe.elapsed();
@@ -582,6 +595,10 @@ impl Environment {
                 Ok(i) => {
                     let mut o = observed.next().expect("one observation per present agent");
                     o.events.emergency_brake = agent.emergency_braked;
+                    if inserted_onto.contains(&agent.key) {
+                        o.events.collision = false;
+                        o.events.insertion_overlap = true;
+                    }
                     agent.leader = o.leader;
                     agent.last_lane = self.scene.vehicles()[i].position.map(|p| p.lane);
                     // SUMO cannot take a car it does not carry through a junction
@@ -1107,7 +1124,11 @@ impl Environment {
         let p = v.position?;
         let lane = self.road.lane(p.lane);
         let ahead = lane.centre.length() - p.frenet.s;
-        (lane.urban && !lane.internal && ahead < JUNCTION_LEAD.max(JUNCTION_LEAD_TIME * v.state.speed)).then(|| EndReason::Junction { lane: lane.id.clone() })
+        // a car across two lanes goes on to its lane's centre first, while
+        // there is room: SUMO keeps a car's lateral offset (it drove on
+        // across the junction 1.4 m off centre, into a car beside it)
+        let centred = p.frenet.offset.abs() < HANDOVER_OFFSET || ahead < HANDOVER_LAST;
+        (lane.urban && !lane.internal && centred && ahead < JUNCTION_LEAD.max(JUNCTION_LEAD_TIME * v.state.speed)).then(|| EndReason::Junction { lane: lane.id.clone() })
     }
 
     /// Takes back the vehicles handed to SUMO before a junction once SUMO has
@@ -1292,8 +1313,14 @@ impl Environment {
         }
         let egos: Vec<usize> = self.episode.agents[from..].iter().map(|a| index_of[&a.key]).collect();
         let observed = features::observe_all(&self.scene, &self.road, &self.kinematics, &egos, self.config.feature_layout);
-        for (a, o) in self.episode.agents[from..].iter_mut().zip(&observed) {
+        let mut observed = observed;
+        for (a, o) in self.episode.agents[from..].iter_mut().zip(&mut observed) {
             a.leader = o.leader;
+            // a car taken over overlapping another was put there by SUMO
+            if o.events.collision {
+                o.events.collision = false;
+                o.events.insertion_overlap = true;
+            }
         }
         let contexts = self.contexts(from, &egos.iter().map(|&i| Some(i)).collect::<Vec<_>>())?;
         Ok(self.episode.agents[from..]

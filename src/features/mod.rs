@@ -204,6 +204,10 @@ pub struct Events {
     /// (`dynamics::emergency_accel`; set by the environment).
     #[serde(default)]
     pub emergency_brake: bool,
+    /// Its box overlaps only cars SUMO inserted onto it (`env::insertion`):
+    /// not a collision (set by the environment).
+    #[serde(default)]
+    pub insertion_overlap: bool,
 }
 
 /// The observation of one vehicle plus what controllers and events need.
@@ -304,6 +308,7 @@ pub fn observe(scene: &Scene, road: &RoadNetwork, kinematics: &[Kinematics], ego
         hard_brake: kin.accel <= HARD_BRAKE,
         left_network: false,
         emergency_brake: false,
+        insertion_overlap: false,
     };
     let leader = leader.map(|l| (l.gap, scene.vehicles()[l.index].state.speed));
     Observation { features: f, events, leader, lane_speed_limit }

@@ -15,6 +15,8 @@ pub enum Event {
     OffRoad,
     /// Braked beyond the action box on its own (`dynamics::emergency_accel`).
     EmergencyBrake,
+    /// SUMO inserted a car onto its box (`env::insertion`): drawn as a collision.
+    InsertionOverlap,
 }
 
 /// One vehicle at one time, in the project's frame.
@@ -153,7 +155,8 @@ fn parse_row(record: &csv::StringRecord, c: &Columns) -> Result<(f64, FcdVehicle
         Some("collision") => Some(Event::Collision),
         Some("off_road") => Some(Event::OffRoad),
         Some("emergency_brake") => Some(Event::EmergencyBrake),
-        Some(other) => return Err(format!("vehicle_event '{other}' is none of collision, off_road, emergency_brake or empty")),
+        Some("insertion_overlap") => Some(Event::InsertionOverlap),
+        Some(other) => return Err(format!("vehicle_event '{other}' is none of collision, off_road, emergency_brake, insertion_overlap or empty")),
     };
     Ok((time, FcdVehicle { id, front, heading, length, width, controlled, event }))
 }

@@ -300,7 +300,7 @@ fn draw(buf: &mut [u8], view: &View, road: &RoadShape, step: &FcdStep, time: f64
         vehicles.sort_by_key(|v| (v.controlled, v.event.is_some()));
         for v in vehicles {
             let colour = match (v.event, v.controlled) {
-                (Some(Event::Collision), _) => COLLISION,
+                (Some(Event::Collision | Event::InsertionOverlap), _) => COLLISION,
                 (Some(Event::OffRoad), _) => OFF_ROAD,
                 (Some(Event::EmergencyBrake), _) => EMERGENCY_BRAKE,
                 (None, true) => CONTROLLED,

@@ -207,6 +207,9 @@ pub struct CellOutcome {
     /// The controlled vehicles' emergency brakes per (vehicle, step) (`RunMetrics::emergency_brake_rate`).
     #[serde(default)]
     pub emergency_brake_rate: f64,
+    /// Times SUMO inserted a car onto a controlled car's box (`RunMetrics::insertion_overlaps`: not collisions).
+    #[serde(default)]
+    pub insertion_overlaps: usize,
     /// SUMO's own vehicles' mean speed (m/s) and hard-brake rate per (vehicle, step), the same steps.
     #[serde(default)]
     pub background_mean_speed: f64,
@@ -429,6 +432,7 @@ pub fn run_cell(job: &CellJob, options: CellOptions, extra: &mut [&mut dyn Obser
         off_route: metrics.off_route,
         lateral_speed_sd: metrics.lateral_speed_sd,
         emergency_brake_rate: metrics.emergency_brake_rate,
+        insertion_overlaps: metrics.insertion_overlaps,
         background_mean_speed: background.mean_speed,
         background_hard_brake_rate: background.hard_brake_rate,
         envelopes: controller.envelopes(),

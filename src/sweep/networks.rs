@@ -48,6 +48,7 @@ struct Tally {
     collided: usize,
     no_lane: usize,
     off_route: usize,
+    inserted_onto: usize,
     agent_steps: usize,
     hard_brake: f64,
     background_hard_brake: f64,
@@ -71,6 +72,7 @@ impl Tally {
         self.collided += o.colliding_vehicles;
         self.no_lane += o.placed_on_no_lane;
         self.off_route += o.off_route;
+        self.inserted_onto += o.insertion_overlaps;
         self.agent_steps += o.agent_steps;
         // weighted by the cell's agent-steps: a run that drove more counts more
         self.hard_brake += w * o.hard_brake_rate;
@@ -91,13 +93,14 @@ impl Tally {
         let w = self.agent_steps.max(1) as f64;
         let share = |k: usize| if self.cars == 0 { "-".to_string() } else { format!("{} ({:.2} %)", k, 100.0 * k as f64 / self.cars as f64) };
         format!(
-            "| {} | {} | {} | {} | {} | {} | {:.4} / {:.4} | {:.4} | {:.2} m/s | {:.1} / {:.1} m/s | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {:.4} / {:.4} | {:.4} | {:.2} m/s | {:.1} / {:.1} m/s | {} |",
             self.cells,
             self.not_run,
             self.cars,
             share(self.collided),
             share(self.no_lane),
             share(self.off_route),
+            self.inserted_onto,
             self.hard_brake / w,
             self.background_hard_brake / w,
             self.emergency_brake / w,
@@ -110,8 +113,8 @@ impl Tally {
 }
 
 /// The columns of every table after its keys, and their alignment row.
-const COLUMNS: &str = "| cells | could not run | cars | cars that collided | on no lane (removed) | drove off route | hard brakes / agent-step (SUMO's own) | emergency brakes / agent-step | lateral wobble | mean speed (SUMO's own) | actions the envelopes changed |";
-const ALIGN: &str = "---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|";
+const COLUMNS: &str = "| cells | could not run | cars | cars that collided | on no lane (removed) | drove off route | SUMO's insertions onto them | hard brakes / agent-step (SUMO's own) | emergency brakes / agent-step | lateral wobble | mean speed (SUMO's own) | actions the envelopes changed |";
+const ALIGN: &str = "---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|";
 
 fn fraction(r: &CellRecord) -> String {
     r.job.parameters.iter().find_map(|(_, v)| v.number()).map_or("-".into(), |f| format!("{:.0} %", 100.0 * f))
