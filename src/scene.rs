@@ -26,6 +26,8 @@ pub struct VehicleState {
     pub width: f64,
     /// The lane the simulator puts the vehicle on, a hint for locating it.
     pub lane_hint: Option<LaneIndex>,
+    /// The lane change its turn signal shows: +1 left, -1 right, 0 none.
+    pub blinker: i8,
 }
 
 impl VehicleState {
@@ -420,6 +422,7 @@ pub(crate) mod tests {
             length: 4.0,
             width: 2.0,
             lane_hint: None,
+            blinker: 0,
         }
     }
 

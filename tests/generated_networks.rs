@@ -31,19 +31,54 @@ fn generated_networks_build_load_and_lose_no_car() {
     for ext in ["nod.xml", "edg.xml", "con.xml", "rou.xml", "sumocfg"] {
         assert_eq!(std::fs::read(dir.join(format!("random-3.{ext}"))).unwrap(), std::fs::read(again.join(format!("random-3.{ext}"))).unwrap(), "{ext}");
     }
-    for seed in SEEDS {
+}
+
+/// Every demand level x controlled share x step length once, the seeds taken
+/// in turn: (demand, share, step length, seed).
+fn cases() -> Vec<(&'static str, &'static str, &'static str, u64)> {
+    let mut cases = Vec::new();
+    for demand in ["free", "moderate", "congested"] {
         for fraction in ["0.3", "1"] {
-            let cfg = dir.join(format!("random-{seed}.sumocfg"));
-            let metrics = dir.join(format!("m-{seed}-{fraction}.json"));
-            let run = sumo_gail().arg("run").arg(&cfg).args(["--policy", "idm-mobil", "--control-fraction", fraction, "--steps", "600", "--quiet", "--metrics-out"]).arg(&metrics).output().unwrap();
-            assert!(run.status.success(), "seed {seed}: {}", String::from_utf8_lossy(&run.stderr));
-            let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&metrics).unwrap()).unwrap();
-            assert!(m["controlled_vehicles"].as_u64().unwrap() > 5, "seed {seed} at {fraction}: {m}");
-            // a car crossing a junction without internal lanes is no longer put on no lane
-            assert_eq!(m["placed_on_no_lane"], 0, "seed {seed} at {fraction}");
-            assert!(m["background"]["mean_speed"].as_f64().unwrap() > 0.0 || fraction == "1", "seed {seed}: SUMO's own cars are measured");
+            for step in ["0.1", "0.2"] {
+                cases.push((demand, fraction, step, SEEDS[cases.len() % SEEDS.len()]));
+            }
         }
     }
+    cases
+}
+
+#[test]
+fn idm_mobil_on_generated_networks_at_every_demand_share_and_step_length() {
+    let dir = scratch_dir("generated_networks_driven");
+    let mut failures = Vec::new();
+    for (demand, fraction, step, seed) in cases() {
+        let nets = dir.join(demand);
+        let cfg = nets.join(format!("random-{seed}.sumocfg"));
+        if !cfg.exists() {
+            let out = sumo_gail().args(["nets", "random", "--seed", &seed.to_string(), "--demand", demand, "--out"]).arg(&nets).output().unwrap();
+            assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        }
+        // the generator's own step length replaced by the one under test
+        let text = std::fs::read_to_string(&cfg).unwrap();
+        let at = text.find("<step-length value=\"").unwrap() + "<step-length value=\"".len();
+        let stepped = nets.join(format!("random-{seed}-step{step}.sumocfg"));
+        std::fs::write(&stepped, format!("{}{step}{}", &text[..at], &text[at + text[at..].find('"').unwrap()..])).unwrap();
+        let metrics = nets.join(format!("m-{seed}-{fraction}-{step}.json"));
+        let run = sumo_gail().arg("run").arg(&stepped).args(["--policy", "idm-mobil", "--control-fraction", fraction, "--steps", "600", "--quiet", "--metrics-out"]).arg(&metrics).output().unwrap();
+        let case = format!("seed {seed}, {demand}, {fraction} controlled, step {step} s");
+        assert!(run.status.success(), "{case}: {}", String::from_utf8_lossy(&run.stderr));
+        let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&metrics).unwrap()).unwrap();
+        assert!(m["controlled_vehicles"].as_u64().unwrap() > 5, "{case}: {m}");
+        assert!(m["background"]["mean_speed"].as_f64().unwrap() > 0.0 || fraction == "1", "{case}: SUMO's own cars are measured");
+        // a car crossing a junction without internal lanes is no longer put on no lane
+        for (key, most) in [("placed_on_no_lane", 0), ("colliding_vehicles", 0)] {
+            let n = m[key].as_u64().unwrap();
+            if n > most {
+                failures.push(format!("{case}: {key} {n}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
 }
 
 #[test]

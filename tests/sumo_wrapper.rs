@@ -194,3 +194,29 @@ fn what_is_not_a_config_says_what_to_pass() {
     let err = Simulation::open(&options).err().unwrap().to_string();
     assert!(err.contains("No option with the name 'bogus' exists"), "{err}");
 }
+
+#[test]
+fn turn_signals_show_the_lane_change_sumos_drivers_want() {
+    // lane_drop: up_0 ends, its cars must change left; there is no lane to its right
+    let _g = sumo_lock();
+    let config = common::repo().join("sumo_nets/highway_cases/lane_drop.sumocfg");
+    let mut sim = Simulation::open(&LaunchOptions::new(config).seed(1).quiet(true)).expect("lane_drop loads");
+    let ending = sim.lane_index("up_0").unwrap();
+    let mut records = Vec::new();
+    let (mut left, mut right, mut seen) = (0, 0, 0);
+    for _ in 0..600 {
+        sim.step().unwrap();
+        sim.read_vehicles(&mut records).unwrap();
+        for r in records.iter().filter(|r| r.lane == Some(ending)) {
+            seen += 1;
+            match r.blinker {
+                1 => left += 1,
+                -1 => right += 1,
+                _ => {}
+            }
+        }
+    }
+    assert!(seen > 50, "only {seen} samples on up_0");
+    assert!(left > 0, "no car on the ending lane signalled left ({seen} samples)");
+    assert_eq!(right, 0, "cars signalled right toward no lane");
+}

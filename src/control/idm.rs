@@ -10,7 +10,7 @@ use serde::Deserialize;
 use super::{ControlError, Controller};
 use crate::dynamics::{steerable_turn_rate, Action, ActionBox};
 use crate::env::AgentStep;
-use crate::features::context::DrivingContext;
+use crate::features::context::{DrivingContext, Neighbour};
 use crate::features::index;
 use crate::math;
 
@@ -139,6 +139,18 @@ impl IdmController {
         self.accel(v, v0, nearest)
     }
 
+    /// `accel` held back for a car about to change in ahead (`DrivingContext::cut_in`,
+    /// wholly ahead): IDM behind it as if it were the leader already, braking
+    /// no harder than `MAKE_ROOM_DECEL`. SUMO's drivers change within one step
+    /// into a gap their own model finds safe; a follower that waits for the
+    /// car to be on its lane meets it at a fraction of the gap it keeps.
+    pub fn make_room(&self, v: f64, v0: f64, cut_in: Option<Neighbour>, accel: f64) -> f64 {
+        match cut_in.filter(|n| n.gap > 0.0) {
+            Some(n) => accel.min(self.accel(v, v0, Some((n.gap, n.speed))).max(-MAKE_ROOM_DECEL)),
+            None => accel,
+        }
+    }
+
     /// The speed to cruise at: the lane's desired speed, and no more than the
     /// curves ahead allow.
     pub fn cruise_speed(&self, c: &DrivingContext, _v: f64) -> f64 {
@@ -160,7 +172,10 @@ impl IdmController {
         let v = f[index::SPEED];
         match &a.context {
             Some(c) => Action {
-                accel: self.accel_with_obstacle(v, self.cruise_speed(c, v), c.own.leader.map(|l| (l.gap, l.speed)), c.own.lane_end),
+                accel: {
+                    let v0 = self.cruise_speed(c, v);
+                    self.make_room(v, v0, c.cut_in, self.accel_with_obstacle(v, v0, c.own.leader.map(|l| (l.gap, l.speed)), c.own.lane_end))
+                },
                 turn_rate: self.turn_rate(v, c.steer.offset, c.steer.heading, c.steer.curvature),
             },
             None => {
@@ -170,6 +185,11 @@ impl IdmController {
         }
     }
 }
+
+/// m/s²: the hardest a driver brakes to leave room for a car about to cut
+/// in (a comfortable deceleration; a change that needs more is the
+/// changer's to make safe, and the car is followed as a leader once on the lane).
+pub const MAKE_ROOM_DECEL: f64 = 2.0;
 
 /// The curve law: the highest speed now from which every curve ahead can be
 /// taken. A curve of curvature k allows v_c = min(sqrt(a_lat / |k|),
@@ -239,6 +259,25 @@ mod tests {
         assert!(free > 0.0 && ending < -2.0, "{free} {ending}");
         // a leader nearer than the end decides
         assert_eq!(c.accel_with_obstacle(20.0, 27.0, Some((10.0, 20.0)), Some(40.0)), c.accel(20.0, 27.0, Some((10.0, 20.0))));
+    }
+
+    #[test]
+    fn room_is_made_for_a_car_cutting_in_ahead_braking_no_harder_than_comfortable() {
+        let c = IdmController::new(IdmParams::default());
+        let own = c.accel(25.0, 30.0, None);
+        let cut_in = |gap: f64, speed: f64| Some(Neighbour { key: crate::scene::VehicleKey(1), gap, speed });
+        // far ahead and as fast: nothing changes much, never more than behind it
+        let far = c.make_room(25.0, 30.0, cut_in(55.0, 25.0), own);
+        assert!(far <= own && far > own - 1.0, "{far} {own}");
+        // close ahead and slower: the follower brakes, at most MAKE_ROOM_DECEL
+        assert_eq!(c.make_room(25.0, 30.0, cut_in(8.0, 20.0), own), -MAKE_ROOM_DECEL);
+        let moderate = c.make_room(25.0, 30.0, cut_in(50.0, 24.0), own);
+        assert!(moderate < 0.0 && moderate > -MAKE_ROOM_DECEL, "{moderate}");
+        // alongside (the gap overlaps) it must wait behind: the ego keeps on
+        assert_eq!(c.make_room(25.0, 30.0, cut_in(-1.0, 20.0), own), own);
+        // a harder need of the ego's own is kept
+        assert_eq!(c.make_room(25.0, 30.0, cut_in(30.0, 24.0), -5.0), -5.0);
+        assert_eq!(c.make_room(25.0, 30.0, None, own), own);
     }
 
     #[test]

@@ -260,6 +260,8 @@ impl IdmMobilController {
         let cruise = self.idm.cruise_speed(c, v);
         let obstacle = |lane: &LaneView| self.idm.accel_with_obstacle(v, cruise.min(self.idm.desired_speed(lane.speed_limit)), lane.leader.map(|l| (l.gap, l.speed)), lane.lane_end);
         let mut accel = obstacle(&c.own);
+        // leave room for a neighbour about to change in ahead
+        accel = self.idm.make_room(v, cruise.min(self.idm.desired_speed(c.own.speed_limit)), c.cut_in, accel);
         if let Some(y) = yield_to {
             // hold back a few metres more than IDM would, so that the merging car fits in
             accel = accel.min(self.follow(v, c.own.speed_limit, Some(Neighbour { gap: (y.gap - 3.0).max(0.1), ..y })));

@@ -106,6 +106,30 @@ pub struct DrivingContext {
     /// (distance ahead of the ego's centre, curvature) along the lanes the
     /// route takes, every `CURVATURE_STEP` m up to `CURVATURE_RANGE`.
     pub curvature_ahead: Vec<(f64, f64)>,
+    /// The nearest car ahead on a neighbouring lane that is about to change
+    /// into the ego's (`cutting_in`), the gap measured along that lane.
+    pub cut_in: Option<Neighbour>,
+}
+
+/// How far ahead a neighbour's coming lane change is looked for, m.
+pub const CUT_IN_RANGE: f64 = 60.0;
+/// m/s: a neighbour moving toward the ego's lane faster than this, and
+/// `CUT_IN_OFFSET` m off its lane's centre toward it, is changing lanes
+/// without a blinker (a learned driver's wobble stays under both).
+const CUT_IN_DRIFT: f64 = 0.6;
+const CUT_IN_OFFSET: f64 = 0.5;
+
+/// Whether scene vehicle `v` is about to change toward `direction` (+1:
+/// left): its blinker says so (SUMO's drivers signal a change they want,
+/// and then change within one step), or it is already moving over.
+pub fn changing_toward(v: &crate::scene::SceneVehicle, direction: i32) -> bool {
+    if i32::from(v.state.blinker) == direction {
+        return true;
+    }
+    v.position.is_some_and(|p| {
+        let drift = v.state.speed * math::sin(p.frenet.heading) * direction as f64;
+        drift > CUT_IN_DRIFT && p.frenet.offset * direction as f64 > CUT_IN_OFFSET
+    })
 }
 
 /// The context of scene vehicle `ego` (None when it is on no lane).
@@ -145,7 +169,25 @@ pub fn driving_context(scene: &Scene, road: &RoadNetwork, ego: usize, route: &[R
         left: lane.left.map(|l| side_view(l, true)),
         right: lane.right.map(|l| side_view(l, false)),
         curvature_ahead: curvature_ahead(road, pos.lane, pos.frenet.s, route, curvature_range(me.state.speed, lane.max_speed)),
+        cut_in: cutting_in(scene, road, ego),
     })
+}
+
+/// The nearest car ahead of `ego` (its centre ahead, within `CUT_IN_RANGE`)
+/// on the lane to its left or right that is changing into the ego's lane.
+fn cutting_in(scene: &Scene, road: &RoadNetwork, ego: usize) -> Option<Neighbour> {
+    let me = &scene.vehicles()[ego];
+    let lane = road.lane(me.position?.lane);
+    [(lane.left, -1), (lane.right, 1)]
+        .into_iter()
+        .filter_map(|(beside, toward)| {
+            let beside = beside?;
+            let s = road.project_on(beside, me.state.x, me.state.y, me.state.heading).frenet.s;
+            let l = scene.leader_at(road, beside, s, ego, CUT_IN_RANGE)?;
+            let v = &scene.vehicles()[l.index];
+            changing_toward(v, toward).then_some(Neighbour { key: v.state.key, gap: l.gap, speed: v.state.speed })
+        })
+        .min_by(|a, b| a.gap.total_cmp(&b.gap))
 }
 
 /// How far ahead the route's path is followed for steering, m.
@@ -327,6 +369,32 @@ mod tests {
         let c = driving_context(&scene, &road, 1, &[]).unwrap();
         assert!(c.curvature_ahead.iter().all(|(_, k)| k.abs() < 1e-9));
         assert_eq!(c.own.route_remaining, f64::INFINITY);
+    }
+
+    #[test]
+    fn a_neighbour_ahead_signalling_or_moving_over_is_cutting_in() {
+        // a_0 (right) and a_1 (left), the ego on a_0 at x = 40
+        let road = crate::scene::tests::road();
+        let with = |other: crate::scene::VehicleState| {
+            let scene = Scene::new(0.0, vec![car(0, 40.0, 0.0, 0.0, 20.0), other], &road);
+            driving_context(&scene, &road, 0, &[]).unwrap().cut_in
+        };
+        let blinking = |x: f64, y: f64, blinker: i8| crate::scene::VehicleState { blinker, ..car(1, x, y, 0.0, 15.0) };
+        // ahead on the left, signalling right: cutting in, the gap along its lane
+        let n = with(blinking(70.0, 3.5, -1)).unwrap();
+        assert_eq!((n.key, n.gap, n.speed), (crate::scene::VehicleKey(1), 26.0, 15.0));
+        // signalling left (away), or nothing, or behind the ego: not
+        assert_eq!(with(blinking(70.0, 3.5, 1)), None);
+        assert_eq!(with(blinking(70.0, 3.5, 0)), None);
+        assert_eq!(with(blinking(20.0, 3.5, -1)), None);
+        // beyond the range: not yet
+        assert_eq!(with(blinking(40.0 + CUT_IN_RANGE + 10.0, 3.5, -1)), None);
+        // no blinker but moving over: 0.8 m toward the ego's lane, heading
+        // 0.1 rad toward it at 15 m/s (1.5 m/s across)
+        assert!(with(crate::scene::VehicleState { heading: -0.1, ..blinking(70.0, 2.7, 0) }).is_some());
+        // a wobble about its centre is not a change
+        assert_eq!(with(crate::scene::VehicleState { heading: -0.02, ..blinking(70.0, 3.2, 0) }), None);
+        assert_eq!(with(crate::scene::VehicleState { heading: 0.1, ..blinking(70.0, 2.7, 0) }), None);
     }
 
     #[test]

@@ -384,6 +384,7 @@ sg_status sg_read_vehicles(sg_vehicle_state* buf, int32_t cap, int32_t* n_out) {
             s.lane = lane == g.lane_index.end() ? -1 : lane->second;
             s.lane_pos = libsumo::Vehicle::getLanePosition(id);
             s.lateral = libsumo::Vehicle::getLateralLanePosition(id);
+            s.signals = libsumo::Vehicle::getSignals(id);
         }
     })
 }

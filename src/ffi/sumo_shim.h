@@ -52,6 +52,7 @@ typedef struct sg_vehicle_state {
     double width;       /* m, cached per vehicle */
     double lane_pos;    /* m along the lane */
     double lateral;     /* m, SUMO's lateral lane position (left positive) */
+    int32_t signals;    /* SUMO's signal bits (1: right blinker, 2: left blinker, ...) */
 } sg_vehicle_state;
 
 /* Lanes a vehicle's route continues on, per lane of its current edge (SUMO's

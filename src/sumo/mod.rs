@@ -76,6 +76,9 @@ pub struct VehicleRecord {
     /// SUMO's own lane position (of the front bumper) and lateral offset.
     pub lane_pos: f64,
     pub lateral: f64,
+    /// The lane change the turn signal shows (SUMO's driver wants it or
+    /// makes it): +1 left, -1 right, 0 none.
+    pub blinker: i8,
 }
 
 /// One lane as SUMO reports it.
@@ -953,6 +956,16 @@ mod tests {
     }
 }
 
+/// SUMO's signal bits (VEH_SIGNAL_BLINKER_RIGHT = 1, _LEFT = 2; both at
+/// once are the hazard lights, no lane change) as a lane-change direction.
+fn blinker_from_sumo_signals(bits: i32) -> i8 {
+    match bits & 3 {
+        1 => -1,
+        2 => 1,
+        _ => 0,
+    }
+}
+
 fn record_from_raw(s: &ffi::sg_vehicle_state) -> VehicleRecord {
     let heading = heading_from_sumo_angle(s.angle_deg);
     let (x, y) = centre_from_front(s.x, s.y, heading, s.length);
@@ -970,5 +983,6 @@ fn record_from_raw(s: &ffi::sg_vehicle_state) -> VehicleRecord {
         width: s.width,
         lane_pos: s.lane_pos,
         lateral: s.lateral,
+        blinker: blinker_from_sumo_signals(s.signals),
     }
 }
