@@ -14,7 +14,7 @@ use super::idm::{IdmController, IdmParams};
 use super::{ControlError, Controller};
 use crate::dynamics::Action;
 use crate::env::AgentStep;
-use crate::features::context::{DrivingContext, LaneView, Neighbour};
+use crate::features::context::{DrivingContext, LaneView, Neighbour, ALONGSIDE};
 use crate::features::index;
 use crate::road::LaneIndex;
 use crate::scene::VehicleKey;
@@ -100,6 +100,25 @@ fn side(context: &DrivingContext, direction: i32) -> Option<&LaneView> {
     } else {
         context.right.as_ref()
     }
+}
+
+/// Whether a car alongside in the lane beyond `target` is changing into it
+/// too (SUMO's drivers change within one step, seeing the ego on its own
+/// lane until its centre crosses), so that a change toward `target` at
+/// urgency `u` must wait: unless it cannot wait any longer (`u` 1, the last
+/// metres). Seen as the change starts and while the car's centre has not
+/// crossed.
+fn beside_beyond(target: &LaneView, u: f64) -> bool {
+    (target.beyond_changing || target.beyond_alongside.is_some()) && u < 0.5
+}
+
+/// Whether a car is alongside on the lane on the other side of the ego's
+/// (away from `direction`): SUMO's drivers change into the lane the ego
+/// leaves as soon as its centre has crossed, onto the part of its box still
+/// there. A change that can wait (urgency `u` under a half) waits for it.
+fn beside_behind_the_change(c: &DrivingContext, direction: i32, u: f64) -> bool {
+    let near = |n: Option<Neighbour>| n.is_some_and(|n| n.gap < ALONGSIDE);
+    u < 0.5 && side(c, -direction).is_some_and(|o| near(o.leader) || near(o.follower))
 }
 
 impl IdmMobilController {
@@ -215,14 +234,15 @@ impl IdmMobilController {
     fn decide(&self, c: &DrivingContext, v: f64, own_accel: f64) -> Option<i32> {
         if let Some(needed) = self.needed(c) {
             let target = side(c, needed)?;
-            return self.safe_with(target, v, self.urgency(c, v)).then_some(needed);
+            let u = self.urgency(c, v);
+            return (self.safe_with(target, v, u) && !beside_beyond(target, u) && !beside_behind_the_change(c, needed, u)).then_some(needed);
         }
         let mut best: Option<(f64, i32)> = None;
         for direction in [1, -1] {
             let Some(target) = side(c, direction) else { continue };
             // a discretionary change never leaves the route, nor goes into a lane that ends,
             // nor starts beside someone two lanes over who may be heading for the same lane
-            if target.route_offset != 0 || target.lane_end.is_some() || target.route_remaining < c.own.route_remaining.min(self.change_distance(v, 1)) || target.beyond_alongside.is_some() {
+            if target.route_offset != 0 || target.lane_end.is_some() || target.route_remaining < c.own.route_remaining.min(self.change_distance(v, 1)) || target.beyond_alongside.is_some() || beside_behind_the_change(c, direction, 0.0) {
                 continue;
             }
             let bias = if direction < 0 { self.mobil.right_bias } else { -self.mobil.right_bias };
@@ -274,7 +294,7 @@ impl IdmMobilController {
                     state.change = None;
                     state.since_change = 0;
                 }
-            } else if c.own.lane != change.from || side(c, change.direction).map_or(true, |t| t.lane != change.target || !self.safe_with(t, v, self.urgency(c, v))) {
+            } else if c.own.lane != change.from || side(c, change.direction).map_or(true, |t| t.lane != change.target || !self.safe_with(t, v, self.urgency(c, v)) || beside_beyond(t, self.urgency(c, v))) {
                 state.change = None;
             }
         }

@@ -74,6 +74,8 @@ pub struct LaneView {
     /// alongside the ego (less than `ALONGSIDE` m apart), which could be
     /// changing into the same lane now.
     pub beyond_alongside: Option<Neighbour>,
+    /// Whether that vehicle is changing into this lane (`changing_toward`).
+    pub beyond_changing: bool,
 }
 
 /// Vehicles closer than this along the road count as alongside, m.
@@ -153,16 +155,24 @@ pub fn driving_context(scene: &Scene, road: &RoadNetwork, ego: usize, route: &[R
             speed_limit: road.lane(l).max_speed,
             width: road.lane(l).width,
             beyond_alongside: None,
+            beyond_changing: false,
         }
     };
     // the lane beyond a neighbour, on the far side
-    let beyond = |l: LaneIndex, left: bool| -> Option<Neighbour> {
+    // (and whether it is changing toward `l`)
+    let beyond = |l: LaneIndex, left: bool| -> Option<(Neighbour, bool)> {
         let far = if left { road.lane(l).left } else { road.lane(l).right }?;
         let s = road.project_on(far, me.state.x, me.state.y, me.state.heading).frenet.s;
-        let near = |n: crate::scene::Leader| (n.gap < ALONGSIDE).then(|| Neighbour { key: scene.vehicles()[n.index].state.key, gap: n.gap, speed: scene.vehicles()[n.index].state.speed });
+        let near = |n: crate::scene::Leader| {
+            let v = &scene.vehicles()[n.index];
+            (n.gap < ALONGSIDE).then(|| (Neighbour { key: v.state.key, gap: n.gap, speed: v.state.speed }, changing_toward(v, if left { -1 } else { 1 })))
+        };
         scene.leader_at(road, far, s, ego, ALONGSIDE + 20.0).and_then(near).or_else(|| scene.follower_at(road, far, s, ego, ALONGSIDE + 20.0).and_then(near))
     };
-    let side_view = |l: LaneIndex, left: bool| LaneView { beyond_alongside: beyond(l, left), ..view(l) };
+    let side_view = |l: LaneIndex, left: bool| {
+        let b = beyond(l, left);
+        LaneView { beyond_alongside: b.map(|b| b.0), beyond_changing: b.is_some_and(|b| b.1), ..view(l) }
+    };
     Some(DrivingContext {
         steer: steering(road, pos, me.state.x, me.state.y, me.state.heading, route),
         own: view(pos.lane),
