@@ -127,16 +127,14 @@ impl IdmController {
         }
     }
 
-    /// IDM behind the nearer of `leader` and the end of the lane (a standing
-    /// obstacle `lane_end` m ahead of the centre).
+    /// IDM behind both `leader` and the end of the lane (a standing obstacle
+    /// `lane_end` m ahead of the centre), the harder braking of the two: a
+    /// leader that drives on past the end (onto the lane the car has yet to
+    /// change to) does not take the end away.
     pub fn accel_with_obstacle(&self, v: f64, v0: f64, leader: Option<(f64, f64)>, lane_end: Option<f64>) -> f64 {
         // stop with the front a metre before the end
-        let end = lane_end.map(|d| ((d - 3.5).max(0.1), 0.0));
-        let nearest = match (leader, end) {
-            (Some(l), Some(e)) => Some(if e.0 < l.0 { e } else { l }),
-            (l, e) => l.or(e),
-        };
-        self.accel(v, v0, nearest)
+        let end = lane_end.map(|d| self.accel(v, v0, Some(((d - 3.5).max(0.1), 0.0))));
+        self.accel(v, v0, leader).min(end.unwrap_or(f64::INFINITY))
     }
 
     /// `accel` held back for a car about to change in ahead (`DrivingContext::cut_in`,
@@ -257,8 +255,10 @@ mod tests {
         let free = c.accel_with_obstacle(20.0, 27.0, None, None);
         let ending = c.accel_with_obstacle(20.0, 27.0, None, Some(40.0));
         assert!(free > 0.0 && ending < -2.0, "{free} {ending}");
-        // a leader nearer than the end decides
-        assert_eq!(c.accel_with_obstacle(20.0, 27.0, Some((10.0, 20.0)), Some(40.0)), c.accel(20.0, 27.0, Some((10.0, 20.0))));
+        // a slow leader nearer than the end decides; a faster one, driving on
+        // past the end, does not take the end away
+        assert_eq!(c.accel_with_obstacle(20.0, 27.0, Some((10.0, 5.0)), Some(40.0)), c.accel(20.0, 27.0, Some((10.0, 5.0))));
+        assert_eq!(c.accel_with_obstacle(20.0, 27.0, Some((10.0, 25.0)), Some(40.0)), ending);
     }
 
     #[test]

@@ -102,6 +102,18 @@ fn side(context: &DrivingContext, direction: i32) -> Option<&LaneView> {
     }
 }
 
+/// Where `lane` ends ahead, or stops carrying the route while a change to
+/// the lanes that do is still to be made: a standing obstacle there. SUMO's
+/// drivers too wait at that point for a gap (one that drove on missed its
+/// exit); standing there, the car goes back to SUMO (`stranded`).
+fn lane_or_route_end(lane: &LaneView) -> Option<f64> {
+    let route_end = (lane.route_offset != 0 && lane.route_remaining.is_finite()).then_some(lane.route_remaining.max(0.0));
+    match (lane.lane_end, route_end) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    }
+}
+
 /// Whether a car alongside in the lane beyond `target` is changing into it
 /// too (SUMO's drivers change within one step, seeing the ego on its own
 /// lane until its centre crosses), so that a change toward `target` at
@@ -278,7 +290,7 @@ impl IdmMobilController {
             return (self.idm.action(a), state);
         };
         let cruise = self.idm.cruise_speed(c, v);
-        let obstacle = |lane: &LaneView| self.idm.accel_with_obstacle(v, cruise.min(self.idm.desired_speed(lane.speed_limit)), lane.leader.map(|l| (l.gap, l.speed)), lane.lane_end);
+        let obstacle = |lane: &LaneView| self.idm.accel_with_obstacle(v, cruise.min(self.idm.desired_speed(lane.speed_limit)), lane.leader.map(|l| (l.gap, l.speed)), lane_or_route_end(lane));
         let mut accel = obstacle(&c.own);
         // leave room for a neighbour about to change in ahead
         accel = self.idm.make_room(v, cruise.min(self.idm.desired_speed(c.own.speed_limit)), c.cut_in, accel);

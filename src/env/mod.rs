@@ -1166,12 +1166,16 @@ impl Environment {
     }
 
     /// Counts the steps a controlled vehicle stands at the end of a lane that
-    /// ends; after `STRANDED_STEPS` it is stranded (the reason, for a hand-back).
+    /// ends, or where its lane stops carrying its route with a change still
+    /// to make (IDM + MOBIL waits there for a gap, as SUMO's drivers do);
+    /// after `STRANDED_STEPS` it is stranded (the reason, for a hand-back:
+    /// SUMO's drivers, whose followers make room, make the change).
     fn stranded(&self, agent: &mut Agent, i: usize) -> Option<EndReason> {
         let v = &self.scene.vehicles()[i];
-        let at_end = v.position.filter(|p| self.road.is_dropped(p.lane)).filter(|p| {
-            let lane = self.road.lane(p.lane);
-            lane.centre.length() - (p.frenet.s + 0.5 * v.state.length) < 8.0 && v.state.speed < 0.5
+        let route_end = |p: &LanePosition| agent.route.as_ref().and_then(|(_, lanes)| lanes.iter().find(|r| r.lane == p.lane && r.offset != 0)).map(|r| r.length);
+        let at_end = v.position.filter(|_| v.state.speed < 0.5).filter(|p| {
+            let end = if self.road.is_dropped(p.lane) { Some(self.road.lane(p.lane).centre.length()) } else { route_end(p) };
+            end.is_some_and(|end| end - (p.frenet.s + 0.5 * v.state.length) < 8.0)
         });
         agent.standing_at_end = if at_end.is_some() { agent.standing_at_end + 1 } else { 0 };
         (agent.standing_at_end >= STRANDED_STEPS).then(|| EndReason::Stranded { lane: self.road.lane(at_end.expect("at the end").lane).id.clone() })
