@@ -128,12 +128,13 @@ impl IdmController {
     }
 
     /// IDM behind both `leader` and the end of the lane (a standing obstacle
-    /// `lane_end` m ahead of the centre), the harder braking of the two: a
-    /// leader that drives on past the end (onto the lane the car has yet to
-    /// change to) does not take the end away.
-    pub fn accel_with_obstacle(&self, v: f64, v0: f64, leader: Option<(f64, f64)>, lane_end: Option<f64>) -> f64 {
-        // stop with the front a metre before the end
-        let end = lane_end.map(|d| self.accel(v, v0, Some(((d - 3.5).max(0.1), 0.0))));
+    /// `lane_end` m ahead of the centre of a car `length` m long), the harder
+    /// braking of the two: a leader that drives on past the end (onto the
+    /// lane the car has yet to change to) does not take the end away.
+    pub fn accel_with_obstacle(&self, v: f64, v0: f64, leader: Option<(f64, f64)>, lane_end: Option<f64>, length: f64) -> f64 {
+        // stop with the front a metre before the end (a truck's front is 7 m
+        // ahead of its centre: a fixed margin put it past the end, on no lane)
+        let end = lane_end.map(|d| self.accel(v, v0, Some(((d - 0.5 * length - 1.0).max(0.1), 0.0))));
         self.accel(v, v0, leader).min(end.unwrap_or(f64::INFINITY))
     }
 
@@ -172,7 +173,7 @@ impl IdmController {
             Some(c) => Action {
                 accel: {
                     let v0 = self.cruise_speed(c, v);
-                    self.make_room(v, v0, c.cut_in, self.accel_with_obstacle(v, v0, c.own.leader.map(|l| (l.gap, l.speed)), c.own.lane_end))
+                    self.make_room(v, v0, c.cut_in, self.accel_with_obstacle(v, v0, c.own.leader.map(|l| (l.gap, l.speed)), c.own.lane_end, c.length))
                 },
                 turn_rate: self.turn_rate(v, c.steer.offset, c.steer.heading, c.steer.curvature),
             },
@@ -252,13 +253,17 @@ mod tests {
     #[test]
     fn a_lane_end_is_a_standing_obstacle() {
         let c = IdmController::new(IdmParams::default());
-        let free = c.accel_with_obstacle(20.0, 27.0, None, None);
-        let ending = c.accel_with_obstacle(20.0, 27.0, None, Some(40.0));
+        let free = c.accel_with_obstacle(20.0, 27.0, None, None, 5.0);
+        let ending = c.accel_with_obstacle(20.0, 27.0, None, Some(40.0), 5.0);
         assert!(free > 0.0 && ending < -2.0, "{free} {ending}");
+        // a truck stops with its front, not its centre, short of the end
+        let truck = c.accel_with_obstacle(10.0, 27.0, None, Some(20.0), 15.0);
+        assert_eq!(truck, c.accel(10.0, 27.0, Some((11.5, 0.0))));
+        assert!(truck < c.accel_with_obstacle(10.0, 27.0, None, Some(20.0), 5.0));
         // a slow leader nearer than the end decides; a faster one, driving on
         // past the end, does not take the end away
-        assert_eq!(c.accel_with_obstacle(20.0, 27.0, Some((10.0, 5.0)), Some(40.0)), c.accel(20.0, 27.0, Some((10.0, 5.0))));
-        assert_eq!(c.accel_with_obstacle(20.0, 27.0, Some((10.0, 25.0)), Some(40.0)), ending);
+        assert_eq!(c.accel_with_obstacle(20.0, 27.0, Some((10.0, 5.0)), Some(40.0), 5.0), c.accel(20.0, 27.0, Some((10.0, 5.0))));
+        assert_eq!(c.accel_with_obstacle(20.0, 27.0, Some((10.0, 25.0)), Some(40.0), 5.0), ending);
     }
 
     #[test]

@@ -183,7 +183,7 @@ impl IdmMobilController {
 
     /// MOBIL's incentive to change to `target` (positive: worth it), before the threshold.
     fn incentive(&self, c: &DrivingContext, target: &LaneView, v: f64, own_accel: f64) -> f64 {
-        let mine = self.idm.accel_with_obstacle(v, self.idm.desired_speed(target.speed_limit), target.leader.map(|l| (l.gap, l.speed)), target.lane_end) - own_accel;
+        let mine = self.idm.accel_with_obstacle(v, self.idm.desired_speed(target.speed_limit), target.leader.map(|l| (l.gap, l.speed)), target.lane_end, c.length) - own_accel;
         let ego = |gap: f64| Neighbour { key: VehicleKey(-1), gap, speed: v };
         // the new follower: behind its leader now, behind the ego after
         let new_follower = target.follower.map_or(0.0, |f| {
@@ -290,7 +290,7 @@ impl IdmMobilController {
             return (self.idm.action(a), state);
         };
         let cruise = self.idm.cruise_speed(c, v);
-        let obstacle = |lane: &LaneView| self.idm.accel_with_obstacle(v, cruise.min(self.idm.desired_speed(lane.speed_limit)), lane.leader.map(|l| (l.gap, l.speed)), lane_or_route_end(lane));
+        let obstacle = |lane: &LaneView| self.idm.accel_with_obstacle(v, cruise.min(self.idm.desired_speed(lane.speed_limit)), lane.leader.map(|l| (l.gap, l.speed)), lane_or_route_end(lane), c.length);
         let mut accel = obstacle(&c.own);
         // leave room for a neighbour about to change in ahead
         accel = self.idm.make_room(v, cruise.min(self.idm.desired_speed(c.own.speed_limit)), c.cut_in, accel);
@@ -410,7 +410,7 @@ mod tests {
         let c = driving_context(&scene, &road, 0, &[]).unwrap();
         let m = IdmMobilController::new(IdmParams::default(), MobilParams::default());
         let v = scene.vehicles()[0].state.speed;
-        let own = m.idm().accel_with_obstacle(v, m.idm().desired_speed(c.own.speed_limit), c.own.leader.map(|l| (l.gap, l.speed)), c.own.lane_end);
+        let own = m.idm().accel_with_obstacle(v, m.idm().desired_speed(c.own.speed_limit), c.own.leader.map(|l| (l.gap, l.speed)), c.own.lane_end, c.length);
         m.decide(&c, v, own)
     }
 

@@ -111,6 +111,8 @@ pub struct DrivingContext {
     /// The nearest car ahead on a neighbouring lane that is about to change
     /// into the ego's (`cutting_in`), the gap measured along that lane.
     pub cut_in: Option<Neighbour>,
+    /// The ego's length, m (where it stops before a lane's end).
+    pub length: f64,
 }
 
 /// How far ahead a neighbour's coming lane change is looked for, m.
@@ -180,6 +182,7 @@ pub fn driving_context(scene: &Scene, road: &RoadNetwork, ego: usize, route: &[R
         right: lane.right.map(|l| side_view(l, false)),
         curvature_ahead: curvature_ahead(road, pos.lane, pos.frenet.s, route, curvature_range(me.state.speed, lane.max_speed)),
         cut_in: cutting_in(scene, road, ego),
+        length: me.state.length,
     })
 }
 
