@@ -685,15 +685,18 @@ impl Environment {
             let s = &a.state;
             let (sin, cos) = math::sin_cos(s.heading);
             let now = sumo_lane.get(&a.key).copied();
-            let on_lane = road
-                .locate(s.x + 0.5 * a.length * cos, s.y + 0.5 * a.length * sin, s.heading, now)
+            let front = road.locate(s.x + 0.5 * a.length * cos, s.y + 0.5 * a.length * sin, s.heading, now);
+            let on_lane = front
                 .filter(|p| keeps_lane(p, lateral_picture))
                 .and_then(|p| lane_start(road, now, p.lane, road.lane(p.lane).sumo_position(p.frenet.s), a.length, s.speed, dt));
-            ControlCommand { handle: VehicleHandle(a.key.0), x: s.x, y: s.y, heading: s.heading, speed: s.speed, length: a.length, on_lane }
+            // (never a lane off the route: at a diverge both branches overlap)
+            let on_route = |l: LaneIndex| !road.lane(l).internal && a.route_edges.iter().any(|e| *e == road.edges()[road.lane(l).edge].id);
+            let lane_hint = front.map(|p| p.lane).filter(|&l| on_route(l));
+            ControlCommand { handle: VehicleHandle(a.key.0), x: s.x, y: s.y, heading: s.heading, speed: s.speed, length: a.length, on_lane, lane_hint }
         });
         let placed = self.episode.placements.iter().filter(|(_, p)| p.in_sumo).map(|(key, p)| {
             let on_lane = p.on_lane.and_then(|(lane, front)| lane_start(road, sumo_lane.get(key).copied(), lane, front, p.length, p.speed, dt));
-            ControlCommand { handle: VehicleHandle(key.0), x: p.x, y: p.y, heading: p.heading, speed: p.speed, length: p.length, on_lane }
+            ControlCommand { handle: VehicleHandle(key.0), x: p.x, y: p.y, heading: p.heading, speed: p.speed, length: p.length, on_lane, lane_hint: p.on_lane.map(|(lane, _)| lane) }
         });
         agents.chain(placed).collect()
     }

@@ -524,7 +524,17 @@ sg_status sg_control(const int32_t* handles, const double* x, const double* y, c
                     // not on its route after all: the pose below
                 }
             }
-            if (!moved) libsumo::Vehicle::moveToXY(id, "", -1, x[i], y[i], angle_deg[i], 2, 12.0);
+            if (!moved) {
+                // a lane without a position is a hint for the map matching
+                std::string edge;
+                int lane_index = -1;
+                if (valid_lane(lane[i])) {
+                    const std::string& lane_id = g.lanes[lane[i]].id;
+                    edge = lane_id.substr(0, lane_id.rfind('_'));
+                    lane_index = g.lanes[lane[i]].index_in_edge;
+                }
+                libsumo::Vehicle::moveToXY(id, edge, lane_index, x[i], y[i], angle_deg[i], 2, 12.0);
+            }
             libsumo::Vehicle::setSpeed(id, speed[i]);
         } catch (const std::exception& e) {
             failed[i] = 1;

@@ -164,7 +164,9 @@ sg_status sg_set_route(int32_t handle, const char* const* edges, int32_t n_edges
  * vehicle is on (the caller checks: asking libsumo about a vehicle off the
  * road can crash it), moveTo(lane, lane_pos[i]) instead, no map matching; the
  * vehicle then drives its speed through the step, so lane_pos[i] is where the
- * front starts the step; moveToXY where libsumo refuses the moveTo. Every
+ * front starts the step; moveToXY where libsumo refuses the moveTo. A lane
+ * with lane_pos[i] < 0 is a hint for moveToXY's map matching (its edge and
+ * index, which libsumo weighs above distance and angle). Every
  * vehicle is tried; failed[i] is set to 1 where libsumo refused, and its
  * message is kept for sg_control_error(i). *n_failed counts them. The status
  * is SG_OK unless an argument is bad. */

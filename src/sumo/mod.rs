@@ -126,6 +126,11 @@ pub struct ControlCommand {
     /// drives `speed` through the step (no map matching of the pose; SUMO keeps
     /// the lateral offset it had on the lane). Otherwise the pose.
     pub on_lane: Option<(LaneIndex, f64)>,
+    /// Otherwise, the lane the pose is on as the caller locates it: SUMO's
+    /// map matching prefers it (it weighs a lane named in moveToXY above
+    /// distance and angle), so that SUMO does not put a car on a ramp that
+    /// passes close by for a step, nor onto its route.
+    pub lane_hint: Option<LaneIndex>,
 }
 
 /// A command SUMO refused (for example: no lane within reach of the pose).
@@ -761,7 +766,7 @@ impl Simulation {
             ys.push(fy);
             angles.push(sumo_angle_from_heading(c.heading));
             speeds.push(c.speed.max(0.0));
-            let (lane, pos) = c.on_lane.map_or((-1, -1.0), |(l, p)| (l as i32, p));
+            let (lane, pos) = c.on_lane.map_or((c.lane_hint.map_or(-1, |l| l as i32), -1.0), |(l, p)| (l as i32, p));
             lanes.push(lane);
             lane_pos.push(pos);
         }
