@@ -146,9 +146,10 @@ nets:
 # The drivers on generated highways (sumo-gail nets check): 100 networks of the measuring
 # seeds (from 1000; the tests use seeds below) x 3 demand levels x 30 % and 100 % control
 # x IDM + MOBIL, the shipped driver, the raw policy and the envelopes around IDM and around
-# constant velocity; the report by model, demand and network element in $(OUT)/networks-check.
+# constant velocity, 90 s each; the report by model, demand and network element in
+# $(OUT)/networks-check (about 70 min on 2 cores; resumable: run it again after a stop).
 networks-check: build
-	./target/release/sumo-gail nets check --networks 100 --jobs 2 --out $(OUT)/networks-check
+	./target/release/sumo-gail nets check --networks 100 --steps 900 --jobs 2 --out $(OUT)/networks-check
 
 # The README's sweep example (docs/sweeps.md): 72 cells of US-101 with an automated ego car,
 # the learned drivers' share and the demand varied; its report and figures in docs/sweeps/

@@ -28,6 +28,9 @@ pub struct VehicleState {
     pub lane_hint: Option<LaneIndex>,
     /// The lane change its turn signal shows: +1 left, -1 right, 0 none.
     pub blinker: i8,
+    /// Driven by SUMO's own models (not controlled, not placed): a driver
+    /// that changes lanes within one step.
+    pub sumo_driven: bool,
 }
 
 impl VehicleState {
@@ -423,6 +426,7 @@ pub(crate) mod tests {
             width: 2.0,
             lane_hint: None,
             blinker: 0,
+            sumo_driven: false,
         }
     }
 

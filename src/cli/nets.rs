@@ -115,7 +115,7 @@ fn check(c: &Check, out: &std::path::Path) -> Result<()> {
         .status().context("running the sweep")?;
     anyhow::ensure!(status.success(), "the check's sweep stopped ({status}); run the check again to resume it");
     let (records, _) = sumo_gail::sweep::results::read_existing(&out.join("sweep/results.jsonl"))?;
-    let text = format!("# Networks check\n\n{} generated networks (seeds {}..{}, demand {}), {} policy steps each, controlled shares {:?}.\n{}", list.len(), c.first_seed, c.first_seed + c.networks, c.demands.iter().map(|d| d.name()).collect::<Vec<_>>().join(", "), c.steps, c.fractions, networks::report(&records, &list));
+    let text = format!("# Networks check\n\n{} generated networks (seeds {}-{} at each demand level: {}), {} policy steps each, controlled shares {:?}.\n{}", list.len(), c.first_seed, c.first_seed + c.networks.max(1) - 1, c.demands.iter().map(|d| d.name()).collect::<Vec<_>>().join(", "), c.steps, c.fractions, networks::report(&records, &list));
     write("report.md", &text)?;
     say_part!("{text}");
     Ok(())

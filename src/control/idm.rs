@@ -127,15 +127,18 @@ impl IdmController {
         }
     }
 
-    /// IDM behind both `leader` and the end of the lane (a standing obstacle
-    /// `lane_end` m ahead of the centre of a car `length` m long), the harder
-    /// braking of the two: a leader that drives on past the end (onto the
-    /// lane the car has yet to change to) does not take the end away.
+    /// IDM behind the nearer of `leader` and the end of the lane (a standing
+    /// obstacle `lane_end` m ahead of the centre of a car `length` m long;
+    /// on a lane that ends, a leader is on it before the end).
     pub fn accel_with_obstacle(&self, v: f64, v0: f64, leader: Option<(f64, f64)>, lane_end: Option<f64>, length: f64) -> f64 {
         // stop with the front a metre before the end (a truck's front is 7 m
         // ahead of its centre: a fixed margin put it past the end, on no lane)
-        let end = lane_end.map(|d| self.accel(v, v0, Some(((d - 0.5 * length - 1.0).max(0.1), 0.0))));
-        self.accel(v, v0, leader).min(end.unwrap_or(f64::INFINITY))
+        let end = lane_end.map(|d| ((d - 0.5 * length - 1.0).max(0.1), 0.0));
+        let nearest = match (leader, end) {
+            (Some(l), Some(e)) => Some(if e.0 < l.0 { e } else { l }),
+            (l, e) => l.or(e),
+        };
+        self.accel(v, v0, nearest)
     }
 
     /// `accel` held back for a car about to change in ahead (`DrivingContext::cut_in`,
@@ -260,10 +263,8 @@ mod tests {
         let truck = c.accel_with_obstacle(10.0, 27.0, None, Some(20.0), 15.0);
         assert_eq!(truck, c.accel(10.0, 27.0, Some((11.5, 0.0))));
         assert!(truck < c.accel_with_obstacle(10.0, 27.0, None, Some(20.0), 5.0));
-        // a slow leader nearer than the end decides; a faster one, driving on
-        // past the end, does not take the end away
-        assert_eq!(c.accel_with_obstacle(20.0, 27.0, Some((10.0, 5.0)), Some(40.0), 5.0), c.accel(20.0, 27.0, Some((10.0, 5.0))));
-        assert_eq!(c.accel_with_obstacle(20.0, 27.0, Some((10.0, 25.0)), Some(40.0), 5.0), ending);
+        // a leader nearer than the end decides
+        assert_eq!(c.accel_with_obstacle(20.0, 27.0, Some((10.0, 20.0)), Some(40.0), 5.0), c.accel(20.0, 27.0, Some((10.0, 20.0))));
     }
 
     #[test]

@@ -14,7 +14,7 @@ use super::idm::{IdmController, IdmParams};
 use super::{ControlError, Controller};
 use crate::dynamics::Action;
 use crate::env::AgentStep;
-use crate::features::context::{DrivingContext, LaneView, Neighbour, ALONGSIDE};
+use crate::features::context::{DrivingContext, LaneView, Neighbour};
 use crate::features::index;
 use crate::road::LaneIndex;
 use crate::scene::VehicleKey;
@@ -102,35 +102,63 @@ fn side(context: &DrivingContext, direction: i32) -> Option<&LaneView> {
     }
 }
 
-/// Where `lane` ends ahead, or stops carrying the route while a change to
-/// the lanes that do is still to be made: a standing obstacle there. SUMO's
-/// drivers too wait at that point for a gap (one that drove on missed its
-/// exit); standing there, the car goes back to SUMO (`stranded`).
-fn lane_or_route_end(lane: &LaneView) -> Option<f64> {
-    let route_end = (lane.route_offset != 0 && lane.route_remaining.is_finite()).then_some(lane.route_remaining.max(0.0));
-    match (lane.lane_end, route_end) {
-        (Some(a), Some(b)) => Some(a.min(b)),
-        (a, b) => a.or(b),
+/// Where `lane` stops carrying the route while a change to the lanes that
+/// do is still to be made (m from the ego's centre): the car stops there,
+/// as SUMO's drivers wait at that point for a gap (one that drove on missed
+/// its exit); standing there, it goes back to SUMO (`stranded`).
+fn route_end(lane: &LaneView) -> Option<f64> {
+    (lane.route_offset != 0 && lane.route_remaining.is_finite()).then_some(lane.route_remaining.max(0.0))
+}
+
+/// m/s²: the braking a car plans for its route's end (a comfortable one).
+const ROUTE_END_DECEL: f64 = 2.0;
+/// m: how near its lane's centre a car must be to stop for its route's end.
+const ROUTE_END_CENTRED: f64 = 0.5;
+
+/// The highest acceleration of a car at speed `v` that is to stop within
+/// `room` m: none (infinite) until stopping there takes `ROUTE_END_DECEL`,
+/// then the constant braking that stops it there. It brakes only on the
+/// last metres (IDM's standing obstacle slows a car at 25 m/s from 200 m
+/// out, and a car slowed far from the end must find its gap at a crawl).
+fn stop_before(v: f64, room: f64) -> f64 {
+    let v = v.max(0.0);
+    if room <= 0.0 {
+        // (stop within the step: the action box bounds it)
+        return -v / crate::dynamics::POLICY_STEP;
+    }
+    let needed = v * v / (2.0 * room);
+    if needed >= ROUTE_END_DECEL {
+        -needed
+    } else {
+        f64::INFINITY
     }
 }
 
-/// Whether a car alongside in the lane beyond `target` is changing into it
-/// too (SUMO's drivers change within one step, seeing the ego on its own
-/// lane until its centre crosses), so that a change toward `target` at
-/// urgency `u` must wait: unless it cannot wait any longer (`u` 1, the last
-/// metres). Seen as the change starts and while the car's centre has not
-/// crossed.
+/// The urgency (see `urgency`) up to which a change waits for the cars
+/// `beside_beyond` and `beside_behind_the_change` name: a discretionary
+/// change, and a needed one while the place it must be made is farther than
+/// `change_distance`; past that the road's need comes first (waiting longer
+/// left cars to miss their exits or stop at a lane's end, where SUMO's cars
+/// ran into them).
+const WAIT_URGENCY: f64 = 0.0;
+
+/// Whether a car alongside in the lane beyond `target` may change into it
+/// too (`LaneView::beyond_may_change`: SUMO's drivers change within one
+/// step, seeing the ego on its own lane until its centre crosses), so that
+/// a change toward `target` at urgency `u` waits (`u` up to `WAIT_URGENCY`).
+/// Seen as the change starts and while the car's centre has not crossed.
 fn beside_beyond(target: &LaneView, u: f64) -> bool {
-    (target.beyond_changing || target.beyond_alongside.is_some()) && u < 0.5
+    target.beyond_may_change && u <= WAIT_URGENCY
 }
 
-/// Whether a car is alongside on the lane on the other side of the ego's
-/// (away from `direction`): SUMO's drivers change into the lane the ego
-/// leaves as soon as its centre has crossed, onto the part of its box still
-/// there. A change that can wait (urgency `u` under a half) waits for it.
+/// Whether a SUMO-driven car is alongside on the lane on the other side of
+/// the ego's (away from `direction`): SUMO's drivers change into the lane
+/// the ego leaves as soon as its centre has crossed, onto the part of its
+/// box still there. A change that can wait (urgency `u` up to `WAIT_URGENCY`)
+/// waits for it; controlled cars do not jump, and waiting for them jammed a lane
+/// drop at full control.
 fn beside_behind_the_change(c: &DrivingContext, direction: i32, u: f64) -> bool {
-    let near = |n: Option<Neighbour>| n.is_some_and(|n| n.gap < ALONGSIDE);
-    u < 0.5 && side(c, -direction).is_some_and(|o| near(o.leader) || near(o.follower))
+    u <= WAIT_URGENCY && side(c, -direction).is_some_and(|o| o.sumo_alongside)
 }
 
 impl IdmMobilController {
@@ -290,7 +318,13 @@ impl IdmMobilController {
             return (self.idm.action(a), state);
         };
         let cruise = self.idm.cruise_speed(c, v);
-        let obstacle = |lane: &LaneView| self.idm.accel_with_obstacle(v, cruise.min(self.idm.desired_speed(lane.speed_limit)), lane.leader.map(|l| (l.gap, l.speed)), lane_or_route_end(lane), c.length);
+        // (a car between two lanes does not stop for its route's end: standing
+        // there, SUMO's cars on the other lane, which see it on one, run into it)
+        let centred = c.steer.offset.abs() < ROUTE_END_CENTRED;
+        let obstacle = |lane: &LaneView| {
+            let idm = self.idm.accel_with_obstacle(v, cruise.min(self.idm.desired_speed(lane.speed_limit)), lane.leader.map(|l| (l.gap, l.speed)), lane.lane_end, c.length);
+            idm.min(route_end(lane).filter(|_| centred).map_or(f64::INFINITY, |d| stop_before(v, d - 0.5 * c.length - 1.0)))
+        };
         let mut accel = obstacle(&c.own);
         // leave room for a neighbour about to change in ahead
         accel = self.idm.make_room(v, cruise.min(self.idm.desired_speed(c.own.speed_limit)), c.cut_in, accel);
@@ -306,7 +340,7 @@ impl IdmMobilController {
                     state.change = None;
                     state.since_change = 0;
                 }
-            } else if c.own.lane != change.from || side(c, change.direction).map_or(true, |t| t.lane != change.target || !self.safe_with(t, v, self.urgency(c, v)) || beside_beyond(t, self.urgency(c, v))) {
+            } else if c.own.lane != change.from || side(c, change.direction).map_or(true, |t| t.lane != change.target || !self.safe_with(t, v, self.urgency(c, v)) || beside_beyond(t, self.urgency(c, v)) || beside_behind_the_change(c, change.direction, self.urgency(c, v))) {
                 state.change = None;
             }
         }
@@ -412,6 +446,34 @@ mod tests {
         let v = scene.vehicles()[0].state.speed;
         let own = m.idm().accel_with_obstacle(v, m.idm().desired_speed(c.own.speed_limit), c.own.leader.map(|l| (l.gap, l.speed)), c.own.lane_end, c.length);
         m.decide(&c, v, own)
+    }
+
+    #[test]
+    fn a_car_stops_at_its_routes_end_braking_only_on_the_last_metres() {
+        // 25 m/s, 300 m out: no braking yet; at 2 m/s² it needs 156 m
+        assert_eq!(stop_before(25.0, 300.0), f64::INFINITY);
+        assert_eq!(stop_before(25.0, 156.0), -625.0 / 312.0);
+        assert!((stop_before(10.0, 10.0) + 5.0).abs() < 1e-12);
+        // at the point: standing it stays, moving it brakes as hard as it can (finitely)
+        assert_eq!(stop_before(0.0, 0.0), 0.0);
+        assert_eq!(stop_before(3.0, -1.0), -30.0);
+        // only a lane whose route needs a change has such an end
+        let lane = |route_offset: i32, route_remaining: f64| LaneView {
+            lane: 0,
+            leader: None,
+            follower: None,
+            route_remaining,
+            route_offset,
+            lane_end: None,
+            speed_limit: 30.0,
+            width: 3.6,
+            beyond_alongside: None,
+            beyond_may_change: false,
+            sumo_alongside: false,
+        };
+        assert_eq!(route_end(&lane(1, 120.0)), Some(120.0));
+        assert_eq!(route_end(&lane(0, 120.0)), None);
+        assert_eq!(route_end(&lane(-1, f64::INFINITY)), None);
     }
 
     #[test]

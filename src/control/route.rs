@@ -254,7 +254,8 @@ mod tests {
             speed_limit: 30.0,
             width: 3.6,
             beyond_alongside: None,
-            beyond_changing: false,
+            beyond_may_change: false,
+            sumo_alongside: false,
         };
         assert!(change_is_safe(20.0, &lane(None, None), CHANGE_DECEL, &p));
         // 22 m/s into a gap 15 m behind a car at 10 m/s: not safe

@@ -1094,16 +1094,19 @@ impl Environment {
                     width: r.width,
                     lane_hint: r.lane,
                     blinker: r.blinker,
+                    sumo_driven: true,
                 };
                 if let Some(a) = controlled.get(&key) {
                     // (SUMO's lane-change model does not drive it: its blinker says nothing)
                     s.blinker = 0;
+                    s.sumo_driven = false;
                     s.x = a.state.x;
                     s.y = a.state.y;
                     s.heading = a.state.heading;
                     s.speed = a.state.speed;
                 } else if let Some(p) = placed.get(&key) {
                     s.blinker = 0;
+                    s.sumo_driven = false;
                     s.x = p.x;
                     s.y = p.y;
                     s.heading = p.heading;
@@ -1492,14 +1495,14 @@ const NEAR_END: f64 = 1.0;
 /// others), with no acceleration of its own (only a vehicle's first scene
 /// reads it: later ones derive it from the speeds).
 fn outside_state(key: VehicleKey, p: &Placement) -> VehicleState {
-    VehicleState { key, x: p.x, y: p.y, heading: p.heading, speed: p.speed, accel: 0.0, length: p.length, width: p.width, lane_hint: p.on_lane.map(|(lane, _)| lane), blinker: 0 }
+    VehicleState { key, x: p.x, y: p.y, heading: p.heading, speed: p.speed, accel: 0.0, length: p.length, width: p.width, lane_hint: p.on_lane.map(|(lane, _)| lane), blinker: 0, sumo_driven: false }
 }
 
 /// A controlled vehicle SUMO does not carry, as the scene receives it: the
 /// pose the dynamics integrated, on the lane it was last located on.
 fn outside_agent_state(a: &Agent) -> VehicleState {
     let s = &a.state;
-    VehicleState { key: a.key, x: s.x, y: s.y, heading: s.heading, speed: s.speed, accel: 0.0, length: a.length, width: a.width, lane_hint: a.last_lane, blinker: 0 }
+    VehicleState { key: a.key, x: s.x, y: s.y, heading: s.heading, speed: s.speed, accel: 0.0, length: a.length, width: a.width, lane_hint: a.last_lane, blinker: 0, sumo_driven: false }
 }
 
 fn left_network_observation() -> Observation {

@@ -74,8 +74,13 @@ pub struct LaneView {
     /// alongside the ego (less than `ALONGSIDE` m apart), which could be
     /// changing into the same lane now.
     pub beyond_alongside: Option<Neighbour>,
-    /// Whether that vehicle is changing into this lane (`changing_toward`).
-    pub beyond_changing: bool,
+    /// Whether that vehicle may change into this lane within a step: it is
+    /// changing toward it (`changing_toward`), or SUMO drives it (SUMO's
+    /// drivers change lanes within one step).
+    pub beyond_may_change: bool,
+    /// Whether a SUMO-driven vehicle on this lane is alongside the ego
+    /// (less than `ALONGSIDE` m apart).
+    pub sumo_alongside: bool,
 }
 
 /// Vehicles closer than this along the road count as alongside, m.
@@ -147,17 +152,19 @@ pub fn driving_context(scene: &Scene, road: &RoadNetwork, ego: usize, route: &[R
         let s = if l == pos.lane { pos.frenet.s } else { road.project_on(l, me.state.x, me.state.y, me.state.heading).frenet.s };
         let neighbour = |n: crate::scene::Leader| Neighbour { key: scene.vehicles()[n.index].state.key, gap: n.gap, speed: scene.vehicles()[n.index].state.speed };
         let r = route.iter().find(|r| r.lane == l);
+        let (leader, follower) = (scene.leader_at(road, l, s, ego, NEIGHBOUR_RANGE), scene.follower_at(road, l, s, ego, NEIGHBOUR_RANGE));
         LaneView {
             lane: l,
-            leader: scene.leader_at(road, l, s, ego, NEIGHBOUR_RANGE).map(neighbour),
-            follower: scene.follower_at(road, l, s, ego, NEIGHBOUR_RANGE).map(neighbour),
+            leader: leader.map(neighbour),
+            follower: follower.map(neighbour),
             route_remaining: r.map_or(f64::INFINITY, |r| r.length - s),
             route_offset: r.map_or(0, |r| r.offset),
             lane_end: lane_end(road, l, s, route),
             speed_limit: road.lane(l).max_speed,
             width: road.lane(l).width,
             beyond_alongside: None,
-            beyond_changing: false,
+            beyond_may_change: false,
+            sumo_alongside: [leader, follower].iter().flatten().any(|n| n.gap < ALONGSIDE && scene.vehicles()[n.index].state.sumo_driven),
         }
     };
     // the lane beyond a neighbour, on the far side
@@ -167,13 +174,13 @@ pub fn driving_context(scene: &Scene, road: &RoadNetwork, ego: usize, route: &[R
         let s = road.project_on(far, me.state.x, me.state.y, me.state.heading).frenet.s;
         let near = |n: crate::scene::Leader| {
             let v = &scene.vehicles()[n.index];
-            (n.gap < ALONGSIDE).then(|| (Neighbour { key: v.state.key, gap: n.gap, speed: v.state.speed }, changing_toward(v, if left { -1 } else { 1 })))
+            (n.gap < ALONGSIDE).then(|| (Neighbour { key: v.state.key, gap: n.gap, speed: v.state.speed }, v.state.sumo_driven || changing_toward(v, if left { -1 } else { 1 })))
         };
         scene.leader_at(road, far, s, ego, ALONGSIDE + 20.0).and_then(near).or_else(|| scene.follower_at(road, far, s, ego, ALONGSIDE + 20.0).and_then(near))
     };
     let side_view = |l: LaneIndex, left: bool| {
         let b = beyond(l, left);
-        LaneView { beyond_alongside: b.map(|b| b.0), beyond_changing: b.is_some_and(|b| b.1), ..view(l) }
+        LaneView { beyond_alongside: b.map(|b| b.0), beyond_may_change: b.is_some_and(|b| b.1), ..view(l) }
     };
     Some(DrivingContext {
         steer: steering(road, pos, me.state.x, me.state.y, me.state.heading, route),
