@@ -35,11 +35,15 @@ fn store_of_seed(name: &str, seed: u64) -> PathBuf {
     conv.join("expert-0750am-0805am.csv")
 }
 
-fn environment() -> Environment {
+fn environment_config() -> EnvConfig {
     let mut c = EnvConfig::new(repo().join("sumo_nets/us101/us101.sumocfg"));
     c.selection = Selection::Ids(Vec::new());
     c.quiet_sumo = true;
-    Environment::open(c).unwrap().0
+    c
+}
+
+fn environment() -> Environment {
+    Environment::open(environment_config()).unwrap().0
 }
 
 fn report(env: &mut Environment, log: &ExpertLog, config: &EvalConfig, model: &str) -> (ModelReport, Vec<sumo_gail::scenario::Window>) {
@@ -69,7 +73,11 @@ fn the_log_scores_zero_and_constant_velocity_scores_what_the_store_says() {
     }
     assert_eq!(replayed.emergent.collision_rate, 0.0, "the log does not collide with itself: {:?}", replayed.emergent);
 
-    // constant velocity: a straight line at the takeover's speed, against the log
+    // constant velocity: a straight line at the takeover's speed, against the
+    // log (without the physical limit's braking beyond the action box, which
+    // takes a car closing on its leader off that schedule)
+    env.close().unwrap();
+    let mut env = Environment::open(EnvConfig { emergency_braking: false, ..environment_config() }).unwrap().0;
     let (cv, _) = report(&mut env, &log, &config, "constant-velocity");
     for (k, h) in cv.horizons.iter().enumerate() {
         let t = (k + 1) as f64 * 0.1;

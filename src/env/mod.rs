@@ -189,6 +189,10 @@ pub struct EnvConfig {
     /// Give every agent step a `DrivingContext` (neighbouring lanes, route,
     /// curvature ahead) for rule-based controllers; costs a little per step.
     pub driving_context: bool,
+    /// Brake beyond the action box, to a vehicle's emergencyDecel, where the
+    /// box could not keep it off its leader (`dynamics::emergency_accel`; on
+    /// by default: the box bounds what a driver commands, not the brakes).
+    pub emergency_braking: bool,
     /// Which computation of the 66 features the observations use (a policy's
     /// file says which it was trained on).
     pub feature_layout: FeatureLayout,
@@ -238,6 +242,7 @@ impl EnvConfig {
             end_on_off_road: false,
             non_finite_actions: NonFiniteActions::Fail,
             driving_context: false,
+            emergency_braking: true,
             feature_layout: FeatureLayout::default(),
             junction_handover: true,
             action_box: ActionBox::default(),
@@ -725,7 +730,7 @@ impl Environment {
         for (mut agent, action) in std::mem::take(&mut self.episode.agents).into_iter().zip(actions) {
             if finite(action) {
                 let mut action = self.config.action_box.clip(*action);
-                let brake = emergency_accel(action.accel, agent.state.speed, agent.leader, -self.config.action_box.accel.0, agent.emergency_decel);
+                let brake = emergency_accel(action.accel, agent.state.speed, agent.leader, -self.config.action_box.accel.0, agent.emergency_decel).filter(|_| self.config.emergency_braking);
                 agent.emergency_braked = brake.is_some();
                 action.accel = brake.unwrap_or(action.accel);
                 kept.push(action);
