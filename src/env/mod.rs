@@ -481,6 +481,12 @@ impl Environment {
         self.config.driving_context = driving_context;
     }
 
+    /// Whether controlled cars brake beyond the action box where it could
+    /// not keep them off their leaders (`EnvConfig::emergency_braking`).
+    pub fn set_emergency_braking(&mut self, on: bool) {
+        self.config.emergency_braking = on;
+    }
+
     /// The selection the next `reset` applies.
     pub fn set_selection(&mut self, selection: Selection) {
         self.config.selection = selection;
