@@ -378,6 +378,8 @@ pub struct Environment {
     timings: StepTimings,
     /// SUMO's account of the simulations closed so far (one per reset).
     report: SumoReport,
+    /// The agents replay a log's actions (`set_replaying_log`).
+    replaying_log: bool,
 }
 
 /// The state of one episode, new at each reset.
@@ -467,6 +469,7 @@ impl Environment {
             records: Vec::new(),
             episode: EpisodeState::default(),
             timings: StepTimings::default(),
+            replaying_log: false,
             report: SumoReport::default(),
         };
         let first = env.start_episode()?;
@@ -481,10 +484,11 @@ impl Environment {
         self.config.driving_context = driving_context;
     }
 
-    /// Whether controlled cars brake beyond the action box where it could
-    /// not keep them off their leaders (`EnvConfig::emergency_braking`).
-    pub fn set_emergency_braking(&mut self, on: bool) {
-        self.config.emergency_braking = on;
+    /// Whether the agents replay a log's actions (the log's own row of an
+    /// evaluation): then they never brake beyond them, whatever
+    /// `EnvConfig::emergency_braking` says.
+    pub fn set_replaying_log(&mut self, on: bool) {
+        self.replaying_log = on;
     }
 
     /// The selection the next `reset` applies.
@@ -736,7 +740,7 @@ impl Environment {
         for (mut agent, action) in std::mem::take(&mut self.episode.agents).into_iter().zip(actions) {
             if finite(action) {
                 let mut action = self.config.action_box.clip(*action);
-                let brake = emergency_accel(action.accel, agent.state.speed, agent.leader, -self.config.action_box.accel.0, agent.emergency_decel).filter(|_| self.config.emergency_braking);
+                let brake = emergency_accel(action.accel, agent.state.speed, agent.leader, -self.config.action_box.accel.0, agent.emergency_decel).filter(|_| self.config.emergency_braking && !self.replaying_log);
                 agent.emergency_braked = brake.is_some();
                 action.accel = brake.unwrap_or(action.accel);
                 kept.push(action);

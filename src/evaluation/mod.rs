@@ -426,7 +426,7 @@ fn rollout(env: &mut Environment, log: &ExpertLog, window: &Window, config: &Eva
     let mut replay = LogReplay::new(log, window, &scenario);
     // the log's own row is the data as it was: no braking beyond the log's
     // actions (in a reactive background it runs into cars that reacted)
-    env.set_emergency_braking(!matches!(model, Model::Log));
+    env.set_replaying_log(matches!(model, Model::Log));
     let controller: &mut dyn Controller = match model {
         Model::Controller(c) => &mut **c,
         Model::Log | Model::Sumo => &mut replay,
