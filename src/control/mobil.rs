@@ -458,19 +458,7 @@ mod tests {
         assert_eq!(stop_before(0.0, 0.0), 0.0);
         assert_eq!(stop_before(3.0, -1.0), -30.0);
         // only a lane whose route needs a change has such an end
-        let lane = |route_offset: i32, route_remaining: f64| LaneView {
-            lane: 0,
-            leader: None,
-            follower: None,
-            route_remaining,
-            route_offset,
-            lane_end: None,
-            speed_limit: 30.0,
-            width: 3.6,
-            beyond_alongside: None,
-            beyond_may_change: false,
-            sumo_alongside: false,
-        };
+        let lane = |route_offset: i32, route_remaining: f64| LaneView { route_offset, route_remaining, ..LaneView::free() };
         assert_eq!(route_end(&lane(1, 120.0)), Some(120.0));
         assert_eq!(route_end(&lane(0, 120.0)), None);
         assert_eq!(route_end(&lane(-1, f64::INFINITY)), None);

@@ -245,17 +245,9 @@ mod tests {
         use crate::scene::VehicleKey;
         let p = SafeSpeedParams::default();
         let lane = |leader: Option<(f64, f64)>, follower: Option<(f64, f64)>| LaneView {
-            lane: 0,
             leader: leader.map(|(gap, speed)| Neighbour { key: VehicleKey(1), gap, speed }),
             follower: follower.map(|(gap, speed)| Neighbour { key: VehicleKey(2), gap, speed }),
-            route_remaining: f64::INFINITY,
-            route_offset: 0,
-            lane_end: None,
-            speed_limit: 30.0,
-            width: 3.6,
-            beyond_alongside: None,
-            beyond_may_change: false,
-            sumo_alongside: false,
+            ..LaneView::free()
         };
         assert!(change_is_safe(20.0, &lane(None, None), CHANGE_DECEL, &p));
         // 22 m/s into a gap 15 m behind a car at 10 m/s: not safe

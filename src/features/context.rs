@@ -83,6 +83,27 @@ pub struct LaneView {
     pub sumo_alongside: bool,
 }
 
+#[cfg(test)]
+impl LaneView {
+    /// Lane 0 with nobody on it, limited to 30 m/s, 3.6 m wide, carrying the
+    /// route on (the base of hand-built views in tests).
+    pub(crate) fn free() -> LaneView {
+        LaneView {
+            lane: 0,
+            leader: None,
+            follower: None,
+            route_remaining: f64::INFINITY,
+            route_offset: 0,
+            lane_end: None,
+            speed_limit: 30.0,
+            width: 3.6,
+            beyond_alongside: None,
+            beyond_may_change: false,
+            sumo_alongside: false,
+        }
+    }
+}
+
 /// Vehicles closer than this along the road count as alongside, m.
 pub const ALONGSIDE: f64 = 8.0;
 
