@@ -474,6 +474,18 @@ mod tests {
     }
 
     #[test]
+    fn a_change_waits_for_a_sumo_driven_car_alongside_on_the_other_side() {
+        // as above, with a car alongside on the right lane: SUMO's drivers
+        // move into the lane the ego leaves as soon as its centre crosses
+        let cars = |sumo_driven: bool| {
+            let beside = crate::scene::VehicleState { sumo_driven, ..car(3, 103.0, -3.5, 0.0, 25.0) };
+            vec![car(0, 100.0, 0.0, 0.0, 25.0), car(1, 134.0, 0.0, 0.0, 15.0), beside]
+        };
+        assert_eq!(decide(cars(true)), None, "SUMO's car beside: wait");
+        assert_eq!(decide(cars(false)), Some(1), "a controlled car beside does not jump");
+    }
+
+    #[test]
     fn mobil_keeps_its_lane_when_the_new_follower_would_brake_too_hard() {
         // the same slow leader; on the left a fast car 8 m behind the ego, which would have to
         // brake hard; on the right a car alongside
