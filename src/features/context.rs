@@ -189,7 +189,7 @@ pub fn driving_context(scene: &Scene, road: &RoadNetwork, ego: usize, route: &[R
         }
     };
     // the lane beyond a neighbour, on the far side
-    // (and whether it is changing toward `l`)
+    // (and whether it may change into `l`: see `LaneView::beyond_may_change`)
     let beyond = |l: LaneIndex, left: bool| -> Option<(Neighbour, bool)> {
         let far = if left { road.lane(l).left } else { road.lane(l).right }?;
         let s = road.project_on(far, me.state.x, me.state.y, me.state.heading).frenet.s;
