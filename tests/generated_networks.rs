@@ -108,3 +108,16 @@ fn a_networks_check_runs_its_sweep_and_tabulates_by_model_demand_and_element() {
     assert!(again.status.success() && String::from_utf8_lossy(&again.stdout).contains("0 cells run now (4 already there)"), "{}", String::from_utf8_lossy(&again.stdout));
     assert_eq!(std::fs::read_to_string(dir.join("report.md")).unwrap(), report);
 }
+
+#[test]
+fn zero_networks_steps_or_jobs_are_refused_naming_the_option() {
+    let dir = scratch_dir("networks_check_zero");
+    for (option, args) in [("--networks", ["--networks", "0"]), ("--steps", ["--steps", "0"]), ("--jobs", ["--jobs", "0"])] {
+        let out = sumo_gail().args(["nets", "check"]).args(args).arg("--out").arg(&dir).output().unwrap();
+        let text = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && text.contains(option), "{option}: {text}");
+    }
+    let out = sumo_gail().args(["nets", "random", "--count", "0", "--out"]).arg(&dir).output().unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--count"));
+    assert!(!dir.join("networks.json").exists(), "nothing written");
+}

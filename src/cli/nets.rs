@@ -21,7 +21,7 @@ enum NetsCommand {
         #[arg(long, default_value_t = 0)]
         seed: u64,
         /// How many networks (seeds SEED, SEED+1, ...).
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
         count: u64,
         #[arg(long, value_enum, default_value_t = DemandLevel::Moderate)]
         demand: DemandLevel,
@@ -34,7 +34,7 @@ enum NetsCommand {
     /// tables by model, demand and network element (report.md).
     Check {
         /// How many networks per demand level.
-        #[arg(long, default_value_t = 20)]
+        #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..))]
         networks: u64,
         /// The first network's seed. Seeds from 1000 are for measuring; below are the ones
         /// the drivers were developed on (the tests use some of them).
@@ -49,10 +49,10 @@ enum NetsCommand {
         #[arg(long, value_enum, value_delimiter = ',', default_value = "free,moderate,congested")]
         demands: Vec<DemandLevel>,
         /// Policy steps (0.1 s) per run.
-        #[arg(long, default_value_t = 1500)]
+        #[arg(long, default_value_t = 1500, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
         steps: usize,
         /// Runs at once.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
         jobs: usize,
         /// The folder: nets/, plan.toml, sweep/ (the results), report.md.
         #[arg(long)]
